@@ -196,64 +196,61 @@ impl SphericalArm {
                     }
                 }
             }
-            ArmCase::ShoulderIntersecting => {
-                let k3c = up.norm_squared() + a[2] * a[2] + d[1] * d[1] + 2.0 * d[1] * ca[2] * up.z;
-                let Some(t3) = trig_solve(
-                    2.0 * a[2] * up.x + 2.0 * d[1] * sa[2] * up.y,
-                    2.0 * d[1] * sa[2] * up.x - 2.0 * a[2] * up.y,
-                    rho2 - k3c,
-                    l * l,
-                    fb[2],
-                    approx,
-                ) else {
-                    return out;
-                };
-                for (b2, th3) in t3.roots.iter().enumerate() {
-                    let f = self.f_of(*th3);
-                    let Some(t2) = trig_solve(
-                        sa[1] * f.y,
-                        sa[1] * f.x,
-                        z - ca[1] * (f.z + d[1]),
-                        l,
-                        fb[1],
-                        approx,
-                    ) else {
-                        continue;
-                    };
-                    for (b1, th2) in t2.roots.iter().enumerate() {
-                        let g = self.g_of(*th2, &f);
-                        let (th1, free1) = self.theta1_from(r, &g, fb[0]);
-                        out[2 * b1 + b2] = Some(ArmSolution {
-                            th: [th1, *th2, *th3],
-                            free: t3.free || t2.free || free1,
-                            clamped: t3.clamped || t2.clamped,
-                        });
-                    }
-                }
-            }
-            ArmCase::ShoulderParallel => {
-                // α1 = 0 or π: g_z = cos α1 (f3 + d2) = z.
-                let Some(t3) = trig_solve(
-                    sa[2] * up.y,
-                    sa[2] * up.x,
-                    ca[1] * z - d[1] - ca[2] * up.z,
-                    l,
-                    fb[2],
-                    approx,
-                ) else {
-                    return out;
-                };
-                for (b2, th3) in t3.roots.iter().enumerate() {
-                    let f = self.f_of(*th3);
-                    let k3 = f.norm_squared() + a[1] * a[1] + d[1] * d[1] + 2.0 * d[1] * f.z;
-                    let Some(t2) = trig_solve(
-                        2.0 * a[1] * f.x,
-                        -2.0 * a[1] * f.y,
-                        rho2 - k3,
+            ArmCase::ShoulderIntersecting | ArmCase::ShoulderParallel => {
+                // θ3 first (2 roots), then θ2 (2 roots), then θ1 from the plane angle; the
+                // two cases differ only in which equation fixes θ3 and which θ2.
+                let intersecting = self.case == ArmCase::ShoulderIntersecting;
+                let t3 = if intersecting {
+                    // a1 = 0: ρ² = k3(θ3), the wrist centre's distance.
+                    let k3c =
+                        up.norm_squared() + a[2] * a[2] + d[1] * d[1] + 2.0 * d[1] * ca[2] * up.z;
+                    trig_solve(
+                        2.0 * a[2] * up.x + 2.0 * d[1] * sa[2] * up.y,
+                        2.0 * d[1] * sa[2] * up.x - 2.0 * a[2] * up.y,
+                        rho2 - k3c,
                         l * l,
-                        fb[1],
+                        fb[2],
                         approx,
-                    ) else {
+                    )
+                } else {
+                    // α1 = 0 or π: g_z = cos α1 (f3 + d2) = z, the height.
+                    trig_solve(
+                        sa[2] * up.y,
+                        sa[2] * up.x,
+                        ca[1] * z - d[1] - ca[2] * up.z,
+                        l,
+                        fb[2],
+                        approx,
+                    )
+                };
+                let Some(t3) = t3 else {
+                    return out;
+                };
+                for (b2, th3) in t3.roots.iter().enumerate() {
+                    let f = self.f_of(*th3);
+                    let t2 = if intersecting {
+                        // The height: z = sin α1 (f1 s2 + f2 c2) + cos α1 (f3 + d2).
+                        trig_solve(
+                            sa[1] * f.y,
+                            sa[1] * f.x,
+                            z - ca[1] * (f.z + d[1]),
+                            l,
+                            fb[1],
+                            approx,
+                        )
+                    } else {
+                        // The distance: ρ² = 2 a1 (f1 c2 − f2 s2) + k3.
+                        let k3 = f.norm_squared() + a[1] * a[1] + d[1] * d[1] + 2.0 * d[1] * f.z;
+                        trig_solve(
+                            2.0 * a[1] * f.x,
+                            -2.0 * a[1] * f.y,
+                            rho2 - k3,
+                            l * l,
+                            fb[1],
+                            approx,
+                        )
+                    };
+                    let Some(t2) = t2 else {
                         continue;
                     };
                     for (b1, th2) in t2.roots.iter().enumerate() {
