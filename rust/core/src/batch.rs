@@ -7,7 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::fk;
-use crate::ik::{IkOptions, Solver, SolverKind};
+use crate::ik::{IkOptions, SlotsMut, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
 
@@ -173,13 +173,12 @@ pub fn ik_batch(
                     (Some(r), Some(false)) => Some(joints(r)),
                     _ => None,
                 };
-                let sol = solver.solve_row(robot, &m, reference.as_ref(), opts);
-                for s in 0..k {
-                    q[(i * k + s) * 6..(i * k + s) * 6 + 6].copy_from_slice(&sol.q[s]);
-                    res[i * k + s] = sol.residual[s];
-                    fl[i * k + s] = sol.flags[s];
-                }
-                st[i] = sol.status as u8;
+                let slots = SlotsMut {
+                    q: &mut q[i * k * 6..(i + 1) * k * 6],
+                    residual: &mut res[i * k..(i + 1) * k],
+                    flags: &mut fl[i * k..(i + 1) * k],
+                };
+                st[i] = solver.solve_row_into(robot, &m, reference.as_ref(), opts, slots) as u8;
             }
         };
     if n < IK_CHUNK * 2 {

@@ -7,7 +7,7 @@
 //! their dot and cross products), so they call no trigonometric function and take
 //! every angle with one lane-wise atan2 at the end.
 
-use super::{Candidate, Check};
+use super::{finish_lanes, IkOptions, LaneCandidates, SlotsMut, Status};
 use crate::frame::Frame;
 use crate::robot::{Joints, Robot};
 use crate::trig;
@@ -137,14 +137,11 @@ pub(crate) fn trig_solve(
     })
 }
 
-/// The candidates of one pose from a closed-form solver, by slot, each with its
-/// FK residual and scaled Jacobian determinant.
-pub(crate) type ClosedFormOutput = ([Option<Candidate>; 8], [Option<Check>; 8]);
-
 /// A closed-form solver whose per-pose solve can be compiled for AVX2: `solve_impl`
 /// must be `#[inline(always)]` so that [`solve_dispatch`] compiles it twice.
 pub(crate) trait ClosedForm {
-    /// All candidates for the world pose `target` (`flange` = base and tool removed).
+    /// All candidates for the world pose `target` (`flange` = base and tool removed),
+    /// lane = slot, each with its FK residual and Jacobian determinant.
     fn solve_impl(
         &self,
         robot: &Robot,
@@ -152,12 +149,13 @@ pub(crate) trait ClosedForm {
         flange: &Frame,
         q_ref: Option<&Joints>,
         approx: bool,
-    ) -> ClosedFormOutput;
+    ) -> LaneCandidates;
 }
 
-/// Runs `solver.solve_impl`, compiled for AVX2 on x86-64 CPUs that have it (the
-/// lane-wise checks and atan2 vectorise 4-wide; no FMA contraction, so results are
-/// the same on every CPU), else the portable build.
+/// Solves one pose with `solver` and finishes it into `out` ([`finish_lanes`]),
+/// compiled for AVX2 on x86-64 CPUs that have it (the lane-wise checks, atan2, wrap
+/// and limit tests vectorise 4-wide; no FMA contraction, so results are the same on
+/// every CPU), else the portable build. Returns the pose's status.
 #[inline]
 pub(crate) fn solve_dispatch<S: ClosedForm>(
     solver: &S,
@@ -165,16 +163,17 @@ pub(crate) fn solve_dispatch<S: ClosedForm>(
     target: &Frame,
     flange: &Frame,
     q_ref: Option<&Joints>,
-    approx: bool,
-) -> ClosedFormOutput {
+    opts: &IkOptions,
+    out: SlotsMut<'_>,
+) -> Status {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         #[allow(unsafe_code)]
         // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
         // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { solve_avx2(solver, robot, target, flange, q_ref, approx) };
+        return unsafe { solve_avx2(solver, robot, target, flange, q_ref, opts, out) };
     }
-    solver.solve_impl(robot, target, flange, q_ref, approx)
+    solve_and_finish(solver, robot, target, flange, q_ref, opts, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -185,9 +184,24 @@ fn solve_avx2<S: ClosedForm>(
     target: &Frame,
     flange: &Frame,
     q_ref: Option<&Joints>,
-    approx: bool,
-) -> ClosedFormOutput {
-    solver.solve_impl(robot, target, flange, q_ref, approx)
+    opts: &IkOptions,
+    out: SlotsMut<'_>,
+) -> Status {
+    solve_and_finish(solver, robot, target, flange, q_ref, opts, out)
+}
+
+#[inline(always)]
+fn solve_and_finish<S: ClosedForm>(
+    solver: &S,
+    robot: &Robot,
+    target: &Frame,
+    flange: &Frame,
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    out: SlotsMut<'_>,
+) -> Status {
+    let c = solver.solve_impl(robot, target, flange, q_ref, opts.approximate);
+    finish_lanes(robot, target, &c, opts, out)
 }
 
 /// Evaluates `F(θ) = p0 + p1 cos θ + q1 sin θ + p2 cos 2θ + q2 sin 2θ` and `F'(θ)`.

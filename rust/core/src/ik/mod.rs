@@ -145,6 +145,14 @@ impl Solutions {
             status,
         }
     }
+    /// All slots as a [`SlotsMut`] view.
+    pub fn slots_mut(&mut self) -> SlotsMut<'_> {
+        SlotsMut {
+            q: self.q.as_flattened_mut(),
+            residual: &mut self.residual,
+            flags: &mut self.flags,
+        }
+    }
     /// Number of valid slots.
     pub fn count(&self) -> usize {
         self.flags.iter().filter(|f| *f & flags::VALID != 0).count()
@@ -185,18 +193,33 @@ pub fn wrap(x: f64) -> f64 {
     if x > -PI && x <= PI {
         return x;
     }
-    // Round x/2π to an integer with the 1.5·2^52 trick (f64::round is a libm call on
-    // baseline x86-64); exact for |x| < 2^50.
-    const ROUNDER: f64 = 6_755_399_441_055_744.0;
-    let k = if x.abs() < 1e15 {
-        (x * (0.5 / PI) + ROUNDER) - ROUNDER
+    if x.abs() < WRAP_FAST_BELOW {
+        wrap_fast(x)
     } else {
-        (x / (2.0 * PI)).round()
-    };
-    let w = x - (2.0 * PI) * k;
-    if w <= -PI {
-        w + 2.0 * PI
-    } else if w > PI {
+        let w = x - (2.0 * PI) * (x / (2.0 * PI)).round();
+        wrap_fix(w)
+    }
+}
+
+/// [`wrap_fast`] is exact below this magnitude.
+const WRAP_FAST_BELOW: f64 = 1e15;
+
+/// [`wrap`] for `|x| < WRAP_FAST_BELOW` (NaN stays NaN), branch free so that it
+/// vectorises: equal to `wrap(x)` bit for bit there (x itself when x ∈ (−π, π]).
+#[inline(always)]
+fn wrap_fast(x: f64) -> f64 {
+    // Round x/2π to an integer with the 1.5·2^52 trick (f64::round is a libm call on
+    // baseline x86-64); exact for |x| < 2^50. k = 0 on (−π, π), so w = x there.
+    const ROUNDER: f64 = 6_755_399_441_055_744.0;
+    let k = (x * (0.5 / PI) + ROUNDER) - ROUNDER;
+    wrap_fix(x - (2.0 * PI) * k)
+}
+
+/// Moves `w ∈ [−π − ε, π + ε]` into (−π, π].
+#[inline(always)]
+fn wrap_fix(w: f64) -> f64 {
+    let w = if w <= -PI { w + 2.0 * PI } else { w };
+    if w > PI {
         w - 2.0 * PI
     } else {
         w
@@ -209,6 +232,13 @@ pub fn reachable_within(q: f64, lo: f64, hi: f64) -> bool {
     if lo == f64::NEG_INFINITY || hi == f64::INFINITY || hi - lo >= 2.0 * PI {
         return true;
     }
+    reachable_within_range(q, lo, hi)
+}
+
+/// [`reachable_within`] for a finite range `hi − lo < 2π` (a limited joint), branch
+/// free so that it vectorises across lanes.
+#[inline(always)]
+fn reachable_within_range(q: f64, lo: f64, hi: f64) -> bool {
     // The smallest equivalent ≥ lo is lo + ((q − lo) mod 2π).
     let x = (q - lo) * (0.5 / PI);
     const ROUNDER: f64 = 6_755_399_441_055_744.0;
@@ -238,28 +268,80 @@ pub fn nearest_in_limits(q: f64, lo: f64, hi: f64, near: f64) -> Option<f64> {
     best
 }
 
-/// A raw candidate of a closed-form solver: internal joint angles θ (offsets
-/// included), whether a free angle was set to a representative (a continuum of
-/// solutions), and whether it came from a clamped (unreachable) equation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Candidate {
-    /// θ_i = q_i + offset_i, radians (not wrapped).
-    pub theta: Joints,
+/// The candidates of a closed-form solver for one pose, lane = slot: internal joint
+/// angles θ (offsets included) and the solver's own FK check of each, computed from
+/// its intermediate results the same way as [`polish::residual_and_det`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LaneCandidates {
+    /// θ[j][slot], radians (offsets included, not wrapped).
+    pub theta: [[f64; 8]; 6],
+    /// The slot holds a candidate.
+    pub present: [bool; 8],
     /// A free joint (undetermined by the pose) was set to its representative.
-    pub singular: bool,
+    pub free: [bool; 8],
     /// An equation was clamped: the pose is out of reach and this is an approximation.
-    pub approximate: bool,
+    pub clamped: [bool; 8],
+    /// FK residual of each candidate, in the robot's length unit.
+    pub residual: [f64; 8],
+    /// det J̃ (position rows divided by L) of each candidate.
+    pub det: [f64; 8],
 }
 
-/// A solver's own check of a candidate: its FK residual (length unit) and the
-/// determinant of its scaled Jacobian, computed the same way as
-/// [`polish::residual_and_det`] but from the solver's intermediate results.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Check {
-    /// Residual in the robot's length unit.
-    pub residual: f64,
-    /// det J̃ (position rows divided by L).
-    pub det: f64,
+impl LaneCandidates {
+    /// No candidate in any slot.
+    pub fn none() -> Self {
+        Self {
+            theta: [[0.0; 8]; 6],
+            present: [false; 8],
+            free: [false; 8],
+            clamped: [false; 8],
+            residual: [f64::NAN; 8],
+            det: [f64::NAN; 8],
+        }
+    }
+}
+
+/// The output slots of one pose: `k` joint vectors (slot-major, `k·6` values), `k`
+/// residuals and `k` flag bytes; views into a batch's arrays or into a [`Solutions`].
+#[derive(Debug)]
+pub struct SlotsMut<'a> {
+    /// `k·6` joint values, slot-major.
+    pub q: &'a mut [f64],
+    /// `k` residuals.
+    pub residual: &'a mut [f64],
+    /// `k` [`flags`] bytes.
+    pub flags: &'a mut [u8],
+}
+
+impl SlotsMut<'_> {
+    /// Number of slots.
+    pub fn len(&self) -> usize {
+        self.residual.len()
+    }
+    /// True when there are no slots.
+    pub fn is_empty(&self) -> bool {
+        self.residual.is_empty()
+    }
+    /// Marks slot `s` empty: NaN joints and residual, flags 0.
+    #[inline(always)]
+    fn clear_slot(&mut self, s: usize) {
+        self.q[6 * s..6 * s + 6].fill(f64::NAN);
+        self.residual[s] = f64::NAN;
+        self.flags[s] = 0;
+    }
+    /// Marks every slot empty.
+    pub fn clear(&mut self) {
+        self.q.fill(f64::NAN);
+        self.residual.fill(f64::NAN);
+        self.flags.fill(0);
+    }
+    /// Copies the first `len()` slots of `sol`.
+    pub fn copy_from(&mut self, sol: &Solutions) {
+        let k = self.len();
+        self.q.copy_from_slice(&sol.q.as_flattened()[..6 * k]);
+        self.residual.copy_from_slice(&sol.residual[..k]);
+        self.flags.copy_from_slice(&sol.flags[..k]);
+    }
 }
 
 /// The flange pose `base⁻¹ · T · tool⁻¹` of a world-frame tool pose.
@@ -291,68 +373,79 @@ pub fn read_pose(row: &[f64; 16]) -> Option<Frame> {
     Some(Frame::new(r, f.pos))
 }
 
-/// Turns the raw candidates of a closed-form solver (slot-indexed) into a
-/// [`Solutions`] record: offsets removed, angles wrapped, residual measured by FK,
-/// polished where that helps, flags and status set.
-pub fn finish_candidates(
+/// Turns the lane candidates of a closed-form solver into its output slots (slot =
+/// lane; slots past 8 are emptied): offsets removed, angles wrapped, the solver's
+/// residual kept, polished where that helps (or moved to the nearest reachable
+/// configuration in approximate mode), flags set; returns the pose's status.
+///
+/// The wrap and the joint-limit test run lane-wise (they vectorise); the polish is a
+/// rare out-of-line path.
+#[inline(always)]
+pub(crate) fn finish_lanes(
     robot: &Robot,
     target: &Frame,
-    candidates: &[Option<Candidate>],
+    c: &LaneCandidates,
     opts: &IkOptions,
-) -> Solutions {
-    finish_checked(robot, target, candidates, &[], opts)
-}
-
-/// [`finish_candidates`] with the solver's own [`Check`] of each slot (`checks[slot]`;
-/// missing entries are computed by FK).
-pub fn finish_checked(
-    robot: &Robot,
-    target: &Frame,
-    candidates: &[Option<Candidate>],
-    checks: &[Option<Check>],
-    opts: &IkOptions,
-) -> Solutions {
-    let mut out = Solutions::empty(Status::Unreachable);
+    mut out: SlotsMut<'_>,
+) -> Status {
     let scale = robot.scale();
     let accept = ACCEPT * scale;
-    let mut any_valid = false;
-    let mut any_in_limits = false;
-    let mut any_singular = false;
-    let mut any_approx = false;
-    for (slot, cand) in candidates.iter().enumerate().take(MAX_SOLUTIONS) {
-        let Some(c) = cand else { continue };
-        let mut q = [0.0; 6];
-        for i in 0..6 {
-            q[i] = wrap(c.theta[i] - robot.links()[i].offset);
-        }
-        if q.iter().any(|x| !x.is_finite()) {
-            continue;
-        }
-        let (mut res, mut det) = match checks.get(slot).copied().flatten() {
-            Some(ch) => (ch.residual, ch.det),
-            None => polish::residual_and_det(robot, target, &q),
-        };
-        if c.approximate && opts.approximate && res > accept {
-            // Out of reach: move to the nearest configuration (local minimum).
-            let mut qa = q;
-            polish::least_squares(robot, target, &mut qa, 300);
-            q = qa.map(wrap);
-            (res, det) = polish::residual_and_det(robot, target, &q);
-        } else if opts.polish && res > POLISH_ABOVE * scale {
-            let mut qp = q;
-            let r2 = polish::newton(robot, target, &mut qp, 4, 1e-3 * POLISH_ABOVE * scale);
-            if r2 < res {
-                q = qp.map(wrap);
-                (res, det) = polish::residual_and_det(robot, target, &q);
+    let links = robot.links();
+    let (limited, lower, upper) = (robot.limited(), robot.lower(), robot.upper());
+    let mut q = [[0.0; 8]; 6];
+    let mut in_limits = [true; 8];
+    let mut finite = [true; 8];
+    for j in 0..6 {
+        let off = links[j].offset;
+        // θ from atan2 is in [−π, π], so θ − offset is below WRAP_FAST_BELOW unless
+        // the offset is huge (or θ not finite: NaN passes through either way).
+        let fast = off.abs() < 0.5 * WRAP_FAST_BELOW;
+        if fast {
+            for l in 0..8 {
+                q[j][l] = wrap_fast(c.theta[j][l] - off);
+            }
+        } else {
+            for l in 0..8 {
+                q[j][l] = wrap(c.theta[j][l] - off);
             }
         }
+        for l in 0..8 {
+            finite[l] &= q[j][l].is_finite();
+        }
+        if limited[j] {
+            let (lo, hi) = (lower[j], upper[j]);
+            for l in 0..8 {
+                in_limits[l] &= reachable_within_range(q[j][l], lo, hi);
+            }
+        }
+    }
+    let (mut any_valid, mut any_in_limits, mut any_singular, mut any_approx) =
+        (false, false, false, false);
+    for slot in 0..out.len() {
+        if slot >= 8 || !c.present[slot] || !finite[slot] {
+            out.clear_slot(slot);
+            continue;
+        }
+        let mut qs = [0.0; 6];
+        for j in 0..6 {
+            qs[j] = q[j][slot];
+        }
+        let (mut res, mut det) = (c.residual[slot], c.det[slot]);
+        let approximate = c.clamped[slot];
+        let mut inside = in_limits[slot];
+        let approx_start = approximate && opts.approximate && res > accept;
+        if approx_start || (opts.polish && res > POLISH_ABOVE * scale) {
+            (res, det) = refine(robot, target, &mut qs, (res, det), approx_start);
+            inside = within_limits(robot, &qs);
+        }
         let exact = res <= accept;
-        let approx_ok = opts.approximate && c.approximate && res <= opts.max_deviation;
+        let approx_ok = opts.approximate && approximate && res <= opts.max_deviation;
         if !exact && !approx_ok {
+            out.clear_slot(slot);
             continue;
         }
         let mut f = flags::VALID;
-        if c.singular || det.abs() < SINGULAR_DET {
+        if c.free[slot] || det.abs() < SINGULAR_DET {
             f |= flags::SINGULAR;
             any_singular = true;
         }
@@ -360,16 +453,16 @@ pub fn finish_checked(
             f |= flags::APPROXIMATE;
             any_approx = true;
         }
-        if within_limits(robot, &q) {
+        if inside {
             f |= flags::IN_LIMITS;
             any_in_limits = true;
         }
         any_valid = true;
-        out.q[slot] = q;
+        out.q[6 * slot..6 * slot + 6].copy_from_slice(&qs);
         out.residual[slot] = res;
         out.flags[slot] = f;
     }
-    out.status = if !any_valid {
+    if !any_valid {
         Status::Unreachable
     } else if any_approx {
         Status::Approximate
@@ -379,8 +472,35 @@ pub fn finish_checked(
         Status::Singular
     } else {
         Status::Ok
-    };
-    out
+    }
+}
+
+/// The rare path of [`finish_lanes`]: an approximate candidate of an unreachable
+/// pose moves to the nearest configuration (a local minimum, `approx_start`);
+/// otherwise Newton polishes `q`, kept when it lowers the residual. Returns the
+/// residual and det J̃ of the final `q` (the given ones when `q` is unchanged).
+#[cold]
+#[inline(never)]
+fn refine(
+    robot: &Robot,
+    target: &Frame,
+    q: &mut Joints,
+    (res, det): (f64, f64),
+    approx_start: bool,
+) -> (f64, f64) {
+    if approx_start {
+        polish::least_squares(robot, target, q, 300);
+        *q = q.map(wrap);
+        return polish::residual_and_det(robot, target, q);
+    }
+    let scale = robot.scale();
+    let mut qp = *q;
+    let r2 = polish::newton(robot, target, &mut qp, 4, 1e-3 * POLISH_ABOVE * scale);
+    if r2 < res {
+        *q = qp.map(wrap);
+        return polish::residual_and_det(robot, target, q);
+    }
+    (res, det)
 }
 
 /// A solver resolved for one robot (checked once per batch).
@@ -449,10 +569,26 @@ impl<'a> Solver<'a> {
         q_ref: Option<&Joints>,
         opts: &IkOptions,
     ) -> Solutions {
+        let mut sol = Solutions::empty(Status::Unreachable);
+        sol.status = self.solve_row_into(robot, row, q_ref, opts, sol.slots_mut());
+        sol
+    }
+
+    /// [`Solver::solve_row`] written straight into `out` (every slot is written);
+    /// returns the pose's status.
+    pub fn solve_row_into(
+        &self,
+        robot: &Robot,
+        row: &[f64; 16],
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+        mut out: SlotsMut<'_>,
+    ) -> Status {
         let Some(target) = read_pose(row) else {
-            return Solutions::empty(Status::Invalid);
+            out.clear();
+            return Status::Invalid;
         };
-        self.solve(robot, &target, q_ref, opts)
+        self.solve_into(robot, &target, q_ref, opts, out)
     }
 
     /// All solutions of one world pose of the tool.
@@ -463,17 +599,34 @@ impl<'a> Solver<'a> {
         q_ref: Option<&Joints>,
         opts: &IkOptions,
     ) -> Solutions {
+        let mut sol = Solutions::empty(Status::Unreachable);
+        sol.status = self.solve_into(robot, target, q_ref, opts, sol.slots_mut());
+        sol
+    }
+
+    /// [`Solver::solve`] written straight into `out` (every slot is written); returns
+    /// the pose's status.
+    pub fn solve_into(
+        &self,
+        robot: &Robot,
+        target: &Frame,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+        mut out: SlotsMut<'_>,
+    ) -> Status {
         let flange = flange_target(robot, target);
         match self {
             Solver::Spherical(arm) => {
-                let (cands, checks) = arm.solve(robot, target, &flange, q_ref, opts.approximate);
-                finish_checked(robot, target, &cands, &checks, opts)
+                angles::solve_dispatch(*arm, robot, target, &flange, q_ref, opts, out)
             }
             Solver::Parallel(arm) => {
-                let (cands, checks) = arm.solve(robot, target, &flange, q_ref, opts.approximate);
-                finish_checked(robot, target, &cands, &checks, opts)
+                angles::solve_dispatch(*arm, robot, target, &flange, q_ref, opts, out)
             }
-            Solver::General(_) => general::solve(robot, target, opts),
+            Solver::General(_) => {
+                let sol = general::solve(robot, target, opts);
+                out.copy_from(&sol);
+                sol.status
+            }
         }
     }
 }
@@ -502,6 +655,22 @@ mod tests {
             let w = wrap(k as f64 * 0.37);
             assert!(w > -PI && w <= PI);
         }
+    }
+
+    #[test]
+    fn fast_wrap_equals_wrap_bit_for_bit() {
+        let mut xs = vec![PI, -PI, 3.0 * PI, -3.0 * PI, 0.0, -0.0, 1e14, -1e14 + 0.3];
+        for k in -40..40 {
+            let t = f64::from(k) * PI;
+            xs.extend([t, t.next_up(), t.next_down(), t + 0.5, f64::from(k) * 0.77]);
+        }
+        for x in xs {
+            assert_eq!(wrap_fast(x).to_bits(), wrap(x).to_bits(), "x = {x:e}");
+            let w = wrap_fast(x);
+            assert!(w > -PI && w <= PI, "{x:e} -> {w:e}");
+        }
+        assert!(wrap_fast(f64::NAN).is_nan());
+        assert!((wrap(1e300).abs() <= PI) && wrap(f64::INFINITY).is_nan());
     }
 
     #[test]

@@ -76,12 +76,9 @@
 //! the `a5 ≠ 0` quartic without real roots, the θ1 where `|X² + Y² − 1|` is locally
 //! smallest stand in for the roots (θ5 from the direction of `(X, Y)`).
 
-use super::angles::{
-    solve_dispatch, trig_quadratic_roots, trig_solve, ClosedForm, ClosedFormOutput, Cs, FREE_TOL,
-    REACH_TOL,
-};
+use super::angles::{trig_quadratic_roots, trig_solve, ClosedForm, Cs, FREE_TOL, REACH_TOL};
 use super::lanes::{self, sub3, triple, L8};
-use super::{Candidate, Check};
+use super::LaneCandidates;
 use crate::frame::Frame;
 use crate::robot::{Joints, Link, Robot};
 use crate::trig;
@@ -262,24 +259,6 @@ impl ParallelArm {
         }
         out
     }
-
-    /// All candidates for the world pose `target` (`flange` = base and tool removed),
-    /// by slot, each with its FK residual and scaled Jacobian determinant. `q_ref`
-    /// supplies representatives on continua (else the joint zeros).
-    ///
-    /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (the lane-wise
-    /// checks and atan2 vectorise; no FMA contraction, so results are the same on
-    /// every CPU).
-    pub fn solve(
-        &self,
-        robot: &Robot,
-        target: &Frame,
-        flange: &Frame,
-        q_ref: Option<&Joints>,
-        approx: bool,
-    ) -> ([Option<Candidate>; 8], [Option<Check>; 8]) {
-        solve_dispatch(self, robot, target, flange, q_ref, approx)
-    }
 }
 
 /// FK residuals and scaled Jacobian determinants of 8 candidates (lane = slot).
@@ -296,15 +275,11 @@ fn check_lanes(
     sth: &[L8; 6],
     target: &Frame,
     c3: f64,
-    present: &[bool; 8],
-) -> [Check; 8] {
+    out: &mut LaneCandidates,
+) {
     let ch = lanes::chain(robot, links, cth, sth);
-    let res = lanes::residuals(robot, &ch, target, present);
+    out.residual = lanes::residuals(robot, &ch, target, &out.present);
     let inv_l = 1.0 / robot.scale();
-    let mut out = [Check {
-        residual: 0.0,
-        det: 0.0,
-    }; 8];
     for l in 0..8 {
         let n = ch.axis(1, l);
         let (o1, o2, o3, o4) = (
@@ -317,12 +292,8 @@ fn check_lanes(
         let (z0, z4, z5) = (ch.axis(0, l), ch.axis(4, l), ch.axis(5, l));
         let a0 = triple(&n, &z0, &sub3(&o4, &ch.point(0, l))) * inv_l;
         let a5 = triple(&n, &z5, &sub3(&o4, &ch.point(5, l))) * inv_l;
-        out[l] = Check {
-            residual: res[l],
-            det: c3 * planar * (a0 * triple(&n, &z4, &z5) + a5 * triple(&n, &z0, &z4)),
-        };
+        out.det[l] = c3 * planar * (a0 * triple(&n, &z4, &z5) + a5 * triple(&n, &z0, &z4));
     }
-    out
 }
 
 impl ClosedForm for ParallelArm {
@@ -335,9 +306,8 @@ impl ClosedForm for ParallelArm {
         flange: &Frame,
         q_ref: Option<&Joints>,
         approx: bool,
-    ) -> ClosedFormOutput {
-        let mut cands = [None; 8];
-        let mut checks = [None; 8];
+    ) -> LaneCandidates {
+        let mut out = LaneCandidates::none();
         let (ca, sa, a, d) = (&self.ca, &self.sa, &self.a, &self.d);
         let (c2, c23, l) = (self.c2, self.c23, self.scale);
         let mut fb = self.fb_zero;
@@ -364,8 +334,6 @@ impl ClosedForm for ParallelArm {
         // Every slot's (cos, sin) pairs, structure of arrays: cth[j][slot].
         let mut cth = [[1.0; 8]; 6];
         let mut sth = [[0.0; 8]; 6];
-        let mut present = [false; 8];
-        let mut flags = [(false, false); 8];
         for (ip, pair) in pairs.iter().enumerate() {
             let Some(pr) = pair else { continue };
             let (t1, t5) = (pr.t1, pr.t5);
@@ -434,14 +402,15 @@ impl ClosedForm for ParallelArm {
                     cth[j][slot] = t.c;
                     sth[j][slot] = t.s;
                 }
-                present[slot] = true;
-                flags[slot] = (pr.free || wrist_free || free2, pr.clamped || clamp3);
+                out.present[slot] = true;
+                out.free[slot] = pr.free || wrist_free || free2;
+                out.clamped[slot] = pr.clamped || clamp3;
             }
         }
-        if !present.iter().any(|p| *p) {
-            return (cands, checks);
+        if !out.present.iter().any(|p| *p) {
+            return out;
         }
-        let lanes = check_lanes(robot, &self.links, &cth, &sth, target, self.c3, &present);
+        check_lanes(robot, &self.links, &cth, &sth, target, self.c3, &mut out);
         // All angles in one lane-wise atan2 (joint-major: lane 8·j + slot).
         let mut ys = [0.0; 48];
         let mut xs = [1.0; 48];
@@ -450,17 +419,10 @@ impl ClosedForm for ParallelArm {
             xs[8 * j..8 * j + 8].copy_from_slice(&cth[j]);
         }
         let angles = trig::atan2_lanes(&ys, &xs);
-        for slot in 0..8 {
-            if present[slot] {
-                cands[slot] = Some(Candidate {
-                    theta: [0, 1, 2, 3, 4, 5].map(|j| angles[8 * j + slot]),
-                    singular: flags[slot].0,
-                    approximate: flags[slot].1,
-                });
-                checks[slot] = Some(lanes[slot]);
-            }
+        for j in 0..6 {
+            out.theta[j].copy_from_slice(&angles[8 * j..8 * j + 8]);
         }
-        (cands, checks)
+        out
     }
 }
 
@@ -552,20 +514,21 @@ mod tests {
                     }
                 }
                 let target = forward(&robot, &qs[0]);
-                let checks = check_lanes(&robot, &links, &cth, &sth, &target, arm.c3, &[true; 8]);
+                let mut ch = LaneCandidates::none();
+                ch.present = [true; 8];
+                check_lanes(&robot, &links, &cth, &sth, &target, arm.c3, &mut ch);
                 for l in 0..8 {
                     let (res, det) = polish::residual_and_det(&robot, &target, &qs[l]);
-                    let ch = checks[l];
                     assert!(
-                        (ch.residual - res).abs() <= 1e-12 * (1.0 + res),
+                        (ch.residual[l] - res).abs() <= 1e-12 * (1.0 + res),
                         "{} {}",
-                        ch.residual,
+                        ch.residual[l],
                         res
                     );
                     assert!(
-                        (ch.det - det).abs() <= 1e-12,
+                        (ch.det[l] - det).abs() <= 1e-12,
                         "lane {l}: det {} vs {det}",
-                        ch.det
+                        ch.det[l]
                     );
                 }
             }

@@ -45,12 +45,10 @@
 //! `det J = det[z_i × (W − o_i)]_{i=1..3} · det[z4 z5 z6]`.
 
 pub use super::angles::FREE_TOL;
-use super::angles::{
-    solve_dispatch, trig_quadratic_roots, trig_solve, ClosedForm, ClosedFormOutput, Cs, REACH_TOL,
-};
+use super::angles::{trig_quadratic_roots, trig_solve, ClosedForm, Cs, REACH_TOL};
 use super::classify::ArmCase;
 use super::lanes::{self, cross3, sub3, triple, L8};
-use super::{Candidate, Check};
+use super::LaneCandidates;
 use crate::frame::Frame;
 use crate::robot::{Joints, Link, Robot};
 use crate::trig;
@@ -59,14 +57,6 @@ use nalgebra::{Matrix3, Vector3};
 /// One solution of the position part.
 #[derive(Debug, Clone, Copy)]
 struct ArmSolution {
-    th: [Cs; 3],
-    free: bool,
-    clamped: bool,
-}
-
-/// One wrist solution (θ4, θ5, θ6).
-#[derive(Debug, Clone, Copy)]
-struct WristSolution {
     th: [Cs; 3],
     free: bool,
     clamped: bool,
@@ -332,71 +322,102 @@ impl SphericalArm {
         trig_quadratic_roots(&p, self.scale * self.scale)
     }
 
-    /// The two wrist solutions of `M = RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5) RotZ(θ6)`,
-    /// flip bit b3 = 0 first (θ5 = +acos).
-    fn wrist(&self, m: &Matrix3<f64>, fb: &[Cs; 6], approx: bool) -> [Option<WristSolution>; 2] {
+    /// The wrist solutions of `M = RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5) RotZ(θ6)` of
+    /// the four arm solutions at once (lane = arm slot, `m[i][j][lane]` = M_ij), into
+    /// the slots `2·arm + b3` of `out` (θ4–θ6 pairs; flip b3 = 0 first: θ5 = +acos).
+    /// Lanes whose wrist is on a continuum (θ5 = 0 or π: θ4 set to its
+    /// representative) get θ6 from the rest of the rotation, one by one.
+    #[inline(always)]
+    fn wrists(&self, m: &M4, arm_ok: &[bool; 4], fb: &[Cs; 6], approx: bool, out: &mut Slots8) {
         let (ca4, sa4, ca5, sa5) = (self.ca[4], self.sa[4], self.ca[5], self.sa[5]);
-        let mut c5 = (ca4 * ca5 - m[(2, 2)]) / (sa4 * sa5);
-        let mut clamped = false;
-        if c5.abs() > 1.0 + REACH_TOL {
-            if !approx {
-                return [None, None];
+        let mut c5 = [0.0; 4];
+        let mut s5abs = [0.0; 4];
+        let mut clamped = [false; 4];
+        for l in 0..4 {
+            let c = (ca4 * ca5 - m[2][2][l]) / (sa4 * sa5);
+            clamped[l] = c.abs() > 1.0 + REACH_TOL;
+            let c = c.clamp(-1.0, 1.0);
+            c5[l] = c;
+            s5abs[l] = ((1.0 - c) * (1.0 + c)).sqrt();
+        }
+        for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
+            let mut th4 = [Cs { c: 1.0, s: 0.0 }; 4];
+            let mut th6 = [Cs { c: 1.0, s: 0.0 }; 4];
+            let mut ok4 = [false; 4];
+            let mut ok6 = [false; 4];
+            for l in 0..4 {
+                let (c, s5) = (c5[l], sign * s5abs[l]);
+                // z6 seen before θ4 is v = RotX(α4) RotZ(θ5) RotX(α5) e_z; in M it is
+                // M e_z: θ4 turns v_xy onto M's third column.
+                let vx = sa5 * s5;
+                let vy = -ca4 * sa5 * c - sa4 * ca5;
+                (th4[l], ok4[l]) = between_lane(vx, vy, m[0][2][l], m[1][2][l], FREE_TOL);
+                // θ6: the third row of M is (w1 c6 + w2 s6, −w1 s6 + w2 c6, ·) = R(−θ6)·w
+                // with w = (sα4 s5, sα4 c5 cα5 + cα4 sα5), so θ6 turns that row onto w.
+                let w1 = sa4 * s5;
+                let w2 = sa4 * c * ca5 + ca4 * sa5;
+                (th6[l], ok6[l]) = between_lane(m[2][0][l], m[2][1][l], w1, w2, FREE_TOL);
             }
-            clamped = true;
-        }
-        c5 = c5.clamp(-1.0, 1.0);
-        let s5abs = ((1.0 - c5) * (1.0 + c5)).sqrt();
-        let mut out = [None, None];
-        for (b3, s5) in [s5abs, -s5abs].iter().enumerate() {
-            let th5 = Cs { c: c5, s: *s5 };
-            // z6 seen before θ4 is v = RotX(α4) RotZ(θ5) RotX(α5) e_z; in M it is M e_z:
-            // θ4 turns v_xy onto M's third column.
-            let vx = sa5 * s5;
-            let vy = -ca4 * sa5 * c5 - sa4 * ca5;
-            let (th4, free) = match Cs::between(vx, vy, m[(0, 2)], m[(1, 2)], FREE_TOL) {
-                Some(t) => (t, false),
-                None => (fb[3], true),
-            };
-            // θ6: the third row of M is (w1 c6 + w2 s6, −w1 s6 + w2 c6, ·) = R(−θ6)·w
-            // with w = (sα4 s5, sα4 c5 cα5 + cα4 sα5), so θ6 turns that row onto w. On a
-            // continuum (w ≈ 0) take θ6 from the rest of the rotation,
-            // N = (RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5))ᵀ M = RotZ(θ6).
-            let w1 = sa4 * s5;
-            let w2 = sa4 * c5 * ca5 + ca4 * sa5;
-            let th6 = match Cs::between(m[(2, 0)], m[(2, 1)], w1, w2, FREE_TOL) {
-                Some(t) if !free => t,
-                _ => {
-                    let pre = rot_z(th4) * rot_x(ca4, sa4) * rot_z(th5) * rot_x(ca5, sa5);
-                    let n = pre.transpose() * m;
-                    Cs::between(1.0, 0.0, n[(0, 0)], n[(1, 0)], 0.0).unwrap_or(fb[5])
+            for l in 0..4 {
+                if !arm_ok[l] || (clamped[l] && !approx) {
+                    continue;
                 }
-            };
-            out[b3] = Some(WristSolution {
-                th: [th4, th5, th6],
-                free,
-                clamped,
-            });
+                let th5 = Cs {
+                    c: c5[l],
+                    s: sign * s5abs[l],
+                };
+                let free = !ok4[l];
+                let t4 = if free { fb[3] } else { th4[l] };
+                let t6 = if free || !ok6[l] {
+                    // On a continuum (w ≈ 0) θ6 comes from the rest of the rotation,
+                    // N = (RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5))ᵀ M = RotZ(θ6).
+                    let ml = Matrix3::from_fn(|i, j| m[i][j][l]);
+                    let pre = rot_z(t4) * rot_x(ca4, sa4) * rot_z(th5) * rot_x(ca5, sa5);
+                    let n = pre.transpose() * ml;
+                    Cs::between(1.0, 0.0, n[(0, 0)], n[(1, 0)], 0.0).unwrap_or(fb[5])
+                } else {
+                    th6[l]
+                };
+                let slot = 2 * l + b3;
+                for (j, t) in [(3, t4), (4, th5), (5, t6)] {
+                    out.cth[j][slot] = t.c;
+                    out.sth[j][slot] = t.s;
+                }
+                out.present[slot] = true;
+                out.free[slot] |= free;
+                out.clamped[slot] |= clamped[l];
+            }
         }
-        out
     }
+}
 
-    /// All candidates for the world pose `target` (row of the batch), by slot, each with
-    /// its FK residual and Jacobian determinant. `q_ref` supplies representatives on
-    /// continua (else the joint zeros).
-    ///
-    /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (the lane-wise
-    /// checks and atan2 vectorise 4-wide; no FMA contraction, so results are the same
-    /// on every CPU).
-    pub fn solve(
-        &self,
-        robot: &Robot,
-        target: &Frame,
-        flange: &Frame,
-        q_ref: Option<&Joints>,
-        approx: bool,
-    ) -> ([Option<Candidate>; 8], [Option<Check>; 8]) {
-        solve_dispatch(self, robot, target, flange, q_ref, approx)
-    }
+/// The rotations of the four arm solutions, `m[i][j][lane]`.
+type M4 = [[[f64; 4]; 3]; 3];
+
+/// Per-slot (cos, sin) of every joint and the slot flags, while a pose is solved.
+struct Slots8 {
+    cth: [L8; 6],
+    sth: [L8; 6],
+    present: [bool; 8],
+    free: [bool; 8],
+    clamped: [bool; 8],
+}
+
+/// [`Cs::between`] without the branch: the pair (meaningless when not ok) and
+/// whether both directions are longer than `tol`.
+#[inline(always)]
+fn between_lane(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> (Cs, bool) {
+    let na = (ax * ax + ay * ay).sqrt();
+    let nb = (bx * bx + by * by).sqrt();
+    let ok = na > tol && nb > tol;
+    let k = 1.0 / (na * nb);
+    (
+        Cs {
+            c: (ax * bx + ay * by) * k,
+            s: (ax * by - ay * bx) * k,
+        },
+        ok,
+    )
 }
 
 /// FK residuals and scaled Jacobian determinants of 8 candidates (lane = slot).
@@ -411,15 +432,11 @@ fn check_lanes(
     cth: &[L8; 6],
     sth: &[L8; 6],
     target: &Frame,
-    present: &[bool; 8],
-) -> [Check; 8] {
+    out: &mut LaneCandidates,
+) {
     let ch = lanes::chain(robot, links, cth, sth);
-    let res = lanes::residuals(robot, &ch, target, present);
+    out.residual = lanes::residuals(robot, &ch, target, &out.present);
     let inv_l = 1.0 / robot.scale();
-    let mut out = [Check {
-        residual: 0.0,
-        det: 0.0,
-    }; 8];
     for l in 0..8 {
         let w = ch.point(3, l);
         let col = |j: usize| {
@@ -428,12 +445,8 @@ fn check_lanes(
         };
         let det_arm = triple(&col(0), &col(1), &col(2));
         let det_wrist = triple(&ch.axis(3, l), &ch.axis(4, l), &ch.axis(5, l));
-        out[l] = Check {
-            residual: res[l],
-            det: det_arm * det_wrist,
-        };
+        out.det[l] = det_arm * det_wrist;
     }
-    out
 }
 
 #[inline(always)]
@@ -446,8 +459,36 @@ fn rot_z(t: Cs) -> Matrix3<f64> {
     Matrix3::new(t.c, -t.s, 0.0, t.s, t.c, 0.0, 0.0, 0.0, 1.0)
 }
 
+/// `R · RotX(α)` for four rotations (lane = arm slot), R by columns `r[col][row]`,
+/// `(c, s) = (cos α, sin α)`: a sparse update of columns 1 and 2.
+#[inline(always)]
+fn times_rot_x(r: &mut [[[f64; 4]; 3]; 3], c: f64, s: f64) {
+    for i in 0..3 {
+        for l in 0..4 {
+            let (c1, c2) = (r[1][i][l], r[2][i][l]);
+            r[1][i][l] = c1 * c + c2 * s;
+            r[2][i][l] = c2 * c - c1 * s;
+        }
+    }
+}
+
+/// `R · RotZ(θ)` for four rotations and angles (`(c, s)` per lane): columns 0 and 1.
+#[inline(always)]
+fn times_rot_z(r: &mut [[[f64; 4]; 3]; 3], c: &[f64; 4], s: &[f64; 4]) {
+    for i in 0..3 {
+        for l in 0..4 {
+            let (c0, c1) = (r[0][i][l], r[1][i][l]);
+            r[0][i][l] = c0 * c[l] + c1 * s[l];
+            r[1][i][l] = c1 * c[l] - c0 * s[l];
+        }
+    }
+}
+
 impl ClosedForm for SphericalArm {
-    /// See [`SphericalArm::solve`].
+    /// All candidates for the world pose `target`, lane = slot, each with its FK
+    /// residual and Jacobian determinant; `q_ref` supplies representatives on
+    /// continua (else the joint zeros). Compiled for AVX2 where the CPU has it (see
+    /// `angles::solve_dispatch`).
     #[inline(always)]
     fn solve_impl(
         &self,
@@ -456,9 +497,8 @@ impl ClosedForm for SphericalArm {
         flange: &Frame,
         q_ref: Option<&Joints>,
         approx: bool,
-    ) -> ClosedFormOutput {
-        let mut cands = [None; 8];
-        let mut checks = [None; 8];
+    ) -> LaneCandidates {
+        let mut out = LaneCandidates::none();
         // Representatives for free joints: the reference, or q = 0.
         let mut fb = self.fb_zero;
         if let Some(r) = q_ref {
@@ -466,8 +506,6 @@ impl ClosedForm for SphericalArm {
                 fb[i] = Cs::of(r[i] + self.offset[i]);
             }
         }
-        // World rotation of the flange: the chain below works in the world frame.
-        let rot_w = robot.base().rot * flange.rot;
         let w = flange.pos - flange.rot.column(2) * self.d[5];
         // r = RotX(α0)ᵀ W − a0 e_x.
         let r = Vector3::new(
@@ -476,43 +514,67 @@ impl ClosedForm for SphericalArm {
             -self.sa[0] * w.y + self.ca[0] * w.z,
         );
         let arms = self.arm(&r, &fb, approx);
-        // Every slot's (cos, sin) pairs, structure of arrays: cs[j][slot].
-        let mut cth = [[1.0; 8]; 6];
-        let mut sth = [[0.0; 8]; 6];
-        let mut present = [false; 8];
-        let mut flags = [(false, false); 8];
-        let base_rot = robot.base().rot;
-        for (arm_slot, arm) in arms.iter().enumerate() {
+        // The arm angles by lane (= arm slot); absent arms compute with θ = 0.
+        let mut tc = [[1.0; 4]; 3];
+        let mut ts = [[0.0; 4]; 3];
+        let mut arm_ok = [false; 4];
+        let mut slots = Slots8 {
+            cth: [[1.0; 8]; 6],
+            sth: [[0.0; 8]; 6],
+            present: [false; 8],
+            free: [false; 8],
+            clamped: [false; 8],
+        };
+        for (k, arm) in arms.iter().enumerate() {
             let Some(arm) = arm else { continue };
-            // World rotation of frame 3, then M = (R3 RotX(α3))ᵀ R_world.
-            let mut r3 = base_rot;
+            arm_ok[k] = true;
             for i in 0..3 {
-                r3 = r3 * rot_x(self.ca[i], self.sa[i]) * rot_z(arm.th[i]);
-            }
-            let m = (r3 * rot_x(self.ca[3], self.sa[3])).transpose() * rot_w;
-            for (b3, wrist) in self.wrist(&m, &fb, approx).iter().enumerate() {
-                let Some(wrist) = wrist else { continue };
-                let slot = 2 * arm_slot + b3;
-                let th = [
-                    arm.th[0],
-                    arm.th[1],
-                    arm.th[2],
-                    wrist.th[0],
-                    wrist.th[1],
-                    wrist.th[2],
-                ];
-                for j in 0..6 {
-                    cth[j][slot] = th[j].c;
-                    sth[j][slot] = th[j].s;
+                (tc[i][k], ts[i][k]) = (arm.th[i].c, arm.th[i].s);
+                for b3 in 0..2 {
+                    slots.cth[i][2 * k + b3] = arm.th[i].c;
+                    slots.sth[i][2 * k + b3] = arm.th[i].s;
                 }
-                present[slot] = true;
-                flags[slot] = (arm.free || wrist.free, arm.clamped || wrist.clamped);
+            }
+            for b3 in 0..2 {
+                slots.free[2 * k + b3] = arm.free;
+                slots.clamped[2 * k + b3] = arm.clamped;
             }
         }
-        if !present.iter().any(|p| *p) {
-            return (cands, checks);
+        // Rotation of frame 3 (base removed) of each arm solution, by columns, the
+        // rotations applied as sparse column updates; then M = (R03 RotX(α3))ᵀ R_flange.
+        let (ca, sa) = (&self.ca, &self.sa);
+        let mut r3 = [
+            [[1.0; 4], [0.0; 4], [0.0; 4]],
+            [[0.0; 4], [ca[0]; 4], [sa[0]; 4]],
+            [[0.0; 4], [-sa[0]; 4], [ca[0]; 4]],
+        ];
+        for i in 0..3 {
+            if i > 0 {
+                times_rot_x(&mut r3, ca[i], sa[i]);
+            }
+            times_rot_z(&mut r3, &tc[i], &ts[i]);
         }
-        let lanes = check_lanes(robot, &self.links, &cth, &sth, target, &present);
+        times_rot_x(&mut r3, ca[3], sa[3]);
+        let fr = &flange.rot;
+        let mut m: M4 = [[[0.0; 4]; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                for l in 0..4 {
+                    m[i][j][l] = r3[i][0][l] * fr[(0, j)]
+                        + r3[i][1][l] * fr[(1, j)]
+                        + r3[i][2][l] * fr[(2, j)];
+                }
+            }
+        }
+        self.wrists(&m, &arm_ok, &fb, approx, &mut slots);
+        let (cth, sth) = (&slots.cth, &slots.sth);
+        out.present = slots.present;
+        out.free = slots.free;
+        out.clamped = slots.clamped;
+        if !out.present.iter().any(|p| *p) {
+            return out;
+        }
+        check_lanes(robot, &self.links, cth, sth, target, &mut out);
         // All angles in one lane-wise atan2 (joint-major: lane 8·j + slot).
         let mut ys = [0.0; 48];
         let mut xs = [1.0; 48];
@@ -521,16 +583,9 @@ impl ClosedForm for SphericalArm {
             xs[8 * j..8 * j + 8].copy_from_slice(&cth[j]);
         }
         let angles = trig::atan2_lanes(&ys, &xs);
-        for slot in 0..8 {
-            if present[slot] {
-                cands[slot] = Some(Candidate {
-                    theta: [0, 1, 2, 3, 4, 5].map(|j| angles[8 * j + slot]),
-                    singular: flags[slot].0,
-                    approximate: flags[slot].1,
-                });
-                checks[slot] = Some(lanes[slot]);
-            }
+        for j in 0..6 {
+            out.theta[j].copy_from_slice(&angles[8 * j..8 * j + 8]);
         }
-        (cands, checks)
+        out
     }
 }
