@@ -575,17 +575,37 @@ impl ClosedForm for SphericalArm {
             return out;
         }
         check_lanes(robot, &self.links, cth, sth, target, &mut out);
-        // All angles in one lane-wise atan2 (joint-major: lane 8·j + slot).
-        let mut ys = [0.0; 48];
-        let mut xs = [1.0; 48];
-        for j in 0..6 {
-            ys[8 * j..8 * j + 8].copy_from_slice(&sth[j]);
-            xs[8 * j..8 * j + 8].copy_from_slice(&cth[j]);
+        // The angles in one lane-wise atan2 of the 32 distinct pairs: the two wrist
+        // flips of an arm solution share θ1–θ3, and their θ5 differ in sign only
+        // (sin θ5 = ±√(1 − c5²); atan2 is odd in y, exactly).
+        let mut ys = [0.0; 32];
+        let mut xs = [1.0; 32];
+        for i in 0..3 {
+            ys[4 * i..4 * i + 4].copy_from_slice(&ts[i]);
+            xs[4 * i..4 * i + 4].copy_from_slice(&tc[i]);
         }
+        for k in 0..4 {
+            ys[12 + k] = sth[4][2 * k];
+            xs[12 + k] = cth[4][2 * k];
+        }
+        ys[16..24].copy_from_slice(&sth[3]);
+        xs[16..24].copy_from_slice(&cth[3]);
+        ys[24..32].copy_from_slice(&sth[5]);
+        xs[24..32].copy_from_slice(&cth[5]);
         let angles = trig::atan2_lanes(&ys, &xs);
-        for j in 0..6 {
-            out.theta[j].copy_from_slice(&angles[8 * j..8 * j + 8]);
+        for slot in 0..8 {
+            let k = slot / 2;
+            for i in 0..3 {
+                out.theta[i][slot] = angles[4 * i + k];
+            }
+            out.theta[4][slot] = if slot % 2 == 0 {
+                angles[12 + k]
+            } else {
+                -angles[12 + k]
+            };
         }
+        out.theta[3].copy_from_slice(&angles[16..24]);
+        out.theta[5].copy_from_slice(&angles[24..32]);
         out
     }
 }
