@@ -411,17 +411,35 @@ impl ClosedForm for ParallelArm {
             return out;
         }
         check_lanes(robot, &self.links, &cth, &sth, target, self.c3, &mut out);
-        // All angles in one lane-wise atan2 (joint-major: lane 8·j + slot).
-        let mut ys = [0.0; 48];
-        let mut xs = [1.0; 48];
-        for j in 0..6 {
-            ys[8 * j..8 * j + 8].copy_from_slice(&sth[j]);
-            xs[8 * j..8 * j + 8].copy_from_slice(&cth[j]);
+        // The angles in one lane-wise atan2 of the 32 distinct pairs: the two elbow
+        // slots 2·pair + b3 share θ1, θ5 and θ6, and their θ3 differ in sign only
+        // (θ3 = ±h; atan2 is odd in y, exactly).
+        let mut ys = [0.0; 32];
+        let mut xs = [1.0; 32];
+        for (n, j) in [0, 4, 5, 2].into_iter().enumerate() {
+            for ip in 0..4 {
+                ys[4 * n + ip] = sth[j][2 * ip];
+                xs[4 * n + ip] = cth[j][2 * ip];
+            }
         }
+        ys[16..24].copy_from_slice(&sth[1]);
+        xs[16..24].copy_from_slice(&cth[1]);
+        ys[24..32].copy_from_slice(&sth[3]);
+        xs[24..32].copy_from_slice(&cth[3]);
         let angles = trig::atan2_lanes(&ys, &xs);
-        for j in 0..6 {
-            out.theta[j].copy_from_slice(&angles[8 * j..8 * j + 8]);
+        for slot in 0..8 {
+            let ip = slot / 2;
+            out.theta[0][slot] = angles[ip];
+            out.theta[4][slot] = angles[4 + ip];
+            out.theta[5][slot] = angles[8 + ip];
+            out.theta[2][slot] = if slot % 2 == 0 {
+                angles[12 + ip]
+            } else {
+                -angles[12 + ip]
+            };
         }
+        out.theta[1].copy_from_slice(&angles[16..24]);
+        out.theta[3].copy_from_slice(&angles[24..32]);
         out
     }
 }
