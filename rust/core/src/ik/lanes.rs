@@ -16,14 +16,14 @@ pub(crate) type V8 = [L8; 3];
 /// origin), and each joint's axis `z[j]` and a point `o[j]` on it (the origin of
 /// frame j+1).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct LaneChain {
+pub(crate) struct LaneChain<'a> {
     pub cols: [V8; 3],
     pub p: V8,
-    pub z: [V8; 6],
-    pub o: [V8; 6],
+    pub z: &'a [V8; 6],
+    pub o: &'a [V8; 6],
 }
 
-impl LaneChain {
+impl LaneChain<'_> {
     /// Joint `j`'s axis in lane `l`.
     #[inline(always)]
     pub fn axis(&self, j: usize, l: usize) -> [f64; 3] {
@@ -38,8 +38,17 @@ impl LaneChain {
 
 /// `base · A_1 ⋯ A_6 · tool` of 8 joint configurations given as cos/sin per joint and
 /// lane (`cth[j][lane]`), the same operations in the same order as `fk::forward`.
+/// The joint axes and points go to the caller's `z` and `o` (moving 2.3 kB of
+/// them out in a returned value cost a copy).
 #[inline(always)]
-pub(crate) fn chain(robot: &Robot, links: &[Link; 6], cth: &[L8; 6], sth: &[L8; 6]) -> LaneChain {
+pub(crate) fn chain<'a>(
+    robot: &Robot,
+    links: &[Link; 6],
+    cth: &[L8; 6],
+    sth: &[L8; 6],
+    z: &'a mut [V8; 6],
+    o: &'a mut [V8; 6],
+) -> LaneChain<'a> {
     let b = robot.base();
     let mut cols = [[[0.0; 8]; 3]; 3];
     let mut p = [[0.0; 8]; 3];
@@ -49,8 +58,6 @@ pub(crate) fn chain(robot: &Robot, links: &[Link; 6], cth: &[L8; 6], sth: &[L8; 
         }
         p[r] = [b.pos[r]; 8];
     }
-    let mut z = [[[0.0; 8]; 3]; 6];
-    let mut o = [[[0.0; 8]; 3]; 6];
     for (j, link) in links.iter().enumerate() {
         let (ca, sa, a, d) = (link.ca, link.sa, link.a, link.d);
         for r in 0..3 {
@@ -95,7 +102,12 @@ pub(crate) fn chain(robot: &Robot, links: &[Link; 6], cth: &[L8; 6], sth: &[L8; 
 /// third order (exact to rounding below 1e-6 rad); the others (rejected candidates)
 /// get the exact logarithm, computed only where `present`.
 #[inline(always)]
-pub(crate) fn residuals(robot: &Robot, ch: &LaneChain, target: &Frame, present: &[bool; 8]) -> L8 {
+pub(crate) fn residuals(
+    robot: &Robot,
+    ch: &LaneChain<'_>,
+    target: &Frame,
+    present: &[bool; 8],
+) -> L8 {
     let tr = &target.rot;
     let scale = robot.scale();
     let mut res = [0.0; 8];

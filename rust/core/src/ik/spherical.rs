@@ -434,7 +434,8 @@ fn check_lanes(
     target: &Frame,
     out: &mut LaneCandidates,
 ) {
-    let ch = lanes::chain(robot, links, cth, sth);
+    let (mut z, mut o) = ([[[0.0; 8]; 3]; 6], [[[0.0; 8]; 3]; 6]);
+    let ch = lanes::chain(robot, links, cth, sth, &mut z, &mut o);
     out.residual = lanes::residuals(robot, &ch, target, &out.present);
     let inv_l = 1.0 / robot.scale();
     for l in 0..8 {
