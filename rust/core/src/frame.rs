@@ -134,21 +134,39 @@ impl std::ops::Mul for Frame {
 /// rotation block is orthonormal with determinant +1 (each entry of `RᵀR − I` and
 /// `det R − 1` within `tol`).
 pub fn check_homogeneous(m: &[f64; 16], tol: f64) -> Option<&'static str> {
-    if m.iter().any(|x| !x.is_finite()) {
-        return Some("contains NaN or inf");
+    rigid_error(m, tol).err()
+}
+
+/// `max |RᵀR − I|` of a rigid homogeneous transform (row-major), or why the matrix is
+/// not one within `tol` (see [`check_homogeneous`]).
+#[inline]
+pub fn rigid_error(m: &[f64; 16], tol: f64) -> Result<f64, &'static str> {
+    if !m.iter().fold(true, |ok, x| ok & x.is_finite()) {
+        return Err("contains NaN or inf");
     }
     if m[12].abs() > tol || m[13].abs() > tol || m[14].abs() > tol || (m[15] - 1.0).abs() > tol {
-        return Some("bottom row is not [0, 0, 0, 1]");
+        return Err("bottom row is not [0, 0, 0, 1]");
     }
-    let f = Frame::from_row_major(m);
-    let e = f.rot.transpose() * f.rot - Matrix3::identity();
-    if e.iter().any(|x| x.abs() > tol) {
-        return Some("rotation block is not orthonormal");
+    // Columns of R: c_k = (m[k], m[4 + k], m[8 + k]).
+    let col = |k: usize| [m[k], m[4 + k], m[8 + k]];
+    let (c0, c1, c2) = (col(0), col(1), col(2));
+    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let err = (dot(&c0, &c0) - 1.0)
+        .abs()
+        .max((dot(&c1, &c1) - 1.0).abs())
+        .max((dot(&c2, &c2) - 1.0).abs())
+        .max(dot(&c0, &c1).abs())
+        .max(dot(&c0, &c2).abs())
+        .max(dot(&c1, &c2).abs());
+    if err > tol {
+        return Err("rotation block is not orthonormal");
     }
-    if (f.rot.determinant() - 1.0).abs() > tol {
-        return Some("rotation block has determinant -1 (a reflection)");
+    let det = c0[0] * (c1[1] * c2[2] - c1[2] * c2[1]) - c0[1] * (c1[0] * c2[2] - c1[2] * c2[0])
+        + c0[2] * (c1[0] * c2[1] - c1[1] * c2[0]);
+    if (det - 1.0).abs() > tol {
+        return Err("rotation block has determinant -1 (a reflection)");
     }
-    None
+    Ok(err)
 }
 
 #[cfg(test)]

@@ -24,8 +24,9 @@ pub mod polish;
 pub mod spherical;
 
 use crate::error::{Error, Result};
-use crate::frame::{check_homogeneous, Frame};
+use crate::frame::{rigid_error, Frame};
 use crate::robot::{Joints, Robot};
+use nalgebra::Matrix3;
 use parallel::ParallelArm;
 use spherical::SphericalArm;
 use std::f64::consts::PI;
@@ -360,14 +361,27 @@ pub fn flange_target(robot: &Robot, target: &Frame) -> Frame {
 /// Reads one input row: `None` when it is not a finite rigid transform within
 /// [`POSE_TOLERANCE`]; otherwise the pose with its rotation re-orthonormalised.
 pub fn read_pose(row: &[f64; 16]) -> Option<Frame> {
-    if check_homogeneous(row, POSE_TOLERANCE).is_some() {
-        return None;
-    }
+    let err = rigid_error(row, POSE_TOLERANCE).ok()?;
     let f = Frame::from_row_major(row);
-    // One polar Newton step brings a 1e-6-orthonormal matrix to ~1e-12; two to eps.
+    // Polar Newton steps R ← (R + R⁻ᵀ)/2 converge quadratically (error e → ~e²/2):
+    // a 1e-6-orthonormal matrix reaches ~1e-12 in one and eps in two; one already
+    // orthonormal to rounding (e ≤ 1e-15, e.g. made by FK) is left as it is.
+    let steps = if err <= 1e-15 {
+        0
+    } else if err <= 1e-8 {
+        1
+    } else {
+        2
+    };
     let mut r = f.rot;
-    for _ in 0..2 {
-        let inv_t = r.try_inverse()?.transpose();
+    for _ in 0..steps {
+        // R⁻ᵀ = cof(R) / det R, the cofactor columns being cross products of columns.
+        let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+        let det = c0.dot(&c1.cross(&c2));
+        if det.abs() < 0.5 {
+            return None;
+        }
+        let inv_t = Matrix3::from_columns(&[c1.cross(&c2), c2.cross(&c0), c0.cross(&c1)]) / det;
         r = (r + inv_t) * 0.5;
     }
     Some(Frame::new(r, f.pos))
@@ -693,9 +707,23 @@ mod tests {
     fn read_pose_rejects_bad_rows_and_orthonormalises_good_ones() {
         let mut m = Frame::rot_z(0.3).to_row_major();
         assert!(read_pose(&m).is_some());
-        m[0] += 1e-7;
-        let f = read_pose(&m).unwrap();
-        assert!((f.rot.transpose() * f.rot - nalgebra::Matrix3::identity()).amax() < 1e-15);
+        let orth = |f: &Frame| (f.rot.transpose() * f.rot - Matrix3::identity()).amax();
+        // Errors on either side of the one-step (1e-8) and two-step bounds, and at the
+        // tolerance (1e-6): always orthonormal to rounding afterwards.
+        for e in [3e-16, 2e-15, 1e-9, 9e-9, 2e-8, 1e-7, 9e-7] {
+            let mut p = m;
+            p[0] += e * 0.5;
+            p[5] -= e * 0.3;
+            p[1] += e * 0.2;
+            let f = read_pose(&p).unwrap();
+            assert!(orth(&f) < 1e-15, "perturbation {e:e}: {:e}", orth(&f));
+            // The nearest rotation: the input moved by no more than its error.
+            let moved = (0..3)
+                .flat_map(|i| (0..3).map(move |j| (i, j)))
+                .map(|(i, j)| (f.rot[(i, j)] - p[4 * i + j]).abs())
+                .fold(0.0, f64::max);
+            assert!(moved <= 2.0 * e + 1e-16, "perturbation {e:e} moved {moved:e}");
+        }
         m[0] += 1e-3;
         assert!(read_pose(&m).is_none());
         m = Frame::IDENTITY.to_row_major();
