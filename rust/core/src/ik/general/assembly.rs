@@ -303,6 +303,7 @@ impl Reduced {
     /// `(A, B, C)` of `M(x) = A x² + B x + C` (12×12) for the shifted variable
     /// `x = tan((θ3 − γ)/2)`. Rows 0–5 hold the 6×9 block in columns 0..9, rows 6–11
     /// the same block times x4, in columns 3..12; `y[3p+q] = x4^p x5^q`, p ≤ 3.
+    #[inline(never)]
     pub fn pencil(&self, gamma: f64) -> [[[f64; 12]; 12]; 3] {
         let (sg, cg) = gamma.sin_cos();
         let [s0, sc, ss] = &self.sigma;
@@ -320,6 +321,22 @@ impl Reduced {
             }
         }
         out
+    }
+
+    /// `A` of [`Reduced::pencil`] alone (`Σ0 − Σc cos γ − Σs sin γ`, stacked): what
+    /// the choice of the shift γ needs.
+    pub fn leading(&self, gamma: f64) -> [[f64; 12]; 12] {
+        let (sg, cg) = gamma.sin_cos();
+        let [s0, sc, ss] = &self.sigma;
+        let mut m = [[0.0; 12]; 12];
+        for i in 0..6 {
+            for j in 0..9 {
+                let v = s0[(i, j)] - (sc[(i, j)] * cg + ss[(i, j)] * sg);
+                m[i][j] = v;
+                m[i + 6][j + 3] = v;
+            }
+        }
+        m
     }
 
     /// Least-squares `X12 = Q⁺ b` with `b = P(θ3) (m4 ⊗ m5)`; returns `(θ1, θ2)`.

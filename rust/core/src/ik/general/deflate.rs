@@ -27,6 +27,11 @@ pub struct Deflation {
     pub z1: [[f64; 24]; 8],
     /// Orthonormal basis of its complement: `z2[k]` is column k.
     pub z2: [[f64; 24]; 16],
+    /// `Z2` by rows: `z2t[p][k] = z2[k][p]`.
+    z2t: [[f64; 16]; 24],
+    /// `Z2topᵀ Z2bot` (arm-only part of the shifted-eig matrix, see
+    /// [`Deflation::matrix`]).
+    g: [[f64; 16]; 16],
 }
 
 /// `y ← M x` for a 12×12 row-major `M`, accumulated with sign `sg`.
@@ -111,11 +116,17 @@ impl Deflation {
         }
         let z1 = std::array::from_fn(|k| std::array::from_fn(|i| q1[(i, k)]));
         let z2 = std::array::from_fn(|k| std::array::from_fn(|i| eig.eigenvectors[(i, order[k])]));
-        Some(Self { z1, z2 })
+        let z2: [[f64; 24]; 16] = z2;
+        let z2t = std::array::from_fn(|p| std::array::from_fn(|k| z2[k][p]));
+        let g = std::array::from_fn(|i| {
+            std::array::from_fn(|k| (0..12).map(|p| z2[i][p] * z2[k][12 + p]).sum())
+        });
+        Some(Self { z1, z2, z2t, g })
     }
 
     /// The deflated 16×16 pencil `(Q2ᵀ L0 Z2, Q2ᵀ L1 Z2)` of the companion pencil
     /// `L0 = [[0, I], [−C, −B]]`, `L1 = [[I, 0], [0, A]]` of `A x² + B x + C`.
+    #[inline(never)]
     pub fn pencil(
         &self,
         a: &Square<12>,
@@ -184,22 +195,29 @@ impl Deflation {
     }
 
     /// The deflated 16×16 matrix `Z2ᵀ L1⁻¹ L0 Z2`, `L1⁻¹ L0 = [[0, I], [−A⁻¹C, −A⁻¹B]]`
-    /// (`lu` factorises A).
+    /// (`lu` factorises A). With `Z2 = [Zt; Zb]` (top and bottom 12 rows) this is
+    /// `Ztᵀ Zb + Zbᵀ A⁻¹ R`, `R = −C Zt − B Zb`; `Ztᵀ Zb` is arm-only (precomputed).
+    /// Every product runs along contiguous rows of 16.
+    #[inline(never)]
     pub fn matrix(&self, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> {
-        let mut t = [[0.0; 24]; 16];
-        for k in 0..16 {
-            let z = &self.z2[k];
-            t[k][..12].copy_from_slice(&z[12..]);
-            let mut rhs = [0.0; 12];
-            mul_acc(c, &z[..12], &mut rhs, -1.0);
-            mul_acc(b, &z[12..], &mut rhs, -1.0);
-            lu.solve(&mut rhs);
-            t[k][12..].copy_from_slice(&rhs);
+        let mut r = [[0.0; 16]; 12];
+        for (ri, (ci, bi)) in r.iter_mut().zip(c.iter().zip(b)) {
+            for p in 0..12 {
+                let (cp, bp) = (ci[p], bi[p]);
+                let (zt, zb) = (&self.z2t[p], &self.z2t[12 + p]);
+                for k in 0..16 {
+                    ri[k] -= cp * zt[k] + bp * zb[k];
+                }
+            }
         }
-        let mut h = [[0.0; 16]; 16];
-        for i in 0..16 {
-            for k in 0..16 {
-                h[i][k] = self.z2[i].iter().zip(&t[k]).map(|(p, q)| p * q).sum();
+        lu.solve_rows(&mut r);
+        let mut h = self.g;
+        for (hi, zi) in h.iter_mut().zip(&self.z2) {
+            for p in 0..12 {
+                let zp = zi[12 + p];
+                for (hk, rk) in hi.iter_mut().zip(&r[p]) {
+                    *hk += zp * rk;
+                }
             }
         }
         h

@@ -13,6 +13,7 @@ pub type Square<const N: usize> = [[f64; N]; N];
 /// Balances `a` in place (Parlett–Reinsch, radix 2, so exact): row and column norms
 /// become comparable, which improves the accuracy of the computed eigenvalues of
 /// badly scaled matrices such as companion matrices.
+#[inline(never)]
 pub fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
     const RADIX: f64 = 2.0;
     let sqrdx = RADIX * RADIX;
@@ -60,6 +61,7 @@ pub fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
 
 /// Reduces the leading `n×n` block of `a` to upper Hessenberg form by Householder
 /// similarity transforms (entries below the subdiagonal are set to zero).
+#[inline(never)]
 pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
     let mut v = [0.0; N];
     for k in 0..n.saturating_sub(2) {
@@ -84,26 +86,31 @@ pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
             continue;
         }
         let tau = 2.0 / vtv;
-        // A ← H A (rows k+1..n), columns k..n.
-        for j in k..n {
-            let mut s = 0.0;
-            for i in k + 1..n {
-                s += v[i] * a[i][j];
+        // A ← H A (rows k+1..n), columns k..n: w = τ vᵀ A, then A −= v w (row by
+        // row, so both passes run along contiguous rows).
+        let mut w = [0.0; N];
+        for i in k + 1..n {
+            let vi = v[i];
+            for (wj, aij) in w[k..n].iter_mut().zip(&a[i][k..n]) {
+                *wj += vi * aij;
             }
-            s *= tau;
-            for i in k + 1..n {
-                a[i][j] -= s * v[i];
+        }
+        for wj in w[k..n].iter_mut() {
+            *wj *= tau;
+        }
+        for i in k + 1..n {
+            let vi = v[i];
+            for (aij, wj) in a[i][k..n].iter_mut().zip(&w[k..n]) {
+                *aij -= vi * wj;
             }
         }
         // A ← A H (columns k+1..n), all rows.
-        for i in 0..n {
-            let mut s = 0.0;
-            for j in k + 1..n {
-                s += a[i][j] * v[j];
-            }
-            s *= tau;
-            for j in k + 1..n {
-                a[i][j] -= s * v[j];
+        let vk = &v[k + 1..n];
+        for row in a[..n].iter_mut() {
+            let r = &mut row[k + 1..n];
+            let s = tau * r.iter().zip(vk).map(|(x, y)| x * y).sum::<f64>();
+            for (x, y) in r.iter_mut().zip(vk) {
+                *x -= s * y;
             }
         }
         a[k + 1][k] = beta;
@@ -125,6 +132,7 @@ fn sign(a: f64, b: f64) -> f64 {
 /// destroyed) by the Francis double-shift QR iteration with exceptional shifts (the
 /// EISPACK `hqr` scheme). Complex pairs come out as consecutive conjugates.
 /// Returns `false` if some eigenvalue did not converge within `30·n` sweeps in total.
+#[inline(never)]
 pub fn hqr<const N: usize>(
     a: &mut Square<N>,
     n: usize,

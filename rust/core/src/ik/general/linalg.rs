@@ -43,12 +43,14 @@ impl<const N: usize> Lu<N> {
             let d = a[k][k];
             if d != 0.0 {
                 let inv = 1.0 / d;
-                for i in k + 1..N {
-                    let f = a[i][k] * inv;
-                    a[i][k] = f;
+                let (top, bottom) = a.split_at_mut(k + 1);
+                let pivot = &top[k][k + 1..];
+                for row in bottom.iter_mut() {
+                    let f = row[k] * inv;
+                    row[k] = f;
                     if f != 0.0 {
-                        for j in k + 1..N {
-                            a[i][j] -= f * a[k][j];
+                        for (x, p) in row[k + 1..].iter_mut().zip(pivot) {
+                            *x -= f * p;
                         }
                     }
                 }
@@ -99,6 +101,37 @@ impl<const N: usize> Lu<N> {
             x[i] = s / self.lu[i][i];
         }
         *b = x;
+    }
+
+    /// Solves `A X = B` in place for the `M` columns of `x` (`N` rows of `M`): the
+    /// substitutions run along rows of `M`, so they vectorise.
+    pub fn solve_rows<const M: usize>(&self, x: &mut [[f64; M]; N]) {
+        let mut y: [[f64; M]; N] = std::array::from_fn(|i| x[self.perm[i]]);
+        for i in 0..N {
+            let (done, rest) = y.split_at_mut(i);
+            let yi = &mut rest[0];
+            for (j, yj) in done.iter().enumerate() {
+                let f = self.lu[i][j];
+                for (a, b) in yi.iter_mut().zip(yj) {
+                    *a -= f * b;
+                }
+            }
+        }
+        for i in (0..N).rev() {
+            let (head, tail) = y.split_at_mut(i + 1);
+            let yi = &mut head[i];
+            for (j, yj) in tail.iter().enumerate() {
+                let f = self.lu[i][i + 1 + j];
+                for (a, b) in yi.iter_mut().zip(yj) {
+                    *a -= f * b;
+                }
+            }
+            let d = self.lu[i][i];
+            for a in yi.iter_mut() {
+                *a /= d;
+            }
+        }
+        *x = y;
     }
 
     /// Solves `Uᵀ Lᵀ P x = b`, i.e. `Aᵀ x = b`, in place.
@@ -153,10 +186,44 @@ pub fn cond1<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
     }
 }
 
+/// Upper bound `√(κ₁ κ∞) ≥ κ₂` of the 2-norm condition number from a factorisation
+/// (N solves; `‖X‖₂ ≤ √(‖X‖₁ ‖X‖∞)` for `A` and `A⁻¹`); infinite for a singular or
+/// non-finite matrix. At least as tight as `N·κ₁` (since `κ∞ ≤ N² κ₁`).
+pub fn cond2_bound<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
+    let mut col_max: f64 = 0.0;
+    let mut row_sum = [0.0; N];
+    for j in 0..N {
+        let mut e = [0.0; N];
+        e[j] = 1.0;
+        lu.solve(&mut e);
+        let mut s = 0.0;
+        for (r, x) in row_sum.iter_mut().zip(&e) {
+            s += x.abs();
+            *r += x.abs();
+        }
+        if !s.is_finite() {
+            return f64::INFINITY;
+        }
+        col_max = col_max.max(s);
+    }
+    let row_max = row_sum.iter().fold(0.0f64, |m, x| m.max(*x));
+    let norm_inf = a
+        .iter()
+        .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let c = (norm1(a) * norm_inf * col_max * row_max).sqrt();
+    if c.is_finite() {
+        c
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Estimate of `‖A‖₁ ‖A⁻¹‖₁` from a factorisation: Hager's (Higham's LAPACK
 /// `dlacon`) estimator of `‖A⁻¹‖₁`, a lower bound that is usually within a factor
 /// of ~3, with 4–10 solves instead of N; infinite for a singular or non-finite
 /// matrix.
+#[inline(never)]
 pub fn cond1_est<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
     let mut x = [1.0 / N as f64; N];
     let mut est = 0.0f64;
@@ -197,6 +264,7 @@ pub fn cond1_est<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
 
 /// A unit null vector of a nearly singular `a` by two steps of inverse iteration
 /// (the factorisation is regularised, so an exactly singular `a` works too).
+#[inline(never)]
 pub fn null_vector<const N: usize>(a: &Square<N>) -> [f64; N] {
     let scale = norm1(a).max(f64::MIN_POSITIVE);
     let mut lu = Lu::new(*a);
@@ -248,8 +316,45 @@ mod tests {
         }
         let c = cond1(&a, &lu);
         assert!(c > 1.0 && c < 1e3, "{c}");
+        let nm = nalgebra::Matrix4::from_fn(|i, j| a[i][j]);
+        let sv = nm.singular_values();
+        let c2 = sv.max() / sv.min();
+        let cb = cond2_bound(&a, &lu);
+        assert!(
+            cb >= c2 * (1.0 - 1e-12) && cb <= 4.0 * c * (1.0 + 1e-12),
+            "{cb} vs κ₂ {c2}"
+        );
         let ce = cond1_est(&a, &lu);
         assert!(ce <= c * (1.0 + 1e-12) && ce >= c / 3.0, "{ce} vs {c}");
+    }
+
+    /// `solve_rows` against column-by-column `solve` and against `A X = B`.
+    #[test]
+    fn multi_column_solve_matches_single_solves() {
+        let a: Square<4> = [
+            [0.2, -1.0, 0.5, 3.0],
+            [0.1, 4.0, -2.0, 1.0],
+            [7.0, 0.0, 1.0, -1.0],
+            [-3.0, 2.0, 2.0, 0.5],
+        ];
+        let b: [[f64; 3]; 4] = [
+            [1.0, 0.0, -2.0],
+            [0.5, 3.0, 1.0],
+            [-1.0, 2.0, 0.25],
+            [4.0, -0.5, 0.0],
+        ];
+        let lu = Lu::new(a);
+        let mut x = b;
+        lu.solve_rows(&mut x);
+        for j in 0..3 {
+            let mut col: [f64; 4] = std::array::from_fn(|i| b[i][j]);
+            lu.solve(&mut col);
+            for i in 0..4 {
+                assert!((x[i][j] - col[i]).abs() < 1e-14);
+                let ax: f64 = (0..4).map(|k| a[i][k] * x[k][j]).sum();
+                assert!((ax - b[i][j]).abs() < 1e-13, "{ax} vs {}", b[i][j]);
+            }
+        }
     }
 
     #[test]

@@ -71,7 +71,7 @@ use crate::fk;
 use crate::frame::Frame;
 use crate::robot::{Joints, Link, Robot};
 use assembly::{Arm, Lhs, Reduced, Rhs};
-use linalg::{cond1, Lu, Square};
+use linalg::{cond2_bound, Lu, Square};
 
 /// Candidates: direct roots, closed-form seeds, twins and two fallback runs.
 pub const MAX_CANDIDATES: usize = 96;
@@ -319,8 +319,8 @@ impl Eval {
         let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]));
         let lu = Lu::new(a);
         let det = lu.determinant();
-        // σ_min/σ_max = 1/cond₂ ≥ 1/(6·cond₁) for a 6×6 matrix.
-        let weak = 1.0 / (6.0 * cond1(&a, &lu)) < TWIN_SIGMA;
+        // σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞).
+        let weak = 1.0 / cond2_bound(&a, &lu) < TWIN_SIGMA;
         Self { res, det, weak }
     }
 }
@@ -794,26 +794,28 @@ fn roots_qz(red: &Reduced, defl: Option<&deflate::Deflation>, mu_max: f64) -> Op
 /// 16×16 matrix `Z2ᵀ [[0, I], [−A⁻¹C, −A⁻¹B]] Z2` (or of the 24×24 companion matrix)
 /// by balanced Hessenberg QR.
 fn roots_eig(red: &Reduced, defl: Option<&deflate::Deflation>, mu_max: f64) -> Option<Roots> {
-    let mut best: Option<([Square<12>; 3], f64, f64, Lu<12>)> = None;
+    // Only `A` decides the shift; `B` and `C` are formed for the chosen one.
+    let mut best: Option<(f64, f64, Lu<12>)> = None;
     for &g in &SHIFTS {
-        let pen = red.pencil(g);
-        let lu = Lu::new(pen[0]);
-        let c = linalg::cond1_est(&pen[0], &lu);
+        let a = red.leading(g);
+        let lu = Lu::new(a);
+        let c = linalg::cond1_est(&a, &lu);
         let better = match &best {
             None => true,
-            Some(b) => c < b.1,
+            Some(b) => c < b.0,
         };
         if better {
-            best = Some((pen, c, g, lu));
+            best = Some((c, g, lu));
         }
         if c < COND_GOOD {
             break;
         }
     }
-    let (pencil, cond, gamma, lu) = best?;
+    let (cond, gamma, lu) = best?;
     if cond.partial_cmp(&COND_MAX) != Some(std::cmp::Ordering::Less) {
         return None;
     }
+    let pencil = red.pencil(gamma);
     let (mut wr, mut wi) = ([0.0; 24], [0.0; 24]);
     let n = if let Some(df) = defl {
         let mut h = df.matrix(&lu, &pencil[1], &pencil[2]);
@@ -974,12 +976,12 @@ pub fn sigma_ratio(robot: &Robot, q: &Joints) -> f64 {
 }
 
 /// `sigma_ratio(q) < thr`, skipping the SVD when a cheap bound decides:
-/// σ_min/σ_max = 1/cond₂ ≥ 1/(6·cond₁) for a 6×6 matrix.
+/// σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞).
 fn sigma_ratio_below(robot: &Robot, q: &Joints, thr: f64) -> bool {
     let j = normalised_jacobian(robot, q);
     let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]));
-    let c = cond1(&a, &Lu::new(a));
-    if 1.0 / (6.0 * c) >= thr {
+    let c = cond2_bound(&a, &Lu::new(a));
+    if 1.0 / c >= thr {
         return false;
     }
     sigma_ratio(robot, q) < thr

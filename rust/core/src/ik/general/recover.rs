@@ -54,14 +54,32 @@ pub fn link(arm: &Arm, i: usize, theta: f64) -> Frame {
 }
 
 /// θ6 from θ1..θ5: `M56 = (A1⋯A5)⁻¹ T' = RotX(α5) TransX(a5) RotZ(θ6) TransZ(d6)`.
+/// Only rotations matter: the first column of `RotX(−α5) R5ᵀ⋯R1ᵀ R'` (with
+/// `Ri = RotX(α_{i−1}) RotZ(θi)`) is `(cos θ6, sin θ6, 0)`, so one vector is rotated
+/// back through the chain instead of forming the five link frames.
+#[inline(never)]
 pub fn theta6(arm: &Arm, tp: &Frame, th: &[f64; 6]) -> f64 {
-    let mut f = Frame::IDENTITY;
+    let c0 = tp.rot.column(0);
+    let mut v = [c0[0], c0[1], c0[2]];
+    // v ← RotX(−α) v and v ← RotZ(−θ) v.
+    let rot_x = |v: &mut [f64; 3], ang: f64| {
+        let (s, c) = ang.sin_cos();
+        let (y, z) = (v[1], v[2]);
+        v[1] = c * y + s * z;
+        v[2] = -s * y + c * z;
+    };
+    let rot_z = |v: &mut [f64; 3], ang: f64| {
+        let (s, c) = ang.sin_cos();
+        let (x, y) = (v[0], v[1]);
+        v[0] = c * x + s * y;
+        v[1] = -s * x + c * y;
+    };
     for i in 0..5 {
-        f = f * link(arm, i, th[i]);
+        rot_x(&mut v, arm.alpha[i]);
+        rot_z(&mut v, th[i]);
     }
-    let m56 = f.inverse() * *tp;
-    let r = Frame::rot_x(-arm.alpha[5]).rot * m56.rot;
-    r[(1, 0)].atan2(r[(0, 0)])
+    rot_x(&mut v, arm.alpha[5]);
+    v[1].atan2(v[0])
 }
 
 /// Relative distance of the 4×3 array `y` from rank one (Frobenius norm of the part
@@ -195,6 +213,29 @@ pub fn angles(red: &Reduced, th3: f64, arm: &Arm, tp: &Frame, out: &mut [[f64; 6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// θ6 recovered from FK-made `T'` of a general normalised arm, against the
+    /// joint value that made it (the link frames of [`link`] are the reference).
+    #[test]
+    fn theta6_from_the_rotation_chain() {
+        let arm = Arm {
+            alpha: [0.3, -1.1, 0.7, 1.9, -0.6, 2.2],
+            a: [0.1, 0.5, -0.2, 0.3, 0.15, -0.25],
+            d: [0.4, -0.1, 0.2, 0.6, -0.3, 0.35],
+            offset: [0.0; 6],
+        };
+        for k in 0..10 {
+            let th: [f64; 6] = std::array::from_fn(|i| ((k * 6 + i) as f64 * 1.37).sin() * 3.1);
+            let mut tp = Frame::IDENTITY;
+            for (i, &t) in th.iter().enumerate() {
+                tp = tp * link(&arm, i, t);
+            }
+            let got = theta6(&arm, &tp, &th);
+            let d = (got - th[5]).rem_euclid(2.0 * std::f64::consts::PI);
+            let d = d.min(2.0 * std::f64::consts::PI - d);
+            assert!(d < 1e-13, "pose {k}: θ6 {got} vs {}", th[5]);
+        }
+    }
 
     #[test]
     fn half_angles_from_power_vectors_including_pi() {

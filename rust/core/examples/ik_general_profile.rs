@@ -1,0 +1,155 @@
+//! Profiling driver of the general 6R solver on random general arms (the arms and
+//! poses of the criterion bench `ik_general`) and the Manocha–Canny pose.
+//!
+//! `cargo build --profile profiling --example ik_general_profile`, then
+//! `target/profiling/examples/ik_general_profile STAGE [ARMS] [POSES]` where STAGE is
+//! `0` (setup only), `1` (assembly), `2` (+ eigenproblem), `3` (+ back-substitution),
+//! `4` (+ polish: the whole solve), `mc` (Manocha–Canny, whole solve) or `time`
+//! (native wall time per pose: best of 7 per pose, then median and worst, per stage).
+//! Under callgrind the instruction count of stage k minus that of stage k − 1, divided
+//! by the number of poses, is the cost of stage k per pose.
+
+use sixr_core::ik::general::{Candidates, Path, Prepared};
+use sixr_core::{fk, Convention, Frame, Robot, RobotSpec};
+use std::f64::consts::PI;
+use std::hint::black_box;
+use std::time::Instant;
+
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+fn random_arm(g: &mut Lcg) -> Option<Robot> {
+    let mut nz = |lo: f64, hi: f64| {
+        let x = g.next();
+        x.signum() * (lo + (hi - lo) * x.abs())
+    };
+    let alpha = std::array::from_fn(|_| nz(0.2, PI - 0.2));
+    let a = std::array::from_fn(|_| nz(0.05, 1.0));
+    let d = std::array::from_fn(|_| nz(0.05, 1.0));
+    let mut s = RobotSpec::new(Convention::Modified, alpha, a, d);
+    s.tool = Frame::rot_x(0.4) * Frame::translation(0.05, -0.02, 0.1);
+    Robot::new(s).ok()
+}
+
+fn manocha_canny() -> Option<(Robot, Frame)> {
+    let deg = PI / 180.0;
+    let r = Robot::new(RobotSpec::new(
+        Convention::Standard,
+        [90.0, 1.0, 90.0, 1.0, 90.0, 1.0].map(|x| x * deg),
+        [0.3, 1.0, 0.0, 1.5, 0.0, 0.0],
+        [0.0, 0.0, 0.2, 0.0, 0.0, 0.0],
+    ))
+    .ok()?;
+    let q = [
+        -96.282174, -6.271594, 179.968920, 38.482593, 52.552947, -39.403227,
+    ]
+    .map(|x| x * deg);
+    let t = fk::forward(&r, &q);
+    Some((r, t))
+}
+
+/// Runs stages 1..=stage on one pose; returns the solution count (stage 4).
+fn run(p: &Prepared<'_>, t: &Frame, stage: u32) -> usize {
+    let (tp, red) = p.reduce(t);
+    if stage < 2 {
+        black_box(&red);
+        return 0;
+    }
+    let Some(roots) = p.roots(&red) else {
+        return 0;
+    };
+    if stage < 3 {
+        black_box(&roots);
+        return 0;
+    }
+    let mut c = Candidates::default();
+    p.candidates(&red, &roots, &tp, &mut c);
+    if stage < 4 {
+        black_box(&c);
+        return 0;
+    }
+    p.write(&p.polish(t, &c, Path::Direct)).count()
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let mode = args.next().unwrap_or_else(|| "4".into());
+    let arms: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(8);
+    let poses: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(16);
+    if mode == "mc" {
+        if let Some((r, t)) = manocha_canny() {
+            let p = Prepared::new(&r);
+            let n = p.solve(black_box(&t)).count();
+            println!("Manocha-Canny: {n} solutions");
+        }
+        return;
+    }
+    let mut g = Lcg(12345);
+    let mut data = Vec::new();
+    for _ in 0..arms {
+        let Some(r) = random_arm(&mut g) else {
+            continue;
+        };
+        let ts: Vec<Frame> = (0..poses)
+            .map(|_| fk::forward(&r, &std::array::from_fn(|_| g.next() * PI)))
+            .collect();
+        data.push((r, ts));
+    }
+    let npose: usize = data.iter().map(|d| d.1.len()).sum();
+    if mode == "time" {
+        for stage in 1..=4 {
+            let mut per = Vec::with_capacity(npose);
+            for (r, ts) in &data {
+                let p = Prepared::new(r);
+                for t in ts {
+                    let mut best = f64::INFINITY;
+                    for _ in 0..7 {
+                        let t0 = Instant::now();
+                        black_box(run(&p, black_box(t), stage));
+                        best = best.min(t0.elapsed().as_secs_f64());
+                    }
+                    per.push(best);
+                }
+            }
+            per.sort_by(f64::total_cmp);
+            let mean = per.iter().sum::<f64>() / npose as f64;
+            println!(
+                "stages 1..={stage}: mean {:.1} µs, median {:.1} µs, p90 {:.1} µs, worst {:.1} µs",
+                mean * 1e6,
+                per[npose / 2] * 1e6,
+                per[npose * 9 / 10] * 1e6,
+                per[npose - 1] * 1e6
+            );
+        }
+        if let Some((r, t)) = manocha_canny() {
+            let p = Prepared::new(&r);
+            let mut best = f64::INFINITY;
+            for _ in 0..20 {
+                let t0 = Instant::now();
+                black_box(p.solve(black_box(&t)).count());
+                best = best.min(t0.elapsed().as_secs_f64());
+            }
+            println!("Manocha-Canny solve: {:.1} µs", best * 1e6);
+        }
+        return;
+    }
+    let stage: u32 = mode.parse().unwrap_or(4);
+    let mut count = 0;
+    for (r, ts) in &data {
+        let p = Prepared::new(r);
+        for t in ts {
+            if stage > 0 {
+                count += run(&p, black_box(t), stage);
+            }
+        }
+    }
+    println!("{npose} poses, stage {stage}: {count} solutions");
+}
