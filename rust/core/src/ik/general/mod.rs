@@ -308,9 +308,14 @@ struct Eval {
 
 impl Eval {
     fn at(robot: &Robot, target: &Frame, q: &Joints) -> Self {
-        let (at, mut j) = fk::forward_with_jacobian(robot, q);
+        let (at, j) = fk::forward_with_jacobian(robot, q);
+        let res = polish::error_residual(&pose_error(target, &at), robot.scale());
+        Self::from_jacobian(robot, res, j)
+    }
+
+    /// From the residual and the (unnormalised) Jacobian at the point.
+    fn from_jacobian(robot: &Robot, res: f64, mut j: nalgebra::Matrix6<f64>) -> Self {
         let l = robot.scale();
-        let res = polish::error_residual(&pose_error(target, &at), l);
         for r in 0..3 {
             for c in 0..6 {
                 j[(r, c)] /= l;
@@ -518,18 +523,25 @@ impl<'r> Prepared<'r> {
         let mut acc = Found::empty(path);
         for q0 in &cands.q[..cands.n] {
             let mut q = *q0;
-            let mut e = Eval::at(robot, target, &q);
-            if polish && e.res > POLISH_ABOVE * l {
-                let mut r = newton::newton_ls(robot, target, &mut q, 6, tol);
+            // One FK pass per point: Newton starts from it and hands back the
+            // Jacobian at its result, from which det J̃ and the conditioning follow.
+            let (at, jac) = fk::forward_with_jacobian(robot, &q);
+            let res = polish::error_residual(&pose_error(target, &at), l);
+            let e = if polish && res > POLISH_ABOVE * l {
+                let (mut r, mut jac) =
+                    newton::newton_ls_from(robot, target, &mut q, (at, jac), 6, tol);
                 if r > ACCEPT * l && r < 1e-4 * l {
                     // Near-singular roots converge slowly.
-                    r = newton::newton_ls(robot, target, &mut q, 30, tol);
+                    let start = fk::forward_with_jacobian(robot, &q);
+                    (r, jac) = newton::newton_ls_from(robot, target, &mut q, start, 30, tol);
                 }
                 if r > ACCEPT * l {
                     continue;
                 }
-                e = Eval::at(robot, target, &q);
-            }
+                Eval::from_jacobian(robot, r, jac)
+            } else {
+                Eval::from_jacobian(robot, res, jac)
+            };
             if e.res <= ACCEPT * l {
                 acc.insert(q.map(wrap), &e);
             }

@@ -61,9 +61,23 @@ fn step(jac: &Matrix6<f64>, e: &Vector6<f64>, inv_l: f64) -> Option<Vector6<f64>
 /// units, see [`crate::ik::polish::residual`]), or when no step length lowers the
 /// error. Returns the residual at `q`.
 pub fn newton_ls(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: usize, tol: f64) -> f64 {
+    let start = forward_with_jacobian(robot, q);
+    newton_ls_from(robot, target, q, start, max_iter, tol).0
+}
+
+/// [`newton_ls`] from a known `(pose, Jacobian)` at `q`; also returns the Jacobian at
+/// the returned `q` (so a caller needs no further FK pass).
+pub fn newton_ls_from(
+    robot: &Robot,
+    target: &Frame,
+    q: &mut Joints,
+    start: (Frame, Matrix6<f64>),
+    max_iter: usize,
+    tol: f64,
+) -> (f64, Matrix6<f64>) {
     let l = robot.scale();
     let inv_l = 1.0 / l;
-    let (at, mut jac) = forward_with_jacobian(robot, q);
+    let (at, mut jac) = start;
     let e0 = pose_error(target, &at);
     let mut res = error_residual(&e0, l);
     let (mut e, mut cost) = scaled(&e0, inv_l);
@@ -104,7 +118,7 @@ pub fn newton_ls(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: usize,
             break;
         }
     }
-    res
+    (res, jac)
 }
 
 #[cfg(test)]
