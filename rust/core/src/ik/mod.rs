@@ -722,7 +722,10 @@ mod tests {
                 .flat_map(|i| (0..3).map(move |j| (i, j)))
                 .map(|(i, j)| (f.rot[(i, j)] - p[4 * i + j]).abs())
                 .fold(0.0, f64::max);
-            assert!(moved <= 2.0 * e + 1e-16, "perturbation {e:e} moved {moved:e}");
+            assert!(
+                moved <= 2.0 * e + 1e-16,
+                "perturbation {e:e} moved {moved:e}"
+            );
         }
         m[0] += 1e-3;
         assert!(read_pose(&m).is_none());
