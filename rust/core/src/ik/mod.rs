@@ -414,7 +414,12 @@ pub(crate) fn finish_lanes(
         // θ from atan2 is in [−π, π], so θ − offset is below WRAP_FAST_BELOW unless
         // the offset is huge (or θ not finite: NaN passes through either way).
         let fast = off.abs() < 0.5 * WRAP_FAST_BELOW;
-        if fast {
+        if off == 0.0 {
+            // θ ∈ [−π, π]: only −π moves (to π), as wrap_fast would do.
+            for l in 0..8 {
+                q[j][l] = wrap_fix(c.theta[j][l]);
+            }
+        } else if fast {
             for l in 0..8 {
                 q[j][l] = wrap_fast(c.theta[j][l] - off);
             }
@@ -433,56 +438,71 @@ pub(crate) fn finish_lanes(
             }
         }
     }
-    let (mut any_valid, mut any_in_limits, mut any_singular, mut any_approx) =
-        (false, false, false, false);
-    for slot in 0..out.len() {
-        if slot >= 8 || !c.present[slot] || !finite[slot] {
-            out.clear_slot(slot);
-            continue;
-        }
-        let mut qs = [0.0; 6];
-        for j in 0..6 {
-            qs[j] = q[j][slot];
-        }
-        let (mut res, mut det) = (c.residual[slot], c.det[slot]);
-        let approximate = c.clamped[slot];
-        let mut inside = in_limits[slot];
-        let approx_start = approximate && opts.approximate && res > accept;
-        if approx_start || (opts.polish && res > POLISH_ABOVE * scale) {
-            (res, det) = refine(robot, target, &mut qs, (res, det), approx_start);
-            inside = within_limits(robot, &qs);
-        }
-        let exact = res <= accept;
-        let approx_ok = opts.approximate && approximate && res <= opts.max_deviation;
-        if !exact && !approx_ok {
-            out.clear_slot(slot);
-            continue;
-        }
-        let mut f = flags::VALID;
-        if c.free[slot] || det.abs() < SINGULAR_DET {
-            f |= flags::SINGULAR;
-            any_singular = true;
-        }
-        if !exact {
-            f |= flags::APPROXIMATE;
-            any_approx = true;
-        }
-        if inside {
-            f |= flags::IN_LIMITS;
-            any_in_limits = true;
-        }
-        any_valid = true;
-        out.q[6 * slot..6 * slot + 6].copy_from_slice(&qs);
-        out.residual[slot] = res;
-        out.flags[slot] = f;
+    let mut res = c.residual;
+    let mut det = c.det;
+    // The rare path first: polish (or, in approximate mode, move to the nearest
+    // configuration) the lanes that need it, one by one.
+    let polish_above = if opts.polish {
+        POLISH_ABOVE * scale
+    } else {
+        f64::INFINITY
+    };
+    let mut start = [false; 8];
+    let mut need = [false; 8];
+    for l in 0..8 {
+        let live = c.present[l] & finite[l];
+        start[l] = live & c.clamped[l] & opts.approximate & (res[l] > accept);
+        need[l] = start[l] | (live & (res[l] > polish_above));
     }
-    if !any_valid {
+    if need.iter().any(|x| *x) {
+        for l in (0..8).filter(|l| need[*l]) {
+            let mut qs: Joints = std::array::from_fn(|j| q[j][l]);
+            (res[l], det[l]) = refine(robot, target, &mut qs, (res[l], det[l]), start[l]);
+            in_limits[l] = within_limits(robot, &qs);
+            for j in 0..6 {
+                q[j][l] = qs[j];
+            }
+        }
+    }
+    // Flags lane-wise; a slot is kept when exact, or an accepted approximation.
+    let mut fl = [0u8; 8];
+    for l in 0..8 {
+        let exact = res[l] <= accept;
+        let approx_ok = opts.approximate & c.clamped[l] & (res[l] <= opts.max_deviation);
+        let keep = c.present[l] & finite[l] & (exact | approx_ok);
+        let singular = c.free[l] | (det[l].abs() < SINGULAR_DET);
+        let f = flags::VALID
+            | (u8::from(singular) * flags::SINGULAR)
+            | (u8::from(!exact) * flags::APPROXIMATE)
+            | (u8::from(in_limits[l]) * flags::IN_LIMITS);
+        fl[l] = u8::from(keep) * f;
+    }
+    let mut all = 0u8;
+    let mut any_in_limits = false;
+    for (slot, f) in fl.iter().enumerate() {
+        all |= f;
+        any_in_limits |= f & flags::IN_LIMITS != 0;
+        if *f == 0 {
+            out.clear_slot(slot);
+            continue;
+        }
+        let qo = &mut out.q[6 * slot..6 * slot + 6];
+        for j in 0..6 {
+            qo[j] = q[j][slot];
+        }
+        out.residual[slot] = res[slot];
+        out.flags[slot] = *f;
+    }
+    for slot in 8..out.len() {
+        out.clear_slot(slot);
+    }
+    if all & flags::VALID == 0 {
         Status::Unreachable
-    } else if any_approx {
+    } else if all & flags::APPROXIMATE != 0 {
         Status::Approximate
     } else if !any_in_limits {
         Status::OutsideLimits
-    } else if any_singular {
+    } else if all & flags::SINGULAR != 0 {
         Status::Singular
     } else {
         Status::Ok
@@ -680,6 +700,10 @@ mod tests {
         }
         for x in xs {
             assert_eq!(wrap_fast(x).to_bits(), wrap(x).to_bits(), "x = {x:e}");
+            if x.abs() <= PI {
+                // The offset-free path of finish_lanes (atan2 output in [−π, π]).
+                assert_eq!(wrap_fix(x).to_bits(), wrap(x).to_bits(), "x = {x:e}");
+            }
             let w = wrap_fast(x);
             assert!(w > -PI && w <= PI, "{x:e} -> {w:e}");
         }
