@@ -110,20 +110,17 @@ impl<'py> IkArrays<'py> {
                     status: st,
                 },
             )?;
-            use core::ik::flags as f;
-            for (i, x) in fl.iter().enumerate() {
-                if let (Some(v), Some(s), Some(l), Some(a)) =
-                    (va.get_mut(i), si.get_mut(i), li.get_mut(i), ap.get_mut(i))
-                {
-                    *v = x & f::VALID != 0;
-                    *s = x & f::SINGULAR != 0;
-                    *l = x & f::IN_LIMITS != 0;
-                    *a = x & f::APPROXIMATE != 0;
-                }
-            }
-            for (c, row) in co.iter_mut().zip(va.chunks(k.max(1))) {
-                *c = row.iter().filter(|v| **v).count() as isize;
-            }
+            core::batch::flag_masks(
+                fl,
+                k.max(1),
+                core::batch::FlagMasks {
+                    valid: va,
+                    singular: si,
+                    in_limits: li,
+                    approximate: ap,
+                    count: co,
+                },
+            )?;
             Ok(())
         })
         .map_err(PyCoreError)?;

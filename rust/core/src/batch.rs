@@ -196,6 +196,61 @@ pub fn ik_batch(
     Ok(())
 }
 
+/// Boolean views of batch IK flags (`ik::flags` bits), one per slot, and the number
+/// of valid slots per pose; `flags` holds N·K bytes (K = `k`). Runs in parallel.
+#[derive(Debug)]
+pub struct FlagMasks<'a> {
+    /// `VALID` bit per slot (N·K).
+    pub valid: &'a mut [bool],
+    /// `SINGULAR` bit per slot (N·K).
+    pub singular: &'a mut [bool],
+    /// `IN_LIMITS` bit per slot (N·K).
+    pub in_limits: &'a mut [bool],
+    /// `APPROXIMATE` bit per slot (N·K).
+    pub approximate: &'a mut [bool],
+    /// Valid slots per pose (N).
+    pub count: &'a mut [isize],
+}
+
+/// Fills `out` from `flags` (N·K bytes, K = `k` ≥ 1).
+pub fn flag_masks(flags: &[u8], k: usize, out: FlagMasks<'_>) -> Result<()> {
+    use crate::ik::flags as f;
+    let n = out.count.len();
+    let lens = [
+        out.valid.len(),
+        out.singular.len(),
+        out.in_limits.len(),
+        out.approximate.len(),
+    ];
+    if k == 0 || flags.len() != n * k || lens.iter().any(|l| *l != n * k) {
+        return Err(Error::ShapeMismatch {
+            what: "ik flag masks",
+            expected: format!("{} flags and masks for {n} poses of {k} slots", n * k),
+            found: format!("{} flags, masks {lens:?}", flags.len()),
+        });
+    }
+    let rows = IK_CHUNK * 16;
+    flags
+        .par_chunks(k * rows)
+        .zip(out.valid.par_chunks_mut(k * rows))
+        .zip(out.singular.par_chunks_mut(k * rows))
+        .zip(out.in_limits.par_chunks_mut(k * rows))
+        .zip(out.approximate.par_chunks_mut(k * rows))
+        .zip(out.count.par_chunks_mut(rows))
+        .for_each(|(((((fl, va), si), li), ap), co)| {
+            for (i, x) in fl.iter().enumerate() {
+                va[i] = x & f::VALID != 0;
+                si[i] = x & f::SINGULAR != 0;
+                li[i] = x & f::IN_LIMITS != 0;
+                ap[i] = x & f::APPROXIMATE != 0;
+            }
+            for (c, row) in co.iter_mut().zip(fl.chunks_exact(k)) {
+                *c = row.iter().map(|x| isize::from(x & f::VALID)).sum();
+            }
+        });
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -214,6 +269,53 @@ mod tests {
             let t = fk::forward(&robot, &joints(&q[i * 6..i * 6 + 6])).to_row_major();
             assert_eq!(&out[i * 16..i * 16 + 16], &t[..], "row {i}");
         }
+    }
+
+    #[test]
+    fn flag_masks_split_the_bits_and_count_valid_slots() {
+        use crate::ik::flags as f;
+        let k = 3;
+        // 2000 poses (several parallel chunks), flags cycling through every bit mix.
+        let flags: Vec<u8> = (0..2000 * k).map(|i| (i * 7 % 16) as u8).collect();
+        let n = flags.len() / k;
+        let (mut va, mut si, mut li, mut ap) = (
+            vec![false; n * k],
+            vec![false; n * k],
+            vec![false; n * k],
+            vec![false; n * k],
+        );
+        let mut co = vec![-1isize; n];
+        flag_masks(
+            &flags,
+            k,
+            FlagMasks {
+                valid: &mut va,
+                singular: &mut si,
+                in_limits: &mut li,
+                approximate: &mut ap,
+                count: &mut co,
+            },
+        )
+        .unwrap();
+        for (i, x) in flags.iter().enumerate() {
+            assert_eq!(va[i], x & f::VALID != 0);
+            assert_eq!(si[i], x & f::SINGULAR != 0);
+            assert_eq!(li[i], x & f::IN_LIMITS != 0);
+            assert_eq!(ap[i], x & f::APPROXIMATE != 0);
+        }
+        for p in 0..n {
+            let want = (0..k).filter(|s| flags[p * k + s] & 1 == 1).count();
+            assert_eq!(co[p], want as isize);
+        }
+        let mut short = vec![0isize; n - 1];
+        let bad = FlagMasks {
+            valid: &mut va,
+            singular: &mut si,
+            in_limits: &mut li,
+            approximate: &mut ap,
+            count: &mut short,
+        };
+        assert!(flag_masks(&flags, k, bad).is_err());
     }
 
     #[test]
