@@ -45,6 +45,17 @@ def test_two_way_reachable_joint_takes_the_nearer_way() -> None:
     assert {round(v) for v in np.degrees(eq[:, 5])} == {30, 390, -330}
 
 
+def test_reference_far_outside_the_limits_still_finds_the_equivalent_inside() -> None:
+    # IRB 2400 joint 6 spans ±400°: a reference several turns away (e.g. an unwrapped
+    # encoder count) must still get the in-limit equivalent nearest to it.
+    robot = sixr.Robot.irb2400()
+    q = np.radians([5, 10, 15, 20, 25, 30])
+    T = robot.fk(q)
+    for ref6, want in [(1500, 390), (-1500, -330), (3 * 360 + 30, 390)]:
+        got = robot.ik_nearest(T, np.radians([5, 10, 15, 20, 25, ref6]))
+        assert abs(np.degrees(got[5]) - want) < 1e-6, (ref6, np.degrees(got[5]))
+
+
 def test_sequential_selection_keeps_the_branch() -> None:
     robot = sixr.Robot.seed()
     t = np.linspace(0, 1, 300)[:, None]

@@ -13,6 +13,7 @@
 use crate::error::{Error, Result};
 use crate::ik::{flags, nearest_in_limits};
 use crate::robot::Joints;
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Selection criterion.
@@ -165,35 +166,62 @@ pub fn select_batch(
             found: format!("{} / {} / {}", out.q.len(), out.slot.len(), out.cost.len()),
         });
     }
-    let mut r = [0.0; 6];
-    r.copy_from_slice(&reference[..6]);
-    for i in 0..n {
-        if per_row {
-            r.copy_from_slice(&reference[6 * i..6 * i + 6]);
-        }
-        let pick = best(
-            &q[i * k * 6..(i + 1) * k * 6],
-            &flag[i * k..(i + 1) * k],
-            &r,
-            crit,
-            limits,
-        );
-        match pick {
-            Some((qq, slot, c)) => {
-                out.q[6 * i..6 * i + 6].copy_from_slice(&qq);
-                out.slot[i] = slot as i64;
-                out.cost[i] = c;
-                if sequential {
-                    r = qq;
-                }
+    let write =
+        |pick: Option<(Joints, usize, f64)>, q: &mut [f64], s: &mut i64, c: &mut f64| match pick {
+            Some((qq, slot, cost)) => {
+                q.copy_from_slice(&qq);
+                *s = slot as i64;
+                *c = cost;
             }
             None => {
-                out.q[6 * i..6 * i + 6].fill(f64::NAN);
-                out.slot[i] = -1;
-                out.cost[i] = f64::NAN;
+                q.fill(f64::NAN);
+                *s = -1;
+                *c = f64::NAN;
             }
+        };
+    let pick_of = |i: usize, r: &Joints| {
+        best(
+            &q[i * k * 6..(i + 1) * k * 6],
+            &flag[i * k..(i + 1) * k],
+            r,
+            crit,
+            limits,
+        )
+    };
+    if sequential {
+        // Each reference is the previous choice: one pass in order.
+        let mut r = [0.0; 6];
+        r.copy_from_slice(&reference[..6]);
+        for i in 0..n {
+            let pick = pick_of(i, &r);
+            if let Some((qq, _, _)) = pick {
+                r = qq;
+            }
+            write(
+                pick,
+                &mut out.q[6 * i..6 * i + 6],
+                &mut out.slot[i],
+                &mut out.cost[i],
+            );
         }
+        return Ok(());
     }
+    // Independent poses: in parallel.
+    const CHUNK: usize = 256;
+    out.q
+        .par_chunks_mut(6 * CHUNK)
+        .zip(out.slot.par_chunks_mut(CHUNK))
+        .zip(out.cost.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, ((qo, so), co))| {
+            for (j, (s, cost)) in so.iter_mut().zip(co.iter_mut()).enumerate() {
+                let i = c * CHUNK + j;
+                let at = if per_row { 6 * i } else { 0 };
+                let mut r = [0.0; 6];
+                r.copy_from_slice(&reference[at..at + 6]);
+                write(pick_of(i, &r), &mut qo[6 * j..6 * j + 6], s, cost);
+            }
+        });
     Ok(())
 }
 

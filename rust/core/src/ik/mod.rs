@@ -258,12 +258,43 @@ pub fn within_limits(robot: &Robot, q: &Joints) -> bool {
 
 /// The 2π-equivalent of `q` inside `[lo, hi]` nearest to `near`, if any.
 pub fn nearest_in_limits(q: f64, lo: f64, hi: f64, near: f64) -> Option<f64> {
-    let base = q + 2.0 * PI * ((near - q) / (2.0 * PI)).round();
+    // Fast path: the equivalent nearest to `near` of all (the only one within π of
+    // it), when it is inside the limits — what the search below returns then, bit for
+    // bit. The rounding uses the 1.5·2^52 trick (f64::round is a libm call).
+    let d = near - q;
+    if d.abs() < 1e15 {
+        const ROUNDER: f64 = 6_755_399_441_055_744.0;
+        let k = (d * (0.5 / PI) + ROUNDER) - ROUNDER;
+        let v = q + 2.0 * PI * k;
+        if (v - near).abs() < PI && v >= lo && v <= hi {
+            return Some(v);
+        }
+    }
+    // The equivalents inside the limits are q + 2πk for k_min ≤ k ≤ k_max; the one
+    // nearest to `near` is at the clamped nearest k or next to it (rounding), so try
+    // those and the ends of the range. Ties go to the smaller value.
+    let tau = 2.0 * PI;
+    let (kmin, kmax) = (((lo - q) / tau).ceil(), ((hi - q) / tau).floor());
+    let kc = ((near - q) / tau).round();
+    let kc = if kmin <= kmax { kc.clamp(kmin, kmax) } else { kc };
     let mut best: Option<f64> = None;
-    for k in -2..=2 {
-        let v = base + 2.0 * PI * f64::from(k);
-        if v >= lo && v <= hi && best.is_none_or(|b| (v - near).abs() < (b - near).abs()) {
-            best = Some(v);
+    for k0 in [kc, kmin, kmax] {
+        for dk in [-1.0, 0.0, 1.0] {
+            let k = k0 + dk;
+            if !k.is_finite() {
+                continue;
+            }
+            let v = q + tau * k;
+            if v < lo || v > hi {
+                continue;
+            }
+            let better = best.is_none_or(|b| {
+                let (dv, db) = ((v - near).abs(), (b - near).abs());
+                dv < db || (dv == db && v < b)
+            });
+            if better {
+                best = Some(v);
+            }
         }
     }
     best
@@ -709,6 +740,36 @@ mod tests {
         }
         assert!(wrap_fast(f64::NAN).is_nan());
         assert!((wrap(1e300).abs() <= PI) && wrap(f64::INFINITY).is_nan());
+    }
+
+    #[test]
+    fn nearest_in_limits_matches_a_brute_force_search() {
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..20_000 {
+            let q = 4.0 * PI * next();
+            let near = 3.0 * PI * next();
+            let lo = 2.0 * PI * next();
+            let hi = lo + 3.0 * PI * (0.5 * next() + 0.5);
+            // Every equivalent q + 2πk in [lo, hi]; the nearest to `near`.
+            let want = (-8..=8)
+                .map(|k| q + 2.0 * PI * f64::from(k))
+                .filter(|v| *v >= lo && *v <= hi)
+                .min_by(|a, b| (a - near).abs().total_cmp(&(b - near).abs()));
+            match (nearest_in_limits(q, lo, hi, near), want) {
+                (Some(a), Some(b)) => assert!(
+                    (a - near).abs() <= (b - near).abs() + 1e-12 && (a - b).abs() < 1e-9,
+                    "q {q} near {near} [{lo}, {hi}]: {a} vs {b}"
+                ),
+                (None, None) => {}
+                (a, b) => panic!("q {q} near {near} [{lo}, {hi}]: {a:?} vs {b:?}"),
+            }
+        }
     }
 
     #[test]
