@@ -73,6 +73,15 @@ fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
             );
             assert!((r - sol.residual[k]).abs() <= 1e-12 * l);
             assert!(qs.iter().all(|x| *x > -PI && *x <= PI));
+            // The singular flag agrees with the full Jacobian determinant (away from
+            // the threshold SINGULAR_DET = 1e-7).
+            let (_, det) = polish::residual_and_det(&robot, &target, qs);
+            let singular = sol.flags[k] & flags::SINGULAR != 0;
+            assert!(
+                !(det.abs() < 0.5e-7 && !singular) && !(det.abs() > 2e-7 && singular),
+                "{}: slot {k} det {det:e}, singular flag {singular}",
+                robot.name()
+            );
             worst = worst.max(r / l);
         }
         // Completeness away from singular sets.

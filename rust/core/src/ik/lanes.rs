@@ -36,6 +36,46 @@ impl LaneChain<'_> {
     }
 }
 
+/// Rotation columns (`cols[k][row][lane]`) and origins (`p[row][lane]`) of N frames.
+pub(crate) type Frames<const N: usize> = ([[[f64; N]; 3]; 3], [[f64; N]; 3]);
+
+/// The base frame in every one of N lanes.
+#[inline(always)]
+pub(crate) fn base_frames<const N: usize>(robot: &Robot) -> Frames<N> {
+    let b = robot.base();
+    let mut cols = [[[0.0; N]; 3]; 3];
+    let mut p = [[0.0; N]; 3];
+    for r in 0..3 {
+        for k in 0..3 {
+            cols[k][r] = [b.rot[(r, k)]; N];
+        }
+        p[r] = [b.pos[r]; N];
+    }
+    (cols, p)
+}
+
+/// Appends joint `link` at angles `(c, s)` (per lane) to N frames: the operations of
+/// `fk::forward`, in its order.
+#[inline(always)]
+pub(crate) fn step<const N: usize>(f: &mut Frames<N>, link: &Link, c: &[f64; N], s: &[f64; N]) {
+    let (cols, p) = f;
+    let (ca, sa, a, d) = (link.ca, link.sa, link.a, link.d);
+    for r in 0..3 {
+        for l in 0..N {
+            let (c0, c1, c2) = (cols[0][r][l], cols[1][r][l], cols[2][r][l]);
+            let c1x = c1 * ca + c2 * sa;
+            let c2x = c2 * ca - c1 * sa;
+            let mut pr = p[r][l] + c0 * a;
+            let (co, si) = (c[l], s[l]);
+            cols[0][r][l] = c0 * co + c1x * si;
+            cols[1][r][l] = c1x * co - c0 * si;
+            cols[2][r][l] = c2x;
+            pr += c2x * d;
+            p[r][l] = pr;
+        }
+    }
+}
+
 /// `base · A_1 ⋯ A_6 · tool` of 8 joint configurations given as cos/sin per joint and
 /// lane (`cth[j][lane]`), the same operations in the same order as `fk::forward`.
 /// The joint axes and points go to the caller's `z` and `o` (moving 2.3 kB of
@@ -49,34 +89,29 @@ pub(crate) fn chain<'a>(
     z: &'a mut [V8; 6],
     o: &'a mut [V8; 6],
 ) -> LaneChain<'a> {
-    let b = robot.base();
-    let mut cols = [[[0.0; 8]; 3]; 3];
-    let mut p = [[0.0; 8]; 3];
-    for r in 0..3 {
-        for k in 0..3 {
-            cols[k][r] = [b.rot[(r, k)]; 8];
-        }
-        p[r] = [b.pos[r]; 8];
+    chain_from(robot, links, 0, base_frames(robot), cth, sth, z, o)
+}
+
+/// [`chain`] from joint `first` on, given the frames of joint `first − 1` (and its
+/// `z[..first]`, `o[..first]` already filled).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn chain_from<'a>(
+    robot: &Robot,
+    links: &[Link; 6],
+    first: usize,
+    mut f: Frames<8>,
+    cth: &[L8; 6],
+    sth: &[L8; 6],
+    z: &'a mut [V8; 6],
+    o: &'a mut [V8; 6],
+) -> LaneChain<'a> {
+    for j in first..6 {
+        step(&mut f, &links[j], &cth[j], &sth[j]);
+        z[j] = f.0[2];
+        o[j] = f.1;
     }
-    for (j, link) in links.iter().enumerate() {
-        let (ca, sa, a, d) = (link.ca, link.sa, link.a, link.d);
-        for r in 0..3 {
-            for l in 0..8 {
-                let (c0, c1, c2) = (cols[0][r][l], cols[1][r][l], cols[2][r][l]);
-                let c1x = c1 * ca + c2 * sa;
-                let c2x = c2 * ca - c1 * sa;
-                let mut pr = p[r][l] + c0 * a;
-                let (co, si) = (cth[j][l], sth[j][l]);
-                cols[0][r][l] = c0 * co + c1x * si;
-                cols[1][r][l] = c1x * co - c0 * si;
-                cols[2][r][l] = c2x;
-                pr += c2x * d;
-                p[r][l] = pr;
-            }
-        }
-        z[j] = cols[2];
-        o[j] = p;
-    }
+    let (mut cols, mut p) = f;
     if !robot.tool_is_identity() {
         // (R, p) ∘ (Rt, pt) = (R·Rt, R·pt + p), as `Frame::compose` computes it.
         let t = robot.tool();

@@ -276,7 +276,11 @@ pub fn nearest_in_limits(q: f64, lo: f64, hi: f64, near: f64) -> Option<f64> {
     let tau = 2.0 * PI;
     let (kmin, kmax) = (((lo - q) / tau).ceil(), ((hi - q) / tau).floor());
     let kc = ((near - q) / tau).round();
-    let kc = if kmin <= kmax { kc.clamp(kmin, kmax) } else { kc };
+    let kc = if kmin <= kmax {
+        kc.clamp(kmin, kmax)
+    } else {
+        kc
+    };
     let mut best: Option<f64> = None;
     for k0 in [kc, kmin, kmax] {
         for dk in [-1.0, 0.0, 1.0] {

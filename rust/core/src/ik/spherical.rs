@@ -420,7 +420,22 @@ fn between_lane(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> (Cs, bool) {
     )
 }
 
-/// FK residuals and scaled Jacobian determinants of 8 candidates (lane = slot).
+/// The world frames 1–3 of the four arm solutions (lane = arm slot) and their joint
+/// axes and points (joints 1–3).
+struct ArmFrames<'a> {
+    frames: &'a lanes::Frames<4>,
+    z: &'a [[[f64; 4]; 3]; 3],
+    o: &'a [[[f64; 4]; 3]; 3],
+}
+
+/// Lane `l` of 4 arm lanes copied to the slots `2l`, `2l + 1` of its wrist flips.
+#[inline(always)]
+fn to_slots(x: &[f64; 4]) -> L8 {
+    std::array::from_fn(|s| x[s / 2])
+}
+
+/// FK residuals and scaled Jacobian determinants of 8 candidates (lane = slot),
+/// continuing the chain of the arm frames (`2·arm + b3` = slot) through the wrist.
 ///
 /// The determinant uses the spherical-wrist factorisation: with W the wrist centre
 /// (origin 4) and z_j, o_j the joint axes and points,
@@ -429,13 +444,25 @@ fn between_lane(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> (Cs, bool) {
 fn check_lanes(
     robot: &Robot,
     links: &[Link; 6],
+    arm: &ArmFrames<'_>,
     cth: &[L8; 6],
     sth: &[L8; 6],
     target: &Frame,
     out: &mut LaneCandidates,
 ) {
     let (mut z, mut o) = ([[[0.0; 8]; 3]; 6], [[[0.0; 8]; 3]; 6]);
-    let ch = lanes::chain(robot, links, cth, sth, &mut z, &mut o);
+    let mut f: lanes::Frames<8> = ([[[0.0; 8]; 3]; 3], [[0.0; 8]; 3]);
+    for r in 0..3 {
+        for k in 0..3 {
+            f.0[k][r] = to_slots(&arm.frames.0[k][r]);
+        }
+        f.1[r] = to_slots(&arm.frames.1[r]);
+        for j in 0..3 {
+            z[j][r] = to_slots(&arm.z[j][r]);
+            o[j][r] = to_slots(&arm.o[j][r]);
+        }
+    }
+    let ch = lanes::chain_from(robot, links, 3, f, cth, sth, &mut z, &mut o);
     out.residual = lanes::residuals(robot, &ch, target, &out.present);
     let inv_l = 1.0 / robot.scale();
     for l in 0..8 {
@@ -469,18 +496,6 @@ fn times_rot_x(r: &mut [[[f64; 4]; 3]; 3], c: f64, s: f64) {
             let (c1, c2) = (r[1][i][l], r[2][i][l]);
             r[1][i][l] = c1 * c + c2 * s;
             r[2][i][l] = c2 * c - c1 * s;
-        }
-    }
-}
-
-/// `R · RotZ(θ)` for four rotations and angles (`(c, s)` per lane): columns 0 and 1.
-#[inline(always)]
-fn times_rot_z(r: &mut [[[f64; 4]; 3]; 3], c: &[f64; 4], s: &[f64; 4]) {
-    for i in 0..3 {
-        for l in 0..4 {
-            let (c0, c1) = (r[0][i][l], r[1][i][l]);
-            r[0][i][l] = c0 * c[l] + c1 * s[l];
-            r[1][i][l] = c1 * c[l] - c0 * s[l];
         }
     }
 }
@@ -541,29 +556,28 @@ impl ClosedForm for SphericalArm {
                 slots.clamped[2 * k + b3] = arm.clamped;
             }
         }
-        // Rotation of frame 3 (base removed) of each arm solution, by columns, the
-        // rotations applied as sparse column updates; then M = (R03 RotX(α3))ᵀ R_flange.
+        // World frames 1–3 of each arm solution (lane = arm slot) by the FK chain's
+        // own steps (the check below continues them for the 8 slots); then
+        // M = (R3 RotX(α3))ᵀ R_world with R_world = base · R_flange.
         let (ca, sa) = (&self.ca, &self.sa);
-        let mut r3 = [
-            [[1.0; 4], [0.0; 4], [0.0; 4]],
-            [[0.0; 4], [ca[0]; 4], [sa[0]; 4]],
-            [[0.0; 4], [-sa[0]; 4], [ca[0]; 4]],
-        ];
-        for i in 0..3 {
-            if i > 0 {
-                times_rot_x(&mut r3, ca[i], sa[i]);
-            }
-            times_rot_z(&mut r3, &tc[i], &ts[i]);
+        let mut arm_frames = lanes::base_frames::<4>(robot);
+        let mut z4 = [[[0.0; 4]; 3]; 3];
+        let mut o4 = [[[0.0; 4]; 3]; 3];
+        for j in 0..3 {
+            lanes::step(&mut arm_frames, &self.links[j], &tc[j], &ts[j]);
+            z4[j] = arm_frames.0[2];
+            o4[j] = arm_frames.1;
         }
+        let mut r3 = arm_frames.0;
         times_rot_x(&mut r3, ca[3], sa[3]);
-        let fr = &flange.rot;
+        let rw = robot.base().rot * flange.rot;
         let mut m: M4 = [[[0.0; 4]; 3]; 3];
         for i in 0..3 {
             for j in 0..3 {
                 for l in 0..4 {
-                    m[i][j][l] = r3[i][0][l] * fr[(0, j)]
-                        + r3[i][1][l] * fr[(1, j)]
-                        + r3[i][2][l] * fr[(2, j)];
+                    m[i][j][l] = r3[i][0][l] * rw[(0, j)]
+                        + r3[i][1][l] * rw[(1, j)]
+                        + r3[i][2][l] * rw[(2, j)];
                 }
             }
         }
@@ -575,7 +589,12 @@ impl ClosedForm for SphericalArm {
         if !out.present.iter().any(|p| *p) {
             return out;
         }
-        check_lanes(robot, &self.links, cth, sth, target, &mut out);
+        let arm = ArmFrames {
+            frames: &arm_frames,
+            z: &z4,
+            o: &o4,
+        };
+        check_lanes(robot, &self.links, &arm, cth, sth, target, &mut out);
         // The angles in one lane-wise atan2 of the 32 distinct pairs: the two wrist
         // flips of an arm solution share θ1–θ3, and their θ5 differ in sign only
         // (sin θ5 = ±√(1 − c5²); atan2 is odd in y, exactly).
