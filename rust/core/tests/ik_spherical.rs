@@ -77,8 +77,13 @@ fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
             // the threshold SINGULAR_DET = 1e-7).
             let (_, det) = polish::residual_and_det(&robot, &target, qs);
             let singular = sol.flags[k] & flags::SINGULAR != 0;
+            let clearly = if singular {
+                det.abs() <= 2e-7
+            } else {
+                det.abs() >= 0.5e-7
+            };
             assert!(
-                !(det.abs() < 0.5e-7 && !singular) && !(det.abs() > 2e-7 && singular),
+                clearly,
                 "{}: slot {k} det {det:e}, singular flag {singular}",
                 robot.name()
             );
