@@ -464,16 +464,28 @@ fn check_lanes(
     }
     let ch = lanes::chain_from(robot, links, 3, f, cth, sth, &mut z, &mut o);
     out.residual = lanes::residuals(robot, &ch, target, &out.present);
+    // The arm factor depends on joints 1–3 only: once per arm solution. W (origin 4)
+    // does not depend on θ4: the chain's step for joint 4 without its rotation.
     let inv_l = 1.0 / robot.scale();
-    for l in 0..8 {
-        let w = ch.point(3, l);
+    let mut det_arm = [0.0; 4];
+    let (fr, fp) = arm.frames;
+    let (ca, sa, a, d) = (links[3].ca, links[3].sa, links[3].a, links[3].d);
+    for l in 0..4 {
+        let w: [f64; 3] = std::array::from_fn(|r| {
+            let (c0, c1, c2) = (fr[0][r][l], fr[1][r][l], fr[2][r][l]);
+            (fp[r][l] + c0 * a) + (c2 * ca - c1 * sa) * d
+        });
         let col = |j: usize| {
-            let c = cross3(&ch.axis(j, l), &sub3(&w, &ch.point(j, l)));
+            let axis = [arm.z[j][0][l], arm.z[j][1][l], arm.z[j][2][l]];
+            let point = [arm.o[j][0][l], arm.o[j][1][l], arm.o[j][2][l]];
+            let c = cross3(&axis, &sub3(&w, &point));
             [c[0] * inv_l, c[1] * inv_l, c[2] * inv_l]
         };
-        let det_arm = triple(&col(0), &col(1), &col(2));
+        det_arm[l] = triple(&col(0), &col(1), &col(2));
+    }
+    for l in 0..8 {
         let det_wrist = triple(&ch.axis(3, l), &ch.axis(4, l), &ch.axis(5, l));
-        out.det[l] = det_arm * det_wrist;
+        out.det[l] = det_arm[l / 2] * det_wrist;
     }
 }
 
