@@ -242,12 +242,11 @@ pub const HALF: [[f64; 3]; 3] = [[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0
 /// `Σ(θ3) = Σ0 + cos θ3 Σc + sin θ3 Σs` (each 6×9), `y9[3p+q] = x4^p x5^q`.
 #[derive(Debug, Clone)]
 pub struct Reduced {
-    /// Householder QR of `Q` (for the least-squares θ1, θ2 and the null space).
-    pub qr: nalgebra::linalg::QR<f64, nalgebra::Const<14>, nalgebra::Const<8>>,
-    /// The 8×8 triangular factor of `Q`.
+    /// The 8×8 triangular factor `R` of the Householder QR `Q = U [R; 0]`.
     pub r: SMatrix<f64, 8, 8>,
-    /// `P(θ3)` blocks with the pose column folded into `P0`.
-    pub p: [P14x9; 3],
+    /// Rows 0..8 of `Uᵀ [P0 P1 P2]` (pose column folded into `P0`), row-major: the
+    /// least-squares θ1, θ2 need only `R X12 = U1ᵀ P(θ3) (m4 ⊗ m5)`.
+    pub top: [[f64; 27]; 8],
     /// `[Σ0, Σc, Σs]` in half-angle monomials of θ4, θ5.
     pub sigma: [S6x9; 3],
     /// `|R77| / |R00|`: 0 when `Q` has rank < 8.
@@ -260,14 +259,16 @@ impl Reduced {
     pub fn new(lhs: &Lhs, rhs: &Rhs) -> Self {
         let qr = nalgebra::linalg::QR::new(rhs.q);
         let r = qr.r();
-        let mut p = lhs.p;
-        let mut c0 = p[0].column(0).into_owned();
-        c0 -= rhs.n00;
-        p[0].column_mut(0).copy_from(&c0);
-        let mut stack = SMatrix::<f64, 14, 27>::zeros();
-        for i in 0..3 {
-            stack.fixed_view_mut::<14, 9>(0, 9 * i).copy_from(&p[i]);
-        }
+        // [P0 P1 P2] with the pose column folded into column 0 of P0.
+        let stack_of = |r: usize, c: usize| {
+            let v = lhs.p[c / 9][(r, c % 9)];
+            if c == 0 {
+                v - rhs.n00[r]
+            } else {
+                v
+            }
+        };
+        let mut stack = SMatrix::<f64, 14, 27>::from_fn(stack_of);
         qr.q_tr_mul(&mut stack);
         let mut sigma = [S6x9::zeros(); 3];
         for i in 0..3 {
@@ -291,10 +292,10 @@ impl Reduced {
         let d0 = r[(0, 0)].abs();
         let d7 = r[(7, 7)].abs();
         let rank_ratio = if d0 > 0.0 { d7 / d0 } else { 0.0 };
+        let top = std::array::from_fn(|i| std::array::from_fn(|j| stack[(i, j)]));
         Self {
-            qr,
             r,
-            p,
+            top,
             sigma,
             rank_ratio,
         }
@@ -346,17 +347,31 @@ impl Reduced {
         let (s5, c5) = th5.sin_cos();
         let m4 = [1.0, c4, s4];
         let m5 = [1.0, c5, s5];
-        let x45 = SVector::<f64, 9>::from_fn(|r, _| m4[r / 3] * m5[r % 3]);
-        let mut b = SVector::<f64, 14>::zeros();
-        b += self.p[0] * x45;
-        b += self.p[1] * x45 * c3;
-        b += self.p[2] * x45 * s3;
-        self.qr.q_tr_mul(&mut b);
-        let top = b.fixed_rows::<8>(0).into_owned();
-        let x = self
-            .r
-            .solve_upper_triangular(&top)
-            .unwrap_or_else(SVector::<f64, 8>::zeros);
+        let x45: [f64; 9] = std::array::from_fn(|r| m4[r / 3] * m5[r % 3]);
+        // U1ᵀ b = (U1ᵀ P0 + c3 U1ᵀ Pc + s3 U1ᵀ Ps) x45 from the stored rows.
+        let mut t = [0.0; 8];
+        for (ti, row) in t.iter_mut().zip(&self.top) {
+            let (mut a0, mut ac, mut as_) = (0.0, 0.0, 0.0);
+            for (k, xk) in x45.iter().enumerate() {
+                a0 += row[k] * xk;
+                ac += row[9 + k] * xk;
+                as_ += row[18 + k] * xk;
+            }
+            *ti = a0 + ac * c3 + as_ * s3;
+        }
+        // Back-substitution R x = t (x = 0 when R is singular, as before).
+        let mut x = [0.0; 8];
+        for i in (0..8).rev() {
+            let d = self.r[(i, i)];
+            if d == 0.0 {
+                return (0.0f64.atan2(0.0), 0.0f64.atan2(0.0));
+            }
+            let mut s = t[i];
+            for j in i + 1..8 {
+                s -= self.r[(i, j)] * x[j];
+            }
+            x[i] = s / d;
+        }
         ((x[5]).atan2(x[2]), (x[1]).atan2(x[0]))
     }
 }
