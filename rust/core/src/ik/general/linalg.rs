@@ -43,16 +43,20 @@ impl<const N: usize> Lu<N> {
             let d = a[k][k];
             if d != 0.0 {
                 let inv = 1.0 / d;
-                let (top, bottom) = a.split_at_mut(k + 1);
-                let pivot = &top[k][k + 1..];
-                for row in bottom.iter_mut() {
+                // The pivot row padded with zeros in columns 0..=k, so that every
+                // update runs over a whole row of fixed length N (unrolled and
+                // vectorised); columns 0..k of a row are left as they are
+                // (x − f·0 = x), column k then receives the multiplier.
+                let mut pivot = [0.0; N];
+                pivot[k + 1..].copy_from_slice(&a[k][k + 1..]);
+                for row in a[k + 1..].iter_mut() {
                     let f = row[k] * inv;
-                    row[k] = f;
                     if f != 0.0 {
-                        for (x, p) in row[k + 1..].iter_mut().zip(pivot) {
+                        for (x, p) in row.iter_mut().zip(&pivot) {
                             *x -= f * p;
                         }
                     }
+                    row[k] = f;
                 }
             }
         }
