@@ -86,6 +86,43 @@ pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
             continue;
         }
         let tau = 2.0 / vtv;
+        if n == N {
+            // v is zero in 0..=k (left over from earlier steps otherwise).
+            for vi in v[..=k].iter_mut() {
+                *vi = 0.0;
+            }
+            // Whole rows of fixed length N (unrolled, vectorised). A ← H A: columns
+            // 0..k of rows k+1..n are zero, so w vanishes there and they stay zero.
+            let mut w = [0.0; N];
+            for i in k + 1..N {
+                let vi = v[i];
+                for (wj, aij) in w.iter_mut().zip(&a[i]) {
+                    *wj += vi * aij;
+                }
+            }
+            for wj in w.iter_mut() {
+                *wj *= tau;
+            }
+            for i in k + 1..N {
+                let vi = v[i];
+                for (aij, wj) in a[i].iter_mut().zip(&w) {
+                    *aij -= vi * wj;
+                }
+            }
+            // A ← A H: v is zero in 0..=k, so those columns are left as they are.
+            let vk = &v[k + 1..N];
+            for row in a.iter_mut() {
+                let s = tau * row[k + 1..].iter().zip(vk).map(|(x, y)| x * y).sum::<f64>();
+                for (x, y) in row.iter_mut().zip(&v) {
+                    *x -= s * y;
+                }
+            }
+            a[k + 1][k] = beta;
+            for i in k + 2..n {
+                a[i][k] = 0.0;
+            }
+            continue;
+        }
         // A ← H A (rows k+1..n), columns k..n: w = τ vᵀ A, then A −= v w (row by
         // row, so both passes run along contiguous rows).
         let mut w = [0.0; N];
@@ -431,6 +468,32 @@ mod tests {
                 .fold(f64::INFINITY, f64::min);
             assert!(rel < 1e-9, "root {r}: relative error {rel}");
         }
+    }
+
+    /// The leading-block path (`n < N`, variable-length loops) against the
+    /// fixed-size path (`n = N`) on the same matrix; entries outside the block are
+    /// junk that must not leak in.
+    #[test]
+    fn leading_block_matches_whole_matrix() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        const N: usize = 9;
+        let mut full: Square<N> = [[0.0; N]; N];
+        for row in full.iter_mut() {
+            for x in row.iter_mut() {
+                *x = rng.random_range(-1.0..1.0);
+            }
+        }
+        let mut big: Square<12> = [[7.0; 12]; 12];
+        for i in 0..N {
+            big[i][..N].copy_from_slice(&full[i]);
+        }
+        let (mut wr, mut wi) = ([0.0; N], [0.0; N]);
+        assert!(eigenvalues(&mut full, N, &mut wr, &mut wi));
+        let (mut br, mut bi) = ([0.0; 12], [0.0; 12]);
+        assert!(eigenvalues(&mut big, N, &mut br, &mut bi));
+        let want: Vec<(f64, f64)> = wr.iter().zip(&wi).map(|(r, i)| (*r, *i)).collect();
+        let err = max_mismatch(&br[..N], &bi[..N], &want);
+        assert!(err < 1e-12, "eigenvalue mismatch {err}");
     }
 
     #[test]
