@@ -41,7 +41,21 @@ impl<const N: usize> Lu<N> {
             pmin = pmin.min(best);
             pmax = pmax.max(best);
             let d = a[k][k];
-            if d != 0.0 {
+            if d != 0.0 && N < 10 {
+                // Small matrices: rows k+1..N only.
+                let inv = 1.0 / d;
+                let (top, bottom) = a.split_at_mut(k + 1);
+                let pivot = &top[k][k + 1..];
+                for row in bottom.iter_mut() {
+                    let f = row[k] * inv;
+                    row[k] = f;
+                    if f != 0.0 {
+                        for (x, p) in row[k + 1..].iter_mut().zip(pivot) {
+                            *x -= f * p;
+                        }
+                    }
+                }
+            } else if d != 0.0 {
                 let inv = 1.0 / d;
                 // The pivot row padded with zeros in columns 0..=k, so that every
                 // update runs over a whole row of fixed length N (unrolled and
