@@ -47,6 +47,8 @@ pub struct Arm {
     pub d: [f64; 6],
     /// Joint zero offsets (radians).
     pub offset: [f64; 6],
+    /// `(sin α, cos α)` of each twist (so that per-root code needs no `sin_cos`).
+    pub alpha_sc: [(f64, f64); 6],
 }
 
 impl Arm {
@@ -57,11 +59,22 @@ impl Arm {
 
     /// The chain `links` with lengths divided by `l`.
     pub fn from_links(links: &[Link; 6], l: f64) -> Self {
+        Self::new(
+            links.map(|k| k.alpha),
+            links.map(|k| k.a / l),
+            links.map(|k| k.d / l),
+            links.map(|k| k.offset),
+        )
+    }
+
+    /// The arm of the given (normalised) parameters.
+    pub fn new(alpha: [f64; 6], a: [f64; 6], d: [f64; 6], offset: [f64; 6]) -> Self {
         Self {
-            alpha: links.map(|k| k.alpha),
-            a: links.map(|k| k.a / l),
-            d: links.map(|k| k.d / l),
-            offset: links.map(|k| k.offset),
+            alpha,
+            a,
+            d,
+            offset,
+            alpha_sc: alpha.map(f64::sin_cos),
         }
     }
 }

@@ -62,8 +62,7 @@ pub fn theta6(arm: &Arm, tp: &Frame, th: &[f64; 6]) -> f64 {
     let c0 = tp.rot.column(0);
     let mut v = [c0[0], c0[1], c0[2]];
     // v ← RotX(−α) v and v ← RotZ(−θ) v.
-    let rot_x = |v: &mut [f64; 3], ang: f64| {
-        let (s, c) = ang.sin_cos();
+    let rot_x = |v: &mut [f64; 3], (s, c): (f64, f64)| {
         let (y, z) = (v[1], v[2]);
         v[1] = c * y + s * z;
         v[2] = -s * y + c * z;
@@ -75,10 +74,10 @@ pub fn theta6(arm: &Arm, tp: &Frame, th: &[f64; 6]) -> f64 {
         v[1] = -s * x + c * y;
     };
     for i in 0..5 {
-        rot_x(&mut v, arm.alpha[i]);
+        rot_x(&mut v, arm.alpha_sc[i]);
         rot_z(&mut v, th[i]);
     }
-    rot_x(&mut v, arm.alpha[5]);
+    rot_x(&mut v, arm.alpha_sc[5]);
     v[1].atan2(v[0])
 }
 
@@ -218,12 +217,12 @@ mod tests {
     /// joint value that made it (the link frames of [`link`] are the reference).
     #[test]
     fn theta6_from_the_rotation_chain() {
-        let arm = Arm {
-            alpha: [0.3, -1.1, 0.7, 1.9, -0.6, 2.2],
-            a: [0.1, 0.5, -0.2, 0.3, 0.15, -0.25],
-            d: [0.4, -0.1, 0.2, 0.6, -0.3, 0.35],
-            offset: [0.0; 6],
-        };
+        let arm = Arm::new(
+            [0.3, -1.1, 0.7, 1.9, -0.6, 2.2],
+            [0.1, 0.5, -0.2, 0.3, 0.15, -0.25],
+            [0.4, -0.1, 0.2, 0.6, -0.3, 0.35],
+            [0.0; 6],
+        );
         for k in 0..10 {
             let th: [f64; 6] = std::array::from_fn(|i| ((k * 6 + i) as f64 * 1.37).sin() * 3.1);
             let mut tp = Frame::IDENTITY;
