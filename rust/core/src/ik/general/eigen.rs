@@ -176,6 +176,8 @@ pub fn hqr<const N: usize>(
     wr: &mut [f64; N],
     wi: &mut [f64; N],
 ) -> bool {
+    // The bound lets the compiler drop some index checks.
+    let n = n.min(N);
     let mut anorm = 0.0;
     for i in 0..n {
         for j in i.saturating_sub(1)..n {
