@@ -270,42 +270,91 @@ impl Reduced {
     /// Eliminates θ1, θ2 with the orthonormal left null space of `Q` (rows 8..14 of
     /// `Uᵀ` of its QR) and substitutes half-angles for θ4, θ5.
     pub fn new(lhs: &Lhs, rhs: &Rhs) -> Self {
-        let qr = nalgebra::linalg::QR::new(rhs.q);
-        let r = qr.r();
-        // [P0 P1 P2] with the pose column folded into column 0 of P0.
-        let stack_of = |r: usize, c: usize| {
-            let v = lhs.p[c / 9][(r, c % 9)];
-            if c == 0 {
-                v - rhs.n00[r]
-            } else {
-                v
+        // [P0 P1 P2] with the pose column folded into column 0 of P0, row-major.
+        let mut st: [[f64; 27]; 14] = std::array::from_fn(|r| {
+            std::array::from_fn(|c| {
+                let v = lhs.p[c / 9][(r, c % 9)];
+                if c == 0 {
+                    v - rhs.n00[r]
+                } else {
+                    v
+                }
+            })
+        });
+        // Householder QR of Q (14×8), each reflector H = I − τ v vᵀ applied to the
+        // rest of Q and to the stack as it is made (so `st` ends as Uᵀ [P0 P1 P2]).
+        let mut qm: [[f64; 8]; 14] =
+            std::array::from_fn(|r| std::array::from_fn(|c| rhs.q[(r, c)]));
+        for i in 0..8 {
+            let alpha: f64 = qm[i..].iter().map(|row| row[i] * row[i]).sum();
+            let norm = alpha.sqrt();
+            if norm == 0.0 {
+                continue;
             }
-        };
-        let mut stack = SMatrix::<f64, 14, 27>::from_fn(stack_of);
-        qr.q_tr_mul(&mut stack);
+            let x0 = qm[i][i];
+            let beta = if x0 >= 0.0 { -norm } else { norm };
+            let mut v = [0.0; 14];
+            for (vr, row) in v[i..].iter_mut().zip(&qm[i..]) {
+                *vr = row[i];
+            }
+            v[i] -= beta;
+            // vᵀv = ‖x‖² − x0² + (x0 − β)² = 2‖x‖(‖x‖ + |x0|) > 0.
+            let tau = 2.0 / (alpha - x0 * x0 + v[i] * v[i]);
+            let mut wq = [0.0; 8];
+            let mut ws = [0.0; 27];
+            for r in i..14 {
+                let vr = v[r];
+                for (w, x) in wq[i + 1..].iter_mut().zip(&qm[r][i + 1..]) {
+                    *w += vr * x;
+                }
+                for (w, x) in ws.iter_mut().zip(&st[r]) {
+                    *w += vr * x;
+                }
+            }
+            for w in wq.iter_mut().chain(ws.iter_mut()) {
+                *w *= tau;
+            }
+            // The reflector times sign(β), so that R_ii = |β| ≥ 0 (nalgebra's convention).
+            let sg = if beta < 0.0 { -1.0 } else { 1.0 };
+            for r in i..14 {
+                let vr = v[r];
+                for (x, w) in qm[r][i + 1..].iter_mut().zip(&wq[i + 1..]) {
+                    *x = sg * (*x - vr * w);
+                }
+                for (x, w) in st[r].iter_mut().zip(&ws) {
+                    *x = sg * (*x - vr * w);
+                }
+            }
+            qm[i][i] = norm;
+        }
+        let r = SMatrix::<f64, 8, 8>::from_fn(|i, j| if j >= i { qm[i][j] } else { 0.0 });
         let mut sigma = [S6x9::zeros(); 3];
-        for i in 0..3 {
-            let raw = stack.fixed_view::<6, 9>(8, 9 * i);
+        for (i, sig) in sigma.iter_mut().enumerate() {
             // Σ ← Σ (HALF ⊗ HALF): column 3p+q = Σ_{j,k} Σ[:, 3j+k] HALF[j][p] HALF[k][q].
             for pp in 0..3 {
                 for qq in 0..3 {
-                    let mut col = SVector::<f64, 6>::zeros();
+                    let mut col = [0.0; 6];
                     for j in 0..3 {
                         for k in 0..3 {
                             let f = HALF[j][pp] * HALF[k][qq];
                             if f != 0.0 {
-                                col += raw.column(3 * j + k) * f;
+                                let c = 9 * i + 3 * j + k;
+                                for (x, row) in col.iter_mut().zip(&st[8..]) {
+                                    *x += row[c] * f;
+                                }
                             }
                         }
                     }
-                    sigma[i].column_mut(3 * pp + qq).copy_from(&col);
+                    for (rr, x) in col.iter().enumerate() {
+                        sig[(rr, 3 * pp + qq)] = *x;
+                    }
                 }
             }
         }
         let d0 = r[(0, 0)].abs();
         let d7 = r[(7, 7)].abs();
         let rank_ratio = if d0 > 0.0 { d7 / d0 } else { 0.0 };
-        let top = std::array::from_fn(|i| std::array::from_fn(|j| stack[(i, j)]));
+        let top = std::array::from_fn(|i| st[i]);
         Self {
             r,
             top,
