@@ -315,14 +315,25 @@ impl Reduced {
                 *w *= tau;
             }
             // The reflector times sign(β), so that R_ii = |β| ≥ 0 (nalgebra's convention).
-            let sg = if beta < 0.0 { -1.0 } else { 1.0 };
+            // (−(x − v w) = v w − x exactly.)
+            let flip = beta < 0.0;
             for r in i..14 {
                 let vr = v[r];
-                for (x, w) in qm[r][i + 1..].iter_mut().zip(&wq[i + 1..]) {
-                    *x = sg * (*x - vr * w);
-                }
-                for (x, w) in st[r].iter_mut().zip(&ws) {
-                    *x = sg * (*x - vr * w);
+                let (qr, sr) = (&mut qm[r][i + 1..], &mut st[r]);
+                if flip {
+                    for (x, w) in qr.iter_mut().zip(&wq[i + 1..]) {
+                        *x = vr * w - *x;
+                    }
+                    for (x, w) in sr.iter_mut().zip(&ws) {
+                        *x = vr * w - *x;
+                    }
+                } else {
+                    for (x, w) in qr.iter_mut().zip(&wq[i + 1..]) {
+                        *x -= vr * w;
+                    }
+                    for (x, w) in sr.iter_mut().zip(&ws) {
+                        *x -= vr * w;
+                    }
                 }
             }
             qm[i][i] = norm;
