@@ -381,16 +381,17 @@ impl Reduced {
     pub fn pencil(&self, gamma: f64) -> [[[f64; 12]; 12]; 3] {
         let (sg, cg) = gamma.sin_cos();
         let [s0, sc, ss] = &self.sigma;
-        let scp = sc * cg + ss * sg;
-        let ssp = ss * cg - sc * sg;
-        // (1 + x²) Σ = (Σ0 + Σc') + 2 Σs' x + (Σ0 − Σc') x².
-        let blocks = [s0 - scp, ssp * 2.0, s0 + scp];
+        // (1 + x²) Σ = (Σ0 + Σc') + 2 Σs' x + (Σ0 − Σc') x², entry by entry.
         let mut out = [[[0.0; 12]; 12]; 3];
-        for (m, b) in out.iter_mut().zip(blocks.iter()) {
-            for i in 0..6 {
-                for j in 0..9 {
-                    m[i][j] = b[(i, j)];
-                    m[i + 6][j + 3] = b[(i, j)];
+        for i in 0..6 {
+            for j in 0..9 {
+                let (v0, vc, vs) = (s0[(i, j)], sc[(i, j)], ss[(i, j)]);
+                let scp = vc * cg + vs * sg;
+                let ssp = vs * cg - vc * sg;
+                let b = [v0 - scp, ssp * 2.0, v0 + scp];
+                for (m, bk) in out.iter_mut().zip(b) {
+                    m[i][j] = bk;
+                    m[i + 6][j + 3] = bk;
                 }
             }
         }
