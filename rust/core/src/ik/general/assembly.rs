@@ -47,6 +47,8 @@ pub struct Arm {
     pub d: [f64; 6],
     /// Joint zero offsets (radians).
     pub offset: [f64; 6],
+    /// `(sin α, cos α)` of each twist (so that per-root code needs no `sin_cos`).
+    pub alpha_sc: [(f64, f64); 6],
 }
 
 impl Arm {
@@ -57,11 +59,22 @@ impl Arm {
 
     /// The chain `links` with lengths divided by `l`.
     pub fn from_links(links: &[Link; 6], l: f64) -> Self {
+        Self::new(
+            links.map(|k| k.alpha),
+            links.map(|k| k.a / l),
+            links.map(|k| k.d / l),
+            links.map(|k| k.offset),
+        )
+    }
+
+    /// The arm of the given (normalised) parameters.
+    pub fn new(alpha: [f64; 6], a: [f64; 6], d: [f64; 6], offset: [f64; 6]) -> Self {
         Self {
-            alpha: links.map(|k| k.alpha),
-            a: links.map(|k| k.a / l),
-            d: links.map(|k| k.d / l),
-            offset: links.map(|k| k.offset),
+            alpha,
+            a,
+            d,
+            offset,
+            alpha_sc: alpha.map(f64::sin_cos),
         }
     }
 }
@@ -242,12 +255,11 @@ pub const HALF: [[f64; 3]; 3] = [[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0
 /// `Σ(θ3) = Σ0 + cos θ3 Σc + sin θ3 Σs` (each 6×9), `y9[3p+q] = x4^p x5^q`.
 #[derive(Debug, Clone)]
 pub struct Reduced {
-    /// Householder QR of `Q` (for the least-squares θ1, θ2 and the null space).
-    pub qr: nalgebra::linalg::QR<f64, nalgebra::Const<14>, nalgebra::Const<8>>,
-    /// The 8×8 triangular factor of `Q`.
+    /// The 8×8 triangular factor `R` of the Householder QR `Q = U [R; 0]`.
     pub r: SMatrix<f64, 8, 8>,
-    /// `P(θ3)` blocks with the pose column folded into `P0`.
-    pub p: [P14x9; 3],
+    /// Rows 0..8 of `Uᵀ [P0 P1 P2]` (pose column folded into `P0`), row-major: the
+    /// least-squares θ1, θ2 need only `R X12 = U1ᵀ P(θ3) (m4 ⊗ m5)`.
+    pub top: [[f64; 27]; 8],
     /// `[Σ0, Σc, Σs]` in half-angle monomials of θ4, θ5.
     pub sigma: [S6x9; 3],
     /// `|R77| / |R00|`: 0 when `Q` has rank < 8.
@@ -258,43 +270,105 @@ impl Reduced {
     /// Eliminates θ1, θ2 with the orthonormal left null space of `Q` (rows 8..14 of
     /// `Uᵀ` of its QR) and substitutes half-angles for θ4, θ5.
     pub fn new(lhs: &Lhs, rhs: &Rhs) -> Self {
-        let qr = nalgebra::linalg::QR::new(rhs.q);
-        let r = qr.r();
-        let mut p = lhs.p;
-        let mut c0 = p[0].column(0).into_owned();
-        c0 -= rhs.n00;
-        p[0].column_mut(0).copy_from(&c0);
-        let mut stack = SMatrix::<f64, 14, 27>::zeros();
-        for i in 0..3 {
-            stack.fixed_view_mut::<14, 9>(0, 9 * i).copy_from(&p[i]);
+        // [P0 P1 P2] with the pose column folded into column 0 of P0, row-major.
+        let mut st: [[f64; 27]; 14] = std::array::from_fn(|r| {
+            std::array::from_fn(|c| {
+                let v = lhs.p[c / 9][(r, c % 9)];
+                if c == 0 {
+                    v - rhs.n00[r]
+                } else {
+                    v
+                }
+            })
+        });
+        // Householder QR of Q (14×8), each reflector H = I − τ v vᵀ applied to the
+        // rest of Q and to the stack as it is made (so `st` ends as Uᵀ [P0 P1 P2]).
+        let mut qm: [[f64; 8]; 14] =
+            std::array::from_fn(|r| std::array::from_fn(|c| rhs.q[(r, c)]));
+        for i in 0..8 {
+            let alpha: f64 = qm[i..].iter().map(|row| row[i] * row[i]).sum();
+            let norm = alpha.sqrt();
+            if norm == 0.0 {
+                continue;
+            }
+            let x0 = qm[i][i];
+            let beta = if x0 >= 0.0 { -norm } else { norm };
+            let mut v = [0.0; 14];
+            for (vr, row) in v[i..].iter_mut().zip(&qm[i..]) {
+                *vr = row[i];
+            }
+            v[i] -= beta;
+            // vᵀv = ‖x‖² − x0² + (x0 − β)² = 2‖x‖(‖x‖ + |x0|) > 0.
+            let tau = 2.0 / (alpha - x0 * x0 + v[i] * v[i]);
+            let mut wq = [0.0; 8];
+            let mut ws = [0.0; 27];
+            for r in i..14 {
+                let vr = v[r];
+                for (w, x) in wq[i + 1..].iter_mut().zip(&qm[r][i + 1..]) {
+                    *w += vr * x;
+                }
+                for (w, x) in ws.iter_mut().zip(&st[r]) {
+                    *w += vr * x;
+                }
+            }
+            for w in wq.iter_mut().chain(ws.iter_mut()) {
+                *w *= tau;
+            }
+            // The reflector times sign(β), so that R_ii = |β| ≥ 0 (nalgebra's convention).
+            // (−(x − v w) = v w − x exactly.)
+            let flip = beta < 0.0;
+            for r in i..14 {
+                let vr = v[r];
+                let (qr, sr) = (&mut qm[r][i + 1..], &mut st[r]);
+                if flip {
+                    for (x, w) in qr.iter_mut().zip(&wq[i + 1..]) {
+                        *x = vr * w - *x;
+                    }
+                    for (x, w) in sr.iter_mut().zip(&ws) {
+                        *x = vr * w - *x;
+                    }
+                } else {
+                    for (x, w) in qr.iter_mut().zip(&wq[i + 1..]) {
+                        *x -= vr * w;
+                    }
+                    for (x, w) in sr.iter_mut().zip(&ws) {
+                        *x -= vr * w;
+                    }
+                }
+            }
+            qm[i][i] = norm;
         }
-        qr.q_tr_mul(&mut stack);
+        let r = SMatrix::<f64, 8, 8>::from_fn(|i, j| if j >= i { qm[i][j] } else { 0.0 });
         let mut sigma = [S6x9::zeros(); 3];
-        for i in 0..3 {
-            let raw = stack.fixed_view::<6, 9>(8, 9 * i);
+        for (i, sig) in sigma.iter_mut().enumerate() {
             // Σ ← Σ (HALF ⊗ HALF): column 3p+q = Σ_{j,k} Σ[:, 3j+k] HALF[j][p] HALF[k][q].
             for pp in 0..3 {
                 for qq in 0..3 {
-                    let mut col = SVector::<f64, 6>::zeros();
+                    let mut col = [0.0; 6];
                     for j in 0..3 {
                         for k in 0..3 {
                             let f = HALF[j][pp] * HALF[k][qq];
                             if f != 0.0 {
-                                col += raw.column(3 * j + k) * f;
+                                let c = 9 * i + 3 * j + k;
+                                for (x, row) in col.iter_mut().zip(&st[8..]) {
+                                    *x += row[c] * f;
+                                }
                             }
                         }
                     }
-                    sigma[i].column_mut(3 * pp + qq).copy_from(&col);
+                    for (rr, x) in col.iter().enumerate() {
+                        sig[(rr, 3 * pp + qq)] = *x;
+                    }
                 }
             }
         }
         let d0 = r[(0, 0)].abs();
         let d7 = r[(7, 7)].abs();
         let rank_ratio = if d0 > 0.0 { d7 / d0 } else { 0.0 };
+        let top = std::array::from_fn(|i| st[i]);
         Self {
-            qr,
             r,
-            p,
+            top,
             sigma,
             rank_ratio,
         }
@@ -307,16 +381,17 @@ impl Reduced {
     pub fn pencil(&self, gamma: f64) -> [[[f64; 12]; 12]; 3] {
         let (sg, cg) = gamma.sin_cos();
         let [s0, sc, ss] = &self.sigma;
-        let scp = sc * cg + ss * sg;
-        let ssp = ss * cg - sc * sg;
-        // (1 + x²) Σ = (Σ0 + Σc') + 2 Σs' x + (Σ0 − Σc') x².
-        let blocks = [s0 - scp, ssp * 2.0, s0 + scp];
+        // (1 + x²) Σ = (Σ0 + Σc') + 2 Σs' x + (Σ0 − Σc') x², entry by entry.
         let mut out = [[[0.0; 12]; 12]; 3];
-        for (m, b) in out.iter_mut().zip(blocks.iter()) {
-            for i in 0..6 {
-                for j in 0..9 {
-                    m[i][j] = b[(i, j)];
-                    m[i + 6][j + 3] = b[(i, j)];
+        for i in 0..6 {
+            for j in 0..9 {
+                let (v0, vc, vs) = (s0[(i, j)], sc[(i, j)], ss[(i, j)]);
+                let scp = vc * cg + vs * sg;
+                let ssp = vs * cg - vc * sg;
+                let b = [v0 - scp, ssp * 2.0, v0 + scp];
+                for (m, bk) in out.iter_mut().zip(b) {
+                    m[i][j] = bk;
+                    m[i + 6][j + 3] = bk;
                 }
             }
         }
@@ -346,17 +421,31 @@ impl Reduced {
         let (s5, c5) = th5.sin_cos();
         let m4 = [1.0, c4, s4];
         let m5 = [1.0, c5, s5];
-        let x45 = SVector::<f64, 9>::from_fn(|r, _| m4[r / 3] * m5[r % 3]);
-        let mut b = SVector::<f64, 14>::zeros();
-        b += self.p[0] * x45;
-        b += self.p[1] * x45 * c3;
-        b += self.p[2] * x45 * s3;
-        self.qr.q_tr_mul(&mut b);
-        let top = b.fixed_rows::<8>(0).into_owned();
-        let x = self
-            .r
-            .solve_upper_triangular(&top)
-            .unwrap_or_else(SVector::<f64, 8>::zeros);
+        let x45: [f64; 9] = std::array::from_fn(|r| m4[r / 3] * m5[r % 3]);
+        // U1ᵀ b = (U1ᵀ P0 + c3 U1ᵀ Pc + s3 U1ᵀ Ps) x45 from the stored rows.
+        let mut t = [0.0; 8];
+        for (ti, row) in t.iter_mut().zip(&self.top) {
+            let (mut a0, mut ac, mut as_) = (0.0, 0.0, 0.0);
+            for (k, xk) in x45.iter().enumerate() {
+                a0 += row[k] * xk;
+                ac += row[9 + k] * xk;
+                as_ += row[18 + k] * xk;
+            }
+            *ti = a0 + ac * c3 + as_ * s3;
+        }
+        // Back-substitution R x = t (x = 0 when R is singular, as before).
+        let mut x = [0.0; 8];
+        for i in (0..8).rev() {
+            let d = self.r[(i, i)];
+            if d == 0.0 {
+                return (0.0f64.atan2(0.0), 0.0f64.atan2(0.0));
+            }
+            let mut s = t[i];
+            for j in i + 1..8 {
+                s -= self.r[(i, j)] * x[j];
+            }
+            x[i] = s / d;
+        }
         ((x[5]).atan2(x[2]), (x[1]).atan2(x[0]))
     }
 }
