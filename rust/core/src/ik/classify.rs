@@ -1,4 +1,4 @@
-//! Classification of an arm's geometry, done once when a [`Robot`] is built: which
+//! Classification of an arm's geometry, done once when a [`Robot`](crate::Robot) is built: which
 //! exact solvers apply, and which one `solver="auto"` uses.
 //!
 //! Tolerances are tight on purpose ([`LENGTH_TOL`]·L for lengths, [`ANGLE_TOL`] rad

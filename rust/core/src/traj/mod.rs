@@ -9,9 +9,9 @@
 //! |---|---|---|
 //! | [`cubic`], [`quintic`] | [`poly`] | C∞ inside, end states as given |
 //! | [`via_cubic`] | [`via`] | C1 (given / heuristic velocities), C2 (spline) |
-//! | [`lspb`], [`via_lspb`] | [`lspb`](mod@lspb) | C1 |
+//! | [`lspb`](fn@lspb), [`via_lspb`] | [`lspb`](mod@lspb) | C1 |
 //! | [`bspline_interp`], [`bspline_control`] | [`bspline`] | C^(p−1) |
-//! | [`hybrid`] | [`hybrid`](mod@hybrid) | C2, zero velocity and acceleration at both ends |
+//! | [`hybrid`](fn@hybrid) | [`hybrid`](mod@hybrid) | C2, zero velocity and acceleration at both ends |
 //!
 //! Limits ([`limits`]) use exact extrema of the derivative polynomials, and uniform
 //! time scaling ([`Pp::time_scaled`]).
