@@ -601,3 +601,63 @@ fn near_singular_poses() {
     }
     assert!(checked >= 6, "only {checked} near-singular poses built");
 }
+
+/// Approximate mode returns local minima of the pose error: at every approximate slot
+/// the gradient Jᵀe (position rows over L) vanishes relative to |e|, for poses 1.3–3.3
+/// reaches out on general arms (general solver) and on the seed, Puma and UR5
+/// (closed forms, whose clamped candidates go through the same minimisation).
+#[test]
+fn approximate_slots_are_stationary_points_of_the_pose_error() {
+    use sixr_core::ik::polish::pose_error;
+    use sixr_core::ik::{flags, IkOptions, Solver};
+    let mut robots: Vec<Robot> = Vec::new();
+    for k in 0..6u64 {
+        let f = |i: u64| ((k * 31 + i) as f64 * 1.618_033_988_75).fract();
+        let alpha = std::array::from_fn(|i| 0.3 + 2.5 * f(i as u64));
+        let a = std::array::from_fn(|i| 0.1 + 0.8 * f(10 + i as u64));
+        let d = std::array::from_fn(|i| -0.5 + f(20 + i as u64));
+        robots.push(Robot::new(RobotSpec::new(Convention::Modified, alpha, a, d)).unwrap());
+    }
+    for name in ["seed", "puma560", "ur5"] {
+        robots.push(Robot::new(sixr_core::models::by_name(name).unwrap()).unwrap());
+    }
+    let opts = IkOptions {
+        approximate: true,
+        ..IkOptions::default()
+    };
+    let (mut slots, mut worst) = (0usize, 0.0f64);
+    for robot in &robots {
+        let solver = Solver::new(robot, robot.auto_solver()).unwrap();
+        let l = robot.scale();
+        for i in 0..40 {
+            let x = f64::from(i) * 0.37;
+            let q = [0.2 + x, 0.5 - x, -0.3 + 0.5 * x, 1.0, 0.4 + x, -0.8];
+            let mut t = fk::forward(robot, &q);
+            t.pos *= (1.3 + 0.05 * f64::from(i)) * l / t.pos.norm();
+            let sol = solver.solve(robot, &t, None, &opts);
+            for k in 0..16 {
+                if sol.flags[k] & flags::APPROXIMATE == 0 {
+                    continue;
+                }
+                slots += 1;
+                let (at, mut j) = fk::forward_with_jacobian(robot, &sol.q[k]);
+                let mut e = pose_error(&t, &at);
+                for r in 0..3 {
+                    e[r] /= l;
+                    for c in 0..6 {
+                        j[(r, c)] /= l;
+                    }
+                }
+                let g = (j.transpose() * e).amax() / e.norm();
+                worst = worst.max(g);
+                assert!(
+                    g < 1e-5,
+                    "{} pose {i} slot {k}: |Jᵀe|/|e| = {g:e}",
+                    robot.name()
+                );
+            }
+        }
+    }
+    assert!(slots > 500, "only {slots} approximate slots");
+    eprintln!("{slots} approximate slots, worst |Jᵀe|/|e| = {worst:e}");
+}

@@ -143,8 +143,10 @@ pub fn newton(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: usize, to
 }
 
 /// Levenberg–Marquardt minimisation of the pose error (position rows divided by L),
-/// for poses out of reach: finds a local minimum of the deviation from `q`. Returns
-/// the residual at the best point, never worse than at the start.
+/// for poses out of reach: finds a local minimum of the deviation from `q` (restarted
+/// with fresh damping until `|Jᵀe|∞ ≤ 1e-9·|e|` or no further progress, at most
+/// `max_iter` iterations in all). Returns the residual at the best point, never worse
+/// than at the start.
 pub fn least_squares(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: usize) -> f64 {
     let scale = robot.scale();
     let dimless = |e: &Vector6<f64>| {
@@ -157,28 +159,85 @@ pub fn least_squares(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: us
     let (at, mut jac) = forward_with_jacobian(robot, q);
     let mut e = dimless(&pose_error(target, &at));
     let mut cost = e.norm_squared();
-    let mut lambda = 1e-3;
+    let mut lambda: f64 = 1e-3;
     let mut cur = *q;
-    for _ in 0..max_iter {
+    let mut iter = 0;
+    // A run can stop short of a stationary point (a damping grown large on a curved
+    // stretch, then a "settled" step): restart with fresh damping while the gradient
+    // is not negligible and the restart still lowers the cost.
+    for _restart in 0..LM_RESTARTS {
+        let start_cost = cost;
+        lambda = lambda.min(1e-3);
+        lm_run(
+            robot,
+            target,
+            &mut cur,
+            &mut jac,
+            &mut e,
+            &mut cost,
+            &mut lambda,
+            &mut iter,
+            max_iter,
+            &dimless,
+        );
         let mut j = jac;
         for r in 0..3 {
             for c in 0..6 {
                 j[(r, c)] /= scale;
             }
         }
+        let g = j.transpose() * e;
+        if g.amax() <= STATIONARY * e.norm() || cost >= start_cost || iter >= max_iter {
+            break;
+        }
+    }
+    *q = cur;
+    residual(robot, target, q)
+}
+
+/// Restarts of [`least_squares`] (each with fresh damping).
+const LM_RESTARTS: usize = 8;
+
+/// [`least_squares`] stops when `|Jᵀe|∞ ≤ STATIONARY · |e|` (dimensionless).
+const STATIONARY: f64 = 1e-9;
+
+/// One Levenberg–Marquardt run of [`least_squares`] from `cur` (with its Jacobian,
+/// error and cost), counting iterations in `iter` up to `max_iter`.
+#[allow(clippy::too_many_arguments)]
+fn lm_run(
+    robot: &Robot,
+    target: &Frame,
+    cur: &mut Joints,
+    jac: &mut Matrix6<f64>,
+    e: &mut Vector6<f64>,
+    cost: &mut f64,
+    lambda: &mut f64,
+    iter: &mut usize,
+    max_iter: usize,
+    dimless: &dyn Fn(&Vector6<f64>) -> Vector6<f64>,
+) {
+    let scale = robot.scale();
+    while *iter < max_iter {
+        *iter += 1;
+        let mut j = *jac;
+        for r in 0..3 {
+            for c in 0..6 {
+                j[(r, c)] /= scale;
+            }
+        }
         let jt = j.transpose();
-        let g = jt * e;
+        let g = jt * *e;
         if g.amax() < 1e-15 {
             break;
         }
         let mut improved = false;
         for _ in 0..8 {
-            let h = jt * j + Matrix6::identity() * lambda;
+            let h = jt * j + Matrix6::identity() * *lambda;
             let Some(step) = h.cholesky().map(|c| c.solve(&g)) else {
-                lambda *= 10.0;
+                *lambda *= 10.0;
                 continue;
             };
-            let mut next = cur;
+            let mut next = *cur;
             let m = step.amax();
             let k = if m > MAX_STEP { MAX_STEP / m } else { 1.0 };
             for (qi, di) in next.iter_mut().zip(step.iter()) {
@@ -187,24 +246,22 @@ pub fn least_squares(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: us
             let (at2, j2) = forward_with_jacobian(robot, &next);
             let e2 = dimless(&pose_error(target, &at2));
             let c2 = e2.norm_squared();
-            if c2 < cost {
-                let settled = cost - c2 <= 1e-15 * cost;
-                cur = next;
-                jac = j2;
-                e = e2;
-                cost = c2;
-                lambda = (lambda * 0.3).max(1e-12);
+            if c2 < *cost {
+                let settled = *cost - c2 <= 1e-15 * *cost;
+                *cur = next;
+                *jac = j2;
+                *e = e2;
+                *cost = c2;
+                *lambda = (*lambda * 0.3).max(1e-12);
                 improved = !settled;
                 break;
             }
-            lambda *= 10.0;
+            *lambda *= 10.0;
         }
         if !improved {
             break;
         }
     }
-    *q = cur;
-    residual(robot, target, q)
 }
 
 /// One Newton step: solves `J Δq = e` with rows scaled to be dimensionless, falling
