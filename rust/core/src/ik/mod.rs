@@ -257,6 +257,7 @@ pub fn within_limits(robot: &Robot, q: &Joints) -> bool {
 }
 
 /// The 2π-equivalent of `q` inside `[lo, hi]` nearest to `near`, if any.
+#[inline]
 pub fn nearest_in_limits(q: f64, lo: f64, hi: f64, near: f64) -> Option<f64> {
     // Fast path: the equivalent nearest to `near` of all (the only one within π of
     // it), when it is inside the limits — what the search below returns then, bit for
@@ -274,8 +275,11 @@ pub fn nearest_in_limits(q: f64, lo: f64, hi: f64, near: f64) -> Option<f64> {
     // nearest to `near` is at the clamped nearest k or next to it (rounding), so try
     // those and the ends of the range. Ties go to the smaller value.
     let tau = 2.0 * PI;
-    let (kmin, kmax) = (((lo - q) / tau).ceil(), ((hi - q) / tau).floor());
-    let kc = ((near - q) / tau).round();
+    let (kmin, kmax) = (ceil_fast((lo - q) / tau), floor_fast((hi - q) / tau));
+    if kmin > kmax + 2.0 {
+        return None; // no k in range, even allowing for rounding at both ends
+    }
+    let kc = round_fast((near - q) / tau);
     let kc = if kmin <= kmax {
         kc.clamp(kmin, kmax)
     } else {
@@ -302,6 +306,35 @@ pub fn nearest_in_limits(q: f64, lo: f64, hi: f64, near: f64) -> Option<f64> {
         }
     }
     best
+}
+
+/// `x` rounded to an integer (ties to even below 2^51, else `f64::round`), without
+/// the libm call of `f64::round` on baseline x86-64; infinities and NaN pass through.
+#[inline(always)]
+fn round_fast(x: f64) -> f64 {
+    const ROUNDER: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
+    if x.abs() < 2_251_799_813_685_248.0 {
+        (x + ROUNDER) - ROUNDER
+    } else {
+        x.round()
+    }
+}
+
+/// `floor(x)` through [`round_fast`].
+#[inline(always)]
+fn floor_fast(x: f64) -> f64 {
+    let r = round_fast(x);
+    if r > x {
+        r - 1.0
+    } else {
+        r
+    }
+}
+
+/// `ceil(x)` through [`round_fast`].
+#[inline(always)]
+fn ceil_fast(x: f64) -> f64 {
+    -floor_fast(-x)
 }
 
 /// The candidates of a closed-form solver for one pose, lane = slot: internal joint
@@ -744,6 +777,38 @@ mod tests {
         }
         assert!(wrap_fast(f64::NAN).is_nan());
         assert!((wrap(1e300).abs() <= PI) && wrap(f64::INFINITY).is_nan());
+    }
+
+    #[test]
+    fn fast_rounding_equals_std() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            2.5,
+            -2.5,
+            1e15 + 0.5,
+            3e15,
+            -7e300,
+        ];
+        for k in -200..200 {
+            let x = f64::from(k) * 0.37;
+            xs.extend([x, x.next_up(), x.next_down(), f64::from(k) + 0.5]);
+        }
+        for x in xs {
+            assert_eq!(floor_fast(x), x.floor(), "floor {x:e}");
+            assert_eq!(ceil_fast(x), x.ceil(), "ceil {x:e}");
+            let r = round_fast(x);
+            assert!(
+                (r - x).abs() <= 0.5 && r.fract() == 0.0,
+                "round {x:e} -> {r:e}"
+            );
+        }
+        assert_eq!(floor_fast(f64::NEG_INFINITY), f64::NEG_INFINITY);
+        assert_eq!(ceil_fast(f64::INFINITY), f64::INFINITY);
+        assert!(round_fast(f64::NAN).is_nan());
     }
 
     #[test]
