@@ -84,6 +84,21 @@ impl Cs {
     }
 }
 
+/// Representatives of the joints a singular pose leaves free, as (cos, sin) of the
+/// internal angle θ = q + offset: the reference's values when given, else `zero`
+/// (the pairs of q = 0, precomputed per arm).
+#[inline(always)]
+pub(crate) fn representatives(
+    zero: &[Cs; 6],
+    offset: &[f64; 6],
+    q_ref: Option<&Joints>,
+) -> [Cs; 6] {
+    match q_ref {
+        Some(r) => std::array::from_fn(|i| Cs::of(r[i] + offset[i])),
+        None => *zero,
+    }
+}
+
 /// Roots of `A cos θ + B sin θ = C`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Roots {

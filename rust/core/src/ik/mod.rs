@@ -104,6 +104,26 @@ pub enum Status {
     Invalid = 5,
 }
 
+impl Status {
+    /// The status of a pose from the flags of its slots (empty slots have flags 0):
+    /// unreachable without a valid slot, else approximate if any slot is, else
+    /// outside the limits if no slot is inside, else singular if any slot is.
+    pub fn of_slots(slot_flags: &[u8]) -> Self {
+        let all = slot_flags.iter().fold(0u8, |acc, f| acc | f);
+        if all & flags::VALID == 0 {
+            Status::Unreachable
+        } else if all & flags::APPROXIMATE != 0 {
+            Status::Approximate
+        } else if all & flags::IN_LIMITS == 0 {
+            Status::OutsideLimits
+        } else if all & flags::SINGULAR != 0 {
+            Status::Singular
+        } else {
+            Status::Ok
+        }
+    }
+}
+
 /// Bits of the per-slot flag byte.
 pub mod flags {
     /// The slot holds a solution (residual ≤ ACCEPT·L, or an accepted approximation).
@@ -261,15 +281,10 @@ pub fn within_limits(robot: &Robot, q: &Joints) -> bool {
 pub fn nearest_in_limits(q: f64, lo: f64, hi: f64, near: f64) -> Option<f64> {
     // Fast path: the equivalent nearest to `near` of all (the only one within π of
     // it), when it is inside the limits — what the search below returns then, bit for
-    // bit. The rounding uses the 1.5·2^52 trick (f64::round is a libm call).
-    let d = near - q;
-    if d.abs() < 1e15 {
-        const ROUNDER: f64 = 6_755_399_441_055_744.0;
-        let k = (d * (0.5 / PI) + ROUNDER) - ROUNDER;
-        let v = q + 2.0 * PI * k;
-        if (v - near).abs() < PI && v >= lo && v <= hi {
-            return Some(v);
-        }
+    // bit.
+    let v = q + 2.0 * PI * round_fast((near - q) * (0.5 / PI));
+    if (v - near).abs() < PI && v >= lo && v <= hi {
+        return Some(v);
     }
     // The equivalents inside the limits are q + 2πk for k_min ≤ k ≤ k_max; the one
     // nearest to `near` is at the clamped nearest k or next to it (rounding), so try
@@ -545,11 +560,7 @@ pub(crate) fn finish_lanes(
             | (u8::from(in_limits[l]) * flags::IN_LIMITS);
         fl[l] = u8::from(keep) * f;
     }
-    let mut all = 0u8;
-    let mut any_in_limits = false;
     for (slot, f) in fl.iter().enumerate() {
-        all |= f;
-        any_in_limits |= f & flags::IN_LIMITS != 0;
         if *f == 0 {
             out.clear_slot(slot);
             continue;
@@ -564,17 +575,7 @@ pub(crate) fn finish_lanes(
     for slot in 8..out.len() {
         out.clear_slot(slot);
     }
-    if all & flags::VALID == 0 {
-        Status::Unreachable
-    } else if all & flags::APPROXIMATE != 0 {
-        Status::Approximate
-    } else if !any_in_limits {
-        Status::OutsideLimits
-    } else if all & flags::SINGULAR != 0 {
-        Status::Singular
-    } else {
-        Status::Ok
-    }
+    Status::of_slots(&fl)
 }
 
 /// The rare path of [`finish_lanes`]: an approximate candidate of an unreachable

@@ -76,7 +76,9 @@
 //! the `a5 ≠ 0` quartic without real roots, the θ1 where `|X² + Y² − 1|` is locally
 //! smallest stand in for the roots (θ5 from the direction of `(X, Y)`).
 
-use super::angles::{trig_quadratic_roots, trig_solve, ClosedForm, Cs, FREE_TOL, REACH_TOL};
+use super::angles::{
+    representatives, trig_quadratic_roots, trig_solve, ClosedForm, Cs, FREE_TOL, REACH_TOL,
+};
 use super::lanes::{self, sub3, triple, L8};
 use super::LaneCandidates;
 use crate::frame::Frame;
@@ -298,7 +300,10 @@ fn check_lanes(
 }
 
 impl ClosedForm for ParallelArm {
-    /// See [`ParallelArm::solve`].
+    /// All candidates for the world pose `target`, lane = slot, each with its FK
+    /// residual and Jacobian determinant; `q_ref` supplies representatives on
+    /// continua (else the joint zeros). Compiled for AVX2 where the CPU has it (see
+    /// `angles::solve_dispatch`).
     #[inline(always)]
     fn solve_impl(
         &self,
@@ -311,12 +316,8 @@ impl ClosedForm for ParallelArm {
         let mut out = LaneCandidates::none();
         let (ca, sa, a, d) = (&self.ca, &self.sa, &self.a, &self.d);
         let (c2, c23, l) = (self.c2, self.c23, self.scale);
-        let mut fb = self.fb_zero;
-        if let Some(r) = q_ref {
-            for i in 0..6 {
-                fb[i] = Cs::of(r[i] + self.offset[i]);
-            }
-        }
+        // Representatives for free joints: the reference, or q = 0.
+        let fb = representatives(&self.fb_zero, &self.offset, q_ref);
         // Frame 0': R' = RotX(α0)ᵀ R, p' = RotX(α0)ᵀ p − a0 e_x.
         let (r, p) = (&flange.rot, &flange.pos);
         let mut rp = *r;

@@ -75,21 +75,38 @@ pub fn error_residual(e: &Vector6<f64>, scale: f64) -> f64 {
     p.max(scale * w)
 }
 
-/// Residual and scaled Jacobian determinant of `q` for `target`, from one FK pass.
-///
-/// The determinant is that of the geometric Jacobian with its position rows divided
-/// by L: dimensionless, at most 8 in magnitude, zero exactly on singular sets.
-pub fn residual_and_det(robot: &Robot, target: &Frame, q: &Joints) -> (f64, f64) {
-    let (at, mut j) = forward_with_jacobian(robot, q);
-    let scale = robot.scale();
+/// `J` with its position rows divided by L: dimensionless, like [`scaled_error`].
+#[inline]
+fn scaled_jacobian(jac: &Matrix6<f64>, scale: f64) -> Matrix6<f64> {
+    let mut j = *jac;
     for r in 0..3 {
         for c in 0..6 {
             j[(r, c)] /= scale;
         }
     }
+    j
+}
+
+/// A pose error with its position rows divided by L.
+#[inline]
+fn scaled_error(e: &Vector6<f64>, scale: f64) -> Vector6<f64> {
+    let mut v = *e;
+    for r in 0..3 {
+        v[r] /= scale;
+    }
+    v
+}
+
+/// Residual and scaled Jacobian determinant of `q` for `target`, from one FK pass.
+///
+/// The determinant is that of the geometric Jacobian with its position rows divided
+/// by L: dimensionless, at most 8 in magnitude, zero exactly on singular sets.
+pub fn residual_and_det(robot: &Robot, target: &Frame, q: &Joints) -> (f64, f64) {
+    let (at, j) = forward_with_jacobian(robot, q);
+    let scale = robot.scale();
     (
         error_residual(&pose_error(target, &at), scale),
-        j.determinant(),
+        scaled_jacobian(&j, scale).determinant(),
     )
 }
 
@@ -148,50 +165,30 @@ pub fn newton(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: usize, to
 /// `max_iter` iterations in all). Returns the residual at the best point, never worse
 /// than at the start.
 pub fn least_squares(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: usize) -> f64 {
+    let (at, jac) = forward_with_jacobian(robot, q);
     let scale = robot.scale();
-    let dimless = |e: &Vector6<f64>| {
-        let mut v = *e;
-        for r in 0..3 {
-            v[r] /= scale;
-        }
-        v
+    let e = scaled_error(&pose_error(target, &at), scale);
+    let mut lm = Lm {
+        q: *q,
+        jac: scaled_jacobian(&jac, scale),
+        e,
+        cost: e.norm_squared(),
+        lambda: 1e-3,
+        iter: 0,
     };
-    let (at, mut jac) = forward_with_jacobian(robot, q);
-    let mut e = dimless(&pose_error(target, &at));
-    let mut cost = e.norm_squared();
-    let mut lambda: f64 = 1e-3;
-    let mut cur = *q;
-    let mut iter = 0;
     // A run can stop short of a stationary point (a damping grown large on a curved
     // stretch, then a "settled" step): restart with fresh damping while the gradient
     // is not negligible and the restart still lowers the cost.
     for _restart in 0..LM_RESTARTS {
-        let start_cost = cost;
-        lambda = lambda.min(1e-3);
-        lm_run(
-            robot,
-            target,
-            &mut cur,
-            &mut jac,
-            &mut e,
-            &mut cost,
-            &mut lambda,
-            &mut iter,
-            max_iter,
-            &dimless,
-        );
-        let mut j = jac;
-        for r in 0..3 {
-            for c in 0..6 {
-                j[(r, c)] /= scale;
-            }
-        }
-        let g = j.transpose() * e;
-        if g.amax() <= STATIONARY * e.norm() || cost >= start_cost || iter >= max_iter {
+        let start_cost = lm.cost;
+        lm.lambda = lm.lambda.min(1e-3);
+        lm.run(robot, target, max_iter);
+        let g = lm.jac.transpose() * lm.e;
+        if g.amax() <= STATIONARY * lm.e.norm() || lm.cost >= start_cost || lm.iter >= max_iter {
             break;
         }
     }
-    *q = cur;
+    *q = lm.q;
     residual(robot, target, q)
 }
 
@@ -201,65 +198,61 @@ const LM_RESTARTS: usize = 8;
 /// [`least_squares`] stops when `|Jᵀe|∞ ≤ STATIONARY · |e|` (dimensionless).
 const STATIONARY: f64 = 1e-9;
 
-/// One Levenberg–Marquardt run of [`least_squares`] from `cur` (with its Jacobian,
-/// error and cost), counting iterations in `iter` up to `max_iter`.
-#[allow(clippy::too_many_arguments)]
-fn lm_run(
-    robot: &Robot,
-    target: &Frame,
-    cur: &mut Joints,
-    jac: &mut Matrix6<f64>,
-    e: &mut Vector6<f64>,
-    cost: &mut f64,
-    lambda: &mut f64,
-    iter: &mut usize,
-    max_iter: usize,
-    dimless: &dyn Fn(&Vector6<f64>) -> Vector6<f64>,
-) {
-    let scale = robot.scale();
-    while *iter < max_iter {
-        *iter += 1;
-        let mut j = *jac;
-        for r in 0..3 {
-            for c in 0..6 {
-                j[(r, c)] /= scale;
-            }
-        }
-        let jt = j.transpose();
-        let g = jt * *e;
-        if g.amax() < 1e-15 {
-            break;
-        }
-        let mut improved = false;
-        for _ in 0..8 {
-            let h = jt * j + Matrix6::identity() * *lambda;
-            let Some(step) = h.cholesky().map(|c| c.solve(&g)) else {
-                *lambda *= 10.0;
-                continue;
-            };
-            let mut next = *cur;
-            let m = step.amax();
-            let k = if m > MAX_STEP { MAX_STEP / m } else { 1.0 };
-            for (qi, di) in next.iter_mut().zip(step.iter()) {
-                *qi += k * di;
-            }
-            let (at2, j2) = forward_with_jacobian(robot, &next);
-            let e2 = dimless(&pose_error(target, &at2));
-            let c2 = e2.norm_squared();
-            if c2 < *cost {
-                let settled = *cost - c2 <= 1e-15 * *cost;
-                *cur = next;
-                *jac = j2;
-                *e = e2;
-                *cost = c2;
-                *lambda = (*lambda * 0.3).max(1e-12);
-                improved = !settled;
+/// The state of [`least_squares`]: the point, its dimensionless Jacobian and error,
+/// the cost |e|², the damping and the iterations used.
+struct Lm {
+    q: Joints,
+    jac: Matrix6<f64>,
+    e: Vector6<f64>,
+    cost: f64,
+    lambda: f64,
+    iter: usize,
+}
+
+impl Lm {
+    /// One Levenberg–Marquardt run from the current point, up to `max_iter`
+    /// iterations in all.
+    fn run(&mut self, robot: &Robot, target: &Frame, max_iter: usize) {
+        let scale = robot.scale();
+        while self.iter < max_iter {
+            self.iter += 1;
+            let j = self.jac;
+            let jt = j.transpose();
+            let g = jt * self.e;
+            if g.amax() < 1e-15 {
                 break;
             }
-            *lambda *= 10.0;
-        }
-        if !improved {
-            break;
+            let mut improved = false;
+            for _ in 0..8 {
+                let h = jt * j + Matrix6::identity() * self.lambda;
+                let Some(step) = h.cholesky().map(|c| c.solve(&g)) else {
+                    self.lambda *= 10.0;
+                    continue;
+                };
+                let mut next = self.q;
+                let m = step.amax();
+                let k = if m > MAX_STEP { MAX_STEP / m } else { 1.0 };
+                for (qi, di) in next.iter_mut().zip(step.iter()) {
+                    *qi += k * di;
+                }
+                let (at2, j2) = forward_with_jacobian(robot, &next);
+                let e2 = scaled_error(&pose_error(target, &at2), scale);
+                let c2 = e2.norm_squared();
+                if c2 < self.cost {
+                    let settled = self.cost - c2 <= 1e-15 * self.cost;
+                    self.q = next;
+                    self.jac = scaled_jacobian(&j2, scale);
+                    self.e = e2;
+                    self.cost = c2;
+                    self.lambda = (self.lambda * 0.3).max(1e-12);
+                    improved = !settled;
+                    break;
+                }
+                self.lambda *= 10.0;
+            }
+            if !improved {
+                break;
+            }
         }
     }
 }
@@ -268,14 +261,8 @@ fn lm_run(
 /// back to damped least squares when `J` is (nearly) singular; caps the step length.
 fn solve_step(jac: &Matrix6<f64>, e: &Vector6<f64>, scale: f64) -> Option<Vector6<f64>> {
     // Scale position rows by 1/L so both halves are dimensionless (better conditioned).
-    let mut j = *jac;
-    let mut rhs = *e;
-    for r in 0..3 {
-        for c in 0..6 {
-            j[(r, c)] /= scale;
-        }
-        rhs[r] /= scale;
-    }
+    let j = scaled_jacobian(jac, scale);
+    let rhs = scaled_error(e, scale);
     let mut step = match j.lu().solve(&rhs) {
         Some(s) if s.iter().all(|x| x.is_finite()) && s.amax() < 1e3 => s,
         _ => {

@@ -45,7 +45,7 @@
 //! `det J = det[z_i × (W − o_i)]_{i=1..3} · det[z4 z5 z6]`.
 
 pub use super::angles::FREE_TOL;
-use super::angles::{trig_quadratic_roots, trig_solve, ClosedForm, Cs, REACH_TOL};
+use super::angles::{representatives, trig_quadratic_roots, trig_solve, ClosedForm, Cs, REACH_TOL};
 use super::classify::ArmCase;
 use super::lanes::{self, cross3, sub3, triple, L8};
 use super::LaneCandidates;
@@ -426,6 +426,8 @@ struct ArmFrames<'a> {
     frames: &'a lanes::Frames<4>,
     z: &'a [[[f64; 4]; 3]; 3],
     o: &'a [[[f64; 4]; 3]; 3],
+    /// The wrist centre W (origin 4) of each arm solution.
+    w: &'a [[f64; 4]; 3],
 }
 
 /// Lane `l` of 4 arm lanes copied to the slots `2l`, `2l + 1` of its wrist flips.
@@ -464,17 +466,11 @@ fn check_lanes(
     }
     let ch = lanes::chain_from(robot, links, 3, f, cth, sth, &mut z, &mut o);
     out.residual = lanes::residuals(robot, &ch, target, &out.present);
-    // The arm factor depends on joints 1–3 only: once per arm solution. W (origin 4)
-    // does not depend on θ4: the chain's step for joint 4 without its rotation.
+    // The arm factor depends on joints 1–3 and W only: once per arm solution.
     let inv_l = 1.0 / robot.scale();
     let mut det_arm = [0.0; 4];
-    let (fr, fp) = arm.frames;
-    let (ca, sa, a, d) = (links[3].ca, links[3].sa, links[3].a, links[3].d);
     for l in 0..4 {
-        let w: [f64; 3] = std::array::from_fn(|r| {
-            let (c0, c1, c2) = (fr[0][r][l], fr[1][r][l], fr[2][r][l]);
-            (fp[r][l] + c0 * a) + (c2 * ca - c1 * sa) * d
-        });
+        let w = [arm.w[0][l], arm.w[1][l], arm.w[2][l]];
         let col = |j: usize| {
             let axis = [arm.z[j][0][l], arm.z[j][1][l], arm.z[j][2][l]];
             let point = [arm.o[j][0][l], arm.o[j][1][l], arm.o[j][2][l]];
@@ -499,19 +495,6 @@ fn rot_z(t: Cs) -> Matrix3<f64> {
     Matrix3::new(t.c, -t.s, 0.0, t.s, t.c, 0.0, 0.0, 0.0, 1.0)
 }
 
-/// `R · RotX(α)` for four rotations (lane = arm slot), R by columns `r[col][row]`,
-/// `(c, s) = (cos α, sin α)`: a sparse update of columns 1 and 2.
-#[inline(always)]
-fn times_rot_x(r: &mut [[[f64; 4]; 3]; 3], c: f64, s: f64) {
-    for i in 0..3 {
-        for l in 0..4 {
-            let (c1, c2) = (r[1][i][l], r[2][i][l]);
-            r[1][i][l] = c1 * c + c2 * s;
-            r[2][i][l] = c2 * c - c1 * s;
-        }
-    }
-}
-
 impl ClosedForm for SphericalArm {
     /// All candidates for the world pose `target`, lane = slot, each with its FK
     /// residual and Jacobian determinant; `q_ref` supplies representatives on
@@ -528,12 +511,7 @@ impl ClosedForm for SphericalArm {
     ) -> LaneCandidates {
         let mut out = LaneCandidates::none();
         // Representatives for free joints: the reference, or q = 0.
-        let mut fb = self.fb_zero;
-        if let Some(r) = q_ref {
-            for i in 0..6 {
-                fb[i] = Cs::of(r[i] + self.offset[i]);
-            }
-        }
+        let fb = representatives(&self.fb_zero, &self.offset, q_ref);
         let w = flange.pos - flange.rot.column(2) * self.d[5];
         // r = RotX(α0)ᵀ W − a0 e_x.
         let r = Vector3::new(
@@ -570,8 +548,9 @@ impl ClosedForm for SphericalArm {
         }
         // World frames 1–3 of each arm solution (lane = arm slot) by the FK chain's
         // own steps (the check below continues them for the 8 slots); then
-        // M = (R3 RotX(α3))ᵀ R_world with R_world = base · R_flange.
-        let (ca, sa) = (&self.ca, &self.sa);
+        // M = (R3 RotX(α3))ᵀ R_world with R_world = base · R_flange, R3 RotX(α3) being
+        // the rotation of frame 4 at θ4 = 0 (whose origin, the wrist centre W, does not
+        // depend on θ4).
         let mut arm_frames = lanes::base_frames::<4>(robot);
         let mut z4 = [[[0.0; 4]; 3]; 3];
         let mut o4 = [[[0.0; 4]; 3]; 3];
@@ -580,8 +559,9 @@ impl ClosedForm for SphericalArm {
             z4[j] = arm_frames.0[2];
             o4[j] = arm_frames.1;
         }
-        let mut r3 = arm_frames.0;
-        times_rot_x(&mut r3, ca[3], sa[3]);
+        let mut frame4 = arm_frames;
+        lanes::step(&mut frame4, &self.links[3], &[1.0; 4], &[0.0; 4]);
+        let r3 = &frame4.0;
         let rw = robot.base().rot * flange.rot;
         let mut m: M4 = [[[0.0; 4]; 3]; 3];
         for i in 0..3 {
@@ -605,6 +585,7 @@ impl ClosedForm for SphericalArm {
             frames: &arm_frames,
             z: &z4,
             o: &o4,
+            w: &frame4.1,
         };
         check_lanes(robot, &self.links, &arm, cth, sth, target, &mut out);
         // The angles in one lane-wise atan2 of the 32 distinct pairs: the two wrist

@@ -615,37 +615,23 @@ impl<'r> Prepared<'r> {
             });
         }
         let accept = ACCEPT * robot.scale();
-        let (mut any_in, mut any_sing, mut any_approx) = (false, false, false);
         for (slot, &k) in idx.iter().take(MAX_SOLUTIONS).enumerate() {
             let q = found.q[k];
             let mut f = flags::VALID;
             if found.det[k].abs() < SINGULAR_DET {
                 f |= flags::SINGULAR;
-                any_sing = true;
             }
             if found.r[k] > accept {
                 f |= flags::APPROXIMATE;
-                any_approx = true;
             }
             if within_limits(robot, &q) {
                 f |= flags::IN_LIMITS;
-                any_in = true;
             }
             out.q[slot] = q;
             out.residual[slot] = found.r[k];
             out.flags[slot] = f;
         }
-        out.status = if found.n == 0 {
-            Status::Unreachable
-        } else if any_approx {
-            Status::Approximate
-        } else if !any_in {
-            Status::OutsideLimits
-        } else if any_sing {
-            Status::Singular
-        } else {
-            Status::Ok
-        };
+        out.status = Status::of_slots(&out.flags);
         out
     }
 
