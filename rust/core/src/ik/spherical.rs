@@ -42,7 +42,8 @@
 //! one `atan2` each at the end. Each solution is then checked by an FK chain built
 //! from the same pairs (frames 1–3 shared by the two wrist flips), and its Jacobian
 //! determinant comes from the spherical-wrist factorisation
-//! `det J = det[z_i × (W − o_i)]_{i=1..3} · det[z4 z5 z6]`.
+//! `det J = det[z_i × (W − o_i)]_{i=1..3} · det[z4 z5 z6]`, whose wrist factor is
+//! `sin α4 sin α5 sin θ5`.
 
 pub use super::angles::FREE_TOL;
 use super::angles::{representatives, trig_quadratic_roots, trig_solve, ClosedForm, Cs, REACH_TOL};
@@ -441,7 +442,9 @@ fn to_slots(x: &[f64; 4]) -> L8 {
 ///
 /// The determinant uses the spherical-wrist factorisation: with W the wrist centre
 /// (origin 4) and z_j, o_j the joint axes and points,
-/// `det J̃ = det[z_j × (W − o_j) / L]_{j=1..3} · det[z4 z5 z6]`.
+/// `det J̃ = det[z_j × (W − o_j) / L]_{j=1..3} · det[z4 z5 z6]`. The wrist factor is
+/// rotation invariant, so in frame 4 (z4 = e_z, z5 = RotX(α4) e_z,
+/// z6 = RotX(α4) RotZ(θ5) RotX(α5) e_z) it is `sin α4 · sin α5 · sin θ5`.
 #[inline(always)]
 fn check_lanes(
     robot: &Robot,
@@ -479,9 +482,9 @@ fn check_lanes(
         };
         det_arm[l] = triple(&col(0), &col(1), &col(2));
     }
+    let wrist = links[4].sa * links[5].sa;
     for l in 0..8 {
-        let det_wrist = triple(&ch.axis(3, l), &ch.axis(4, l), &ch.axis(5, l));
-        out.det[l] = det_arm[l / 2] * det_wrist;
+        out.det[l] = det_arm[l / 2] * (wrist * sth[4][l]);
     }
 }
 
@@ -620,5 +623,77 @@ impl ClosedForm for SphericalArm {
         out.theta[3].copy_from_slice(&angles[16..24]);
         out.theta[5].copy_from_slice(&angles[24..32]);
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fk::forward;
+    use crate::ik::{flange_target, polish};
+    use crate::{models, Convention, RobotSpec};
+
+    /// Every candidate's lane-wise residual and determinant (the analytic wrist
+    /// factor included) equal FK + the full 6×6 determinant of polish, for the
+    /// built-in spherical arms (with and without base/tool) and random ones.
+    #[test]
+    fn lane_checks_match_fk_residual_and_full_determinant() {
+        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut specs = vec![models::seed(), models::puma560(), models::irb2400()];
+        for k in 0..3 {
+            let mut s = specs[k].clone();
+            s.base = Frame::rot_z(0.3) * Frame::translation(0.1, -0.2, 0.3);
+            s.tool = Frame::translation(0.01, 0.02, 0.1) * Frame::rot_x(0.4);
+            specs.push(s);
+        }
+        for _ in 0..6 {
+            let alpha = std::array::from_fn(|_| 3.0 * next());
+            let mut a: [f64; 6] = std::array::from_fn(|_| next());
+            let mut d: [f64; 6] = std::array::from_fn(|_| next());
+            (a[4], a[5], d[4]) = (0.0, 0.0, 0.0);
+            let mut s = RobotSpec::new(Convention::Modified, alpha, a, d);
+            s.tool = Frame::translation(0.0, 0.0, 0.2) * Frame::rot_z(next());
+            specs.push(s);
+        }
+        let mut checked = 0;
+        for spec in specs {
+            let robot = Robot::new(spec).unwrap();
+            let arm = robot.spherical_arm().expect("a spherical arm");
+            let offsets = robot.links().map(|l| l.offset);
+            for _ in 0..100 {
+                let q: Joints = std::array::from_fn(|_| 3.0 * next());
+                let target = forward(&robot, &q);
+                let c = arm.solve_impl(
+                    &robot,
+                    &target,
+                    &flange_target(&robot, &target),
+                    None,
+                    false,
+                );
+                for l in (0..8).filter(|&l| c.present[l]) {
+                    let ql: Joints = std::array::from_fn(|j| c.theta[j][l] - offsets[j]);
+                    let (res, det) = polish::residual_and_det(&robot, &target, &ql);
+                    // Equal to rounding (q = θ − offset re-rounds the angles).
+                    assert!(
+                        (c.residual[l] - res).abs() <= 1e-12 * (robot.scale() + res),
+                        "slot {l}: residual {} vs {res}",
+                        c.residual[l]
+                    );
+                    assert!(
+                        (c.det[l] - det).abs() <= 1e-12 * (1.0 + det.abs()),
+                        "slot {l}: det {} vs {det}",
+                        c.det[l]
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 4000, "only {checked} candidates checked");
     }
 }
