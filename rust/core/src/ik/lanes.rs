@@ -111,35 +111,64 @@ pub(crate) fn chain_from<'a>(
         z[j] = f.0[2];
         o[j] = f.1;
     }
-    let (mut cols, mut p) = f;
-    if !robot.tool_is_identity() {
-        // (R, p) ∘ (Rt, pt) = (R·Rt, R·pt + p), as `Frame::compose` computes it.
-        let t = robot.tool();
-        let mut cn = [[[0.0; 8]; 3]; 3];
-        for r in 0..3 {
-            for l in 0..8 {
-                for k in 0..3 {
-                    cn[k][r][l] = cols[0][r][l] * t.rot[(0, k)]
-                        + cols[1][r][l] * t.rot[(1, k)]
-                        + cols[2][r][l] * t.rot[(2, k)];
-                }
-                p[r][l] +=
-                    cols[0][r][l] * t.pos[0] + cols[1][r][l] * t.pos[1] + cols[2][r][l] * t.pos[2];
-            }
-        }
-        cols = cn;
+    with_tool(robot, &mut f);
+    LaneChain {
+        cols: f.0,
+        p: f.1,
+        z,
+        o,
     }
-    LaneChain { cols, p, z, o }
 }
 
-/// Residuals (length unit, see `polish::residual`) of the tool frames of `ch` for the
+/// The tool frames of [`chain_from`] without the joint axes and points, in place.
+#[inline(always)]
+pub(crate) fn tool_frames_from(
+    robot: &Robot,
+    links: &[Link; 6],
+    first: usize,
+    f: &mut Frames<8>,
+    cth: &[L8; 6],
+    sth: &[L8; 6],
+) {
+    for j in first..6 {
+        step(f, &links[j], &cth[j], &sth[j]);
+    }
+    with_tool(robot, f);
+}
+
+/// Composes flange frames with the robot's tool, in place: `(R, p) ∘ (Rt, pt) =
+/// (R·Rt, R·pt + p)`, as `Frame::compose` computes it.
+#[inline(always)]
+fn with_tool(robot: &Robot, f: &mut Frames<8>) {
+    if robot.tool_is_identity() {
+        return;
+    }
+    let (cols, p) = f;
+    let t = robot.tool();
+    let mut cn = [[[0.0; 8]; 3]; 3];
+    for r in 0..3 {
+        for l in 0..8 {
+            for k in 0..3 {
+                cn[k][r][l] = cols[0][r][l] * t.rot[(0, k)]
+                    + cols[1][r][l] * t.rot[(1, k)]
+                    + cols[2][r][l] * t.rot[(2, k)];
+            }
+            p[r][l] +=
+                cols[0][r][l] * t.pos[0] + cols[1][r][l] * t.pos[1] + cols[2][r][l] * t.pos[2];
+        }
+    }
+    *cols = cn;
+}
+
+/// Residuals (length unit, see `polish::residual`) of the tool frames (`cols`, `p`) for the
 /// world pose `target`. Lanes with a small rotation error use `θ = asin(|w|/2)` to
 /// third order (exact to rounding below 1e-6 rad); the others (rejected candidates)
 /// get the exact logarithm, computed only where `present`.
 #[inline(always)]
 pub(crate) fn residuals(
     robot: &Robot,
-    ch: &LaneChain<'_>,
+    cols: &[V8; 3],
+    p: &V8,
     target: &Frame,
     present: &[bool; 8],
 ) -> L8 {
@@ -148,15 +177,13 @@ pub(crate) fn residuals(
     let mut res = [0.0; 8];
     let mut small = [false; 8];
     for l in 0..8 {
-        let dp0 = target.pos[0] - ch.p[0][l];
-        let dp1 = target.pos[1] - ch.p[1][l];
-        let dp2 = target.pos[2] - ch.p[2][l];
+        let dp0 = target.pos[0] - p[0][l];
+        let dp1 = target.pos[1] - p[1][l];
+        let dp2 = target.pos[2] - p[2][l];
         let dpn = (dp0 * dp0 + dp1 * dp1 + dp2 * dp2).sqrt();
         // E = T* Rᵀ: E_ij = Σ_k T*_ik R_jk with R_jk = cols[k][j][l].
         let e = |i: usize, j: usize| {
-            tr[(i, 0)] * ch.cols[0][j][l]
-                + tr[(i, 1)] * ch.cols[1][j][l]
-                + tr[(i, 2)] * ch.cols[2][j][l]
+            tr[(i, 0)] * cols[0][j][l] + tr[(i, 1)] * cols[1][j][l] + tr[(i, 2)] * cols[2][j][l]
         };
         let wx = e(2, 1) - e(1, 2);
         let wy = e(0, 2) - e(2, 0);
@@ -169,8 +196,8 @@ pub(crate) fn residuals(
     }
     for l in 0..8 {
         if !small[l] && present[l] {
-            let rot = Matrix3::from_fn(|r, k| ch.cols[k][r][l]);
-            let f = Frame::new(rot, Vector3::new(ch.p[0][l], ch.p[1][l], ch.p[2][l]));
+            let rot = Matrix3::from_fn(|r, k| cols[k][r][l]);
+            let f = Frame::new(rot, Vector3::new(p[0][l], p[1][l], p[2][l]));
             res[l] = error_residual(&pose_error(target, &f), scale);
         }
     }

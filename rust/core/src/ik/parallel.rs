@@ -281,7 +281,7 @@ fn check_lanes(
 ) {
     let (mut z, mut o) = ([[[0.0; 8]; 3]; 6], [[[0.0; 8]; 3]; 6]);
     let ch = lanes::chain(robot, links, cth, sth, &mut z, &mut o);
-    out.residual = lanes::residuals(robot, &ch, target, &out.present);
+    out.residual = lanes::residuals(robot, &ch.cols, &ch.p, target, &out.present);
     let inv_l = 1.0 / robot.scale();
     for l in 0..8 {
         let n = ch.axis(1, l);

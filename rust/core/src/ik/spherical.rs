@@ -455,20 +455,15 @@ fn check_lanes(
     target: &Frame,
     out: &mut LaneCandidates,
 ) {
-    let (mut z, mut o) = ([[[0.0; 8]; 3]; 6], [[[0.0; 8]; 3]; 6]);
     let mut f: lanes::Frames<8> = ([[[0.0; 8]; 3]; 3], [[0.0; 8]; 3]);
     for r in 0..3 {
         for k in 0..3 {
             f.0[k][r] = to_slots(&arm.frames.0[k][r]);
         }
         f.1[r] = to_slots(&arm.frames.1[r]);
-        for j in 0..3 {
-            z[j][r] = to_slots(&arm.z[j][r]);
-            o[j][r] = to_slots(&arm.o[j][r]);
-        }
     }
-    let ch = lanes::chain_from(robot, links, 3, f, cth, sth, &mut z, &mut o);
-    out.residual = lanes::residuals(robot, &ch, target, &out.present);
+    lanes::tool_frames_from(robot, links, 3, &mut f, cth, sth);
+    out.residual = lanes::residuals(robot, &f.0, &f.1, target, &out.present);
     // The arm factor depends on joints 1–3 and W only: once per arm solution.
     let inv_l = 1.0 / robot.scale();
     let mut det_arm = [0.0; 4];
@@ -555,6 +550,10 @@ impl ClosedForm for SphericalArm {
         // the rotation of frame 4 at θ4 = 0 (whose origin, the wrist centre W, does not
         // depend on θ4).
         let mut arm_frames = lanes::base_frames::<4>(robot);
+        // A compiler barrier, no instruction: it keeps the frames in memory. Promoted
+        // to 48 scalars, LLVM vectorised the lane steps worse (+6–17% instructions
+        // per pose under callgrind, varying with unrelated edits).
+        std::hint::black_box(&mut arm_frames);
         let mut z4 = [[[0.0; 4]; 3]; 3];
         let mut o4 = [[[0.0; 4]; 3]; 3];
         for j in 0..3 {
