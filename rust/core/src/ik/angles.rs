@@ -156,7 +156,9 @@ pub(crate) fn trig_solve(
 /// must be `#[inline(always)]` so that [`solve_dispatch`] compiles it twice.
 pub(crate) trait ClosedForm {
     /// All candidates for the world pose `target` (`flange` = base and tool removed),
-    /// lane = slot, each with its FK residual and Jacobian determinant.
+    /// lane = slot, each with its FK residual and Jacobian determinant, into `out`
+    /// (which starts as [`LaneCandidates::none`]; filled in place, as returning the
+    /// 536-byte record by value cost a copy per pose).
     fn solve_impl(
         &self,
         robot: &Robot,
@@ -164,7 +166,8 @@ pub(crate) trait ClosedForm {
         flange: &Frame,
         q_ref: Option<&Joints>,
         approx: bool,
-    ) -> LaneCandidates;
+        out: &mut LaneCandidates,
+    );
 }
 
 /// Solves one pose with `solver` and finishes it into `out` ([`finish_lanes`]),
@@ -215,7 +218,8 @@ fn solve_and_finish<S: ClosedForm>(
     opts: &IkOptions,
     out: SlotsMut<'_>,
 ) -> Status {
-    let c = solver.solve_impl(robot, target, flange, q_ref, opts.approximate);
+    let mut c = LaneCandidates::none();
+    solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
     finish_lanes(robot, target, &c, opts, out)
 }
 

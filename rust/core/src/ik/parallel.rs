@@ -312,8 +312,8 @@ impl ClosedForm for ParallelArm {
         flange: &Frame,
         q_ref: Option<&Joints>,
         approx: bool,
-    ) -> LaneCandidates {
-        let mut out = LaneCandidates::none();
+        out: &mut LaneCandidates,
+    ) {
         let (ca, sa, a, d) = (&self.ca, &self.sa, &self.a, &self.d);
         let (c2, c23, l) = (self.c2, self.c23, self.scale);
         // Representatives for free joints: the reference, or q = 0.
@@ -410,9 +410,9 @@ impl ClosedForm for ParallelArm {
             }
         }
         if !out.present.iter().any(|p| *p) {
-            return out;
+            return;
         }
-        check_lanes(robot, &self.links, &cth, &sth, target, self.c3, &mut out);
+        check_lanes(robot, &self.links, &cth, &sth, target, self.c3, out);
         // The angles in one lane-wise atan2 of the 32 distinct pairs: the two elbow
         // slots 2·pair + b3 share θ1, θ5 and θ6, and their θ3 differ in sign only
         // (θ3 = ±h; atan2 is odd in y, exactly).
@@ -442,7 +442,6 @@ impl ClosedForm for ParallelArm {
         }
         out.theta[1].copy_from_slice(&angles[16..24]);
         out.theta[3].copy_from_slice(&angles[24..32]);
-        out
     }
 }
 

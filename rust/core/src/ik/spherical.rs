@@ -359,34 +359,42 @@ impl SphericalArm {
                 let w2 = sa4 * c * ca5 + ca4 * sa5;
                 (th6[l], ok6[l]) = between_lane(m[2][0][l], m[2][1][l], w1, w2, FREE_TOL);
             }
+            // Every lane first (branch-free selects), then the rare continuum lanes.
+            let mut slow = [false; 4];
             for l in 0..4 {
-                if !arm_ok[l] || (clamped[l] && !approx) {
-                    continue;
-                }
+                let keep = arm_ok[l] & (!clamped[l] | approx);
+                let free = !ok4[l];
+                slow[l] = keep & (free | !ok6[l]);
+                let t4 = if free { fb[3] } else { th4[l] };
+                let slot = 2 * l + b3;
+                out.cth[3][slot] = t4.c;
+                out.sth[3][slot] = t4.s;
+                out.cth[4][slot] = c5[l];
+                out.sth[4][slot] = sign * s5abs[l];
+                out.cth[5][slot] = th6[l].c;
+                out.sth[5][slot] = th6[l].s;
+                out.present[slot] = keep;
+                out.free[slot] |= keep & free;
+                out.clamped[slot] |= keep & clamped[l];
+            }
+            for l in (0..4).filter(|&l| slow[l]) {
+                // On a continuum (w ≈ 0) θ6 comes from the rest of the rotation,
+                // N = (RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5))ᵀ M = RotZ(θ6).
+                let slot = 2 * l + b3;
+                let t4 = Cs {
+                    c: out.cth[3][slot],
+                    s: out.sth[3][slot],
+                };
                 let th5 = Cs {
                     c: c5[l],
                     s: sign * s5abs[l],
                 };
-                let free = !ok4[l];
-                let t4 = if free { fb[3] } else { th4[l] };
-                let t6 = if free || !ok6[l] {
-                    // On a continuum (w ≈ 0) θ6 comes from the rest of the rotation,
-                    // N = (RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5))ᵀ M = RotZ(θ6).
-                    let ml = Matrix3::from_fn(|i, j| m[i][j][l]);
-                    let pre = rot_z(t4) * rot_x(ca4, sa4) * rot_z(th5) * rot_x(ca5, sa5);
-                    let n = pre.transpose() * ml;
-                    Cs::between(1.0, 0.0, n[(0, 0)], n[(1, 0)], 0.0).unwrap_or(fb[5])
-                } else {
-                    th6[l]
-                };
-                let slot = 2 * l + b3;
-                for (j, t) in [(3, t4), (4, th5), (5, t6)] {
-                    out.cth[j][slot] = t.c;
-                    out.sth[j][slot] = t.s;
-                }
-                out.present[slot] = true;
-                out.free[slot] |= free;
-                out.clamped[slot] |= clamped[l];
+                let ml = Matrix3::from_fn(|i, j| m[i][j][l]);
+                let pre = rot_z(t4) * rot_x(ca4, sa4) * rot_z(th5) * rot_x(ca5, sa5);
+                let n = pre.transpose() * ml;
+                let t6 = Cs::between(1.0, 0.0, n[(0, 0)], n[(1, 0)], 0.0).unwrap_or(fb[5]);
+                out.cth[5][slot] = t6.c;
+                out.sth[5][slot] = t6.s;
             }
         }
     }
@@ -506,8 +514,8 @@ impl ClosedForm for SphericalArm {
         flange: &Frame,
         q_ref: Option<&Joints>,
         approx: bool,
-    ) -> LaneCandidates {
-        let mut out = LaneCandidates::none();
+        out: &mut LaneCandidates,
+    ) {
         // Representatives for free joints: the reference, or q = 0.
         let fb = representatives(&self.fb_zero, &self.offset, q_ref);
         let w = flange.pos - flange.rot.column(2) * self.d[5];
@@ -581,7 +589,7 @@ impl ClosedForm for SphericalArm {
         out.free = slots.free;
         out.clamped = slots.clamped;
         if !out.present.iter().any(|p| *p) {
-            return out;
+            return;
         }
         let arm = ArmFrames {
             frames: &arm_frames,
@@ -589,7 +597,7 @@ impl ClosedForm for SphericalArm {
             o: &o4,
             w: &frame4.1,
         };
-        check_lanes(robot, &self.links, &arm, cth, sth, target, &mut out);
+        check_lanes(robot, &self.links, &arm, cth, sth, target, out);
         // The angles in one lane-wise atan2 of the 32 distinct pairs: the two wrist
         // flips of an arm solution share θ1–θ3, and their θ5 differ in sign only
         // (sin θ5 = ±√(1 − c5²); atan2 is odd in y, exactly).
@@ -621,7 +629,6 @@ impl ClosedForm for SphericalArm {
         }
         out.theta[3].copy_from_slice(&angles[16..24]);
         out.theta[5].copy_from_slice(&angles[24..32]);
-        out
     }
 }
 
@@ -668,13 +675,9 @@ mod tests {
             for _ in 0..100 {
                 let q: Joints = std::array::from_fn(|_| 3.0 * next());
                 let target = forward(&robot, &q);
-                let c = arm.solve_impl(
-                    &robot,
-                    &target,
-                    &flange_target(&robot, &target),
-                    None,
-                    false,
-                );
+                let mut c = LaneCandidates::none();
+                let flange = flange_target(&robot, &target);
+                arm.solve_impl(&robot, &target, &flange, None, false, &mut c);
                 for l in (0..8).filter(|&l| c.present[l]) {
                     let ql: Joints = std::array::from_fn(|j| c.theta[j][l] - offsets[j]);
                     let (res, det) = polish::residual_and_det(&robot, &target, &ql);
