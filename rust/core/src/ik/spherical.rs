@@ -55,12 +55,36 @@ use crate::robot::{Joints, Link, Robot};
 use crate::trig;
 use nalgebra::{Matrix3, Vector3};
 
-/// One solution of the position part.
+/// The (up to 4) solutions of the position part by lane (= arm slot `2·b1 + b2`):
+/// θ1–θ3 as cos/sin per lane; absent lanes keep θ = 0.
 #[derive(Debug, Clone, Copy)]
-struct ArmSolution {
-    th: [Cs; 3],
-    free: bool,
-    clamped: bool,
+struct ArmLanes {
+    tc: [[f64; 4]; 3],
+    ts: [[f64; 4]; 3],
+    ok: [bool; 4],
+    free: [bool; 4],
+    clamped: [bool; 4],
+}
+
+impl ArmLanes {
+    fn none() -> Self {
+        Self {
+            tc: [[1.0; 4]; 3],
+            ts: [[0.0; 4]; 3],
+            ok: [false; 4],
+            free: [false; 4],
+            clamped: [false; 4],
+        }
+    }
+    #[inline(always)]
+    fn set(&mut self, k: usize, th: [Cs; 3], free: bool, clamped: bool) {
+        for i in 0..3 {
+            (self.tc[i][k], self.ts[i][k]) = (th[i].c, th[i].s);
+        }
+        self.ok[k] = true;
+        self.free[k] = free;
+        self.clamped[k] = clamped;
+    }
 }
 
 /// Constants of one spherical-wrist arm, precomputed from its links.
@@ -139,8 +163,7 @@ impl SphericalArm {
     }
 
     /// All (up to 4) solutions of the position part, by arm slot `2·b1 + b2`.
-    fn arm(&self, r: &Vector3<f64>, fb: &[Cs; 6], approx: bool) -> [Option<ArmSolution>; 4] {
-        let mut out = [None; 4];
+    fn arm(&self, r: &Vector3<f64>, fb: &[Cs; 6], approx: bool, out: &mut ArmLanes) {
         let l = self.scale;
         let (ca, sa, a, d, up) = (&self.ca, &self.sa, &self.a, &self.d, &self.up);
         let z = r.z - d[0];
@@ -153,7 +176,7 @@ impl SphericalArm {
                 let Some(t1) =
                     trig_solve(-sa[1] * r.y, sa[1] * r.x, h - ca[1] * z, l, fb[0], approx)
                 else {
-                    return out;
+                    return;
                 };
                 for (b1, th1) in t1.roots.iter().enumerate() {
                     // w = RotZ(−θ1)(r − d1 e_z) = g; (gx, gy) = planar part of RotX(−α1) g.
@@ -179,11 +202,12 @@ impl SphericalArm {
                             Some(t) => (t, false),
                             None => (fb[1], true),
                         };
-                        out[2 * b1 + b2] = Some(ArmSolution {
-                            th: [*th1, th2, *th3],
-                            free: t1.free || t3.free || free2,
-                            clamped: t1.clamped || t3.clamped,
-                        });
+                        out.set(
+                            2 * b1 + b2,
+                            [*th1, th2, *th3],
+                            t1.free || t3.free || free2,
+                            t1.clamped || t3.clamped,
+                        );
                     }
                 }
             }
@@ -215,7 +239,7 @@ impl SphericalArm {
                     )
                 };
                 let Some(t3) = t3 else {
-                    return out;
+                    return;
                 };
                 for (b2, th3) in t3.roots.iter().enumerate() {
                     let f = self.f_of(*th3);
@@ -247,11 +271,12 @@ impl SphericalArm {
                     for (b1, th2) in t2.roots.iter().enumerate() {
                         let g = self.g_of(*th2, &f);
                         let (th1, free1) = self.theta1_from(r, &g, fb[0]);
-                        out[2 * b1 + b2] = Some(ArmSolution {
-                            th: [th1, *th2, *th3],
-                            free: t3.free || t2.free || free1,
-                            clamped: t3.clamped || t2.clamped,
-                        });
+                        out.set(
+                            2 * b1 + b2,
+                            [th1, *th2, *th3],
+                            t3.free || t2.free || free1,
+                            t3.clamped || t2.clamped,
+                        );
                     }
                 }
             }
@@ -270,15 +295,10 @@ impl SphericalArm {
                     };
                     let g = self.g_of(th2, &f);
                     let (th1, free1) = self.theta1_from(r, &g, fb[0]);
-                    out[slot] = Some(ArmSolution {
-                        th: [th1, th2, th3],
-                        free: free1 || free2,
-                        clamped: false,
-                    });
+                    out.set(slot, [th1, th2, th3], free1 || free2, false);
                 }
             }
         }
-        out
     }
 
     /// Real roots θ3 of `F(θ3) = X² + Y² − f1² − f2²` (general Pieper arm), sorted, with
@@ -525,32 +545,19 @@ impl ClosedForm for SphericalArm {
             self.ca[0] * w.y + self.sa[0] * w.z,
             -self.sa[0] * w.y + self.ca[0] * w.z,
         );
-        let arms = self.arm(&r, &fb, approx);
-        // The arm angles by lane (= arm slot); absent arms compute with θ = 0.
-        let mut tc = [[1.0; 4]; 3];
-        let mut ts = [[0.0; 4]; 3];
-        let mut arm_ok = [false; 4];
+        let mut arms = ArmLanes::none();
+        self.arm(&r, &fb, approx, &mut arms);
+        let (tc, ts, arm_ok) = (&arms.tc, &arms.ts, &arms.ok);
         let mut slots = Slots8 {
             cth: [[1.0; 8]; 6],
             sth: [[0.0; 8]; 6],
             present: [false; 8],
-            free: [false; 8],
-            clamped: [false; 8],
+            free: std::array::from_fn(|s| arms.free[s / 2]),
+            clamped: std::array::from_fn(|s| arms.clamped[s / 2]),
         };
-        for (k, arm) in arms.iter().enumerate() {
-            let Some(arm) = arm else { continue };
-            arm_ok[k] = true;
-            for i in 0..3 {
-                (tc[i][k], ts[i][k]) = (arm.th[i].c, arm.th[i].s);
-                for b3 in 0..2 {
-                    slots.cth[i][2 * k + b3] = arm.th[i].c;
-                    slots.sth[i][2 * k + b3] = arm.th[i].s;
-                }
-            }
-            for b3 in 0..2 {
-                slots.free[2 * k + b3] = arm.free;
-                slots.clamped[2 * k + b3] = arm.clamped;
-            }
+        for i in 0..3 {
+            slots.cth[i] = to_slots(&tc[i]);
+            slots.sth[i] = to_slots(&ts[i]);
         }
         // World frames 1–3 of each arm solution (lane = arm slot) by the FK chain's
         // own steps (the check below continues them for the 8 slots); then
@@ -583,7 +590,7 @@ impl ClosedForm for SphericalArm {
                 }
             }
         }
-        self.wrists(&m, &arm_ok, &fb, approx, &mut slots);
+        self.wrists(&m, arm_ok, &fb, approx, &mut slots);
         let (cth, sth) = (&slots.cth, &slots.sth);
         out.present = slots.present;
         out.free = slots.free;
