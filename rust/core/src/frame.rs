@@ -139,7 +139,7 @@ pub fn check_homogeneous(m: &[f64; 16], tol: f64) -> Option<&'static str> {
 
 /// `max |RᵀR − I|` of a rigid homogeneous transform (row-major), or why the matrix is
 /// not one within `tol` (see [`check_homogeneous`]).
-#[inline]
+#[inline(always)]
 pub fn rigid_error(m: &[f64; 16], tol: f64) -> Result<f64, &'static str> {
     if !m.iter().fold(true, |ok, x| ok & x.is_finite()) {
         return Err("contains NaN or inf");

@@ -7,7 +7,7 @@
 //! their dot and cross products), so they call no trigonometric function and take
 //! every angle with one lane-wise atan2 at the end.
 
-use super::{finish_lanes, IkOptions, LaneCandidates, SlotsMut, Status};
+use super::{finish_lanes, flange_target, read_pose, IkOptions, LaneCandidates, SlotsMut, Status};
 use crate::frame::Frame;
 use crate::robot::{Joints, Robot};
 use crate::trig;
@@ -192,6 +192,57 @@ pub(crate) fn solve_dispatch<S: ClosedForm>(
         return unsafe { solve_avx2(solver, robot, target, flange, q_ref, opts, out) };
     }
     solve_and_finish(solver, robot, target, flange, q_ref, opts, out)
+}
+
+/// [`solve_dispatch`] of one input row (row-major 4×4), read and validated inside the
+/// AVX2 build too (the 16-entry checks vectorise there); an invalid row empties `out`.
+#[inline]
+pub(crate) fn solve_row_dispatch<S: ClosedForm>(
+    solver: &S,
+    robot: &Robot,
+    row: &[f64; 16],
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    out: SlotsMut<'_>,
+) -> Status {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        #[allow(unsafe_code)]
+        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
+        // exactly when the CPU supports AVX2, which the line above just checked.
+        return unsafe { solve_row_avx2(solver, robot, row, q_ref, opts, out) };
+    }
+    solve_row(solver, robot, row, q_ref, opts, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn solve_row_avx2<S: ClosedForm>(
+    solver: &S,
+    robot: &Robot,
+    row: &[f64; 16],
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    out: SlotsMut<'_>,
+) -> Status {
+    solve_row(solver, robot, row, q_ref, opts, out)
+}
+
+#[inline(always)]
+fn solve_row<S: ClosedForm>(
+    solver: &S,
+    robot: &Robot,
+    row: &[f64; 16],
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    mut out: SlotsMut<'_>,
+) -> Status {
+    let Some(target) = read_pose(row) else {
+        out.clear();
+        return Status::Invalid;
+    };
+    let flange = flange_target(robot, &target);
+    solve_and_finish(solver, robot, &target, &flange, q_ref, opts, out)
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -429,7 +429,7 @@ impl SlotsMut<'_> {
 }
 
 /// The flange pose `base⁻¹ · T · tool⁻¹` of a world-frame tool pose.
-#[inline]
+#[inline(always)]
 pub fn flange_target(robot: &Robot, target: &Frame) -> Frame {
     let mut f = *target;
     if !robot.base_is_identity() {
@@ -443,6 +443,7 @@ pub fn flange_target(robot: &Robot, target: &Frame) -> Frame {
 
 /// Reads one input row: `None` when it is not a finite rigid transform within
 /// [`POSE_TOLERANCE`]; otherwise the pose with its rotation re-orthonormalised.
+#[inline(always)]
 pub fn read_pose(row: &[f64; 16]) -> Option<Frame> {
     let err = rigid_error(row, POSE_TOLERANCE).ok()?;
     let f = Frame::from_row_major(row);
@@ -687,11 +688,19 @@ impl<'a> Solver<'a> {
         opts: &IkOptions,
         mut out: SlotsMut<'_>,
     ) -> Status {
-        let Some(target) = read_pose(row) else {
-            out.clear();
-            return Status::Invalid;
-        };
-        self.solve_into(robot, &target, q_ref, opts, out)
+        match self {
+            Solver::Spherical(arm) => {
+                angles::solve_row_dispatch(*arm, robot, row, q_ref, opts, out)
+            }
+            Solver::Parallel(arm) => angles::solve_row_dispatch(*arm, robot, row, q_ref, opts, out),
+            Solver::General(_) => {
+                let Some(target) = read_pose(row) else {
+                    out.clear();
+                    return Status::Invalid;
+                };
+                self.solve_into(robot, &target, q_ref, opts, out)
+            }
+        }
     }
 
     /// All solutions of one world pose of the tool.
