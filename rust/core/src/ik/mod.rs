@@ -270,6 +270,23 @@ fn reachable_within_range(q: f64, lo: f64, hi: f64) -> bool {
     lo + (q - lo - 2.0 * PI * fl) <= hi
 }
 
+/// `inside &=` [`reachable_within_range`] of 8 wrapped angles `q ∈ (−π, π]` (or NaN:
+/// false).
+/// Limits inside (−π, π) need one comparison each: the other equivalents of q lie
+/// outside (−π, π].
+#[inline(always)]
+fn lanes_within_range(q: &[f64; 8], lo: f64, hi: f64, inside: &mut [bool; 8]) {
+    if lo > -PI && hi < PI {
+        for l in 0..8 {
+            inside[l] &= (q[l] >= lo) & (q[l] <= hi);
+        }
+    } else {
+        for l in 0..8 {
+            inside[l] &= reachable_within_range(q[l], lo, hi);
+        }
+    }
+}
+
 /// True when every joint of `q` has a 2π-equivalent inside the robot's limits.
 pub fn within_limits(robot: &Robot, q: &Joints) -> bool {
     let limited = robot.limited();
@@ -516,10 +533,7 @@ pub(crate) fn finish_lanes(
             finite[l] &= q[j][l].is_finite();
         }
         if limited[j] {
-            let (lo, hi) = (lower[j], upper[j]);
-            for l in 0..8 {
-                in_limits[l] &= reachable_within_range(q[j][l], lo, hi);
-            }
+            lanes_within_range(&q[j], lower[j], upper[j], &mut in_limits);
         }
     }
     let mut res = c.residual;
@@ -849,6 +863,45 @@ mod tests {
                 (a, b) => panic!("q {q} near {near} [{lo}, {hi}]: {a:?} vs {b:?}"),
             }
         }
+    }
+
+    /// The lane-wise limit test equals the numpy reference's rule (some q + 2πk with
+    /// k = ⌈(lo − q)/2π⌉ is ≤ hi) for wrapped angles, on random ranges inside and
+    /// across ±π, and for ranges inside (−π, π) also at their ends and neighbours.
+    #[test]
+    fn lane_limit_test_matches_the_reference_rule() {
+        let mut state: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let rule = |q: f64, lo: f64, hi: f64| q + 2.0 * PI * ((lo - q) / (2.0 * PI)).ceil() <= hi;
+        let mut narrow = 0;
+        for case in 0..20_000 {
+            let (lo, hi) = if case % 2 == 0 {
+                let a = PI * next();
+                let b = PI * next();
+                (a.min(b), a.max(b))
+            } else {
+                let lo = 2.0 * PI * next();
+                (lo, lo + 1.9 * PI * (0.5 * next() + 0.5))
+            };
+            let mut q: [f64; 8] = std::array::from_fn(|_| wrap(PI * next()));
+            if lo > -PI && hi < PI {
+                // The ends exactly (the wide ranges' general rule and the reference's
+                // may round differently within an ulp of a wrapped end).
+                narrow += 1;
+                (q[0], q[1], q[2], q[3], q[4]) = (lo, hi, lo.next_down(), hi.next_up(), PI);
+            }
+            let mut got = [true; 8];
+            lanes_within_range(&q, lo, hi, &mut got);
+            for l in 0..8 {
+                assert_eq!(got[l], rule(q[l], lo, hi), "q {} in [{lo}, {hi}]", q[l]);
+            }
+        }
+        assert!(narrow > 9_000, "{narrow} ranges inside (−π, π)");
     }
 
     #[test]
