@@ -4,8 +4,9 @@
 //! `cargo build --profile profiling --example ik_general_profile`, then
 //! `target/profiling/examples/ik_general_profile STAGE [ARMS] [POSES]` where STAGE is
 //! `0` (setup only), `1` (assembly), `2` (+ eigenproblem), `3` (+ back-substitution),
-//! `4` (+ polish: the whole solve), `mc` (Manocha–Canny, whole solve) or `time`
-//! (native wall time per pose: best of 7 per pose, then median and worst, per stage).
+//! `4` (+ polish: the whole solve), `mc` (Manocha–Canny, whole solve), `time`
+//! (native wall time per pose: best of 7 per pose, then median and worst, per stage)
+//! or `dump` (every solution, for comparing two builds, and the worst FK residual).
 //! Under callgrind the instruction count of stage k minus that of stage k − 1, divided
 //! by the number of poses, is the cost of stage k per pose.
 
@@ -139,6 +140,27 @@ fn main() {
             }
             println!("Manocha-Canny solve: {:.1} µs", best * 1e6);
         }
+        return;
+    }
+    if mode == "dump" {
+        // Every solution of every pose (for comparing two builds) and the worst
+        // residual ÷ L, checked by FK.
+        let mut worst: f64 = 0.0;
+        for (r, ts) in &data {
+            let p = Prepared::new(r);
+            for (k, t) in ts.iter().enumerate() {
+                let sol = p.solve(t);
+                for (_, q) in sol.valid() {
+                    let at = fk::forward(r, q);
+                    let dp = (at.pos - t.pos).norm() / r.scale();
+                    let dr = (at.rot - t.rot).abs().max();
+                    worst = worst.max(dp.max(dr));
+                    let qs: Vec<String> = q.iter().map(|x| format!("{x:.9}")).collect();
+                    println!("{k} {}", qs.join(" "));
+                }
+            }
+        }
+        println!("worst FK residual (÷ L, rotation entries): {worst:.3e}");
         return;
     }
     let stage: u32 = mode.parse().unwrap_or(4);

@@ -187,6 +187,13 @@ pub fn hqr<const N: usize>(
     if !anorm.is_finite() {
         return false;
     }
+    // The sweeps read a[i][i − 2] and a[i][i − 3] (the bulge) and leave them zero.
+    for i in 2..n {
+        a[i][i - 2] = 0.0;
+        if i >= 3 {
+            a[i][i - 3] = 0.0;
+        }
+    }
     let mut nn = n as isize - 1;
     let mut t = 0.0;
     let mut total = 0usize;
@@ -253,101 +260,93 @@ pub fn hqr<const N: usize>(
             }
             its += 1;
             total += 1;
-            // Form the shift and look for two consecutive small subdiagonal elements.
-            let mut m = nu - 2;
+            // First column of (H − σ1)(H − σ2) at the top of the active block (÷ a[l+1][l]).
+            // The sweep starts at l: EISPACK's search for two consecutive small
+            // subdiagonal elements (to start lower) found one in 8% of the sweeps
+            // here and cost more than it saved.
             let (mut p, mut q, mut r);
-            loop {
-                let z = a[m][m];
+            {
+                let z = a[l][l];
                 let rr = x - z;
                 let ss = y - z;
-                p = (rr * ss - w) / a[m + 1][m] + a[m][m + 1];
-                q = a[m + 1][m + 1] - z - rr - ss;
-                r = a[m + 2][m + 1];
-                let s = p.abs() + q.abs() + r.abs();
-                p /= s;
-                q /= s;
-                r /= s;
-                if m == l {
-                    break;
-                }
-                let u = a[m][m - 1].abs() * (q.abs() + r.abs());
-                let v = p.abs() * (a[m - 1][m - 1].abs() + z.abs() + a[m + 1][m + 1].abs());
-                if u + v == v {
-                    break;
-                }
-                m -= 1;
+                p = (rr * ss - w) / a[l + 1][l] + a[l][l + 1];
+                q = a[l + 1][l + 1] - z - rr - ss;
+                r = a[l + 2][l + 1];
             }
-            for i in m + 2..=nu {
-                a[i][i - 2] = 0.0;
-                if i != m + 2 {
-                    a[i][i - 3] = 0.0;
-                }
-            }
-            // Double QR step on rows l..=nu and columns m..=nu.
-            let mut xk = 0.0;
-            for k in m..nu {
-                if k != m {
+            // Double QR step on rows l..=nu and columns l..=nu.
+            for k in l..nu {
+                let last = k + 1 == nu;
+                if k != l {
+                    // The bulge column below the subdiagonal; it is annihilated here, so
+                    // the matrix stays exactly Hessenberg between sweeps.
                     p = a[k][k - 1];
                     q = a[k + 1][k - 1];
-                    r = if k != nu - 1 { a[k + 2][k - 1] } else { 0.0 };
-                    xk = p.abs() + q.abs() + r.abs();
-                    if xk != 0.0 {
-                        p /= xk;
-                        q /= xk;
-                        r /= xk;
+                    a[k + 1][k - 1] = 0.0;
+                    r = 0.0;
+                    if !last {
+                        r = a[k + 2][k - 1];
+                        a[k + 2][k - 1] = 0.0;
                     }
                 }
+                // Only the direction of (p, q, r) matters; it is rescaled only where
+                // the squares could under- or overflow.
+                let xk = p.abs() + q.abs() + r.abs();
+                let plain = (1e-140..=1e140).contains(&xk);
+                if !plain {
+                    if xk == 0.0 || !xk.is_finite() {
+                        continue;
+                    }
+                    let inv = 1.0 / xk;
+                    p *= inv;
+                    q *= inv;
+                    r *= inv;
+                }
                 let s = sign((p * p + q * q + r * r).sqrt(), p);
-                if s != 0.0 {
-                    if k == m {
-                        if l != m {
-                            a[k][k - 1] = -a[k][k - 1];
-                        }
-                    } else {
-                        a[k][k - 1] = -s * xk;
+                if k != l {
+                    a[k][k - 1] = if plain { -s } else { -s * xk };
+                }
+                p += s;
+                let (inv_s, inv_p) = (1.0 / s, 1.0 / p);
+                let xx = p * inv_s;
+                let yy = q * inv_s;
+                let zz = r * inv_s;
+                q *= inv_p;
+                r *= inv_p;
+                // Rows k..k+3 (k..k+2 at the last position), columns k..=nu.
+                let (top, rest) = a[k..].split_at_mut(1);
+                let (mid, bot) = rest.split_at_mut(1);
+                let (r0, r1) = (&mut top[0][k..=nu], &mut mid[0][k..=nu]);
+                if !last {
+                    let r2 = &mut bot[0][k..=nu];
+                    for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
+                        let pp = *x0 + q * *x1 + r * *x2;
+                        *x2 -= pp * zz;
+                        *x1 -= pp * yy;
+                        *x0 -= pp * xx;
                     }
-                    p += s;
-                    let xx = p / s;
-                    let yy = q / s;
-                    let zz = r / s;
-                    q /= p;
-                    r /= p;
-                    // Rows k..k+3 (k..k+2 at the last position), columns k..=nu.
-                    let (top, rest) = a[k..].split_at_mut(1);
-                    let (mid, bot) = rest.split_at_mut(1);
-                    let (r0, r1) = (&mut top[0][k..=nu], &mut mid[0][k..=nu]);
-                    if k != nu - 1 {
-                        let r2 = &mut bot[0][k..=nu];
-                        for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
-                            let pp = *x0 + q * *x1 + r * *x2;
-                            *x2 -= pp * zz;
-                            *x1 -= pp * yy;
-                            *x0 -= pp * xx;
-                        }
-                    } else {
-                        for (x0, x1) in r0.iter_mut().zip(r1.iter_mut()) {
-                            let pp = *x0 + q * *x1;
-                            *x1 -= pp * yy;
-                            *x0 -= pp * xx;
+                } else {
+                    for (x0, x1) in r0.iter_mut().zip(r1.iter_mut()) {
+                        let pp = *x0 + q * *x1;
+                        *x1 -= pp * yy;
+                        *x0 -= pp * xx;
+                    }
+                }
+                let mmin = if nu < k + 3 { nu } else { k + 3 };
+                if !last {
+                    for row in a[l..=mmin].iter_mut() {
+                        if let [x0, x1, x2] = &mut row[k..k + 3] {
+                            let pp = xx * *x0 + yy * *x1 + zz * *x2;
+                            *x2 -= pp * r;
+                            *x1 -= pp * q;
+                            *x0 -= pp;
                         }
                     }
-                    let mmin = if nu < k + 3 { nu } else { k + 3 };
-                    if k != nu - 1 {
-                        for row in a[l..=mmin].iter_mut() {
-                            if let [x0, x1, x2] = &mut row[k..k + 3] {
-                                let pp = xx * *x0 + yy * *x1 + zz * *x2;
-                                *x2 -= pp * r;
-                                *x1 -= pp * q;
-                                *x0 -= pp;
-                            }
-                        }
-                    } else {
-                        for row in a[l..=mmin].iter_mut() {
-                            if let [x0, x1] = &mut row[k..k + 2] {
-                                let pp = xx * *x0 + yy * *x1;
-                                *x1 -= pp * q;
-                                *x0 -= pp;
-                            }
+                } else {
+                    for row in a[l..=mmin].iter_mut() {
+                        if let [x0, x1] = &mut row[k..k + 2] {
+                            let pp = xx * *x0 + yy * *x1;
+                            *x1 -= pp * q;
+                            *x0 -= pp;
                         }
                     }
                 }
