@@ -202,7 +202,12 @@ impl Deflation {
     pub fn matrix(&self, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> {
         let mut r = [[0.0; 16]; 12];
         for (ri, (ci, bi)) in r.iter_mut().zip(c.iter().zip(b)) {
-            for p in 0..12 {
+            // The columns where row i of B or C is nonzero: a quarter of each row of
+            // the stacked pencil is structurally zero.
+            let nz = |p: &usize| ci[*p] != 0.0 || bi[*p] != 0.0;
+            let lo = (0..12).find(nz).unwrap_or(12);
+            let hi = (lo..12).rfind(nz).map_or(lo, |p| p + 1);
+            for p in lo..hi {
                 let (cp, bp) = (ci[p], bi[p]);
                 let (zt, zb) = (&self.z2t[p], &self.z2t[12 + p]);
                 for k in 0..16 {

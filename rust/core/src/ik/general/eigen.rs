@@ -59,12 +59,65 @@ pub fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
     }
 }
 
+/// `Σ x[i] y[i]` with four partial sums (vectorises, unlike one running sum).
+#[inline]
+fn dot4(x: &[f64], y: &[f64]) -> f64 {
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let mut s: f64 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(p, q)| p * q)
+        .sum();
+    let mut acc = [0.0; 4];
+    for (p, q) in xc.zip(yc) {
+        for t in 0..4 {
+            acc[t] += p[t] * q[t];
+        }
+    }
+    s += (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    s
+}
+
+/// One Householder similarity `A ← H A H` of [`hessenberg`] (`H = I − τ v vᵀ`, v zero
+/// in 0..=k) on whole rows from column `c ≤ k + 1`: in `A ← H A` columns 0..k of rows
+/// k+1..N are zero (w vanishes there and they stay zero; column k is overwritten by
+/// the caller), in `A ← A H` columns 0..=k are left as they are.
+#[inline(always)]
+fn reflect_whole<const N: usize>(a: &mut Square<N>, v: &[f64; N], tau: f64, k: usize, c: usize) {
+    let mut w = [0.0; N];
+    for i in k + 1..N {
+        let vi = v[i];
+        for (wj, aij) in w[c..].iter_mut().zip(&a[i][c..]) {
+            *wj += vi * aij;
+        }
+    }
+    for wj in w[c..].iter_mut() {
+        *wj *= tau;
+    }
+    for i in k + 1..N {
+        let vi = v[i];
+        for (aij, wj) in a[i][c..].iter_mut().zip(&w[c..]) {
+            *aij -= vi * wj;
+        }
+    }
+    for row in a.iter_mut() {
+        let s = tau * dot4(&row[c..], &v[c..]);
+        for (x, y) in row[c..].iter_mut().zip(&v[c..]) {
+            *x -= s * y;
+        }
+    }
+}
+
 /// Reduces the leading `n×n` block of `a` to upper Hessenberg form by Householder
 /// similarity transforms (entries below the subdiagonal are set to zero).
 #[inline(never)]
 pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
     let mut v = [0.0; N];
     for k in 0..n.saturating_sub(2) {
+        // v is zero in 0..=k (the whole-row path relies on it): v[k] is left over
+        // from the previous step, v[..k] were cleared in earlier steps.
+        v[k] = 0.0;
         // Householder vector for a[k+1..n][k].
         let mut alpha = 0.0;
         for i in k + 1..n {
@@ -87,35 +140,18 @@ pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
         }
         let tau = 2.0 / vtv;
         if n == N {
-            // v is zero in 0..=k (left over from earlier steps otherwise).
-            for vi in v[..=k].iter_mut() {
-                *vi = 0.0;
-            }
-            // Whole rows of fixed length N (unrolled, vectorised). A ← H A: columns
-            // 0..k of rows k+1..n are zero, so w vanishes there and they stay zero.
-            let mut w = [0.0; N];
-            for i in k + 1..N {
-                let vi = v[i];
-                for (wj, aij) in w.iter_mut().zip(&a[i]) {
-                    *wj += vi * aij;
-                }
-            }
-            for wj in w.iter_mut() {
-                *wj *= tau;
-            }
-            for i in k + 1..N {
-                let vi = v[i];
-                for (aij, wj) in a[i].iter_mut().zip(&w) {
-                    *aij -= vi * wj;
-                }
-            }
-            // A ← A H: v is zero in 0..=k, so those columns are left as they are.
-            let vk = &v[k + 1..N];
-            for row in a.iter_mut() {
-                let s = tau * row[k + 1..].iter().zip(vk).map(|(x, y)| x * y).sum::<f64>();
-                for (x, y) in row.iter_mut().zip(&v) {
-                    *x -= s * y;
-                }
+            // Rows of fixed length from column c, a compile-time constant in each
+            // branch (the largest quarter boundary ≤ k + 1), so every loop has a
+            // fixed trip count and is unrolled and vectorised.
+            let q = N / 4;
+            if k < q {
+                reflect_whole::<N>(a, &v, tau, k, 0);
+            } else if k < 2 * q {
+                reflect_whole::<N>(a, &v, tau, k, q);
+            } else if k < 3 * q {
+                reflect_whole::<N>(a, &v, tau, k, 2 * q);
+            } else {
+                reflect_whole::<N>(a, &v, tau, k, 3 * q);
             }
             a[k + 1][k] = beta;
             for i in k + 2..n {

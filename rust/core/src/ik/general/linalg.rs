@@ -144,9 +144,9 @@ impl<const N: usize> Lu<N> {
                     *a -= f * b;
                 }
             }
-            let d = self.lu[i][i];
+            let d = 1.0 / self.lu[i][i];
             for a in yi.iter_mut() {
-                *a /= d;
+                *a *= d;
             }
         }
         *x = y;
