@@ -315,10 +315,10 @@ impl Eval {
 
     /// From the residual and the (unnormalised) Jacobian at the point.
     fn from_jacobian(robot: &Robot, res: f64, mut j: nalgebra::Matrix6<f64>) -> Self {
-        let l = robot.scale();
+        let inv_l = 1.0 / robot.scale();
         for r in 0..3 {
             for c in 0..6 {
-                j[(r, c)] /= l;
+                j[(r, c)] *= inv_l;
             }
         }
         let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]));

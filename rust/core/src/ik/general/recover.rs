@@ -111,8 +111,10 @@ fn rank_one_defect(y: &[f64; 12]) -> f64 {
 /// near-double root: e.g. the two wrist flips of a spherical-wrist arm share θ3).
 /// Every 2×2 minor of `α Ya + β Yb` is a quadratic form `c0 α² + c1 αβ + c2 β²`
 /// vanishing at the same two roots, so the 18×3 matrix of their coefficients has
-/// rank one: its dominant right singular vector gives the quadratic.
-fn rank_one_pair(ya: &[f64; 12], yb: &[f64; 12]) -> [[f64; 12]; 2] {
+/// rank one: its dominant right singular vector gives the quadratic. The second
+/// vector is `None` when the two coincide (a double root of the quadratic, or a
+/// complex pair replaced by its real part).
+fn rank_one_pair(ya: &[f64; 12], yb: &[f64; 12]) -> ([f64; 12], Option<[f64; 12]>) {
     let mut n = nalgebra::Matrix3::<f64>::zeros();
     for p1 in 0..4 {
         for p2 in p1 + 1..4 {
@@ -153,7 +155,8 @@ fn rank_one_pair(ya: &[f64; 12], yb: &[f64; 12]) -> [[f64; 12]; 2] {
         // β/α = (−c1 ± disc) / (2 c2)
         [(2.0 * c2, -c1 + disc), (2.0 * c2, -c1 - disc)]
     };
-    pairs.map(|(al, be)| std::array::from_fn(|i| al * ya[i] + be * yb[i]))
+    let [p0, p1] = pairs.map(|(al, be)| std::array::from_fn(|i| al * ya[i] + be * yb[i]));
+    (p0, if disc > 0.0 { Some(p1) } else { None })
 }
 
 /// The stacked 12×12 matrix `Σ(θ3)` of the eliminated equations (`Σ0 + cos θ3 Σc +
@@ -175,8 +178,8 @@ pub fn sigma_stack(red: &Reduced, th3: f64) -> Square<12> {
 
 /// The DH angles θ (not joint values) for a real root θ3: one set, plus the two
 /// rank-one combinations of the two-dimensional near-null space of `Σ(θ3)` when the
-/// null vector is not rank one (double or near-double root). Returns the number
-/// written to `out`.
+/// null vector is not rank one (double or near-double root; one when the two
+/// coincide). Returns the number written to `out`.
 pub fn angles(red: &Reduced, th3: f64, arm: &Arm, tp: &Frame, out: &mut [[f64; 6]; 3]) -> usize {
     let m = sigma_stack(red, th3);
     let y = null_vector(&m);
@@ -194,10 +197,16 @@ pub fn angles(red: &Reduced, th3: f64, arm: &Arm, tp: &Frame, out: &mut [[f64; 6
         idx.sort_unstable_by(|&a, &b| sv[a].total_cmp(&sv[b]));
         let ya: [f64; 12] = std::array::from_fn(|i| vt[(idx[0], i)]);
         let yb: [f64; 12] = std::array::from_fn(|i| vt[(idx[1], i)]);
-        let pair = rank_one_pair(&ya, &yb);
-        ys[1] = pair[0];
-        ys[2] = pair[1];
-        3
+        // Identical combinations would only be polished twice.
+        let (p0, p1) = rank_one_pair(&ya, &yb);
+        ys[1] = p0;
+        match p1 {
+            Some(p1) => {
+                ys[2] = p1;
+                3
+            }
+            None => 2,
+        }
     };
     for k in 0..n {
         let (th4, th5) = theta45(&ys[k]);
