@@ -61,8 +61,7 @@ impl<const N: usize> Lu<N> {
                 // update runs over a whole row of fixed length N (unrolled and
                 // vectorised); columns 0..k of a row are left as they are
                 // (x − f·0 = x), column k then receives the multiplier.
-                let mut pivot = [0.0; N];
-                pivot[k + 1..].copy_from_slice(&a[k][k + 1..]);
+                let pivot: [f64; N] = std::array::from_fn(|j| if j > k { a[k][j] } else { 0.0 });
                 for row in a[k + 1..].iter_mut() {
                     let f = row[k] * inv;
                     if f != 0.0 {
@@ -295,8 +294,9 @@ pub fn null_vector<const N: usize>(a: &Square<N>) -> [f64; N] {
         if !(n.is_finite() && n > 0.0) {
             break;
         }
+        let inv = 1.0 / n;
         for v in x.iter_mut() {
-            *v /= n;
+            *v *= inv;
         }
     }
     x
