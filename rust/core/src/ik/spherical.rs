@@ -55,12 +55,36 @@ use crate::robot::{Joints, Link, Robot};
 use crate::trig;
 use nalgebra::{Matrix3, Vector3};
 
-/// One solution of the position part.
+/// The (up to 4) solutions of the position part by lane (= arm slot `2·b1 + b2`):
+/// θ1–θ3 as cos/sin per lane; absent lanes keep θ = 0.
 #[derive(Debug, Clone, Copy)]
-struct ArmSolution {
-    th: [Cs; 3],
-    free: bool,
-    clamped: bool,
+struct ArmLanes {
+    tc: [[f64; 4]; 3],
+    ts: [[f64; 4]; 3],
+    ok: [bool; 4],
+    free: [bool; 4],
+    clamped: [bool; 4],
+}
+
+impl ArmLanes {
+    fn none() -> Self {
+        Self {
+            tc: [[1.0; 4]; 3],
+            ts: [[0.0; 4]; 3],
+            ok: [false; 4],
+            free: [false; 4],
+            clamped: [false; 4],
+        }
+    }
+    #[inline(always)]
+    fn set(&mut self, k: usize, th: [Cs; 3], free: bool, clamped: bool) {
+        for i in 0..3 {
+            (self.tc[i][k], self.ts[i][k]) = (th[i].c, th[i].s);
+        }
+        self.ok[k] = true;
+        self.free[k] = free;
+        self.clamped[k] = clamped;
+    }
 }
 
 /// Constants of one spherical-wrist arm, precomputed from its links.
@@ -139,8 +163,7 @@ impl SphericalArm {
     }
 
     /// All (up to 4) solutions of the position part, by arm slot `2·b1 + b2`.
-    fn arm(&self, r: &Vector3<f64>, fb: &[Cs; 6], approx: bool) -> [Option<ArmSolution>; 4] {
-        let mut out = [None; 4];
+    fn arm(&self, r: &Vector3<f64>, fb: &[Cs; 6], approx: bool, out: &mut ArmLanes) {
         let l = self.scale;
         let (ca, sa, a, d, up) = (&self.ca, &self.sa, &self.a, &self.d, &self.up);
         let z = r.z - d[0];
@@ -153,7 +176,7 @@ impl SphericalArm {
                 let Some(t1) =
                     trig_solve(-sa[1] * r.y, sa[1] * r.x, h - ca[1] * z, l, fb[0], approx)
                 else {
-                    return out;
+                    return;
                 };
                 for (b1, th1) in t1.roots.iter().enumerate() {
                     // w = RotZ(−θ1)(r − d1 e_z) = g; (gx, gy) = planar part of RotX(−α1) g.
@@ -179,11 +202,12 @@ impl SphericalArm {
                             Some(t) => (t, false),
                             None => (fb[1], true),
                         };
-                        out[2 * b1 + b2] = Some(ArmSolution {
-                            th: [*th1, th2, *th3],
-                            free: t1.free || t3.free || free2,
-                            clamped: t1.clamped || t3.clamped,
-                        });
+                        out.set(
+                            2 * b1 + b2,
+                            [*th1, th2, *th3],
+                            t1.free || t3.free || free2,
+                            t1.clamped || t3.clamped,
+                        );
                     }
                 }
             }
@@ -215,7 +239,7 @@ impl SphericalArm {
                     )
                 };
                 let Some(t3) = t3 else {
-                    return out;
+                    return;
                 };
                 for (b2, th3) in t3.roots.iter().enumerate() {
                     let f = self.f_of(*th3);
@@ -247,11 +271,12 @@ impl SphericalArm {
                     for (b1, th2) in t2.roots.iter().enumerate() {
                         let g = self.g_of(*th2, &f);
                         let (th1, free1) = self.theta1_from(r, &g, fb[0]);
-                        out[2 * b1 + b2] = Some(ArmSolution {
-                            th: [th1, *th2, *th3],
-                            free: t3.free || t2.free || free1,
-                            clamped: t3.clamped || t2.clamped,
-                        });
+                        out.set(
+                            2 * b1 + b2,
+                            [th1, *th2, *th3],
+                            t3.free || t2.free || free1,
+                            t3.clamped || t2.clamped,
+                        );
                     }
                 }
             }
@@ -270,15 +295,10 @@ impl SphericalArm {
                     };
                     let g = self.g_of(th2, &f);
                     let (th1, free1) = self.theta1_from(r, &g, fb[0]);
-                    out[slot] = Some(ArmSolution {
-                        th: [th1, th2, th3],
-                        free: free1 || free2,
-                        clamped: false,
-                    });
+                    out.set(slot, [th1, th2, th3], free1 || free2, false);
                 }
             }
         }
-        out
     }
 
     /// Real roots θ3 of `F(θ3) = X² + Y² − f1² − f2²` (general Pieper arm), sorted, with
@@ -359,34 +379,42 @@ impl SphericalArm {
                 let w2 = sa4 * c * ca5 + ca4 * sa5;
                 (th6[l], ok6[l]) = between_lane(m[2][0][l], m[2][1][l], w1, w2, FREE_TOL);
             }
+            // Every lane first (branch-free selects), then the rare continuum lanes.
+            let mut slow = [false; 4];
             for l in 0..4 {
-                if !arm_ok[l] || (clamped[l] && !approx) {
-                    continue;
-                }
+                let keep = arm_ok[l] & (!clamped[l] | approx);
+                let free = !ok4[l];
+                slow[l] = keep & (free | !ok6[l]);
+                let t4 = if free { fb[3] } else { th4[l] };
+                let slot = 2 * l + b3;
+                out.cth[3][slot] = t4.c;
+                out.sth[3][slot] = t4.s;
+                out.cth[4][slot] = c5[l];
+                out.sth[4][slot] = sign * s5abs[l];
+                out.cth[5][slot] = th6[l].c;
+                out.sth[5][slot] = th6[l].s;
+                out.present[slot] = keep;
+                out.free[slot] |= keep & free;
+                out.clamped[slot] |= keep & clamped[l];
+            }
+            for l in (0..4).filter(|&l| slow[l]) {
+                // On a continuum (w ≈ 0) θ6 comes from the rest of the rotation,
+                // N = (RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5))ᵀ M = RotZ(θ6).
+                let slot = 2 * l + b3;
+                let t4 = Cs {
+                    c: out.cth[3][slot],
+                    s: out.sth[3][slot],
+                };
                 let th5 = Cs {
                     c: c5[l],
                     s: sign * s5abs[l],
                 };
-                let free = !ok4[l];
-                let t4 = if free { fb[3] } else { th4[l] };
-                let t6 = if free || !ok6[l] {
-                    // On a continuum (w ≈ 0) θ6 comes from the rest of the rotation,
-                    // N = (RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5))ᵀ M = RotZ(θ6).
-                    let ml = Matrix3::from_fn(|i, j| m[i][j][l]);
-                    let pre = rot_z(t4) * rot_x(ca4, sa4) * rot_z(th5) * rot_x(ca5, sa5);
-                    let n = pre.transpose() * ml;
-                    Cs::between(1.0, 0.0, n[(0, 0)], n[(1, 0)], 0.0).unwrap_or(fb[5])
-                } else {
-                    th6[l]
-                };
-                let slot = 2 * l + b3;
-                for (j, t) in [(3, t4), (4, th5), (5, t6)] {
-                    out.cth[j][slot] = t.c;
-                    out.sth[j][slot] = t.s;
-                }
-                out.present[slot] = true;
-                out.free[slot] |= free;
-                out.clamped[slot] |= clamped[l];
+                let ml = Matrix3::from_fn(|i, j| m[i][j][l]);
+                let pre = rot_z(t4) * rot_x(ca4, sa4) * rot_z(th5) * rot_x(ca5, sa5);
+                let n = pre.transpose() * ml;
+                let t6 = Cs::between(1.0, 0.0, n[(0, 0)], n[(1, 0)], 0.0).unwrap_or(fb[5]);
+                out.cth[5][slot] = t6.c;
+                out.sth[5][slot] = t6.s;
             }
         }
     }
@@ -455,20 +483,15 @@ fn check_lanes(
     target: &Frame,
     out: &mut LaneCandidates,
 ) {
-    let (mut z, mut o) = ([[[0.0; 8]; 3]; 6], [[[0.0; 8]; 3]; 6]);
     let mut f: lanes::Frames<8> = ([[[0.0; 8]; 3]; 3], [[0.0; 8]; 3]);
     for r in 0..3 {
         for k in 0..3 {
             f.0[k][r] = to_slots(&arm.frames.0[k][r]);
         }
         f.1[r] = to_slots(&arm.frames.1[r]);
-        for j in 0..3 {
-            z[j][r] = to_slots(&arm.z[j][r]);
-            o[j][r] = to_slots(&arm.o[j][r]);
-        }
     }
-    let ch = lanes::chain_from(robot, links, 3, f, cth, sth, &mut z, &mut o);
-    out.residual = lanes::residuals(robot, &ch, target, &out.present);
+    lanes::tool_frames_from(robot, links, 3, &mut f, cth, sth);
+    out.residual = lanes::residuals(robot, &f.0, &f.1, target, &out.present);
     // The arm factor depends on joints 1–3 and W only: once per arm solution.
     let inv_l = 1.0 / robot.scale();
     let mut det_arm = [0.0; 4];
@@ -511,8 +534,8 @@ impl ClosedForm for SphericalArm {
         flange: &Frame,
         q_ref: Option<&Joints>,
         approx: bool,
-    ) -> LaneCandidates {
-        let mut out = LaneCandidates::none();
+        out: &mut LaneCandidates,
+    ) {
         // Representatives for free joints: the reference, or q = 0.
         let fb = representatives(&self.fb_zero, &self.offset, q_ref);
         let w = flange.pos - flange.rot.column(2) * self.d[5];
@@ -522,32 +545,19 @@ impl ClosedForm for SphericalArm {
             self.ca[0] * w.y + self.sa[0] * w.z,
             -self.sa[0] * w.y + self.ca[0] * w.z,
         );
-        let arms = self.arm(&r, &fb, approx);
-        // The arm angles by lane (= arm slot); absent arms compute with θ = 0.
-        let mut tc = [[1.0; 4]; 3];
-        let mut ts = [[0.0; 4]; 3];
-        let mut arm_ok = [false; 4];
+        let mut arms = ArmLanes::none();
+        self.arm(&r, &fb, approx, &mut arms);
+        let (tc, ts, arm_ok) = (&arms.tc, &arms.ts, &arms.ok);
         let mut slots = Slots8 {
             cth: [[1.0; 8]; 6],
             sth: [[0.0; 8]; 6],
             present: [false; 8],
-            free: [false; 8],
-            clamped: [false; 8],
+            free: std::array::from_fn(|s| arms.free[s / 2]),
+            clamped: std::array::from_fn(|s| arms.clamped[s / 2]),
         };
-        for (k, arm) in arms.iter().enumerate() {
-            let Some(arm) = arm else { continue };
-            arm_ok[k] = true;
-            for i in 0..3 {
-                (tc[i][k], ts[i][k]) = (arm.th[i].c, arm.th[i].s);
-                for b3 in 0..2 {
-                    slots.cth[i][2 * k + b3] = arm.th[i].c;
-                    slots.sth[i][2 * k + b3] = arm.th[i].s;
-                }
-            }
-            for b3 in 0..2 {
-                slots.free[2 * k + b3] = arm.free;
-                slots.clamped[2 * k + b3] = arm.clamped;
-            }
+        for i in 0..3 {
+            slots.cth[i] = to_slots(&tc[i]);
+            slots.sth[i] = to_slots(&ts[i]);
         }
         // World frames 1–3 of each arm solution (lane = arm slot) by the FK chain's
         // own steps (the check below continues them for the 8 slots); then
@@ -555,6 +565,10 @@ impl ClosedForm for SphericalArm {
         // the rotation of frame 4 at θ4 = 0 (whose origin, the wrist centre W, does not
         // depend on θ4).
         let mut arm_frames = lanes::base_frames::<4>(robot);
+        // A compiler barrier, no instruction: it keeps the frames in memory. Promoted
+        // to 48 scalars, LLVM vectorised the lane steps worse (+6–17% instructions
+        // per pose under callgrind, varying with unrelated edits).
+        std::hint::black_box(&mut arm_frames);
         let mut z4 = [[[0.0; 4]; 3]; 3];
         let mut o4 = [[[0.0; 4]; 3]; 3];
         for j in 0..3 {
@@ -576,13 +590,13 @@ impl ClosedForm for SphericalArm {
                 }
             }
         }
-        self.wrists(&m, &arm_ok, &fb, approx, &mut slots);
+        self.wrists(&m, arm_ok, &fb, approx, &mut slots);
         let (cth, sth) = (&slots.cth, &slots.sth);
         out.present = slots.present;
         out.free = slots.free;
         out.clamped = slots.clamped;
         if !out.present.iter().any(|p| *p) {
-            return out;
+            return;
         }
         let arm = ArmFrames {
             frames: &arm_frames,
@@ -590,7 +604,7 @@ impl ClosedForm for SphericalArm {
             o: &o4,
             w: &frame4.1,
         };
-        check_lanes(robot, &self.links, &arm, cth, sth, target, &mut out);
+        check_lanes(robot, &self.links, &arm, cth, sth, target, out);
         // The angles in one lane-wise atan2 of the 32 distinct pairs: the two wrist
         // flips of an arm solution share θ1–θ3, and their θ5 differ in sign only
         // (sin θ5 = ±√(1 − c5²); atan2 is odd in y, exactly).
@@ -622,7 +636,6 @@ impl ClosedForm for SphericalArm {
         }
         out.theta[3].copy_from_slice(&angles[16..24]);
         out.theta[5].copy_from_slice(&angles[24..32]);
-        out
     }
 }
 
@@ -669,13 +682,9 @@ mod tests {
             for _ in 0..100 {
                 let q: Joints = std::array::from_fn(|_| 3.0 * next());
                 let target = forward(&robot, &q);
-                let c = arm.solve_impl(
-                    &robot,
-                    &target,
-                    &flange_target(&robot, &target),
-                    None,
-                    false,
-                );
+                let mut c = LaneCandidates::none();
+                let flange = flange_target(&robot, &target);
+                arm.solve_impl(&robot, &target, &flange, None, false, &mut c);
                 for l in (0..8).filter(|&l| c.present[l]) {
                     let ql: Joints = std::array::from_fn(|j| c.theta[j][l] - offsets[j]);
                     let (res, det) = polish::residual_and_det(&robot, &target, &ql);
