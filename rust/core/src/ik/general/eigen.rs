@@ -59,12 +59,65 @@ pub fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
     }
 }
 
+/// `Σ x[i] y[i]` with four partial sums (vectorises, unlike one running sum).
+#[inline]
+fn dot4(x: &[f64], y: &[f64]) -> f64 {
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let mut s: f64 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(p, q)| p * q)
+        .sum();
+    let mut acc = [0.0; 4];
+    for (p, q) in xc.zip(yc) {
+        for t in 0..4 {
+            acc[t] += p[t] * q[t];
+        }
+    }
+    s += (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    s
+}
+
+/// One Householder similarity `A ← H A H` of [`hessenberg`] (`H = I − τ v vᵀ`, v zero
+/// in 0..=k) on whole rows from column `c ≤ k + 1`: in `A ← H A` columns 0..k of rows
+/// k+1..N are zero (w vanishes there and they stay zero; column k is overwritten by
+/// the caller), in `A ← A H` columns 0..=k are left as they are.
+#[inline(always)]
+fn reflect_whole<const N: usize>(a: &mut Square<N>, v: &[f64; N], tau: f64, k: usize, c: usize) {
+    let mut w = [0.0; N];
+    for i in k + 1..N {
+        let vi = v[i];
+        for (wj, aij) in w[c..].iter_mut().zip(&a[i][c..]) {
+            *wj += vi * aij;
+        }
+    }
+    for wj in w[c..].iter_mut() {
+        *wj *= tau;
+    }
+    for i in k + 1..N {
+        let vi = v[i];
+        for (aij, wj) in a[i][c..].iter_mut().zip(&w[c..]) {
+            *aij -= vi * wj;
+        }
+    }
+    for row in a.iter_mut() {
+        let s = tau * dot4(&row[c..], &v[c..]);
+        for (x, y) in row[c..].iter_mut().zip(&v[c..]) {
+            *x -= s * y;
+        }
+    }
+}
+
 /// Reduces the leading `n×n` block of `a` to upper Hessenberg form by Householder
 /// similarity transforms (entries below the subdiagonal are set to zero).
 #[inline(never)]
 pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
     let mut v = [0.0; N];
     for k in 0..n.saturating_sub(2) {
+        // v is zero in 0..=k (the whole-row path relies on it): v[k] is left over
+        // from the previous step, v[..k] were cleared in earlier steps.
+        v[k] = 0.0;
         // Householder vector for a[k+1..n][k].
         let mut alpha = 0.0;
         for i in k + 1..n {
@@ -87,35 +140,18 @@ pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
         }
         let tau = 2.0 / vtv;
         if n == N {
-            // v is zero in 0..=k (left over from earlier steps otherwise).
-            for vi in v[..=k].iter_mut() {
-                *vi = 0.0;
-            }
-            // Whole rows of fixed length N (unrolled, vectorised). A ← H A: columns
-            // 0..k of rows k+1..n are zero, so w vanishes there and they stay zero.
-            let mut w = [0.0; N];
-            for i in k + 1..N {
-                let vi = v[i];
-                for (wj, aij) in w.iter_mut().zip(&a[i]) {
-                    *wj += vi * aij;
-                }
-            }
-            for wj in w.iter_mut() {
-                *wj *= tau;
-            }
-            for i in k + 1..N {
-                let vi = v[i];
-                for (aij, wj) in a[i].iter_mut().zip(&w) {
-                    *aij -= vi * wj;
-                }
-            }
-            // A ← A H: v is zero in 0..=k, so those columns are left as they are.
-            let vk = &v[k + 1..N];
-            for row in a.iter_mut() {
-                let s = tau * row[k + 1..].iter().zip(vk).map(|(x, y)| x * y).sum::<f64>();
-                for (x, y) in row.iter_mut().zip(&v) {
-                    *x -= s * y;
-                }
+            // Rows of fixed length from column c, a compile-time constant in each
+            // branch (the largest quarter boundary ≤ k + 1), so every loop has a
+            // fixed trip count and is unrolled and vectorised.
+            let q = N / 4;
+            if k < q {
+                reflect_whole::<N>(a, &v, tau, k, 0);
+            } else if k < 2 * q {
+                reflect_whole::<N>(a, &v, tau, k, q);
+            } else if k < 3 * q {
+                reflect_whole::<N>(a, &v, tau, k, 2 * q);
+            } else {
+                reflect_whole::<N>(a, &v, tau, k, 3 * q);
             }
             a[k + 1][k] = beta;
             for i in k + 2..n {
@@ -187,6 +223,13 @@ pub fn hqr<const N: usize>(
     if !anorm.is_finite() {
         return false;
     }
+    // The sweeps read a[i][i − 2] and a[i][i − 3] (the bulge) and leave them zero.
+    for i in 2..n {
+        a[i][i - 2] = 0.0;
+        if i >= 3 {
+            a[i][i - 3] = 0.0;
+        }
+    }
     let mut nn = n as isize - 1;
     let mut t = 0.0;
     let mut total = 0usize;
@@ -253,101 +296,93 @@ pub fn hqr<const N: usize>(
             }
             its += 1;
             total += 1;
-            // Form the shift and look for two consecutive small subdiagonal elements.
-            let mut m = nu - 2;
+            // First column of (H − σ1)(H − σ2) at the top of the active block (÷ a[l+1][l]).
+            // The sweep starts at l: EISPACK's search for two consecutive small
+            // subdiagonal elements (to start lower) found one in 8% of the sweeps
+            // here and cost more than it saved.
             let (mut p, mut q, mut r);
-            loop {
-                let z = a[m][m];
+            {
+                let z = a[l][l];
                 let rr = x - z;
                 let ss = y - z;
-                p = (rr * ss - w) / a[m + 1][m] + a[m][m + 1];
-                q = a[m + 1][m + 1] - z - rr - ss;
-                r = a[m + 2][m + 1];
-                let s = p.abs() + q.abs() + r.abs();
-                p /= s;
-                q /= s;
-                r /= s;
-                if m == l {
-                    break;
-                }
-                let u = a[m][m - 1].abs() * (q.abs() + r.abs());
-                let v = p.abs() * (a[m - 1][m - 1].abs() + z.abs() + a[m + 1][m + 1].abs());
-                if u + v == v {
-                    break;
-                }
-                m -= 1;
+                p = (rr * ss - w) / a[l + 1][l] + a[l][l + 1];
+                q = a[l + 1][l + 1] - z - rr - ss;
+                r = a[l + 2][l + 1];
             }
-            for i in m + 2..=nu {
-                a[i][i - 2] = 0.0;
-                if i != m + 2 {
-                    a[i][i - 3] = 0.0;
-                }
-            }
-            // Double QR step on rows l..=nu and columns m..=nu.
-            let mut xk = 0.0;
-            for k in m..nu {
-                if k != m {
+            // Double QR step on rows l..=nu and columns l..=nu.
+            for k in l..nu {
+                let last = k + 1 == nu;
+                if k != l {
+                    // The bulge column below the subdiagonal; it is annihilated here, so
+                    // the matrix stays exactly Hessenberg between sweeps.
                     p = a[k][k - 1];
                     q = a[k + 1][k - 1];
-                    r = if k != nu - 1 { a[k + 2][k - 1] } else { 0.0 };
-                    xk = p.abs() + q.abs() + r.abs();
-                    if xk != 0.0 {
-                        p /= xk;
-                        q /= xk;
-                        r /= xk;
+                    a[k + 1][k - 1] = 0.0;
+                    r = 0.0;
+                    if !last {
+                        r = a[k + 2][k - 1];
+                        a[k + 2][k - 1] = 0.0;
                     }
                 }
+                // Only the direction of (p, q, r) matters; it is rescaled only where
+                // the squares could under- or overflow.
+                let xk = p.abs() + q.abs() + r.abs();
+                let plain = (1e-140..=1e140).contains(&xk);
+                if !plain {
+                    if xk == 0.0 || !xk.is_finite() {
+                        continue;
+                    }
+                    let inv = 1.0 / xk;
+                    p *= inv;
+                    q *= inv;
+                    r *= inv;
+                }
                 let s = sign((p * p + q * q + r * r).sqrt(), p);
-                if s != 0.0 {
-                    if k == m {
-                        if l != m {
-                            a[k][k - 1] = -a[k][k - 1];
-                        }
-                    } else {
-                        a[k][k - 1] = -s * xk;
+                if k != l {
+                    a[k][k - 1] = if plain { -s } else { -s * xk };
+                }
+                p += s;
+                let (inv_s, inv_p) = (1.0 / s, 1.0 / p);
+                let xx = p * inv_s;
+                let yy = q * inv_s;
+                let zz = r * inv_s;
+                q *= inv_p;
+                r *= inv_p;
+                // Rows k..k+3 (k..k+2 at the last position), columns k..=nu.
+                let (top, rest) = a[k..].split_at_mut(1);
+                let (mid, bot) = rest.split_at_mut(1);
+                let (r0, r1) = (&mut top[0][k..=nu], &mut mid[0][k..=nu]);
+                if !last {
+                    let r2 = &mut bot[0][k..=nu];
+                    for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
+                        let pp = *x0 + q * *x1 + r * *x2;
+                        *x2 -= pp * zz;
+                        *x1 -= pp * yy;
+                        *x0 -= pp * xx;
                     }
-                    p += s;
-                    let xx = p / s;
-                    let yy = q / s;
-                    let zz = r / s;
-                    q /= p;
-                    r /= p;
-                    // Rows k..k+3 (k..k+2 at the last position), columns k..=nu.
-                    let (top, rest) = a[k..].split_at_mut(1);
-                    let (mid, bot) = rest.split_at_mut(1);
-                    let (r0, r1) = (&mut top[0][k..=nu], &mut mid[0][k..=nu]);
-                    if k != nu - 1 {
-                        let r2 = &mut bot[0][k..=nu];
-                        for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
-                            let pp = *x0 + q * *x1 + r * *x2;
-                            *x2 -= pp * zz;
-                            *x1 -= pp * yy;
-                            *x0 -= pp * xx;
-                        }
-                    } else {
-                        for (x0, x1) in r0.iter_mut().zip(r1.iter_mut()) {
-                            let pp = *x0 + q * *x1;
-                            *x1 -= pp * yy;
-                            *x0 -= pp * xx;
+                } else {
+                    for (x0, x1) in r0.iter_mut().zip(r1.iter_mut()) {
+                        let pp = *x0 + q * *x1;
+                        *x1 -= pp * yy;
+                        *x0 -= pp * xx;
+                    }
+                }
+                let mmin = if nu < k + 3 { nu } else { k + 3 };
+                if !last {
+                    for row in a[l..=mmin].iter_mut() {
+                        if let [x0, x1, x2] = &mut row[k..k + 3] {
+                            let pp = xx * *x0 + yy * *x1 + zz * *x2;
+                            *x2 -= pp * r;
+                            *x1 -= pp * q;
+                            *x0 -= pp;
                         }
                     }
-                    let mmin = if nu < k + 3 { nu } else { k + 3 };
-                    if k != nu - 1 {
-                        for row in a[l..=mmin].iter_mut() {
-                            if let [x0, x1, x2] = &mut row[k..k + 3] {
-                                let pp = xx * *x0 + yy * *x1 + zz * *x2;
-                                *x2 -= pp * r;
-                                *x1 -= pp * q;
-                                *x0 -= pp;
-                            }
-                        }
-                    } else {
-                        for row in a[l..=mmin].iter_mut() {
-                            if let [x0, x1] = &mut row[k..k + 2] {
-                                let pp = xx * *x0 + yy * *x1;
-                                *x1 -= pp * q;
-                                *x0 -= pp;
-                            }
+                } else {
+                    for row in a[l..=mmin].iter_mut() {
+                        if let [x0, x1] = &mut row[k..k + 2] {
+                            let pp = xx * *x0 + yy * *x1;
+                            *x1 -= pp * q;
+                            *x0 -= pp;
                         }
                     }
                 }
