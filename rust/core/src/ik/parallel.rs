@@ -158,6 +158,7 @@ impl ParallelArm {
     }
 
     /// The (θ1, θ5) pairs by pair index (`2·b1 + b5`, or the sorted quartic root).
+    #[inline(always)]
     fn pairs(
         &self,
         rp: &Matrix3<f64>,

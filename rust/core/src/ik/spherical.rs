@@ -163,6 +163,7 @@ impl SphericalArm {
     }
 
     /// All (up to 4) solutions of the position part, by arm slot `2·b1 + b2`.
+    #[inline(always)]
     fn arm(&self, r: &Vector3<f64>, fb: &[Cs; 6], approx: bool, out: &mut ArmLanes) {
         let l = self.scale;
         let (ca, sa, a, d, up) = (&self.ca, &self.sa, &self.a, &self.d, &self.up);
