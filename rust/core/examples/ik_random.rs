@@ -36,10 +36,13 @@ fn main() {
     let opts = IkOptions::default();
     let t = std::time::Instant::now();
     let mut count = 0;
-    // A third argument "setup" skips the solves (to subtract the setup in callgrind).
-    let solve = args.next().as_deref() != Some("setup");
+    // A third argument "setup" skips the solves (to subtract the setup in callgrind);
+    // "ref" solves with a reference (q_ref = 0.1 rad on every joint).
+    let mode = args.next();
+    let solve = mode.as_deref() != Some("setup");
+    let q_ref = (mode.as_deref() == Some("ref")).then_some([0.1; 6]);
     for target in targets.iter().filter(|_| solve) {
-        count += solver.solve(&robot, target, None, &opts).count();
+        count += solver.solve(&robot, target, q_ref.as_ref(), &opts).count();
     }
     let dt = t.elapsed().as_secs_f64();
     println!(

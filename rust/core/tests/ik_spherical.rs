@@ -257,3 +257,48 @@ fn unreachable_and_approximate() {
         "deviation {dev}, gap {reach_gap}"
     );
 }
+
+/// A reference changes only the free joints of singular slots: every other slot is
+/// bit-identical with and without it; at a wrist-singular pose (θ5 = 0)
+/// the singular slots take θ4 from the reference.
+#[test]
+fn reference_sets_only_the_free_joints() {
+    let robot = Robot::new(models::puma560()).unwrap();
+    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
+    let opts = IkOptions::default();
+    let r = [0.25, -0.35, 0.45, -0.55, 0.65, -0.75];
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..500 {
+        let q = sample(&mut rng, &robot);
+        let target = forward(&robot, &q);
+        let a = solver.solve(&robot, &target, None, &opts);
+        let b = solver.solve(&robot, &target, Some(&r), &opts);
+        assert_eq!(a.flags, b.flags);
+        for k in (0..8).filter(|&k| a.flags[k] & flags::SINGULAR == 0) {
+            for j in 0..6 {
+                assert_eq!(
+                    a.q[k][j].to_bits(),
+                    b.q[k][j].to_bits(),
+                    "slot {k} joint {j}"
+                );
+            }
+        }
+    }
+    // θ5 = 0: θ4 from the reference in every singular slot, θ4 + θ6 as generated.
+    let q = [0.3, -0.5, 0.4, 0.7, 0.0, -0.2];
+    let target = forward(&robot, &q);
+    let sol = solver.solve(&robot, &target, Some(&r), &opts);
+    let mut hits = 0;
+    for (k, s) in sol.valid() {
+        assert!(polish::residual(&robot, &target, s) <= 1e-10 * robot.scale());
+        if sol.flags[k] & flags::SINGULAR != 0 && wrap(s[4]).abs() < 1e-9 {
+            assert!(
+                wrap(s[3] - r[3]).abs() < 1e-9,
+                "slot {k}: θ4 {} not from q_ref",
+                s[3]
+            );
+            hits += 1;
+        }
+    }
+    assert!(hits >= 1, "no wrist-singular slot");
+}

@@ -269,8 +269,15 @@ fn solve_and_finish<S: ClosedForm>(
     opts: &IkOptions,
     out: SlotsMut<'_>,
 ) -> Status {
+    // Representatives matter only where a joint is free (every use of them sets
+    // `free`): solve with the joint zeros, and again with the reference's values
+    // only when some slot is free (their sin/cos cost ~6% of a solve otherwise).
     let mut c = LaneCandidates::none();
-    solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
+    solver.solve_impl(robot, target, flange, None, opts.approximate, &mut c);
+    if q_ref.is_some() && c.free.iter().any(|f| *f) {
+        c = LaneCandidates::none();
+        solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
+    }
     finish_lanes(robot, target, &c, opts, out)
 }
 

@@ -413,7 +413,13 @@ impl SphericalArm {
                 let ml = Matrix3::from_fn(|i, j| m[i][j][l]);
                 let pre = rot_z(t4) * rot_x(ca4, sa4) * rot_z(th5) * rot_x(ca5, sa5);
                 let n = pre.transpose() * ml;
-                let t6 = Cs::between(1.0, 0.0, n[(0, 0)], n[(1, 0)], 0.0).unwrap_or(fb[5]);
+                let t6 = match Cs::between(1.0, 0.0, n[(0, 0)], n[(1, 0)], 0.0) {
+                    Some(t) => t,
+                    None => {
+                        out.free[slot] = true;
+                        fb[5]
+                    }
+                };
                 out.cth[5][slot] = t6.c;
                 out.sth[5][slot] = t6.s;
             }
