@@ -137,17 +137,18 @@ const AQ: [f64; 5] = [
 /// The low part of π/4 beyond f64 (π/4 = FRAC_PI_4 + PIO4_LO).
 const PIO4_LO: f64 = 3.061_616_997_868_383e-17;
 
-/// atan(t) for t in [0, 1].
+/// atan(lo / hi) for 0 ≤ lo ≤ hi, hi > 0.
 #[inline(always)]
-fn atan_unit(t: f64) -> f64 {
-    // Above 0.66 use atan t = π/4 + atan((t − 1)/(t + 1)), |(t − 1)/(t + 1)| ≤ 0.21.
-    let hi = t > 0.66;
-    let x = if hi { (t - 1.0) / (t + 1.0) } else { t };
+fn atan_ratio(lo: f64, hi: f64) -> f64 {
+    // Above 0.66 use atan t = π/4 + atan((t − 1)/(t + 1)), |(t − 1)/(t + 1)| ≤ 0.21,
+    // with (t − 1)/(t + 1) = (lo − hi)/(lo + hi): one division either way.
+    let big = lo > 0.66 * hi;
+    let x = if big { (lo - hi) / (lo + hi) } else { lo / hi };
     let z = x * x;
     let p = (((AP[0] * z + AP[1]) * z + AP[2]) * z + AP[3]) * z + AP[4];
     let q = ((((z + AQ[0]) * z + AQ[1]) * z + AQ[2]) * z + AQ[3]) * z + AQ[4];
     let r = x + x * (z * p / q);
-    if hi {
+    if big {
         std::f64::consts::FRAC_PI_4 + (r + PIO4_LO)
     } else {
         r
@@ -166,7 +167,7 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     if hi == 0.0 {
         return y.atan2(x); // signed zeros: ±0 or ±π as std defines them
     }
-    let mut r = atan_unit(lo / hi);
+    let mut r = atan_ratio(lo, hi);
     if ay > ax {
         // π/2 − r, carrying π/2's low part.
         r = std::f64::consts::FRAC_PI_2 - r + 2.0 * PIO4_LO;
@@ -194,9 +195,12 @@ pub fn atan2_lanes<const N: usize>(y: &[f64; N], x: &[f64; N]) -> [f64; N] {
         let swap = ay > ax;
         let lo = if swap { ax } else { ay };
         let hi = if swap { ay } else { ax };
-        let t = if hi > 0.0 { lo / hi } else { 0.0 };
-        let big = t > 0.66;
-        let xr = if big { (t - 1.0) / (t + 1.0) } else { t };
+        // t = lo/hi; above 0.66 the reduced argument (t − 1)/(t + 1) = (lo − hi)/(lo + hi):
+        // one division either way.
+        let big = lo > 0.66 * hi;
+        let num = if big { lo - hi } else { lo };
+        let den = if big { lo + hi } else { hi };
+        let xr = if hi > 0.0 { num / den } else { 0.0 };
         let z = xr * xr;
         let p = (((AP[0] * z + AP[1]) * z + AP[2]) * z + AP[3]) * z + AP[4];
         let q = ((((z + AQ[0]) * z + AQ[1]) * z + AQ[2]) * z + AQ[3]) * z + AQ[4];
@@ -345,6 +349,26 @@ mod tests {
                 assert_eq!(out[k], PI); // atan2(+0, −0) = π
             } else {
                 assert_eq!(out[k], atan2(y[k], x[k]), "lane {k}");
+            }
+        }
+        // Bit for bit over a fine sweep of directions (both reduction branches, every
+        // octant) at three scales.
+        for i in 0..25_000 {
+            let (mut y, mut x) = ([0.0; 8], [0.0; 8]);
+            for l in 0..8 {
+                let t = (8 * i + l) as f64 * 2.0 * PI / 200_000.0 - PI;
+                let k = [1.0, 3.7, 1e-200][l % 3];
+                (y[l], x[l]) = (k * t.sin(), k * t.cos());
+            }
+            let out = atan2_lanes(&y, &x);
+            for l in 0..8 {
+                assert_eq!(
+                    out[l].to_bits(),
+                    atan2(y[l], x[l]).to_bits(),
+                    "{} {}",
+                    y[l],
+                    x[l]
+                );
             }
         }
     }
