@@ -5,7 +5,8 @@
 //! `target/profiling/examples/ik_general_profile STAGE [ARMS] [POSES]` where STAGE is
 //! `0` (setup only), `1` (assembly), `2` (+ eigenproblem), `3` (+ back-substitution),
 //! `4` (+ polish: the whole solve), `mc` (Manocha–Canny, whole solve), `time`
-//! (native wall time per pose: best of 7 per pose, then median and worst, per stage)
+//! (native wall time per pose: best of 7 per pose, then mean, median, p90 and worst
+//! per stage, and the five slowest poses of the whole solve)
 //! or `dump` (every solution, for comparing two builds, and the worst FK residual).
 //! Under callgrind the instruction count of stage k minus that of stage k − 1, divided
 //! by the number of poses, is the cost of stage k per pose.
@@ -108,9 +109,10 @@ fn main() {
     if mode == "time" {
         for stage in 1..=4 {
             let mut per = Vec::with_capacity(npose);
-            for (r, ts) in &data {
+            let mut slow = Vec::with_capacity(npose);
+            for (a, (r, ts)) in data.iter().enumerate() {
                 let p = Prepared::new(r);
-                for t in ts {
+                for (k, t) in ts.iter().enumerate() {
                     let mut best = f64::INFINITY;
                     for _ in 0..7 {
                         let t0 = Instant::now();
@@ -118,6 +120,7 @@ fn main() {
                         best = best.min(t0.elapsed().as_secs_f64());
                     }
                     per.push(best);
+                    slow.push((best, a, k));
                 }
             }
             per.sort_by(f64::total_cmp);
@@ -129,6 +132,15 @@ fn main() {
                 per[npose * 9 / 10] * 1e6,
                 per[npose - 1] * 1e6
             );
+            if stage == 4 {
+                slow.sort_by(|x, y| y.0.total_cmp(&x.0));
+                let top: Vec<String> = slow
+                    .iter()
+                    .take(5)
+                    .map(|(b, a, k)| format!("arm {a} pose {k} {:.1} µs", b * 1e6))
+                    .collect();
+                println!("slowest: {}", top.join(", "));
+            }
         }
         if let Some((r, t)) = manocha_canny() {
             let p = Prepared::new(&r);

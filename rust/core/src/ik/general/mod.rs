@@ -528,12 +528,12 @@ impl<'r> Prepared<'r> {
             let (at, jac) = fk::forward_with_jacobian(robot, &q);
             let res = polish::error_residual(&pose_error(target, &at), l);
             let e = if polish && res > POLISH_ABOVE * l {
-                let (mut r, mut jac) =
-                    newton::newton_ls_from(robot, target, &mut q, (at, jac), 6, tol);
+                let (mut r, at, mut jac) =
+                    newton::newton_ls_state(robot, target, &mut q, (at, jac), 6, tol);
                 if r > ACCEPT * l && r < 1e-4 * l {
                     // Near-singular roots converge slowly.
-                    let start = fk::forward_with_jacobian(robot, &q);
-                    (r, jac) = newton::newton_ls_from(robot, target, &mut q, start, 30, tol);
+                    (r, _, jac) =
+                        newton::newton_ls_state(robot, target, &mut q, (at, jac), 30, tol);
                 }
                 if r > ACCEPT * l {
                     continue;
@@ -548,16 +548,28 @@ impl<'r> Prepared<'r> {
         }
         if polish {
             let n0 = acc.n;
+            // Entries another entry's twin search converged to: the fold pair is
+            // complete, so their own search would only re-find its partner.
+            let mut paired = [false; MAX_CANDIDATES];
             for k in 0..n0 {
-                if !acc.weak[k] {
+                if !acc.weak[k] || paired[k] {
                     continue;
                 }
                 if let Some(seeds) = twin_seeds(robot, target, &acc.q[k]) {
                     for s in seeds {
                         let mut qs = s;
-                        let r = newton::newton_ls(robot, target, &mut qs, 30, tol);
+                        let start = fk::forward_with_jacobian(robot, &qs);
+                        let (r, jac) =
+                            newton::newton_ls_from(robot, target, &mut qs, start, 30, tol);
                         if r <= ACCEPT * l {
-                            acc.insert(qs.map(wrap), &Eval::at(robot, target, &qs));
+                            let qw = qs.map(wrap);
+                            for (j, p) in paired[..n0].iter_mut().enumerate() {
+                                if j != k && joint_distance(&acc.q[j], &qw) < SAME {
+                                    *p = true;
+                                }
+                            }
+                            // Newton's residual and Jacobian are those at `qs`.
+                            acc.insert(qw, &Eval::from_jacobian(robot, r, jac));
                         }
                     }
                 }
@@ -975,14 +987,16 @@ pub fn sigma_ratio(robot: &Robot, q: &Joints) -> f64 {
 
 /// `sigma_ratio(q) < thr`, skipping the SVD when a cheap bound decides:
 /// σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞).
-fn sigma_ratio_below(robot: &Robot, q: &Joints, thr: f64) -> bool {
-    let j = normalised_jacobian(robot, q);
+fn sigma_ratio_below(j: &nalgebra::Matrix6<f64>, thr: f64) -> bool {
     let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]));
     let c = cond2_bound(&a, &Lu::new(a));
     if 1.0 / c >= thr {
         return false;
     }
-    sigma_ratio(robot, q) < thr
+    let sv = j.singular_values();
+    let (mx, mn) = (sv.max(), sv.min());
+    let ratio = if mx > 0.0 { mn / mx } else { 0.0 };
+    ratio < thr
 }
 
 /// Seeds for the twin of a near-singular solution `q` (a fold: two real roots close
@@ -991,10 +1005,11 @@ fn sigma_ratio_below(robot: &Robot, q: &Joints, thr: f64) -> bool {
 /// `g(t) = u·e(q + t n) ≈ g′ t + g″ t²/2` from three evaluations; its second root is
 /// `t* = −2 g′/g″`. Seeds: `q + t* n`, `q + t*/2 n`, `q ± 1e-2 n`.
 pub fn twin_seeds(robot: &Robot, target: &Frame, q: &Joints) -> Option<[Joints; 4]> {
-    if !sigma_ratio_below(robot, q, TWIN_SIGMA) {
+    let j = normalised_jacobian(robot, q);
+    if !sigma_ratio_below(&j, TWIN_SIGMA) {
         return None;
     }
-    let svd = normalised_jacobian(robot, q).svd(true, true);
+    let svd = j.svd(true, true);
     let (u, vt) = (svd.u?, svd.v_t?);
     let sv = svd.singular_values;
     let mut kmin = 0;

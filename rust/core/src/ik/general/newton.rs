@@ -8,7 +8,7 @@
 //! Newton that stops at the first non-decreasing step stalls there; halving the step
 //! until the error decreases slides down the valley to the root.
 
-use crate::fk::{forward, forward_with_jacobian};
+use crate::fk::forward_with_jacobian;
 use crate::frame::Frame;
 use crate::ik::polish::{error_residual, pose_error};
 use crate::robot::{Joints, Robot};
@@ -75,9 +75,23 @@ pub fn newton_ls_from(
     max_iter: usize,
     tol: f64,
 ) -> (f64, Matrix6<f64>) {
+    let (res, _, jac) = newton_ls_state(robot, target, q, start, max_iter, tol);
+    (res, jac)
+}
+
+/// [`newton_ls_from`] that also returns the pose at the returned `q`: the state from
+/// which a further call continues the same iteration without an FK pass.
+pub(crate) fn newton_ls_state(
+    robot: &Robot,
+    target: &Frame,
+    q: &mut Joints,
+    start: (Frame, Matrix6<f64>),
+    max_iter: usize,
+    tol: f64,
+) -> (f64, Frame, Matrix6<f64>) {
     let l = robot.scale();
     let inv_l = 1.0 / l;
-    let (at, mut jac) = start;
+    let (mut at, mut jac) = start;
     let e0 = pose_error(target, &at);
     let mut res = error_residual(&e0, l);
     let (mut e, mut cost) = scaled(&e0, inv_l);
@@ -90,22 +104,18 @@ pub fn newton_ls_from(
         };
         let mut alpha = 1.0;
         let mut accepted = false;
-        for h in 0..=HALVINGS {
+        for _ in 0..=HALVINGS {
             let next: Joints = std::array::from_fn(|i| q[i] + alpha * dq[i]);
-            // Full steps need the Jacobian anyway; shorter trials only the pose.
-            let (e_raw, j2) = if h == 0 {
-                let (at, j2) = forward_with_jacobian(robot, &next);
-                (pose_error(target, &at), Some(j2))
-            } else {
-                (pose_error(target, &forward(robot, &next)), None)
-            };
+            // Every trial with the Jacobian: its pose is bit-identical to
+            // `forward`'s (same operations), the extra cross products cost far less
+            // than the FK pass an accepted shortened step would otherwise repeat.
+            let (at_n, j2) = forward_with_jacobian(robot, &next);
+            let e_raw = pose_error(target, &at_n);
             let (en, cn) = scaled(&e_raw, inv_l);
             if cn < cost {
                 *q = next;
-                jac = match j2 {
-                    Some(j) => j,
-                    None => forward_with_jacobian(robot, q).1,
-                };
+                at = at_n;
+                jac = j2;
                 e = en;
                 cost = cn;
                 res = error_residual(&e_raw, l);
@@ -118,12 +128,13 @@ pub fn newton_ls_from(
             break;
         }
     }
-    (res, jac)
+    (res, at, jac)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fk::forward;
     use crate::ik::polish::residual;
     use crate::models;
 
