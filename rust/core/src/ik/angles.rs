@@ -7,7 +7,7 @@
 //! their dot and cross products), so they call no trigonometric function and take
 //! every angle with one lane-wise atan2 at the end.
 
-use super::{finish_lanes, flange_target, read_pose, IkOptions, LaneCandidates, SlotsMut, Status};
+use super::{finish_lanes, flange_target, read_row, IkOptions, LaneCandidates, SlotsMut, Status};
 use crate::frame::Frame;
 use crate::robot::{Joints, Robot};
 use crate::trig;
@@ -170,16 +170,26 @@ pub(crate) trait ClosedForm {
     );
 }
 
+/// One pose as the closed forms take it: a world pose of the tool, or an input row
+/// (row-major 4×4) still to be read and validated.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum PoseIn<'a> {
+    /// A validated world pose of the tool.
+    Frame(&'a Frame),
+    /// A batch input row; an invalid one empties `out` with [`Status::Invalid`].
+    Row(&'a [f64; 16]),
+}
+
 /// Solves one pose with `solver` and finishes it into `out` ([`finish_lanes`]),
 /// compiled for AVX2 on x86-64 CPUs that have it (the lane-wise checks, atan2, wrap
-/// and limit tests vectorise 4-wide; no FMA contraction, so results are the same on
-/// every CPU), else the portable build. Returns the pose's status.
+/// and limit tests vectorise 4-wide, and so do a row's 16-entry checks; no FMA
+/// contraction, so results are the same on every CPU), else the portable build.
+/// Returns the pose's status.
 #[inline]
 pub(crate) fn solve_dispatch<S: ClosedForm>(
     solver: &S,
     robot: &Robot,
-    target: &Frame,
-    flange: &Frame,
+    pose: PoseIn<'_>,
     q_ref: Option<&Joints>,
     opts: &IkOptions,
     out: SlotsMut<'_>,
@@ -189,60 +199,9 @@ pub(crate) fn solve_dispatch<S: ClosedForm>(
         #[allow(unsafe_code)]
         // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
         // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { solve_avx2(solver, robot, target, flange, q_ref, opts, out) };
+        return unsafe { solve_avx2(solver, robot, pose, q_ref, opts, out) };
     }
-    solve_and_finish(solver, robot, target, flange, q_ref, opts, out)
-}
-
-/// [`solve_dispatch`] of one input row (row-major 4×4), read and validated inside the
-/// AVX2 build too (the 16-entry checks vectorise there); an invalid row empties `out`.
-#[inline]
-pub(crate) fn solve_row_dispatch<S: ClosedForm>(
-    solver: &S,
-    robot: &Robot,
-    row: &[f64; 16],
-    q_ref: Option<&Joints>,
-    opts: &IkOptions,
-    out: SlotsMut<'_>,
-) -> Status {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
-        // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { solve_row_avx2(solver, robot, row, q_ref, opts, out) };
-    }
-    solve_row(solver, robot, row, q_ref, opts, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn solve_row_avx2<S: ClosedForm>(
-    solver: &S,
-    robot: &Robot,
-    row: &[f64; 16],
-    q_ref: Option<&Joints>,
-    opts: &IkOptions,
-    out: SlotsMut<'_>,
-) -> Status {
-    solve_row(solver, robot, row, q_ref, opts, out)
-}
-
-#[inline(always)]
-fn solve_row<S: ClosedForm>(
-    solver: &S,
-    robot: &Robot,
-    row: &[f64; 16],
-    q_ref: Option<&Joints>,
-    opts: &IkOptions,
-    mut out: SlotsMut<'_>,
-) -> Status {
-    let Some(target) = read_pose(row) else {
-        out.clear();
-        return Status::Invalid;
-    };
-    let flange = flange_target(robot, &target);
-    solve_and_finish(solver, robot, &target, &flange, q_ref, opts, out)
+    solve_pose(solver, robot, pose, q_ref, opts, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -250,13 +209,32 @@ fn solve_row<S: ClosedForm>(
 fn solve_avx2<S: ClosedForm>(
     solver: &S,
     robot: &Robot,
-    target: &Frame,
-    flange: &Frame,
+    pose: PoseIn<'_>,
     q_ref: Option<&Joints>,
     opts: &IkOptions,
     out: SlotsMut<'_>,
 ) -> Status {
-    solve_and_finish(solver, robot, target, flange, q_ref, opts, out)
+    solve_pose(solver, robot, pose, q_ref, opts, out)
+}
+
+#[inline(always)]
+fn solve_pose<S: ClosedForm>(
+    solver: &S,
+    robot: &Robot,
+    pose: PoseIn<'_>,
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    mut out: SlotsMut<'_>,
+) -> Status {
+    let target = match pose {
+        PoseIn::Frame(t) => *t,
+        PoseIn::Row(row) => match read_row(row, &mut out) {
+            Some(t) => t,
+            None => return Status::Invalid,
+        },
+    };
+    let flange = flange_target(robot, &target);
+    solve_and_finish(solver, robot, &target, &flange, q_ref, opts, out)
 }
 
 #[inline(always)]

@@ -26,6 +26,7 @@ pub mod spherical;
 use crate::error::{Error, Result};
 use crate::frame::{rigid_error, Frame};
 use crate::robot::{Joints, Robot};
+use angles::PoseIn;
 use nalgebra::Matrix3;
 use parallel::ParallelArm;
 use spherical::SphericalArm;
@@ -488,6 +489,17 @@ pub fn read_pose(row: &[f64; 16]) -> Option<Frame> {
     Some(Frame::new(r, f.pos))
 }
 
+/// [`read_pose`] of a batch row for a solver: `None` (after emptying `out`) when the
+/// row is not a valid pose.
+#[inline(always)]
+pub(crate) fn read_row(row: &[f64; 16], out: &mut SlotsMut<'_>) -> Option<Frame> {
+    let target = read_pose(row);
+    if target.is_none() {
+        out.clear();
+    }
+    target
+}
+
 /// Turns the lane candidates of a closed-form solver into its output slots (slot =
 /// lane; slots past 8 are emptied): offsets removed, angles wrapped, the solver's
 /// residual kept, polished where that helps (or moved to the nearest reachable
@@ -702,18 +714,14 @@ impl<'a> Solver<'a> {
         opts: &IkOptions,
         mut out: SlotsMut<'_>,
     ) -> Status {
+        let pose = PoseIn::Row(row);
         match self {
-            Solver::Spherical(arm) => {
-                angles::solve_row_dispatch(*arm, robot, row, q_ref, opts, out)
-            }
-            Solver::Parallel(arm) => angles::solve_row_dispatch(*arm, robot, row, q_ref, opts, out),
-            Solver::General(_) => {
-                let Some(target) = read_pose(row) else {
-                    out.clear();
-                    return Status::Invalid;
-                };
-                self.solve_into(robot, &target, q_ref, opts, out)
-            }
+            Solver::Spherical(arm) => angles::solve_dispatch(*arm, robot, pose, q_ref, opts, out),
+            Solver::Parallel(arm) => angles::solve_dispatch(*arm, robot, pose, q_ref, opts, out),
+            Solver::General(_) => match read_row(row, &mut out) {
+                Some(target) => self.solve_into(robot, &target, q_ref, opts, out),
+                None => Status::Invalid,
+            },
         }
     }
 
@@ -740,14 +748,10 @@ impl<'a> Solver<'a> {
         opts: &IkOptions,
         mut out: SlotsMut<'_>,
     ) -> Status {
-        let flange = flange_target(robot, target);
+        let pose = PoseIn::Frame(target);
         match self {
-            Solver::Spherical(arm) => {
-                angles::solve_dispatch(*arm, robot, target, &flange, q_ref, opts, out)
-            }
-            Solver::Parallel(arm) => {
-                angles::solve_dispatch(*arm, robot, target, &flange, q_ref, opts, out)
-            }
+            Solver::Spherical(arm) => angles::solve_dispatch(*arm, robot, pose, q_ref, opts, out),
+            Solver::Parallel(arm) => angles::solve_dispatch(*arm, robot, pose, q_ref, opts, out),
             Solver::General(_) => {
                 let sol = general::solve(robot, target, opts);
                 out.copy_from(&sol);
@@ -760,6 +764,19 @@ impl<'a> Solver<'a> {
 fn names(kinds: &[SolverKind]) -> String {
     let v: Vec<&str> = kinds.iter().map(|k| k.name()).collect();
     v.join(", ")
+}
+
+/// Uniform values in [−1, 1) from a xorshift64 stream seeded with `seed`: the inputs
+/// of the unit tests (reproducible, no dependency).
+#[cfg(test)]
+pub(crate) fn test_uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
 }
 
 #[cfg(test)]
@@ -837,13 +854,7 @@ mod tests {
 
     #[test]
     fn nearest_in_limits_matches_a_brute_force_search() {
-        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = test_uniform(0x9E37_79B9_7F4A_7C15);
         for _ in 0..20_000 {
             let q = 4.0 * PI * next();
             let near = 3.0 * PI * next();
@@ -870,13 +881,7 @@ mod tests {
     /// across ±π, and for ranges inside (−π, π) also at their ends and neighbours.
     #[test]
     fn lane_limit_test_matches_the_reference_rule() {
-        let mut state: u64 = 0x2545_F491_4F6C_DD1D;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = test_uniform(0x2545_F491_4F6C_DD1D);
         let rule = |q: f64, lo: f64, hi: f64| q + 2.0 * PI * ((lo - q) / (2.0 * PI)).ceil() <= hi;
         let mut narrow = 0;
         for case in 0..20_000 {

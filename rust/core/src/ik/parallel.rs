@@ -493,13 +493,7 @@ mod tests {
     /// UR5 and random parallel arms with base and tool, α2, α3 ∈ {0, π}.
     #[test]
     fn lane_checks_match_fk_residual_and_full_determinant() {
-        let mut state: u64 = 0x2545_F491_4F6C_DD1D;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::ik::test_uniform(0x2545_F491_4F6C_DD1D);
         let mut specs = vec![crate::models::ur5()];
         for k in 0..6 {
             let mut alpha = [0.0; 6];

@@ -658,13 +658,7 @@ mod tests {
     /// built-in spherical arms (with and without base/tool) and random ones.
     #[test]
     fn lane_checks_match_fk_residual_and_full_determinant() {
-        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = crate::ik::test_uniform(0x9E37_79B9_7F4A_7C15);
         let mut specs = vec![models::seed(), models::puma560(), models::irb2400()];
         for k in 0..3 {
             let mut s = specs[k].clone();
