@@ -684,18 +684,16 @@ fn approximate_mode_through_every_clamped_equation() {
     );
 }
 
-/// The issue's cross-check on UR arms: every solution of the general eigenvalue solver
-/// is one of this closed form's (two independent algorithms). The converse (the
-/// general solver finds every closed-form solution) is counted and printed; with
-/// `SIXR_STRICT_GENERAL=1` it is asserted too.
+/// The issue's cross-check on UR arms: the general eigenvalue solver and this closed
+/// form (two independent algorithms) return the same solution sets, both directions,
+/// away from singular poses.
 #[test]
 fn agrees_with_the_general_solver_on_ur_arms() {
-    let strict = std::env::var("SIXR_STRICT_GENERAL").is_ok();
     let mut rng = ChaCha8Rng::seed_from_u64(12);
     for spec in [models::ur5(), ur10()] {
         let robot = Robot::new(spec).unwrap();
         let general = Solver::new(&robot, SolverKind::General).unwrap();
-        let (mut compared, mut total, mut missed, mut poses_missed) = (0, 0usize, 0usize, 0);
+        let (mut compared, mut total) = (0, 0usize);
         for _ in 0..n_poses(20_000) / 100 {
             let q = sample(&mut rng);
             if conditioning(&robot, &q) < 1e-5 {
@@ -719,19 +717,16 @@ fn agrees_with_the_general_solver_on_ur_arms() {
             }
             let m = a.valid().filter(|(_, qa)| close(qa, &b) >= 1e-7).count();
             assert!(
-                !strict || m == 0,
+                m == 0,
                 "{}: general misses {m} closed-form solutions of the pose of {q:?}",
                 robot.name()
             );
             total += a.count();
-            missed += m;
-            poses_missed += usize::from(m > 0);
             compared += 1;
         }
         assert!(compared > n_poses(20_000) / 200);
         eprintln!(
-            "{}: {compared} poses, the general solver misses {missed} of {total} closed-form \
-             solutions ({poses_missed} poses)",
+            "{}: {compared} poses, {total} closed-form solutions, all found by the general solver",
             robot.name()
         );
     }
