@@ -7,6 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::fk;
+use crate::ik::spherical::x4::{self, RowsOut};
 use crate::ik::{IkOptions, SlotsMut, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
@@ -163,8 +164,25 @@ pub fn ik_batch(
         });
     }
     let solver = Solver::new(robot, kind)?;
+    // Spherical arms of the common cases solve four poses at a time (same results).
+    let four_at_a_time = match solver {
+        Solver::Spherical(arm) if q_ref.is_none() && !opts.approximate && arm.has_solve4() => {
+            Some(arm)
+        }
+        _ => None,
+    };
     let run =
         |first: usize, p: &[f64], q: &mut [f64], res: &mut [f64], fl: &mut [u8], st: &mut [u8]| {
+            if let Some(arm) = four_at_a_time {
+                let out = RowsOut {
+                    q,
+                    residual: res,
+                    flags: fl,
+                    status: st,
+                };
+                x4::solve_rows(arm, robot, p, opts, out);
+                return;
+            }
             for (i, row) in p.chunks_exact(16).enumerate() {
                 let mut m = [0.0; 16];
                 m.copy_from_slice(row);

@@ -122,13 +122,13 @@ pub(crate) fn chain_from<'a>(
 
 /// The tool frames of [`chain_from`] without the joint axes and points, in place.
 #[inline(always)]
-pub(crate) fn tool_frames_from(
+pub(crate) fn tool_frames_from<const N: usize>(
     robot: &Robot,
     links: &[Link; 6],
     first: usize,
-    f: &mut Frames<8>,
-    cth: &[L8; 6],
-    sth: &[L8; 6],
+    f: &mut Frames<N>,
+    cth: &[[f64; N]; 6],
+    sth: &[[f64; N]; 6],
 ) {
     for j in first..6 {
         step(f, &links[j], &cth[j], &sth[j]);
@@ -139,15 +139,15 @@ pub(crate) fn tool_frames_from(
 /// Composes flange frames with the robot's tool, in place: `(R, p) ∘ (Rt, pt) =
 /// (R·Rt, R·pt + p)`, as `Frame::compose` computes it.
 #[inline(always)]
-fn with_tool(robot: &Robot, f: &mut Frames<8>) {
+fn with_tool<const N: usize>(robot: &Robot, f: &mut Frames<N>) {
     if robot.tool_is_identity() {
         return;
     }
     let (cols, p) = f;
     let t = robot.tool();
-    let mut cn = [[[0.0; 8]; 3]; 3];
+    let mut cn = [[[0.0; N]; 3]; 3];
     for r in 0..3 {
-        for l in 0..8 {
+        for l in 0..N {
             for k in 0..3 {
                 cn[k][r][l] = cols[0][r][l] * t.rot[(0, k)]
                     + cols[1][r][l] * t.rot[(1, k)]
@@ -172,27 +172,11 @@ pub(crate) fn residuals(
     target: &Frame,
     present: &[bool; 8],
 ) -> L8 {
-    let tr = &target.rot;
     let scale = robot.scale();
     let mut res = [0.0; 8];
     let mut small = [false; 8];
     for l in 0..8 {
-        let dp0 = target.pos[0] - p[0][l];
-        let dp1 = target.pos[1] - p[1][l];
-        let dp2 = target.pos[2] - p[2][l];
-        let dpn = (dp0 * dp0 + dp1 * dp1 + dp2 * dp2).sqrt();
-        // E = T* Rᵀ: E_ij = Σ_k T*_ik R_jk with R_jk = cols[k][j][l].
-        let e = |i: usize, j: usize| {
-            tr[(i, 0)] * cols[0][j][l] + tr[(i, 1)] * cols[1][j][l] + tr[(i, 2)] * cols[2][j][l]
-        };
-        let wx = e(2, 1) - e(1, 2);
-        let wy = e(0, 2) - e(2, 0);
-        let wz = e(1, 0) - e(0, 1);
-        let trace = e(0, 0) + e(1, 1) + e(2, 2);
-        let n2 = wx * wx + wy * wy + wz * wz;
-        // |w| = 2 sin θ: θ ≈ (|w|/2)(1 + |w|²/24).
-        small[l] = n2 < 1e-12 && trace > 2.9;
-        res[l] = dpn.max(scale * 0.5 * n2.sqrt() * (1.0 + n2 / 24.0));
+        (res[l], small[l]) = small_residual(scale, &target.rot, &target.pos, cols, p, l);
     }
     for l in 0..8 {
         if !small[l] && present[l] {
@@ -202,6 +186,36 @@ pub(crate) fn residuals(
         }
     }
     res
+}
+
+/// The residual of lane `l` of the tool frames (`cols`, `p`) for the pose `(tr, tp)`
+/// when its rotation error is small (the flag), from `θ = asin(|w|/2)` to third order;
+/// the flag is false when the exact logarithm is needed.
+#[inline(always)]
+pub(crate) fn small_residual<const N: usize>(
+    scale: f64,
+    tr: &Matrix3<f64>,
+    tp: &Vector3<f64>,
+    cols: &[[[f64; N]; 3]; 3],
+    p: &[[f64; N]; 3],
+    l: usize,
+) -> (f64, bool) {
+    let dp0 = tp[0] - p[0][l];
+    let dp1 = tp[1] - p[1][l];
+    let dp2 = tp[2] - p[2][l];
+    let dpn = (dp0 * dp0 + dp1 * dp1 + dp2 * dp2).sqrt();
+    // E = T* Rᵀ: E_ij = Σ_k T*_ik R_jk with R_jk = cols[k][j][l].
+    let e = |i: usize, j: usize| {
+        tr[(i, 0)] * cols[0][j][l] + tr[(i, 1)] * cols[1][j][l] + tr[(i, 2)] * cols[2][j][l]
+    };
+    let wx = e(2, 1) - e(1, 2);
+    let wy = e(0, 2) - e(2, 0);
+    let wz = e(1, 0) - e(0, 1);
+    let trace = e(0, 0) + e(1, 1) + e(2, 2);
+    let n2 = wx * wx + wy * wy + wz * wz;
+    // |w| = 2 sin θ: θ ≈ (|w|/2)(1 + |w|²/24).
+    let small = n2 < 1e-12 && trace > 2.9;
+    (dpn.max(scale * 0.5 * n2.sqrt() * (1.0 + n2 / 24.0)), small)
 }
 
 /// `a · (b × c)`.

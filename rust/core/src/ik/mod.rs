@@ -276,13 +276,13 @@ fn reachable_within_range(q: f64, lo: f64, hi: f64) -> bool {
 /// Limits inside (−π, π) need one comparison each: the other equivalents of q lie
 /// outside (−π, π].
 #[inline(always)]
-fn lanes_within_range(q: &[f64; 8], lo: f64, hi: f64, inside: &mut [bool; 8]) {
+fn lanes_within_range<const N: usize>(q: &[f64; N], lo: f64, hi: f64, inside: &mut [bool; N]) {
     if lo > -PI && hi < PI {
-        for l in 0..8 {
+        for l in 0..N {
             inside[l] &= (q[l] >= lo) & (q[l] <= hi);
         }
     } else {
-        for l in 0..8 {
+        for l in 0..N {
             inside[l] &= reachable_within_range(q[l], lo, hi);
         }
     }
@@ -375,7 +375,7 @@ fn ceil_fast(x: f64) -> f64 {
 /// its intermediate results the same way as [`polish::residual_and_det`].
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct LaneCandidates {
-    /// θ[j][slot], radians (offsets included, not wrapped).
+    /// `θ[j][slot]`, radians (offsets included, not wrapped).
     pub theta: [[f64; 8]; 6],
     /// The slot holds a candidate.
     pub present: [bool; 8],

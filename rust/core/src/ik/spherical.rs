@@ -55,6 +55,8 @@ use crate::robot::{Joints, Link, Robot};
 use crate::trig;
 use nalgebra::{Matrix3, Vector3};
 
+pub(crate) mod x4;
+
 /// The (up to 4) solutions of the position part by lane (= arm slot `2·b1 + b2`):
 /// θ1–θ3 as cos/sin per lane; absent lanes keep θ = 0.
 #[derive(Debug, Clone, Copy)]
