@@ -7,7 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::fk;
-use crate::ik::spherical::x4::{self, RowsOut};
+use crate::ik::spherical::x4::{self, Refs, RowsOut};
 use crate::ik::{IkOptions, SlotsMut, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
@@ -166,21 +166,24 @@ pub fn ik_batch(
     let solver = Solver::new(robot, kind)?;
     // Spherical arms of the common cases solve four poses at a time (same results).
     let four_at_a_time = match solver {
-        Solver::Spherical(arm) if q_ref.is_none() && !opts.approximate && arm.has_solve4() => {
-            Some(arm)
-        }
+        Solver::Spherical(arm) if !opts.approximate && arm.has_solve4() => Some(arm),
         _ => None,
     };
     let run =
         |first: usize, p: &[f64], q: &mut [f64], res: &mut [f64], fl: &mut [u8], st: &mut [u8]| {
             if let Some(arm) = four_at_a_time {
+                let refs = match (q_ref, per_row_ref) {
+                    (Some(r), Some(true)) => Refs::PerRow(&r[first * 6..]),
+                    (Some(r), Some(false)) => Refs::Same(joints(r)),
+                    _ => Refs::None,
+                };
                 let out = RowsOut {
                     q,
                     residual: res,
                     flags: fl,
                     status: st,
                 };
-                x4::solve_rows(arm, robot, p, opts, out);
+                x4::solve_rows(arm, robot, p, refs, opts, out);
                 return;
             }
             for (i, row) in p.chunks_exact(16).enumerate() {

@@ -21,7 +21,7 @@ use super::super::{
 };
 use super::{ArmCase, SphericalArm, FREE_TOL};
 use crate::frame::Frame;
-use crate::robot::Robot;
+use crate::robot::{Joints, Robot};
 use nalgebra::Matrix3;
 
 /// One value per pose of the group.
@@ -410,15 +410,18 @@ impl SphericalArm {
     }
 }
 
-/// Batch IK of `rows` (N row-major 4×4 world poses) without references or
-/// approximate mode, into slot-major outputs of 8 slots per pose (`q`: N·48,
+/// Batch IK of `rows` (N row-major 4×4 world poses), not in approximate mode, into
+/// slot-major outputs of 8 slots per pose (`q`: N·48,
 /// `residual`, `flags`: N·8, `status`: N): groups of four valid rows through
 /// [`SphericalArm::solve4`], every other row (invalid, irregular, the last
-/// `N mod 4`) through the per-pose solver. Compiled for AVX2 where the CPU has it.
+/// `N mod 4`) through the per-pose solver with its reference. A reference changes
+/// only the representatives of free joints, and a regular pose has none, so the
+/// four-pose path ignores it. Compiled for AVX2 where the CPU has it.
 pub(crate) fn solve_rows(
     arm: &SphericalArm,
     robot: &Robot,
     rows: &[f64],
+    refs: Refs<'_>,
     opts: &IkOptions,
     out: RowsOut<'_>,
 ) {
@@ -427,9 +430,34 @@ pub(crate) fn solve_rows(
         #[allow(unsafe_code)]
         // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
         // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { solve_rows_avx2(arm, robot, rows, opts, out) };
+        return unsafe { solve_rows_avx2(arm, robot, rows, refs, opts, out) };
     }
-    solve_rows_impl(arm, robot, rows, opts, out)
+    solve_rows_impl(arm, robot, rows, refs, opts, out)
+}
+
+/// References of the rows of [`solve_rows`] (for representatives at singular poses,
+/// which only the per-pose solver meets): none, one for every row, or one per row
+/// (`values[6·i..6·i + 6]` for row i).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Refs<'a> {
+    None,
+    Same(Joints),
+    PerRow(&'a [f64]),
+}
+
+impl Refs<'_> {
+    #[inline(always)]
+    fn of(&self, i: usize) -> Option<Joints> {
+        match self {
+            Refs::None => None,
+            Refs::Same(q) => Some(*q),
+            Refs::PerRow(v) => {
+                let mut q = [0.0; 6];
+                q.copy_from_slice(&v[6 * i..6 * i + 6]);
+                Some(q)
+            }
+        }
+    }
 }
 
 /// The output buffers of [`solve_rows`] (8 slots per pose).
@@ -446,10 +474,11 @@ fn solve_rows_avx2(
     arm: &SphericalArm,
     robot: &Robot,
     rows: &[f64],
+    refs: Refs<'_>,
     opts: &IkOptions,
     out: RowsOut<'_>,
 ) {
-    solve_rows_impl(arm, robot, rows, opts, out)
+    solve_rows_impl(arm, robot, rows, refs, opts, out)
 }
 
 #[inline(always)]
@@ -457,6 +486,7 @@ fn solve_rows_impl(
     arm: &SphericalArm,
     robot: &Robot,
     rows: &[f64],
+    refs: Refs<'_>,
     opts: &IkOptions,
     out: RowsOut<'_>,
 ) {
@@ -479,7 +509,8 @@ fn solve_rows_impl(
             residual: &mut residual[8 * i..8 * i + 8],
             flags: &mut flags[8 * i..8 * i + 8],
         };
-        solve_dispatch(arm, robot, PoseIn::Row(&m), None, opts, slots) as u8
+        let q_ref = refs.of(i);
+        solve_dispatch(arm, robot, PoseIn::Row(&m), q_ref.as_ref(), opts, slots) as u8
     };
     let mut group = Group {
         q: [[0.0; 32]; 6],
@@ -616,44 +647,39 @@ mod tests {
             assert!(arm.has_solve4(), "{}: {:?}", robot.name(), arm.case());
             let n = 403;
             let rows = rows(&robot, n, &mut next);
-            let (mut q, mut res, mut fl, mut st) = (
-                vec![0.0; 48 * n],
-                vec![0.0; 8 * n],
-                vec![0u8; 8 * n],
-                vec![0u8; n],
-            );
-            let out = RowsOut {
-                q: &mut q,
-                residual: &mut res,
-                flags: &mut fl,
-                status: &mut st,
-            };
-            solve_rows(arm, &robot, &rows, &opts, out);
-            let solver = Solver::Spherical(arm);
-            for i in 0..n {
-                let mut m = [0.0; 16];
-                m.copy_from_slice(&rows[16 * i..16 * i + 16]);
-                let one = solver.solve_row(&robot, &m, None, &opts);
-                let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                assert_eq!(st[i], one.status as u8, "{} row {i}", robot.name());
-                assert_eq!(
-                    &fl[8 * i..8 * i + 8],
-                    &one.flags[..8],
-                    "{} row {i}",
-                    robot.name()
+            let per_row: Vec<f64> = (0..6 * n).map(|_| 3.0 * next()).collect();
+            let same: Joints = std::array::from_fn(|_| 3.0 * next());
+            for refs in [Refs::None, Refs::Same(same), Refs::PerRow(&per_row)] {
+                let (mut q, mut res, mut fl, mut st) = (
+                    vec![0.0; 48 * n],
+                    vec![0.0; 8 * n],
+                    vec![0u8; 8 * n],
+                    vec![0u8; n],
                 );
-                assert_eq!(
-                    bits(&res[8 * i..8 * i + 8]),
-                    bits(&one.residual[..8]),
-                    "{} row {i}",
-                    robot.name()
-                );
-                assert_eq!(
-                    bits(&q[48 * i..48 * i + 48]),
-                    bits(&one.q.as_flattened()[..48]),
-                    "{} row {i}",
-                    robot.name()
-                );
+                let out = RowsOut {
+                    q: &mut q,
+                    residual: &mut res,
+                    flags: &mut fl,
+                    status: &mut st,
+                };
+                solve_rows(arm, &robot, &rows, refs, &opts, out);
+                let solver = Solver::Spherical(arm);
+                for i in 0..n {
+                    let mut m = [0.0; 16];
+                    m.copy_from_slice(&rows[16 * i..16 * i + 16]);
+                    let one = solver.solve_row(&robot, &m, refs.of(i).as_ref(), &opts);
+                    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    let name = robot.name();
+                    assert_eq!(st[i], one.status as u8, "{name} row {i} {refs:?}");
+                    assert_eq!(&fl[8 * i..8 * i + 8], &one.flags[..8], "{name} row {i}");
+                    let (r8, q48) = (&res[8 * i..8 * i + 8], &q[48 * i..48 * i + 48]);
+                    assert_eq!(bits(r8), bits(&one.residual[..8]), "{name} row {i}");
+                    assert_eq!(
+                        bits(q48),
+                        bits(&one.q.as_flattened()[..48]),
+                        "{name} row {i}"
+                    );
+                }
             }
             // How many groups of the random rows were regular: the path was exercised.
             let mut regular = 0;
