@@ -5,10 +5,11 @@
 //! about a quarter of its instructions. Here every quantity is a vector over four
 //! poses and every slot a separate vector, so that work vectorises too.
 //!
-//! Only the regular case is computed this way: all eight slots present (no
-//! equation out of range), no free joint (no continuum), no candidate that needs a
-//! polish (residual above `POLISH_ABOVE·L`) and no large rotation error. Any other
-//! pose of the group — and arms of the other [`ArmCase`]s, references, approximate
+//! Only the regular case is computed this way: no free joint (no continuum), no
+//! candidate that needs a polish (residual above `POLISH_ABOVE·L`) or has a large
+//! rotation error, no wrist equation out of range. Arm equations out of range (fewer
+//! than 8 solutions, or none) are regular: their slots are empty. Any other pose of
+//! the group — and arms of the other [`ArmCase`]s, references, approximate
 //! mode — is reported back and goes through the per-pose solver. The operations are
 //! those of the per-pose solver in its order (no FMA contraction), so a regular
 //! pose's result is the same bit for bit either way (tested).
@@ -45,10 +46,15 @@ pub(crate) struct Group {
     pub irregular: [bool; 4],
 }
 
+/// A mask per pose.
+type M = [bool; 4];
+
 /// Roots `[φ + h, φ − h]` of `A cos θ + B sin θ = C` per pose, as `trig_solve` computes
-/// them; a pose whose equation fixes no θ or has no root is marked irregular.
+/// them, and which poses have them (`live` and `|C/R| ≤ 1`, as `trig_solve` clamps);
+/// a `live` pose whose equation fixes no θ is marked irregular.
 #[inline(always)]
-fn trig_roots(a: &P, b: &P, c: &P, mag: f64, irregular: &mut [bool; 4]) -> [Cs4; 2] {
+fn trig_roots(a: &P, b: &P, c: &P, mag: f64, live: &M, irregular: &mut M) -> ([Cs4; 2], M) {
+    let mut ok = [false; 4];
     let mut roots = [Cs4 {
         c: [0.0; 4],
         s: [0.0; 4],
@@ -59,7 +65,8 @@ fn trig_roots(a: &P, b: &P, c: &P, mag: f64, irregular: &mut [bool; 4]) -> [Cs4;
         let x = c[p] / r;
         let clamped = x.abs() > 1.0 + REACH_TOL;
         // NaN (r = 0) is irregular through `free`.
-        irregular[p] |= free | clamped;
+        irregular[p] |= live[p] & free;
+        ok[p] = live[p] & !clamped;
         let x = x.clamp(-1.0, 1.0);
         let (pc, ps) = (a[p] / r, b[p] / r);
         let (hc, hs) = (x, ((1.0 - x) * (1.0 + x)).sqrt());
@@ -69,13 +76,13 @@ fn trig_roots(a: &P, b: &P, c: &P, mag: f64, irregular: &mut [bool; 4]) -> [Cs4;
         roots[1].c[p] = pc * hc + ps * hs;
         roots[1].s[p] = ps * hc - pc * hs;
     }
-    roots
+    (roots, ok)
 }
 
-/// The angle turning `(ax, ay)` into `(bx, by)` per pose (`Cs::between`); a pose where
-/// one of them is shorter than `tol` is marked irregular.
+/// The angle turning `(ax, ay)` into `(bx, by)` per pose (`Cs::between`); a `live`
+/// pose where one of them is shorter than `tol` is marked irregular.
 #[inline(always)]
-fn between(ax: &P, ay: &P, bx: &P, by: &P, tol: f64, irregular: &mut [bool; 4]) -> Cs4 {
+fn between(ax: &P, ay: &P, bx: &P, by: &P, tol: f64, live: &M, irregular: &mut M) -> Cs4 {
     let mut t = Cs4 {
         c: [0.0; 4],
         s: [0.0; 4],
@@ -83,7 +90,7 @@ fn between(ax: &P, ay: &P, bx: &P, by: &P, tol: f64, irregular: &mut [bool; 4]) 
     for p in 0..4 {
         let na = (ax[p] * ax[p] + ay[p] * ay[p]).sqrt();
         let nb = (bx[p] * bx[p] + by[p] * by[p]).sqrt();
-        irregular[p] |= !(na > tol && nb > tol);
+        irregular[p] |= live[p] & !((na > tol) & (nb > tol));
         let k = 1.0 / (na * nb);
         t.c[p] = (ax[p] * bx[p] + ay[p] * by[p]) * k;
         t.s[p] = (ax[p] * by[p] - ay[p] * bx[p]) * k;
@@ -117,16 +124,12 @@ impl SphericalArm {
 
     /// The arm solutions (θ1, θ2, θ3 per arm slot `2·b1 + b2`) of four wrist-centre
     /// positions `r` (see `SphericalArm::arm`), for the two cases of
-    /// [`SphericalArm::has_solve4`].
+    /// [`SphericalArm::has_solve4`], and which poses have each.
     #[inline(always)]
-    fn arm4(&self, r: &[P; 3], irregular: &mut [bool; 4]) -> [[Cs4; 3]; 4] {
+    fn arm4(&self, r: &[P; 3], th: &mut [[Cs4; 3]; 4], present: &mut [M; 4], irregular: &mut M) {
+        let all = [true; 4];
         let l = self.scale;
         let (ca, sa, a, d, up) = (&self.ca, &self.sa, &self.a, &self.d, &self.up);
-        let zero = Cs4 {
-            c: [1.0; 4],
-            s: [0.0; 4],
-        };
-        let mut th = [[zero; 3]; 4];
         let mut z = [0.0; 4];
         let mut rho2 = [0.0; 4];
         for p in 0..4 {
@@ -141,7 +144,7 @@ impl SphericalArm {
                 b1[p] = sa[1] * r[0][p];
                 c1[p] = h - ca[1] * z[p];
             }
-            let t1 = trig_roots(&a1, &b1, &c1, l, irregular);
+            let (t1, ok1) = trig_roots(&a1, &b1, &c1, l, &all, irregular);
             for (k1, th1) in t1.iter().enumerate() {
                 let (mut gx, mut gy, mut c3) = ([0.0; 4], [0.0; 4], [0.0; 4]);
                 for p in 0..4 {
@@ -154,11 +157,12 @@ impl SphericalArm {
                 }
                 let a3 = [2.0 * a[2] * up.x; 4];
                 let b3 = [-2.0 * a[2] * up.y; 4];
-                let t3 = trig_roots(&a3, &b3, &c3, l * l, irregular);
+                let (t3, ok3) = trig_roots(&a3, &b3, &c3, l * l, &ok1, irregular);
                 for (k2, th3) in t3.iter().enumerate() {
                     let f = self.f4(th3);
-                    let th2 = between(&f[0], &f[1], &gx, &gy, FREE_TOL * l, irregular);
+                    let th2 = between(&f[0], &f[1], &gx, &gy, FREE_TOL * l, &ok3, irregular);
                     th[2 * k1 + k2] = [*th1, th2, *th3];
+                    present[2 * k1 + k2] = ok3;
                 }
             }
         } else {
@@ -170,7 +174,7 @@ impl SphericalArm {
             for p in 0..4 {
                 c3[p] = rho2[p] - k3c;
             }
-            let t3 = trig_roots(&a3, &b3, &c3, l * l, irregular);
+            let (t3, ok3) = trig_roots(&a3, &b3, &c3, l * l, &all, irregular);
             for (k2, th3) in t3.iter().enumerate() {
                 let f = self.f4(th3);
                 let (mut a2, mut b2, mut c2) = ([0.0; 4], [0.0; 4], [0.0; 4]);
@@ -179,7 +183,7 @@ impl SphericalArm {
                     b2[p] = sa[1] * f[0][p];
                     c2[p] = z[p] - ca[1] * (f[2][p] + d[1]);
                 }
-                let t2 = trig_roots(&a2, &b2, &c2, l, irregular);
+                let (t2, ok2) = trig_roots(&a2, &b2, &c2, l, &ok3, irregular);
                 for (k1, th2) in t2.iter().enumerate() {
                     // g(θ2, θ3) = T12 f, then θ1 turns g's planar part onto r's.
                     let (mut gx, mut gy) = ([0.0; 4], [0.0; 4]);
@@ -189,12 +193,12 @@ impl SphericalArm {
                         let zz = f[2][p] + d[1];
                         gy[p] = ca[1] * y - sa[1] * zz;
                     }
-                    let th1 = between(&gx, &gy, &r[0], &r[1], FREE_TOL * l, irregular);
+                    let th1 = between(&gx, &gy, &r[0], &r[1], FREE_TOL * l, &ok2, irregular);
                     th[2 * k1 + k2] = [th1, *th2, *th3];
+                    present[2 * k1 + k2] = ok2;
                 }
             }
         }
-        th
     }
 
     /// Solves four validated world poses (`targets`, with their flange poses
@@ -217,7 +221,13 @@ impl SphericalArm {
             r[1][p] = self.ca[0] * w.y + self.sa[0] * w.z;
             r[2][p] = -self.sa[0] * w.y + self.ca[0] * w.z;
         }
-        let th = self.arm4(&r, &mut irregular);
+        let zero = Cs4 {
+            c: [1.0; 4],
+            s: [0.0; 4],
+        };
+        let mut th = [[zero; 3]; 4];
+        let mut arm_present = [[false; 4]; 4];
+        self.arm4(&r, &mut th, &mut arm_present, &mut irregular);
         // R_world = base · R_flange per pose, entry by entry across the poses.
         let mut rw = [[[0.0; 4]; 3]; 3];
         for p in 0..4 {
@@ -238,6 +248,7 @@ impl SphericalArm {
         let mut xs = [1.0; 128];
         let put = |v: &mut [f64; 128], i: usize, x: &P| v[4 * i..4 * i + 4].copy_from_slice(x);
         let mut det = [[0.0; 4]; 8];
+        let mut bads = [[false; 4]; 4];
         for (k, thk) in th.iter().enumerate() {
             for i in 0..3 {
                 put(&mut ys, 4 * i + k, &thk[i].s);
@@ -278,11 +289,17 @@ impl SphericalArm {
                 det_arm[p] = triple(&col(0), &col(1), &col(2));
             }
             // The wrist (see `SphericalArm::wrists`).
+            // Irregular conditions of this arm solution's slots, masked by its presence
+            // after the loop.
+            let all = [true; 4];
+            let bad = &mut bads[k];
             let mut c5 = [0.0; 4];
             let mut s5abs = [0.0; 4];
             for p in 0..4 {
                 let c = (ca4 * ca5 - m[2][2][p]) / (sa4 * sa5);
-                irregular[p] |= c.abs() > 1.0 + REACH_TOL;
+                // Out of range (possible for non-orthogonal wrists): the per-pose
+                // solver drops the slot; irregular (rare).
+                bad[p] |= c.abs() > 1.0 + REACH_TOL;
                 let c = c.clamp(-1.0, 1.0);
                 c5[p] = c;
                 s5abs[p] = ((1.0 - c) * (1.0 + c)).sqrt();
@@ -299,8 +316,8 @@ impl SphericalArm {
                     w1[p] = sa4 * s5[p];
                     w2[p] = sa4 * c * ca5 + ca4 * sa5;
                 }
-                let th4 = between(&vx, &vy, &m[0][2], &m[1][2], FREE_TOL, &mut irregular);
-                let th6 = between(&m[2][0], &m[2][1], &w1, &w2, FREE_TOL, &mut irregular);
+                let th4 = between(&vx, &vy, &m[0][2], &m[1][2], FREE_TOL, &all, bad);
+                let th6 = between(&m[2][0], &m[2][1], &w1, &w2, FREE_TOL, &all, bad);
                 put(&mut ys, 16 + slot, &th4.s);
                 put(&mut xs, 16 + slot, &th4.c);
                 put(&mut ys, 24 + slot, &th6.s);
@@ -321,9 +338,14 @@ impl SphericalArm {
                     let t = &targets[p];
                     let (res, small) = small_residual(robot.scale(), &t.rot, &t.pos, &f.0, &f.1, p);
                     out.residual[slot][p] = res;
-                    irregular[p] |= !small;
+                    bad[p] |= !small;
                     det[slot][p] = det_arm[p] * (wrist * s5[p]);
                 }
+            }
+        }
+        for k in 0..4 {
+            for p in 0..4 {
+                irregular[p] |= arm_present[k][p] & bads[k][p];
             }
         }
         let a = crate::trig::atan2_lanes(&ys, &xs);
@@ -343,7 +365,7 @@ impl SphericalArm {
             theta[3][lanes.clone()].copy_from_slice(&a[4 * (16 + slot)..4 * (16 + slot) + 4]);
             theta[5][lanes].copy_from_slice(&a[4 * (24 + slot)..4 * (24 + slot) + 4]);
         }
-        self.finish4(robot, &theta, &det, &mut irregular, out);
+        self.finish4(robot, &theta, &det, &arm_present, &mut irregular, out);
         out.irregular = irregular;
     }
 
@@ -355,9 +377,15 @@ impl SphericalArm {
         robot: &Robot,
         theta: &[[f64; 32]; 6],
         det: &[P; 8],
-        irregular: &mut [bool; 4],
+        arm_present: &[M; 4],
+        irregular: &mut M,
         out: &mut Group,
     ) {
+        // Slot present per lane 4·slot + pose (both flips of an arm solution).
+        let mut present = [false; 32];
+        for l in 0..32 {
+            present[l] = arm_present[l / 8][l % 4];
+        }
         let scale = robot.scale();
         let polish_above = POLISH_ABOVE * scale;
         let (limited, lower, upper) = (robot.limited(), robot.lower(), robot.upper());
@@ -382,6 +410,8 @@ impl SphericalArm {
             }
             for l in 0..32 {
                 finite[l] &= q[l].is_finite();
+                // An empty slot holds NaN joints (as `SlotsMut::clear_slot`).
+                q[l] = if present[l] { q[l] } else { f64::NAN };
             }
             if limited[j] {
                 lanes_within_range(q, lower[j], upper[j], &mut in_limits);
@@ -391,13 +421,16 @@ impl SphericalArm {
             for p in 0..4 {
                 let l = 4 * slot + p;
                 let res = out.residual[slot][p];
+                // An empty slot's residual is NaN (as `SlotsMut::clear_slot`).
+                out.residual[slot][p] = if present[l] { res } else { f64::NAN };
                 // Above `polish_above` the per-pose solver polishes (above ACCEPT·L
                 // it also drops the slot): irregular.
-                irregular[p] |= !finite[l] | (res > polish_above);
+                irregular[p] |= present[l] & (!finite[l] | (res > polish_above));
                 let singular = det[slot][p].abs() < SINGULAR_DET;
-                out.flags[slot][p] = flags::VALID
+                let f = flags::VALID
                     | (u8::from(singular) * flags::SINGULAR)
                     | (u8::from(in_limits[l]) * flags::IN_LIMITS);
+                out.flags[slot][p] = u8::from(present[l]) * f;
             }
         }
         for p in 0..4 {
@@ -523,20 +556,21 @@ fn solve_rows_impl(
     while i + 4 <= n {
         let mut targets = [Frame::IDENTITY; 4];
         let mut flanges = [Frame::IDENTITY; 4];
-        let mut valid = true;
+        let mut invalid = [false; 4];
         for p in 0..4 {
             match read_pose(&row(i + p)) {
                 Some(t) => {
                     flanges[p] = flange_target(robot, &t);
                     targets[p] = t;
                 }
-                None => valid = false,
+                // Solved as the identity pose here, then by the per-pose solver
+                // (which reports it invalid).
+                None => invalid[p] = true,
             }
         }
-        if valid {
-            arm.solve4(robot, &targets, &flanges, &mut group);
-        } else {
-            group.irregular = [true; 4];
+        arm.solve4(robot, &targets, &flanges, &mut group);
+        for p in 0..4 {
+            group.irregular[p] |= invalid[p];
         }
         for p in 0..4 {
             let r = i + p;
