@@ -7,7 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::fk;
-use crate::ik::spherical::x4::{self, Refs, RowsOut};
+use crate::ik::x4::{self, Refs, RowsOut};
 use crate::ik::{IkOptions, SlotsMut, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;

@@ -22,6 +22,7 @@ mod lanes;
 pub mod parallel;
 pub mod polish;
 pub mod spherical;
+pub(crate) mod x4;
 
 use crate::error::{Error, Result};
 use crate::frame::{rigid_error, Frame};

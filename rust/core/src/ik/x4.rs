@@ -1,0 +1,350 @@
+//! Closed-form IK four poses at a time (lane = pose), for batches: what the
+//! four-pose kernels of the closed forms ([`FourPoses`]) share, and the batch driver.
+//!
+//! The per-pose solvers (`ClosedForm::solve_impl`) run their slot work 4 or 8 lanes
+//! wide, but the arm equations, the set-up and the packing around them are scalar and
+//! about a quarter of their instructions. A four-pose kernel makes every quantity a
+//! vector over four poses and every slot a separate vector, so that work vectorises
+//! too.
+//!
+//! Only the regular case is computed this way: no free joint (no continuum), no
+//! candidate that needs a polish (residual above `POLISH_ABOVE·L`) or has a large
+//! rotation error. Equations out of range (fewer than 8 solutions, or none) are
+//! regular: their slots are empty. Any other pose of a group — references only matter
+//! there, and approximate mode is not taken here at all — goes through the per-pose
+//! solver. The kernels perform the per-pose solver's operations in its order (no FMA
+//! contraction), so a regular pose's result is the same bit for bit either way
+//! (tested for every kernel).
+
+use super::angles::{solve_dispatch, ClosedForm, PoseIn, FREE_EQUATION, REACH_TOL};
+use super::{
+    flags, flange_target, lanes_within_range, read_pose, wrap, wrap_fast, wrap_fix, IkOptions,
+    SlotsMut, Status, POLISH_ABOVE, SINGULAR_DET, WRAP_FAST_BELOW,
+};
+use crate::frame::Frame;
+use crate::robot::{Joints, Link, Robot};
+
+/// A closed form with a four-pose kernel.
+pub(crate) trait FourPoses: ClosedForm {
+    /// Solves four validated world poses (`targets`, with their flange poses
+    /// `flanges`) into `out`, marking the poses that are not regular.
+    fn solve4(&self, robot: &Robot, targets: &[Frame; 4], flanges: &[Frame; 4], out: &mut Group);
+}
+
+/// One value per pose of the group.
+pub(crate) type P = [f64; 4];
+
+/// Angles as (cos, sin) per pose.
+#[derive(Clone, Copy)]
+pub(crate) struct Cs4 {
+    pub c: P,
+    pub s: P,
+}
+
+/// The results of a group of four poses: `q[joint][4·slot + pose]` (wrapped, offsets
+/// removed), residuals, flags and statuses, and which poses are not regular (their
+/// results here are meaningless: solve them one by one).
+pub(crate) struct Group {
+    pub q: [[f64; 32]; 6],
+    pub residual: [P; 8],
+    pub flags: [[u8; 4]; 8],
+    pub status: [Status; 4],
+    pub irregular: [bool; 4],
+}
+
+/// A mask per pose.
+pub(crate) type M = [bool; 4];
+
+/// Roots `[φ + h, φ − h]` of `A cos θ + B sin θ = C` per pose, as `trig_solve` computes
+/// them, and which poses have them (`live` and `|C/R| ≤ 1`, as `trig_solve` clamps);
+/// a `live` pose whose equation fixes no θ is marked irregular.
+#[inline(always)]
+pub(crate) fn trig_roots(
+    a: &P,
+    b: &P,
+    c: &P,
+    mag: f64,
+    live: &M,
+    irregular: &mut M,
+) -> ([Cs4; 2], M) {
+    let mut ok = [false; 4];
+    let mut roots = [Cs4 {
+        c: [0.0; 4],
+        s: [0.0; 4],
+    }; 2];
+    for p in 0..4 {
+        let r = (a[p] * a[p] + b[p] * b[p]).sqrt();
+        let free = r <= FREE_EQUATION * mag;
+        let x = c[p] / r;
+        let clamped = x.abs() > 1.0 + REACH_TOL;
+        // NaN (r = 0) is irregular through `free`.
+        irregular[p] |= live[p] & free;
+        ok[p] = live[p] & !clamped;
+        let x = x.clamp(-1.0, 1.0);
+        let (pc, ps) = (a[p] / r, b[p] / r);
+        let (hc, hs) = (x, ((1.0 - x) * (1.0 + x)).sqrt());
+        // Cs::add and Cs::sub.
+        roots[0].c[p] = pc * hc - ps * hs;
+        roots[0].s[p] = ps * hc + pc * hs;
+        roots[1].c[p] = pc * hc + ps * hs;
+        roots[1].s[p] = ps * hc - pc * hs;
+    }
+    (roots, ok)
+}
+
+/// The angle turning `(ax, ay)` into `(bx, by)` per pose (`Cs::between`); a `live`
+/// pose where one of them is shorter than `tol` is marked irregular.
+#[inline(always)]
+pub(crate) fn between(
+    ax: &P,
+    ay: &P,
+    bx: &P,
+    by: &P,
+    tol: f64,
+    live: &M,
+    irregular: &mut M,
+) -> Cs4 {
+    let mut t = Cs4 {
+        c: [0.0; 4],
+        s: [0.0; 4],
+    };
+    for p in 0..4 {
+        let na = (ax[p] * ax[p] + ay[p] * ay[p]).sqrt();
+        let nb = (bx[p] * bx[p] + by[p] * by[p]).sqrt();
+        irregular[p] |= live[p] & !((na > tol) & (nb > tol));
+        let k = 1.0 / (na * nb);
+        t.c[p] = (ax[p] * bx[p] + ay[p] * by[p]) * k;
+        t.s[p] = (ax[p] * by[p] - ay[p] * bx[p]) * k;
+    }
+    t
+}
+
+/// Offsets removed, angles wrapped, limits tested and flags set, as `finish_lanes`
+/// does for a pose without a polish (which makes it irregular). `theta[j][4·slot +
+/// pose]`; a slot is present where its pair (`slot / 2`) is.
+#[inline(always)]
+pub(crate) fn finish4(
+    robot: &Robot,
+    links: &[Link; 6],
+    theta: &[[f64; 32]; 6],
+    det: &[P; 8],
+    pair_present: &[M; 4],
+    irregular: &mut M,
+    out: &mut Group,
+) {
+    // Slot present per lane 4·slot + pose.
+    let mut present = [false; 32];
+    for l in 0..32 {
+        present[l] = pair_present[l / 8][l % 4];
+    }
+    let scale = robot.scale();
+    let polish_above = POLISH_ABOVE * scale;
+    let (limited, lower, upper) = (robot.limited(), robot.lower(), robot.upper());
+    let mut in_limits = [true; 32];
+    let mut finite = [true; 32];
+    for j in 0..6 {
+        let off = links[j].offset;
+        let fast = off.abs() < 0.5 * WRAP_FAST_BELOW;
+        let (t, q) = (&theta[j], &mut out.q[j]);
+        if off == 0.0 {
+            for l in 0..32 {
+                q[l] = wrap_fix(t[l]);
+            }
+        } else if fast {
+            for l in 0..32 {
+                q[l] = wrap_fast(t[l] - off);
+            }
+        } else {
+            for l in 0..32 {
+                q[l] = wrap(t[l] - off);
+            }
+        }
+        for l in 0..32 {
+            finite[l] &= q[l].is_finite();
+            // An empty slot holds NaN joints (as `SlotsMut::clear_slot`).
+            q[l] = if present[l] { q[l] } else { f64::NAN };
+        }
+        if limited[j] {
+            lanes_within_range(q, lower[j], upper[j], &mut in_limits);
+        }
+    }
+    for slot in 0..8 {
+        for p in 0..4 {
+            let l = 4 * slot + p;
+            let res = out.residual[slot][p];
+            // An empty slot's residual is NaN (as `SlotsMut::clear_slot`).
+            out.residual[slot][p] = if present[l] { res } else { f64::NAN };
+            // Above `polish_above` the per-pose solver polishes (above ACCEPT·L
+            // it also drops the slot): irregular.
+            irregular[p] |= present[l] & (!finite[l] | (res > polish_above));
+            let singular = det[slot][p].abs() < SINGULAR_DET;
+            let f = flags::VALID
+                | (u8::from(singular) * flags::SINGULAR)
+                | (u8::from(in_limits[l]) * flags::IN_LIMITS);
+            out.flags[slot][p] = u8::from(present[l]) * f;
+        }
+    }
+    for p in 0..4 {
+        let mut f = [0u8; 8];
+        for slot in 0..8 {
+            f[slot] = out.flags[slot][p];
+        }
+        out.status[p] = Status::of_slots(&f);
+    }
+}
+
+/// Batch IK of `rows` (N row-major 4×4 world poses) by a closed form, not in
+/// approximate mode, into slot-major outputs of 8 slots per pose (`q`: N·48,
+/// `residual`, `flags`: N·8, `status`: N): groups of four valid rows through
+/// [`FourPoses::solve4`], every other row (invalid, irregular, the last
+/// `N mod 4`) through the per-pose solver with its reference. A reference changes
+/// only the representatives of free joints, and a regular pose has none, so the
+/// four-pose path ignores it. Compiled for AVX2 where the CPU has it.
+pub(crate) fn solve_rows<S: FourPoses>(
+    arm: &S,
+    robot: &Robot,
+    rows: &[f64],
+    refs: Refs<'_>,
+    opts: &IkOptions,
+    out: RowsOut<'_>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        #[allow(unsafe_code)]
+        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
+        // exactly when the CPU supports AVX2, which the line above just checked.
+        return unsafe { solve_rows_avx2(arm, robot, rows, refs, opts, out) };
+    }
+    solve_rows_impl(arm, robot, rows, refs, opts, out)
+}
+
+/// References of the rows of [`solve_rows`] (for representatives at singular poses,
+/// which only the per-pose solver meets): none, one for every row, or one per row
+/// (`values[6·i..6·i + 6]` for row i).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Refs<'a> {
+    None,
+    Same(Joints),
+    PerRow(&'a [f64]),
+}
+
+impl Refs<'_> {
+    #[inline(always)]
+    pub(crate) fn of(&self, i: usize) -> Option<Joints> {
+        match self {
+            Refs::None => None,
+            Refs::Same(q) => Some(*q),
+            Refs::PerRow(v) => {
+                let mut q = [0.0; 6];
+                q.copy_from_slice(&v[6 * i..6 * i + 6]);
+                Some(q)
+            }
+        }
+    }
+}
+
+/// The output buffers of [`solve_rows`] (8 slots per pose).
+pub(crate) struct RowsOut<'a> {
+    pub q: &'a mut [f64],
+    pub residual: &'a mut [f64],
+    pub flags: &'a mut [u8],
+    pub status: &'a mut [u8],
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn solve_rows_avx2<S: FourPoses>(
+    arm: &S,
+    robot: &Robot,
+    rows: &[f64],
+    refs: Refs<'_>,
+    opts: &IkOptions,
+    out: RowsOut<'_>,
+) {
+    solve_rows_impl(arm, robot, rows, refs, opts, out)
+}
+
+#[inline(always)]
+fn solve_rows_impl<S: FourPoses>(
+    arm: &S,
+    robot: &Robot,
+    rows: &[f64],
+    refs: Refs<'_>,
+    opts: &IkOptions,
+    out: RowsOut<'_>,
+) {
+    let n = rows.len() / 16;
+    let row = |i: usize| -> [f64; 16] {
+        let mut m = [0.0; 16];
+        m.copy_from_slice(&rows[16 * i..16 * i + 16]);
+        m
+    };
+    let RowsOut {
+        q,
+        residual,
+        flags,
+        status,
+    } = out;
+    let one_by_one = |i: usize, q: &mut [f64], residual: &mut [f64], flags: &mut [u8]| {
+        let m = row(i);
+        let slots = SlotsMut {
+            q: &mut q[48 * i..48 * i + 48],
+            residual: &mut residual[8 * i..8 * i + 8],
+            flags: &mut flags[8 * i..8 * i + 8],
+        };
+        let q_ref = refs.of(i);
+        solve_dispatch(arm, robot, PoseIn::Row(&m), q_ref.as_ref(), opts, slots) as u8
+    };
+    let mut group = Group {
+        q: [[0.0; 32]; 6],
+        residual: [[0.0; 4]; 8],
+        flags: [[0; 4]; 8],
+        status: [Status::Invalid; 4],
+        irregular: [true; 4],
+    };
+    let mut i = 0;
+    while i + 4 <= n {
+        let mut targets = [Frame::IDENTITY; 4];
+        let mut flanges = [Frame::IDENTITY; 4];
+        let mut invalid = [false; 4];
+        for p in 0..4 {
+            match read_pose(&row(i + p)) {
+                Some(t) => {
+                    flanges[p] = flange_target(robot, &t);
+                    targets[p] = t;
+                }
+                // Solved as the identity pose here, then by the per-pose solver
+                // (which reports it invalid).
+                None => invalid[p] = true,
+            }
+        }
+        arm.solve4(robot, &targets, &flanges, &mut group);
+        for p in 0..4 {
+            group.irregular[p] |= invalid[p];
+        }
+        for p in 0..4 {
+            let r = i + p;
+            if group.irregular[p] {
+                status[r] = one_by_one(r, q, residual, flags);
+                continue;
+            }
+            let qo = &mut q[48 * r..48 * r + 48];
+            let (ro, fo) = (
+                &mut residual[8 * r..8 * r + 8],
+                &mut flags[8 * r..8 * r + 8],
+            );
+            for slot in 0..8 {
+                for j in 0..6 {
+                    qo[6 * slot + j] = group.q[j][4 * slot + p];
+                }
+                ro[slot] = group.residual[slot][p];
+                fo[slot] = group.flags[slot][p];
+            }
+            status[r] = group.status[p] as u8;
+        }
+        i += 4;
+    }
+    for r in i..n {
+        status[r] = one_by_one(r, q, residual, flags);
+    }
+}
