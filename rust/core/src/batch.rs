@@ -7,6 +7,8 @@
 
 use crate::error::{Error, Result};
 use crate::fk;
+use crate::ik::parallel::ParallelArm;
+use crate::ik::spherical::SphericalArm;
 use crate::ik::x4::{self, Refs, RowsOut};
 use crate::ik::{IkOptions, SlotsMut, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
@@ -122,6 +124,13 @@ pub struct IkBuffers<'a> {
 /// Poses per parallel IK task.
 const IK_CHUNK: usize = 64;
 
+/// A closed form with a four-pose kernel.
+#[derive(Clone, Copy)]
+enum Four<'a> {
+    Spherical(&'a SphericalArm),
+    Parallel(&'a ParallelArm),
+}
+
 /// Batch IK: `poses` holds N row-major 4×4 world poses of the tool; `q_ref` is
 /// `None`, one joint vector (6 values, for every pose) or N·6 values: references for
 /// representatives at singular poses. Every row gets a status; only shape errors fail
@@ -164,10 +173,15 @@ pub fn ik_batch(
         });
     }
     let solver = Solver::new(robot, kind)?;
-    // Spherical arms of the common cases solve four poses at a time (same results).
-    let four_at_a_time = match solver {
-        Solver::Spherical(arm) if !opts.approximate && arm.has_solve4() => Some(arm),
-        _ => None,
+    // The closed forms' common cases solve four poses at a time (same results).
+    let four_at_a_time = if opts.approximate {
+        None
+    } else {
+        match solver {
+            Solver::Spherical(arm) if arm.has_solve4() => Some(Four::Spherical(arm)),
+            Solver::Parallel(arm) if arm.has_solve4() => Some(Four::Parallel(arm)),
+            _ => None,
+        }
     };
     let run =
         |first: usize, p: &[f64], q: &mut [f64], res: &mut [f64], fl: &mut [u8], st: &mut [u8]| {
@@ -183,7 +197,10 @@ pub fn ik_batch(
                     flags: fl,
                     status: st,
                 };
-                x4::solve_rows(arm, robot, p, refs, opts, out);
+                match arm {
+                    Four::Spherical(a) => x4::solve_rows(a, robot, p, refs, opts, out),
+                    Four::Parallel(a) => x4::solve_rows(a, robot, p, refs, opts, out),
+                }
                 return;
             }
             for (i, row) in p.chunks_exact(16).enumerate() {

@@ -139,7 +139,7 @@ pub(crate) fn tool_frames_from<const N: usize>(
 /// Composes flange frames with the robot's tool, in place: `(R, p) ∘ (Rt, pt) =
 /// (R·Rt, R·pt + p)`, as `Frame::compose` computes it.
 #[inline(always)]
-fn with_tool<const N: usize>(robot: &Robot, f: &mut Frames<N>) {
+pub(crate) fn with_tool<const N: usize>(robot: &Robot, f: &mut Frames<N>) {
     if robot.tool_is_identity() {
         return;
     }

@@ -86,6 +86,8 @@ use crate::robot::{Joints, Link, Robot};
 use crate::trig;
 use nalgebra::{Matrix3, Vector3};
 
+pub(crate) mod x4;
+
 /// a5 below this times L counts as zero (the UR case).
 const A5_ZERO: f64 = 1e-10;
 

@@ -348,3 +348,109 @@ fn solve_rows_impl<S: FourPoses>(
         status[r] = one_by_one(r, q, residual, flags);
     }
 }
+
+/// The test of every four-pose kernel: on rows of FK poses (random joints, joints at
+/// 0, ±π/2, π — the singular sets —, poses out of reach, invalid rows), with no
+/// reference, one for all rows and one per row, [`solve_rows`] returns bit for bit
+/// what the per-pose solver returns; and how many rows the kernel itself solved.
+#[cfg(test)]
+pub(crate) mod testing {
+    use super::*;
+    use crate::fk::forward;
+    use crate::ik::Solver;
+
+    fn rows(robot: &Robot, n: usize, next: &mut impl FnMut() -> f64) -> Vec<f64> {
+        let special = [
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            -std::f64::consts::FRAC_PI_2,
+            std::f64::consts::PI,
+        ];
+        let mut rows = Vec::with_capacity(16 * n);
+        for i in 0..n {
+            let mut q: Joints = std::array::from_fn(|_| 3.2 * next());
+            if i % 5 == 1 {
+                let j = (i / 5) % 6;
+                q[j] = special[(i / 30) % 4];
+            }
+            let mut t = forward(robot, &q);
+            if i % 17 == 3 {
+                t.pos *= 5.0; // out of reach
+            }
+            let mut m = t.to_row_major();
+            if i % 23 == 7 {
+                m[5] += 0.1; // not a rotation
+            }
+            rows.extend_from_slice(&m);
+        }
+        rows
+    }
+
+    /// Asserts the agreement on `n` rows for `arm` (whose per-pose solver is
+    /// `solver`); returns the number of rows the kernel solved (regular ones).
+    pub(crate) fn agrees_bit_for_bit<S: FourPoses>(
+        robot: &Robot,
+        arm: &S,
+        solver: Solver<'_>,
+        n: usize,
+        next: &mut impl FnMut() -> f64,
+    ) -> usize {
+        let opts = IkOptions::default();
+        let rows = rows(robot, n, next);
+        let per_row: Vec<f64> = (0..6 * n).map(|_| 3.0 * next()).collect();
+        let same: Joints = std::array::from_fn(|_| 3.0 * next());
+        let name = robot.name();
+        for refs in [Refs::None, Refs::Same(same), Refs::PerRow(&per_row)] {
+            let (mut q, mut res) = (vec![0.0; 48 * n], vec![0.0; 8 * n]);
+            let (mut fl, mut st) = (vec![0u8; 8 * n], vec![0u8; n]);
+            let out = RowsOut {
+                q: &mut q,
+                residual: &mut res,
+                flags: &mut fl,
+                status: &mut st,
+            };
+            solve_rows(arm, robot, &rows, refs, &opts, out);
+            for i in 0..n {
+                let mut m = [0.0; 16];
+                m.copy_from_slice(&rows[16 * i..16 * i + 16]);
+                let one = solver.solve_row(robot, &m, refs.of(i).as_ref(), &opts);
+                let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(st[i], one.status as u8, "{name} row {i} {refs:?}");
+                assert_eq!(&fl[8 * i..8 * i + 8], &one.flags[..8], "{name} row {i}");
+                let (r8, q48) = (&res[8 * i..8 * i + 8], &q[48 * i..48 * i + 48]);
+                assert_eq!(bits(r8), bits(&one.residual[..8]), "{name} row {i}");
+                assert_eq!(
+                    bits(q48),
+                    bits(&one.q.as_flattened()[..48]),
+                    "{name} row {i}"
+                );
+            }
+        }
+        let mut regular = 0;
+        for g in 0..n / 4 {
+            let mut targets = [Frame::IDENTITY; 4];
+            let mut flanges = [Frame::IDENTITY; 4];
+            let mut ok = true;
+            for p in 0..4 {
+                let mut m = [0.0; 16];
+                m.copy_from_slice(&rows[16 * (4 * g + p)..16 * (4 * g + p) + 16]);
+                match read_pose(&m) {
+                    Some(t) => (targets[p], flanges[p]) = (t, flange_target(robot, &t)),
+                    None => ok = false,
+                }
+            }
+            if ok {
+                let mut group = Group {
+                    q: [[0.0; 32]; 6],
+                    residual: [[0.0; 4]; 8],
+                    flags: [[0; 4]; 8],
+                    status: [Status::Invalid; 4],
+                    irregular: [true; 4],
+                };
+                arm.solve4(robot, &targets, &flanges, &mut group);
+                regular += group.irregular.iter().filter(|x| !**x).count();
+            }
+        }
+        regular
+    }
+}

@@ -299,13 +299,9 @@ impl FourPoses for SphericalArm {
 
 #[cfg(test)]
 mod tests {
-    use super::super::super::x4::{solve_rows, Refs, RowsOut};
-    use super::super::super::{flange_target, read_pose, IkOptions, Status};
-    use super::*;
-    use crate::fk::forward;
+    use super::super::super::x4::testing::agrees_bit_for_bit;
     use crate::ik::{Solver, SolverKind};
-    use crate::robot::Joints;
-    use crate::{models, Convention, RobotSpec};
+    use crate::{models, Convention, Frame, Robot, RobotSpec};
 
     /// Arms of both cases: the built-ins (with and without base/tool, and with joint
     /// offsets), random ones.
@@ -322,15 +318,13 @@ mod tests {
         for k in 0..8 {
             let mut alpha: [f64; 6] = std::array::from_fn(|_| 3.0 * next());
             let mut a: [f64; 6] = std::array::from_fn(|_| next());
-            let d: [f64; 6] = std::array::from_fn(|_| next());
+            let mut d: [f64; 6] = std::array::from_fn(|_| next());
             if k % 2 == 0 {
                 a[1] = 0.0; // shoulder intersecting
             } else {
                 alpha[2] = 0.0; // axes 2 and 3 parallel
             }
-            (a[4], a[5]) = (0.0, 0.0);
-            let mut d = d;
-            d[4] = 0.0;
+            (a[4], a[5], d[4]) = (0.0, 0.0, 0.0);
             let mut s = RobotSpec::new(Convention::Modified, alpha, a, d);
             s.tool = Frame::translation(0.0, 0.0, 0.2) * Frame::rot_z(next());
             specs.push(s);
@@ -338,113 +332,23 @@ mod tests {
         specs.into_iter().map(|s| Robot::new(s).unwrap()).collect()
     }
 
-    /// Poses: FK of random joints, of joints at 0, ±π/2, π (singular sets: wrist,
-    /// elbow, shoulder), out of reach, and invalid rows.
-    fn rows(robot: &Robot, n: usize, next: &mut impl FnMut() -> f64) -> Vec<f64> {
-        let special = [
-            0.0,
-            std::f64::consts::FRAC_PI_2,
-            -std::f64::consts::FRAC_PI_2,
-            std::f64::consts::PI,
-        ];
-        let mut rows = Vec::with_capacity(16 * n);
-        for i in 0..n {
-            let mut q: Joints = std::array::from_fn(|_| 3.2 * next());
-            if i % 5 == 1 {
-                let j = (i / 5) % 6;
-                q[j] = special[(i / 30) % 4];
-            }
-            let mut t = forward(robot, &q);
-            if i % 17 == 3 {
-                t.pos *= 5.0; // out of reach
-            }
-            let mut m = t.to_row_major();
-            if i % 23 == 7 {
-                m[5] += 0.1; // not a rotation
-            }
-            rows.extend_from_slice(&m);
-        }
-        rows
-    }
-
-    /// Four at a time equals one by one, bit for bit, on every row; and most random
-    /// rows are regular (the four-pose path is what ran).
+    /// Four at a time equals one by one, bit for bit, on every row (see
+    /// `agrees_bit_for_bit`), and the four-pose path is what ran for most rows.
     #[test]
     fn four_at_a_time_equals_one_by_one_bit_for_bit() {
         let mut next = crate::ik::test_uniform(0xA076_1D64_78BD_642F);
-        let opts = IkOptions::default();
         let mut total_regular = 0;
         for robot in arms() {
             let Ok(Solver::Spherical(arm)) = Solver::new(&robot, SolverKind::Spherical) else {
                 panic!("{}: not spherical", robot.name());
             };
             assert!(arm.has_solve4(), "{}: {:?}", robot.name(), arm.case());
-            let n = 403;
-            let rows = rows(&robot, n, &mut next);
-            let per_row: Vec<f64> = (0..6 * n).map(|_| 3.0 * next()).collect();
-            let same: Joints = std::array::from_fn(|_| 3.0 * next());
-            for refs in [Refs::None, Refs::Same(same), Refs::PerRow(&per_row)] {
-                let (mut q, mut res, mut fl, mut st) = (
-                    vec![0.0; 48 * n],
-                    vec![0.0; 8 * n],
-                    vec![0u8; 8 * n],
-                    vec![0u8; n],
-                );
-                let out = RowsOut {
-                    q: &mut q,
-                    residual: &mut res,
-                    flags: &mut fl,
-                    status: &mut st,
-                };
-                solve_rows(arm, &robot, &rows, refs, &opts, out);
-                let solver = Solver::Spherical(arm);
-                for i in 0..n {
-                    let mut m = [0.0; 16];
-                    m.copy_from_slice(&rows[16 * i..16 * i + 16]);
-                    let one = solver.solve_row(&robot, &m, refs.of(i).as_ref(), &opts);
-                    let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                    let name = robot.name();
-                    assert_eq!(st[i], one.status as u8, "{name} row {i} {refs:?}");
-                    assert_eq!(&fl[8 * i..8 * i + 8], &one.flags[..8], "{name} row {i}");
-                    let (r8, q48) = (&res[8 * i..8 * i + 8], &q[48 * i..48 * i + 48]);
-                    assert_eq!(bits(r8), bits(&one.residual[..8]), "{name} row {i}");
-                    assert_eq!(
-                        bits(q48),
-                        bits(&one.q.as_flattened()[..48]),
-                        "{name} row {i}"
-                    );
-                }
-            }
-            // How many groups of the random rows were regular: the path was exercised.
-            let mut regular = 0;
-            for g in 0..n / 4 {
-                let mut targets = [Frame::IDENTITY; 4];
-                let mut flanges = [Frame::IDENTITY; 4];
-                let mut ok = true;
-                for p in 0..4 {
-                    let mut m = [0.0; 16];
-                    m.copy_from_slice(&rows[16 * (4 * g + p)..16 * (4 * g + p) + 16]);
-                    match read_pose(&m) {
-                        Some(t) => (targets[p], flanges[p]) = (t, flange_target(&robot, &t)),
-                        None => ok = false,
-                    }
-                }
-                if ok {
-                    let mut group = Group {
-                        q: [[0.0; 32]; 6],
-                        residual: [[0.0; 4]; 8],
-                        flags: [[0; 4]; 8],
-                        status: [Status::Invalid; 4],
-                        irregular: [true; 4],
-                    };
-                    arm.solve4(&robot, &targets, &flanges, &mut group);
-                    regular += group.irregular.iter().filter(|x| !**x).count();
-                }
-            }
-            // Random arms often have fewer than 8 solutions (then a pose is irregular).
+            let regular = agrees_bit_for_bit(&robot, arm, Solver::Spherical(arm), 403, &mut next);
+            // Random arms often have several solutions at a singular configuration or
+            // an orientation their wrist reaches only approximately (irregular).
             let builtin = robot.name() != "custom";
             assert!(
-                !builtin || regular > n / 2,
+                !builtin || regular > 403 / 2,
                 "{}: only {regular} regular rows",
                 robot.name()
             );
