@@ -29,7 +29,12 @@
 //! 4. **Polish and finalize** ([`Prepared::polish`]): Newton with line search
 //!    ([`newton`]) where the residual is above 1e-13·L (as the closed forms), accept
 //!    residual ≤ 1e-10·L, wrap to (−π, π], de-duplicate at 1e-6 rad, search for the
-//!    lost twin of near-singular roots, merge near-singular "blobs".
+//!    lost twin of near-singular roots, merge near-singular "blobs". The twin search
+//!    ([`twin_seeds`]) starts from weakly conditioned solutions and from candidates
+//!    where Newton stalled below 1e-4·L: near a fold whose singular direction has no
+//!    θ3 component the two roots share θ3 to second order, the eigenproblem sees one
+//!    (nearly semisimple) double root and back-substitution returns one point between
+//!    the two roots, where Newton stalls, so without it both roots can be lost.
 //!
 //! Special arms (spherical wrist, three parallel axes: the pencil `M(x)` is singular
 //! for every pose) are detected when the arm is prepared (pencil regularity ρ) and
@@ -104,6 +109,9 @@ pub const APPROX_SEEDS: usize = 8;
 pub const SHIFTS: [f64; 6] = [0.0, 1.1, -2.3, 2.9, -0.7, 1.9];
 /// Stop trying shifts once `cond₁(A)` is below this.
 pub const COND_GOOD: f64 = 1e3;
+/// Stalled candidates (residual between 1e-10·L and 1e-4·L after Newton) from which
+/// the twin search starts.
+const MAX_STALLED: usize = 8;
 /// Newton stops below this relative residual (÷ L).
 const POLISH_TOL: f64 = 2e-15;
 
@@ -346,6 +354,7 @@ pub struct Prepared<'r> {
     method: Method,
     cf_seeds: bool,
     deflate: bool,
+    twins: bool,
 }
 
 impl<'r> Prepared<'r> {
@@ -362,12 +371,19 @@ impl<'r> Prepared<'r> {
             method,
             cf_seeds: true,
             deflate: true,
+            twins: true,
         }
     }
 
     /// Without the deflation of the spurious roots (the full 24×24 pencil).
     pub fn without_deflation(mut self) -> Self {
         self.deflate = false;
+        self
+    }
+
+    /// Without the twin search of near-singular solutions (for cross-checks).
+    pub fn without_twin_search(mut self) -> Self {
+        self.twins = false;
         self
     }
 
@@ -521,6 +537,12 @@ impl<'r> Prepared<'r> {
         let l = robot.scale();
         let tol = POLISH_TOL * l;
         let mut acc = Found::empty(path);
+        // Candidates Newton left at a small but unaccepted residual: near a fold whose
+        // two roots share θ3 (the singular direction has no θ3 component) the
+        // eigenproblem sees one semisimple double root and back-substitution returns
+        // one point between the two roots, where Newton stalls.
+        let mut stalled = [[0.0; 6]; MAX_STALLED];
+        let mut n_stalled = 0;
         for q0 in &cands.q[..cands.n] {
             let mut q = *q0;
             // One FK pass per point: Newton starts from it and hands back the
@@ -536,6 +558,10 @@ impl<'r> Prepared<'r> {
                         newton::newton_ls_state(robot, target, &mut q, (at, jac), 30, tol);
                 }
                 if r > ACCEPT * l {
+                    if r < 1e-4 * l && n_stalled < MAX_STALLED {
+                        stalled[n_stalled] = q;
+                        n_stalled += 1;
+                    }
                     continue;
                 }
                 Eval::from_jacobian(robot, r, jac)
@@ -546,16 +572,21 @@ impl<'r> Prepared<'r> {
                 acc.insert(q.map(wrap), &e);
             }
         }
-        if polish {
+        if polish && self.twins {
             let n0 = acc.n;
             // Entries another entry's twin search converged to: the fold pair is
             // complete, so their own search would only re-find its partner.
             let mut paired = [false; MAX_CANDIDATES];
-            for k in 0..n0 {
-                if !acc.weak[k] || paired[k] {
-                    continue;
-                }
-                if let Some(seeds) = twin_seeds(robot, target, &acc.q[k]) {
+            for k in 0..n0 + n_stalled {
+                let from = if k < n0 {
+                    if !acc.weak[k] || paired[k] {
+                        continue;
+                    }
+                    acc.q[k]
+                } else {
+                    stalled[k - n0]
+                };
+                if let Some(seeds) = twin_seeds(robot, target, &from) {
                     for s in seeds {
                         let mut qs = s;
                         let start = fk::forward_with_jacobian(robot, &qs);
@@ -999,11 +1030,13 @@ fn sigma_ratio_below(j: &nalgebra::Matrix6<f64>, thr: f64) -> bool {
     ratio < thr
 }
 
-/// Seeds for the twin of a near-singular solution `q` (a fold: two real roots close
-/// together may come out of the eigen solver as one). Along the singular direction
-/// `n` (right singular vector of σ_min, `u` the left one) fit
-/// `g(t) = u·e(q + t n) ≈ g′ t + g″ t²/2` from three evaluations; its second root is
-/// `t* = −2 g′/g″`. Seeds: `q + t* n`, `q + t*/2 n`, `q ± 1e-2 n`.
+/// Seeds for the two roots of a fold near `q` (two real roots close together may come
+/// out of the eigen solver as one). Along the singular direction `n` (right singular
+/// vector of σ_min, `u` the left one) fit `g(t) = u·e(q + t n) ≈ g₀ + g′ t + g″ t²/2`
+/// from three evaluations. For a solution `q` (g₀ ≈ 0) its roots are `t ≈ 0` and the
+/// twin `t* = −2 g′/g″`; seeds `q + t* n`, `q + t*/2 n`, `q ± 1e-2 n`. For a point
+/// between the two roots (a stalled candidate) the seeds are both roots (the vertex
+/// when they are complex) and `q ± 1e-2 n`.
 pub fn twin_seeds(robot: &Robot, target: &Frame, q: &Joints) -> Option<[Joints; 4]> {
     let j = normalised_jacobian(robot, q);
     if !sigma_ratio_below(&j, TWIN_SIGMA) {
@@ -1033,14 +1066,36 @@ pub fn twin_seeds(robot: &Robot, target: &Frame, q: &Joints) -> Option<[Joints; 
     let (gm, g0, gp) = (g(-h), g(0.0), g(h));
     let d1 = (gp - gm) / (2.0 * h);
     let d2 = (gp - 2.0 * g0 + gm) / (h * h);
-    let t = -2.0 * d1 / d2;
-    let t = if t.is_finite() {
-        t.clamp(-0.5, 0.5)
+    // Roots of g0 + d1 t + d2 t²/2 (cancellation-free form); the vertex if complex.
+    let disc = d1 * d1 - 2.0 * d2 * g0;
+    let (far, near) = if disc >= 0.0 {
+        let w = -(d1 + d1.signum() * disc.sqrt());
+        let (t1, t2) = (w / d2, 2.0 * g0 / w);
+        if t1.abs() >= t2.abs() {
+            (t1, t2)
+        } else {
+            (t2, t1)
+        }
     } else {
-        1e-2
+        let v = -d1 / d2;
+        (v, v)
+    };
+    let clamp = |t: f64| {
+        if t.is_finite() {
+            t.clamp(-0.5, 0.5)
+        } else {
+            1e-2
+        }
+    };
+    let far = clamp(far);
+    // A solution is its own near root: seed halfway to the twin instead.
+    let near = if near.abs() < SAME || !near.is_finite() {
+        0.5 * far
+    } else {
+        clamp(near)
     };
     let at = |s: f64| -> Joints { std::array::from_fn(|i| q[i] + s * n[i]) };
-    Some([at(t), at(0.5 * t), at(1e-2), at(-1e-2)])
+    Some([at(far), at(near), at(1e-2), at(-1e-2)])
 }
 
 #[cfg(test)]

@@ -243,3 +243,142 @@ fn approximate_mode_returns_nearest_configurations() {
         .iter()
         .all(|f| f & flags::APPROXIMATE == 0));
 }
+
+/// A singular configuration of `robot` whose Jacobian null vector has no θ3
+/// component (the five columns other than joint 3's are dependent; codimension 2):
+/// minimum-norm Gauss–Newton on `J₋₃(q) c = 0`, `c·c₀ = 1` from `q` (J with the
+/// position rows ÷ L). Returns `q_s` and the unit null vector `n` (`n[2] = 0`).
+fn fold_without_theta3(robot: &Robot, mut q: Joints) -> Option<(Joints, Joints)> {
+    use nalgebra::{DMatrix, DVector};
+    let sub = |q: &Joints| {
+        let j = normalised_jacobian(robot, q);
+        DMatrix::from_fn(6, 5, |r, c| j[(r, if c < 2 { c } else { c + 1 })])
+    };
+    let svd = sub(&q).svd(false, true);
+    let vt = svd.v_t?;
+    let im = svd.singular_values.imin();
+    let c0 = DVector::from_fn(5, |i, _| vt[(im, i)]);
+    let mut c = c0.clone();
+    let f = |q: &Joints, c: &DVector<f64>| {
+        let r = sub(q) * c;
+        DVector::from_fn(7, |i, _| if i < 6 { r[i] } else { c.dot(&c0) - 1.0 })
+    };
+    for _ in 0..40 {
+        let r = f(&q, &c);
+        if r.norm() < 1e-15 {
+            break;
+        }
+        let h = 1e-7;
+        let mut jm = DMatrix::zeros(7, 11);
+        for i in 0..11 {
+            let (mut qp, mut cp, mut qm, mut cm) = (q, c.clone(), q, c.clone());
+            if i < 6 {
+                qp[i] += h;
+                qm[i] -= h;
+            } else {
+                cp[i - 6] += h;
+                cm[i - 6] -= h;
+            }
+            jm.set_column(i, &((f(&qp, &cp) - f(&qm, &cm)) / (2.0 * h)));
+        }
+        let step = jm.pseudo_inverse(1e-12).ok()? * r;
+        for i in 0..6 {
+            q[i] -= step[i].clamp(-0.3, 0.3);
+        }
+        for i in 0..5 {
+            c[i] -= step[6 + i];
+        }
+    }
+    if f(&q, &c).norm() > 1e-13 {
+        return None;
+    }
+    let cn = c.norm();
+    let n: Joints = std::array::from_fn(|i| match i {
+        0 | 1 => c[i] / cn,
+        2 => 0.0,
+        _ => c[i - 1] / cn,
+    });
+    Some((q, n))
+}
+
+/// Fold pairs that share θ3: at 1e-4 along the null vector `n` (n₃ = 0) from a
+/// singular configuration `q_s`, the pose has two solutions `q_s ± 1e-4 n` (up to
+/// O(1e-8)) whose θ3 differ by O(1e-8) only. The eigenproblem sees one double root,
+/// back-substitution one point between the two, where Newton stalls: without the
+/// twin search (from stalled candidates as well as from weak solutions) the pair is
+/// lost. Expected solutions: `q` itself and its mirror `q_s − 1e-4 n` polished by
+/// plain Newton, two distinct solutions by the segment test of the blob merge.
+#[test]
+fn fold_pairs_sharing_theta3_are_both_found() {
+    let (mut poses, mut missed_without) = (0, 0);
+    for k in 0..6 {
+        let robot = general_arm(k);
+        let l = robot.scale();
+        let prep = Prepared::new(&robot);
+        let bare = Prepared::new(&robot).without_twin_search();
+        for (start, tilt) in [(0, 0.0), (1, 0.0), (2, 0.1), (3, 0.1)] {
+            let f = |i: u64| (((k * 6 + i) * 7 + start) as f64 * 0.913).sin();
+            let q0: Joints = std::array::from_fn(|i| 3.0 * f(i as u64));
+            let Some((qs, n)) = fold_without_theta3(&robot, q0) else {
+                continue;
+            };
+            let j = normalised_jacobian(&robot, &qs);
+            let sv = j.singular_values();
+            assert!(sv.min() < 1e-12 * sv.max(), "arm {k}: q_s not singular");
+            assert!((j * nalgebra::Vector6::from(n)).norm() < 1e-12);
+            // q = q_s + off·(n + tilt·w) and its mirror q_s + off·(−n + tilt·w'),
+            // w' = w − 2(w·n)n: the same pose up to O(off²·tilt + off³).
+            let w: Joints = std::array::from_fn(|i| f(10 + i as u64));
+            let wn: f64 = (0..6).map(|i| w[i] * n[i]).sum();
+            let off = 1e-4;
+            let q: Joints = std::array::from_fn(|i| qs[i] + off * (n[i] + tilt * w[i]));
+            let t = fk::forward(&robot, &q);
+            let mut twin: Joints =
+                std::array::from_fn(|i| qs[i] + off * (-n[i] + tilt * (w[i] - 2.0 * wn * n[i])));
+            let r = polish::newton(&robot, &t, &mut twin, 20, 1e-15 * l);
+            let what = format!("arm {k} start {start}");
+            // q − twin ≈ 2·off·(1 + tilt w·n)·n (to O(tilt·off) relative): the other
+            // root of the fold, not q again and not another solution.
+            let dq: Joints = std::array::from_fn(|i| wrap(q[i] - twin[i]));
+            let sep = dq.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if r > 1e-13 * l || sep < 1e-9 {
+                continue; // the mirror was outside the twin's basin
+            }
+            let along = (0..6).map(|i| dq[i] * n[i]).sum::<f64>().abs() / sep;
+            assert!(sep > off && sep < 4.0 * off, "{what}: separation {sep:e}");
+            assert!(along > 0.99, "{what}: q − twin at cos {along} to n");
+            assert!(
+                (wrap(q[2] - twin[2])).abs() < 2e-7,
+                "{what}: θ3 differ by {:e}",
+                wrap(q[2] - twin[2])
+            );
+            assert!(
+                !same_solution(&robot, &t, &q, &twin, ACCEPT * l),
+                "{what}: the pair is one blob"
+            );
+            let sol = prep.solve(&t);
+            for (i, x) in sol.valid() {
+                assert!(
+                    polish::residual(&robot, &t, x) <= ACCEPT * l,
+                    "{what}: slot {i}"
+                );
+            }
+            for (name, x) in [("q", &q), ("twin", &twin)] {
+                let d = sol
+                    .valid()
+                    .map(|(_, s)| joint_distance(s, x))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(d < 1e-8, "{what}: {name} missing (nearest {d:e})");
+            }
+            let b = bare.solve(&t);
+            if !(contains(&b, &q, 1e-8) && contains(&b, &twin, 1e-8)) {
+                missed_without += 1;
+            }
+            poses += 1;
+        }
+    }
+    assert!(poses >= 16, "only {poses} fold poses built");
+    // The poses exercise the twin search: the direct candidates alone lose a twin.
+    assert!(missed_without >= 3, "{missed_without} of {poses}");
+    eprintln!("{poses} fold pairs, {missed_without} incomplete without the twin search");
+}
