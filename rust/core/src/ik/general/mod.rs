@@ -35,6 +35,9 @@
 //!    θ3 component the two roots share θ3 to second order, the eigenproblem sees one
 //!    (nearly semisimple) double root and back-substitution returns one point between
 //!    the two roots, where Newton stalls, so without it both roots can be lost.
+//!    It is skipped when the predicted twin is already a solution (the eigenproblem
+//!    resolved the pair) and stops at the first new solution (two for a stalled
+//!    point).
 //!
 //! Special arms (spherical wrist, three parallel axes: the pencil `M(x)` is singular
 //! for every pose) are detected when the arm is prepared (pencil regularity ρ) and
@@ -100,6 +103,12 @@ pub const RHO_EXACT: f64 = 1e-13;
 /// σ_min/σ_max of the (normalised) Jacobian below which a solution is near-singular
 /// and its twin is searched.
 pub const TWIN_SIGMA: f64 = 1e-3;
+/// Predicted twin farther than this (rad, max over joints) from a solution: no twin
+/// search. The quadratic model (fitted over ±1e-3) is not valid there, and a pair
+/// that far apart is resolved by the eigenproblem: measured on 60 random arms and
+/// Manocha–Canny, fold pairs 1e-2 apart (every class, including singular
+/// directions without a θ3 component) were always complete without the search.
+pub const TWIN_FAR: f64 = 0.05;
 /// Nearly special arms: lengths (÷ L) and twist deviations (rad) below this are
 /// snapped to the special geometry for closed-form seeds.
 pub const SNAP: f64 = 1e-3;
@@ -586,21 +595,50 @@ impl<'r> Prepared<'r> {
                 } else {
                     stalled[k - n0]
                 };
-                if let Some(seeds) = twin_seeds(robot, target, &from) {
-                    for s in seeds {
-                        let mut qs = s;
-                        let start = fk::forward_with_jacobian(robot, &qs);
-                        let (r, jac) =
-                            newton::newton_ls_from(robot, target, &mut qs, start, 30, tol);
-                        if r <= ACCEPT * l {
-                            let qw = qs.map(wrap);
-                            for (j, p) in paired[..n0].iter_mut().enumerate() {
-                                if j != k && joint_distance(&acc.q[j], &qw) < SAME {
-                                    *p = true;
-                                }
-                            }
-                            // Newton's residual and Jacobian are those at `qs`.
-                            acc.insert(qw, &Eval::from_jacobian(robot, r, jac));
+                let Some(seeds) = twin_seeds(robot, target, &from) else {
+                    continue;
+                };
+                if k < n0 {
+                    // A predicted twin seeds[0] beyond TWIN_FAR, or already a solution
+                    // (the eigenproblem resolved the pair): nothing to search.
+                    let sep = joint_distance(&from, &seeds[0]);
+                    if sep > TWIN_FAR {
+                        continue;
+                    }
+                    let near = (0.25 * sep).max(SAME);
+                    let complete =
+                        (0..acc.n).any(|j| j != k && joint_distance(&acc.q[j], &seeds[0]) < near);
+                    if complete {
+                        continue;
+                    }
+                }
+                // Done once one seed reaches a solution other than the source (a
+                // stalled source: once two distinct solutions are reached).
+                let need = if k < n0 { 1 } else { 2 };
+                let mut got = [[0.0; 6]; 2];
+                let mut n_got = 0;
+                for s in seeds {
+                    let mut qs = s;
+                    let start = fk::forward_with_jacobian(robot, &qs);
+                    let (r, jac) = newton::newton_ls_from(robot, target, &mut qs, start, 30, tol);
+                    if r > ACCEPT * l {
+                        continue;
+                    }
+                    let qw = qs.map(wrap);
+                    for (j, p) in paired[..n0].iter_mut().enumerate() {
+                        if j != k && joint_distance(&acc.q[j], &qw) < SAME {
+                            *p = true;
+                        }
+                    }
+                    // Newton's residual and Jacobian are those at `qs`.
+                    acc.insert(qw, &Eval::from_jacobian(robot, r, jac));
+                    let new = (k >= n0 || joint_distance(&from, &qw) >= SAME)
+                        && got[..n_got].iter().all(|g| joint_distance(g, &qw) >= SAME);
+                    if new {
+                        got[n_got] = qw;
+                        n_got += 1;
+                        if n_got >= need {
+                            break;
                         }
                     }
                 }
@@ -1016,18 +1054,55 @@ pub fn sigma_ratio(robot: &Robot, q: &Joints) -> f64 {
     }
 }
 
-/// `sigma_ratio(q) < thr`, skipping the SVD when a cheap bound decides:
-/// σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞).
-fn sigma_ratio_below(j: &nalgebra::Matrix6<f64>, thr: f64) -> bool {
-    let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]));
-    let c = cond2_bound(&a, &Lu::new(a));
-    if 1.0 / c >= thr {
-        return false;
+/// The smallest singular triple of `a` from its LU factors, for a matrix already
+/// known to be ill-conditioned: inverse iteration `x ← A⁻¹ A⁻ᵀ x` (4 steps; the
+/// error along the next singular vector shrinks by (σ₆/σ₅)² per step) gives the
+/// right vector `n`, then `u ∝ A⁻ᵀ n` and σ_min = ‖A n‖; σ_max by 8 steps of power iteration on
+/// `AᵀA` from the largest row. Returns `(n, u, σ_min/σ_max)`, or `None` when the
+/// factors are exactly singular.
+fn smallest_singular(a: &Square<6>, lu: &Lu<6>) -> Option<([f64; 6], [f64; 6], f64)> {
+    let unit = |x: &mut [f64; 6]| -> Option<()> {
+        let nrm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(nrm.is_finite() && nrm > 0.0) {
+            return None;
+        }
+        x.iter_mut().for_each(|v| *v /= nrm);
+        Some(())
+    };
+    let mul = |x: &[f64; 6]| -> [f64; 6] {
+        std::array::from_fn(|i| (0..6).map(|k| a[i][k] * x[k]).sum())
+    };
+    let mul_t = |y: &[f64; 6]| -> [f64; 6] {
+        std::array::from_fn(|k| (0..6).map(|i| a[i][k] * y[i]).sum())
+    };
+    let mut n = [0.41, -0.27, 0.83, 0.12, -0.66, 0.35];
+    for _ in 0..4 {
+        lu.solve_transpose(&mut n);
+        lu.solve(&mut n);
+        unit(&mut n)?;
     }
-    let sv = j.singular_values();
-    let (mx, mn) = (sv.max(), sv.min());
-    let ratio = if mx > 0.0 { mn / mx } else { 0.0 };
-    ratio < thr
+    let smin = mul(&n).iter().map(|v| v * v).sum::<f64>().sqrt();
+    // Aᵀ u = σ n: u from one more inverse step (A n / σ would carry the rounding
+    // error ε σ_max / σ_min).
+    let mut u = n;
+    lu.solve_transpose(&mut u);
+    unit(&mut u)?;
+    let big = (0..6)
+        .max_by(|&x, &y| {
+            let nx: f64 = a[x].iter().map(|v| v * v).sum();
+            let ny: f64 = a[y].iter().map(|v| v * v).sum();
+            nx.total_cmp(&ny)
+        })
+        .unwrap_or(0);
+    let mut x = a[big];
+    let mut smax = 0.0;
+    for _ in 0..8 {
+        unit(&mut x)?;
+        let y = mul(&x);
+        smax = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        x = mul_t(&y);
+    }
+    (smax > 0.0).then_some((n, u, smin / smax))
 }
 
 /// Seeds for the two roots of a fold near `q` (two real roots close together may come
@@ -1039,20 +1114,28 @@ fn sigma_ratio_below(j: &nalgebra::Matrix6<f64>, thr: f64) -> bool {
 /// when they are complex) and `q ± 1e-2 n`.
 pub fn twin_seeds(robot: &Robot, target: &Frame, q: &Joints) -> Option<[Joints; 4]> {
     let j = normalised_jacobian(robot, q);
-    if !sigma_ratio_below(&j, TWIN_SIGMA) {
+    let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]));
+    let lu = Lu::new(a);
+    // σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞): most well-conditioned points stop here.
+    if 1.0 / cond2_bound(&a, &lu) >= TWIN_SIGMA {
         return None;
     }
-    let svd = j.svd(true, true);
-    let (u, vt) = (svd.u?, svd.v_t?);
-    let sv = svd.singular_values;
-    let mut kmin = 0;
-    for k in 1..6 {
-        if sv[k] < sv[kmin] {
-            kmin = k;
+    let (n, uu) = match smallest_singular(&a, &lu) {
+        Some((n, u, ratio)) => {
+            if ratio >= TWIN_SIGMA {
+                return None;
+            }
+            (n, nalgebra::Vector6::from(u))
         }
-    }
-    let n: Joints = std::array::from_fn(|i| vt[(kmin, i)]);
-    let uu = u.column(kmin).into_owned();
+        None => {
+            // Exactly singular LU (a zero pivot): the SVD.
+            let svd = j.svd(true, true);
+            let (u, vt) = (svd.u?, svd.v_t?);
+            let k = svd.singular_values.imin();
+            let n: Joints = std::array::from_fn(|i| vt[(k, i)]);
+            (n, u.column(k).into_owned())
+        }
+    };
     let l = robot.scale();
     let g = |t: f64| {
         let qt: Joints = std::array::from_fn(|i| q[i] + t * n[i]);

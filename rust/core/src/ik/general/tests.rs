@@ -382,3 +382,38 @@ fn fold_pairs_sharing_theta3_are_both_found() {
     assert!(missed_without >= 3, "{missed_without} of {poses}");
     eprintln!("{poses} fold pairs, {missed_without} incomplete without the twin search");
 }
+
+/// `smallest_singular` (inverse and power iteration on LU factors) against
+/// nalgebra's SVD on matrices `U diag(σ) Vᵀ` with σ_min/σ_max from 1e-3 to 1e-14
+/// (random orthogonal U, V from QR): the right vector to 1e-9 (up to sign), the
+/// left vector to 1e-9, the ratio to 1e-4 relative plus 1e-14 (σ_max by power
+/// iteration, σ_min to rounding ε σ_max; the threshold it meets is a round 1e-3).
+#[test]
+fn smallest_singular_matches_the_svd() {
+    use nalgebra::Matrix6;
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for k in 0..40 {
+        let u = Matrix6::<f64>::from_fn(|_, _| rnd()).qr().q();
+        let v = Matrix6::<f64>::from_fn(|_, _| rnd()).qr().q();
+        let ratio = 10f64.powf(-3.0 - 11.0 * (k as f64) / 39.0);
+        // σ = 2.0, 1.3, 0.9, 0.5, 0.2 and the small one.
+        let s = nalgebra::Vector6::new(2.0, 1.3, 0.9, 0.5, 0.2, 2.0 * ratio);
+        let m = u * Matrix6::from_diagonal(&s) * v.transpose();
+        let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|c| m[(i, c)]));
+        let (n, uu, r) = smallest_singular(&a, &Lu::new(a)).expect("regular LU");
+        let dn = (0..6).map(|i| n[i] * v[(i, 5)]).sum::<f64>().abs();
+        let du = (0..6).map(|i| uu[i] * u[(i, 5)]).sum::<f64>().abs();
+        assert!(1.0 - dn < 1e-9, "matrix {k}: right vector |cos| {dn}");
+        assert!(1.0 - du < 1e-9, "matrix {k}: left vector |cos| {du}");
+        assert!(
+            (r - ratio).abs() < 1e-4 * ratio + 1e-14,
+            "matrix {k}: ratio {r:e} vs {ratio:e}"
+        );
+    }
+}
