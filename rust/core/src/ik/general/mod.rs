@@ -29,7 +29,15 @@
 //! 4. **Polish and finalize** ([`Prepared::polish`]): Newton with line search
 //!    ([`newton`]) where the residual is above 1e-13·L (as the closed forms), accept
 //!    residual ≤ 1e-10·L, wrap to (−π, π], de-duplicate at 1e-6 rad, search for the
-//!    lost twin of near-singular roots, merge near-singular "blobs".
+//!    lost twin of near-singular roots, merge near-singular "blobs". The twin search
+//!    ([`twin_seeds`]) starts from weakly conditioned solutions and from candidates
+//!    where Newton stalled below 1e-4·L: near a fold whose singular direction has no
+//!    θ3 component the two roots share θ3 to second order, the eigenproblem sees one
+//!    (nearly semisimple) double root and back-substitution returns one point between
+//!    the two roots, where Newton stalls, so without it both roots can be lost.
+//!    It is skipped when the predicted twin is already a solution (the eigenproblem
+//!    resolved the pair) and stops at the first new solution (two for a stalled
+//!    point).
 //!
 //! Special arms (spherical wrist, three parallel axes: the pencil `M(x)` is singular
 //! for every pose) are detected when the arm is prepared (pencil regularity ρ) and
@@ -95,6 +103,12 @@ pub const RHO_EXACT: f64 = 1e-13;
 /// σ_min/σ_max of the (normalised) Jacobian below which a solution is near-singular
 /// and its twin is searched.
 pub const TWIN_SIGMA: f64 = 1e-3;
+/// Predicted twin farther than this (rad, max over joints) from a solution: no twin
+/// search. The quadratic model (fitted over ±1e-3) is not valid there, and a pair
+/// that far apart is resolved by the eigenproblem: measured on 60 random arms and
+/// Manocha–Canny, fold pairs 1e-2 apart (every class, including singular
+/// directions without a θ3 component) were always complete without the search.
+pub const TWIN_FAR: f64 = 0.05;
 /// Nearly special arms: lengths (÷ L) and twist deviations (rad) below this are
 /// snapped to the special geometry for closed-form seeds.
 pub const SNAP: f64 = 1e-3;
@@ -104,6 +118,9 @@ pub const APPROX_SEEDS: usize = 8;
 pub const SHIFTS: [f64; 6] = [0.0, 1.1, -2.3, 2.9, -0.7, 1.9];
 /// Stop trying shifts once `cond₁(A)` is below this.
 pub const COND_GOOD: f64 = 1e3;
+/// Stalled candidates (residual between 1e-10·L and 1e-4·L after Newton) from which
+/// the twin search starts.
+const MAX_STALLED: usize = 8;
 /// Newton stops below this relative residual (÷ L).
 const POLISH_TOL: f64 = 2e-15;
 
@@ -346,6 +363,7 @@ pub struct Prepared<'r> {
     method: Method,
     cf_seeds: bool,
     deflate: bool,
+    twins: bool,
 }
 
 impl<'r> Prepared<'r> {
@@ -362,12 +380,19 @@ impl<'r> Prepared<'r> {
             method,
             cf_seeds: true,
             deflate: true,
+            twins: true,
         }
     }
 
     /// Without the deflation of the spurious roots (the full 24×24 pencil).
     pub fn without_deflation(mut self) -> Self {
         self.deflate = false;
+        self
+    }
+
+    /// Without the twin search of near-singular solutions (for cross-checks).
+    pub fn without_twin_search(mut self) -> Self {
+        self.twins = false;
         self
     }
 
@@ -521,6 +546,12 @@ impl<'r> Prepared<'r> {
         let l = robot.scale();
         let tol = POLISH_TOL * l;
         let mut acc = Found::empty(path);
+        // Candidates Newton left at a small but unaccepted residual: near a fold whose
+        // two roots share θ3 (the singular direction has no θ3 component) the
+        // eigenproblem sees one semisimple double root and back-substitution returns
+        // one point between the two roots, where Newton stalls.
+        let mut stalled = [[0.0; 6]; MAX_STALLED];
+        let mut n_stalled = 0;
         for q0 in &cands.q[..cands.n] {
             let mut q = *q0;
             // One FK pass per point: Newton starts from it and hands back the
@@ -536,6 +567,10 @@ impl<'r> Prepared<'r> {
                         newton::newton_ls_state(robot, target, &mut q, (at, jac), 30, tol);
                 }
                 if r > ACCEPT * l {
+                    if r < 1e-4 * l && n_stalled < MAX_STALLED {
+                        stalled[n_stalled] = q;
+                        n_stalled += 1;
+                    }
                     continue;
                 }
                 Eval::from_jacobian(robot, r, jac)
@@ -546,30 +581,64 @@ impl<'r> Prepared<'r> {
                 acc.insert(q.map(wrap), &e);
             }
         }
-        if polish {
+        if polish && self.twins {
             let n0 = acc.n;
             // Entries another entry's twin search converged to: the fold pair is
             // complete, so their own search would only re-find its partner.
             let mut paired = [false; MAX_CANDIDATES];
-            for k in 0..n0 {
-                if !acc.weak[k] || paired[k] {
+            for k in 0..n0 + n_stalled {
+                let from = if k < n0 {
+                    if !acc.weak[k] || paired[k] {
+                        continue;
+                    }
+                    acc.q[k]
+                } else {
+                    stalled[k - n0]
+                };
+                let Some(seeds) = twin_seeds(robot, target, &from) else {
                     continue;
+                };
+                if k < n0 {
+                    // A predicted twin seeds[0] beyond TWIN_FAR, or already a solution
+                    // (the eigenproblem resolved the pair): nothing to search.
+                    let sep = joint_distance(&from, &seeds[0]);
+                    if sep > TWIN_FAR {
+                        continue;
+                    }
+                    let near = (0.25 * sep).max(SAME);
+                    let complete =
+                        (0..acc.n).any(|j| j != k && joint_distance(&acc.q[j], &seeds[0]) < near);
+                    if complete {
+                        continue;
+                    }
                 }
-                if let Some(seeds) = twin_seeds(robot, target, &acc.q[k]) {
-                    for s in seeds {
-                        let mut qs = s;
-                        let start = fk::forward_with_jacobian(robot, &qs);
-                        let (r, jac) =
-                            newton::newton_ls_from(robot, target, &mut qs, start, 30, tol);
-                        if r <= ACCEPT * l {
-                            let qw = qs.map(wrap);
-                            for (j, p) in paired[..n0].iter_mut().enumerate() {
-                                if j != k && joint_distance(&acc.q[j], &qw) < SAME {
-                                    *p = true;
-                                }
-                            }
-                            // Newton's residual and Jacobian are those at `qs`.
-                            acc.insert(qw, &Eval::from_jacobian(robot, r, jac));
+                // Done once one seed reaches a solution other than the source (a
+                // stalled source: once two distinct solutions are reached).
+                let need = if k < n0 { 1 } else { 2 };
+                let mut got = [[0.0; 6]; 2];
+                let mut n_got = 0;
+                for s in seeds {
+                    let mut qs = s;
+                    let start = fk::forward_with_jacobian(robot, &qs);
+                    let (r, jac) = newton::newton_ls_from(robot, target, &mut qs, start, 30, tol);
+                    if r > ACCEPT * l {
+                        continue;
+                    }
+                    let qw = qs.map(wrap);
+                    for (j, p) in paired[..n0].iter_mut().enumerate() {
+                        if j != k && joint_distance(&acc.q[j], &qw) < SAME {
+                            *p = true;
+                        }
+                    }
+                    // Newton's residual and Jacobian are those at `qs`.
+                    acc.insert(qw, &Eval::from_jacobian(robot, r, jac));
+                    let new = (k >= n0 || joint_distance(&from, &qw) >= SAME)
+                        && got[..n_got].iter().all(|g| joint_distance(g, &qw) >= SAME);
+                    if new {
+                        got[n_got] = qw;
+                        n_got += 1;
+                        if n_got >= need {
+                            break;
                         }
                     }
                 }
@@ -985,41 +1054,88 @@ pub fn sigma_ratio(robot: &Robot, q: &Joints) -> f64 {
     }
 }
 
-/// `sigma_ratio(q) < thr`, skipping the SVD when a cheap bound decides:
-/// σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞).
-fn sigma_ratio_below(j: &nalgebra::Matrix6<f64>, thr: f64) -> bool {
-    let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]));
-    let c = cond2_bound(&a, &Lu::new(a));
-    if 1.0 / c >= thr {
-        return false;
+/// The smallest singular triple of `a` from its LU factors, for a matrix already
+/// known to be ill-conditioned: inverse iteration `x ← A⁻¹ A⁻ᵀ x` (4 steps; the
+/// error along the next singular vector shrinks by (σ₆/σ₅)² per step) gives the
+/// right vector `n`, then `u ∝ A⁻ᵀ n` and σ_min = ‖A n‖; σ_max by 8 steps of power iteration on
+/// `AᵀA` from the largest row. Returns `(n, u, σ_min/σ_max)`, or `None` when the
+/// factors are exactly singular.
+fn smallest_singular(a: &Square<6>, lu: &Lu<6>) -> Option<([f64; 6], [f64; 6], f64)> {
+    let unit = |x: &mut [f64; 6]| -> Option<()> {
+        let nrm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(nrm.is_finite() && nrm > 0.0) {
+            return None;
+        }
+        x.iter_mut().for_each(|v| *v /= nrm);
+        Some(())
+    };
+    let mul = |x: &[f64; 6]| -> [f64; 6] {
+        std::array::from_fn(|i| (0..6).map(|k| a[i][k] * x[k]).sum())
+    };
+    let mul_t = |y: &[f64; 6]| -> [f64; 6] {
+        std::array::from_fn(|k| (0..6).map(|i| a[i][k] * y[i]).sum())
+    };
+    let mut n = [0.41, -0.27, 0.83, 0.12, -0.66, 0.35];
+    for _ in 0..4 {
+        lu.solve_transpose(&mut n);
+        lu.solve(&mut n);
+        unit(&mut n)?;
     }
-    let sv = j.singular_values();
-    let (mx, mn) = (sv.max(), sv.min());
-    let ratio = if mx > 0.0 { mn / mx } else { 0.0 };
-    ratio < thr
+    let smin = mul(&n).iter().map(|v| v * v).sum::<f64>().sqrt();
+    // Aᵀ u = σ n: u from one more inverse step (A n / σ would carry the rounding
+    // error ε σ_max / σ_min).
+    let mut u = n;
+    lu.solve_transpose(&mut u);
+    unit(&mut u)?;
+    let big = (0..6)
+        .max_by(|&x, &y| {
+            let nx: f64 = a[x].iter().map(|v| v * v).sum();
+            let ny: f64 = a[y].iter().map(|v| v * v).sum();
+            nx.total_cmp(&ny)
+        })
+        .unwrap_or(0);
+    let mut x = a[big];
+    let mut smax = 0.0;
+    for _ in 0..8 {
+        unit(&mut x)?;
+        let y = mul(&x);
+        smax = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        x = mul_t(&y);
+    }
+    (smax > 0.0).then_some((n, u, smin / smax))
 }
 
-/// Seeds for the twin of a near-singular solution `q` (a fold: two real roots close
-/// together may come out of the eigen solver as one). Along the singular direction
-/// `n` (right singular vector of σ_min, `u` the left one) fit
-/// `g(t) = u·e(q + t n) ≈ g′ t + g″ t²/2` from three evaluations; its second root is
-/// `t* = −2 g′/g″`. Seeds: `q + t* n`, `q + t*/2 n`, `q ± 1e-2 n`.
+/// Seeds for the two roots of a fold near `q` (two real roots close together may come
+/// out of the eigen solver as one). Along the singular direction `n` (right singular
+/// vector of σ_min, `u` the left one) fit `g(t) = u·e(q + t n) ≈ g₀ + g′ t + g″ t²/2`
+/// from three evaluations. For a solution `q` (g₀ ≈ 0) its roots are `t ≈ 0` and the
+/// twin `t* = −2 g′/g″`; seeds `q + t* n`, `q + t*/2 n`, `q ± 1e-2 n`. For a point
+/// between the two roots (a stalled candidate) the seeds are both roots (the vertex
+/// when they are complex) and `q ± 1e-2 n`.
 pub fn twin_seeds(robot: &Robot, target: &Frame, q: &Joints) -> Option<[Joints; 4]> {
     let j = normalised_jacobian(robot, q);
-    if !sigma_ratio_below(&j, TWIN_SIGMA) {
+    let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]));
+    let lu = Lu::new(a);
+    // σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞): most well-conditioned points stop here.
+    if 1.0 / cond2_bound(&a, &lu) >= TWIN_SIGMA {
         return None;
     }
-    let svd = j.svd(true, true);
-    let (u, vt) = (svd.u?, svd.v_t?);
-    let sv = svd.singular_values;
-    let mut kmin = 0;
-    for k in 1..6 {
-        if sv[k] < sv[kmin] {
-            kmin = k;
+    let (n, uu) = match smallest_singular(&a, &lu) {
+        Some((n, u, ratio)) => {
+            if ratio >= TWIN_SIGMA {
+                return None;
+            }
+            (n, nalgebra::Vector6::from(u))
         }
-    }
-    let n: Joints = std::array::from_fn(|i| vt[(kmin, i)]);
-    let uu = u.column(kmin).into_owned();
+        None => {
+            // Exactly singular LU (a zero pivot): the SVD.
+            let svd = j.svd(true, true);
+            let (u, vt) = (svd.u?, svd.v_t?);
+            let k = svd.singular_values.imin();
+            let n: Joints = std::array::from_fn(|i| vt[(k, i)]);
+            (n, u.column(k).into_owned())
+        }
+    };
     let l = robot.scale();
     let g = |t: f64| {
         let qt: Joints = std::array::from_fn(|i| q[i] + t * n[i]);
@@ -1033,14 +1149,36 @@ pub fn twin_seeds(robot: &Robot, target: &Frame, q: &Joints) -> Option<[Joints; 
     let (gm, g0, gp) = (g(-h), g(0.0), g(h));
     let d1 = (gp - gm) / (2.0 * h);
     let d2 = (gp - 2.0 * g0 + gm) / (h * h);
-    let t = -2.0 * d1 / d2;
-    let t = if t.is_finite() {
-        t.clamp(-0.5, 0.5)
+    // Roots of g0 + d1 t + d2 t²/2 (cancellation-free form); the vertex if complex.
+    let disc = d1 * d1 - 2.0 * d2 * g0;
+    let (far, near) = if disc >= 0.0 {
+        let w = -(d1 + d1.signum() * disc.sqrt());
+        let (t1, t2) = (w / d2, 2.0 * g0 / w);
+        if t1.abs() >= t2.abs() {
+            (t1, t2)
+        } else {
+            (t2, t1)
+        }
     } else {
-        1e-2
+        let v = -d1 / d2;
+        (v, v)
+    };
+    let clamp = |t: f64| {
+        if t.is_finite() {
+            t.clamp(-0.5, 0.5)
+        } else {
+            1e-2
+        }
+    };
+    let far = clamp(far);
+    // A solution is its own near root: seed halfway to the twin instead.
+    let near = if near.abs() < SAME || !near.is_finite() {
+        0.5 * far
+    } else {
+        clamp(near)
     };
     let at = |s: f64| -> Joints { std::array::from_fn(|i| q[i] + s * n[i]) };
-    Some([at(t), at(0.5 * t), at(1e-2), at(-1e-2)])
+    Some([at(far), at(near), at(1e-2), at(-1e-2)])
 }
 
 #[cfg(test)]
