@@ -350,7 +350,8 @@ fn solve_rows_impl<S: FourPoses>(
 }
 
 /// The test of every four-pose kernel: on rows of FK poses (random joints, joints at
-/// 0, ±π/2, π — the singular sets —, poses out of reach, invalid rows), with no
+/// 0, ±π/2, π — the singular sets —, θ5 = 0 or π in a fifth of the rows, poses out of
+/// reach, invalid rows), with no
 /// reference, one for all rows and one per row, [`solve_rows`] returns bit for bit
 /// what the per-pose solver returns; and how many rows the kernel itself solved.
 #[cfg(test)]
@@ -372,6 +373,10 @@ pub(crate) mod testing {
             if i % 5 == 1 {
                 let j = (i / 5) % 6;
                 q[j] = special[(i / 30) % 4];
+            }
+            if i % 5 == 2 {
+                // The wrist singular sets (θ5 = 0, π for the usual wrists).
+                q[4] = special[3 * ((i / 5) % 2)];
             }
             let mut t = forward(robot, &q);
             if i % 17 == 3 {

@@ -165,6 +165,8 @@ impl ParallelArm {
         let mut xs = [1.0; 128];
         let put = |v: &mut [f64; 128], i: usize, x: &P| v[4 * i..4 * i + 4].copy_from_slice(x);
         let mut det = [[0.0; 4]; 8];
+        // Per pair: θ6 free, and the pair's presence before the elbow equation.
+        let (mut live6, mut free6s) = ([[false; 4]; 4], [[false; 4]; 4]);
         let inv_l = 1.0 / robot.scale();
         for ip in 0..4 {
             let (t1, t5) = (&pair_t1[ip], &pair_t5[ip]);
@@ -186,11 +188,15 @@ impl ParallelArm {
             let (nn, ok_n) = unit(&nx, &ny, FREE_TOL);
             let (v, _) = unit(&vx, &vy, 0.0);
             let t6 = sub(&v, &nn);
+            // θ6 free (a representative): irregular wherever the pair exists — the
+            // elbow equation below depends on the representative's value, so its
+            // range test must not mask this.
+            let mut free6 = [false; 4];
             for p in 0..4 {
                 let vn = (vx[p] * vx[p] + vy[p] * vy[p]).sqrt();
-                // θ6 free (a representative): irregular.
-                bad[p] |= (vn < FREE_TOL) | !ok_n[p];
+                free6[p] = (vn < FREE_TOL) | !ok_n[p];
             }
+            (live6[ip], free6s[ip]) = (present[ip], free6);
             let (c5, s5, c6, s6) = (&t5.c, &t5.s, &t6.c, &t6.s);
             // Planar part in frame P: rows r0, r1 of (RotZ(θ1) RotX(α1))ᵀ.
             let r0 = [t1.c, t1.s, [0.0; 4]];
@@ -310,9 +316,10 @@ impl ParallelArm {
         }
         for ip in 0..4 {
             for p in 0..4 {
-                irregular[p] |= present[ip][p] & bad[ip][p];
+                irregular[p] |= (present[ip][p] & bad[ip][p]) | (live6[ip][p] & free6s[ip][p]);
             }
         }
+
         let ang = crate::trig::atan2_lanes(&ys, &xs);
         let at = |i: usize| -> P { [ang[4 * i], ang[4 * i + 1], ang[4 * i + 2], ang[4 * i + 3]] };
         // θ[joint][4·slot + pose].
@@ -413,15 +420,15 @@ mod tests {
                 panic!("{}: not a parallel-axes arm", robot.name());
             };
             assert!(arm.has_solve4(), "{}", robot.name());
-            let regular = agrees_bit_for_bit(&robot, arm, Solver::Parallel(arm), 403, &mut next);
+            let regular = agrees_bit_for_bit(&robot, arm, Solver::Parallel(arm), 2003, &mut next);
             let builtin = robot.name() != "custom";
             assert!(
-                !builtin || regular > 403 / 2,
+                !builtin || regular > 2003 / 2,
                 "{}: only {regular} regular rows",
                 robot.name()
             );
             total_regular += regular;
         }
-        assert!(total_regular > 1500, "{total_regular} regular rows");
+        assert!(total_regular > 7500, "{total_regular} regular rows");
     }
 }
