@@ -13,7 +13,7 @@ pub type Square<const N: usize> = [[f64; N]; N];
 /// Balances `a` in place (Parlett–Reinsch, radix 2, so exact): row and column norms
 /// become comparable, which improves the accuracy of the computed eigenvalues of
 /// badly scaled matrices such as companion matrices.
-#[inline(never)]
+#[inline(always)]
 pub fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
     const RADIX: f64 = 2.0;
     let sqrdx = RADIX * RADIX;
@@ -111,7 +111,7 @@ fn reflect_whole<const N: usize>(a: &mut Square<N>, v: &[f64; N], tau: f64, k: u
 
 /// Reduces the leading `n×n` block of `a` to upper Hessenberg form by Householder
 /// similarity transforms (entries below the subdiagonal are set to zero).
-#[inline(never)]
+#[inline(always)]
 pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
     let mut v = [0.0; N];
     for k in 0..n.saturating_sub(2) {
@@ -205,7 +205,7 @@ fn sign(a: f64, b: f64) -> f64 {
 /// destroyed) by the Francis double-shift QR iteration with exceptional shifts (the
 /// EISPACK `hqr` scheme). Complex pairs come out as consecutive conjugates.
 /// Returns `false` if some eigenvalue did not converge within `30·n` sweeps in total.
-#[inline(never)]
+#[inline(always)]
 pub fn hqr<const N: usize>(
     a: &mut Square<N>,
     n: usize,
@@ -393,7 +393,27 @@ pub fn hqr<const N: usize>(
 }
 
 /// Eigenvalues of the leading `n×n` block of `a` (destroyed): balance, reduce, iterate.
+///
+/// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (4-wide vectors, no
+/// FMA contraction), so the results are bit-identical on every CPU.
 pub fn eigenvalues<const N: usize>(
+    a: &mut Square<N>,
+    n: usize,
+    wr: &mut [f64; N],
+    wi: &mut [f64; N],
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        #[allow(unsafe_code)]
+        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
+        // exactly when the CPU supports AVX2, which the line above just checked.
+        return unsafe { eigenvalues_avx2(a, n, wr, wi) };
+    }
+    eigenvalues_portable(a, n, wr, wi)
+}
+
+#[inline(never)]
+fn eigenvalues_portable<const N: usize>(
     a: &mut Square<N>,
     n: usize,
     wr: &mut [f64; N],
@@ -401,6 +421,45 @@ pub fn eigenvalues<const N: usize>(
 ) -> bool {
     balance(a, n);
     hessenberg(a, n);
+    hqr(a, n, wr, wi)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn eigenvalues_avx2<const N: usize>(
+    a: &mut Square<N>,
+    n: usize,
+    wr: &mut [f64; N],
+    wi: &mut [f64; N],
+) -> bool {
+    balance_avx2(a, n);
+    hessenberg_avx2(a, n);
+    hqr_avx2(a, n, wr, wi)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+fn balance_avx2<const N: usize>(a: &mut Square<N>, n: usize) {
+    balance(a, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+fn hessenberg_avx2<const N: usize>(a: &mut Square<N>, n: usize) {
+    hessenberg(a, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+fn hqr_avx2<const N: usize>(
+    a: &mut Square<N>,
+    n: usize,
+    wr: &mut [f64; N],
+    wi: &mut [f64; N],
+) -> bool {
     hqr(a, n, wr, wi)
 }
 
