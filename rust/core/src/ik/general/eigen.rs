@@ -201,19 +201,83 @@ fn sign(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Eigenvalues `(re, im)` of the upper Hessenberg leading `n×n` block of `a` (which is
-/// destroyed) by the Francis double-shift QR iteration with exceptional shifts (the
-/// EISPACK `hqr` scheme). Complex pairs come out as consecutive conjugates.
-/// Returns `false` if some eigenvalue did not converge within `30·n` sweeps in total.
+/// Eigenvalues `(re, im)` of the upper Hessenberg leading `n×n` block of `a` by the
+/// Francis double-shift QR iteration with exceptional shifts (the EISPACK `hqr`
+/// scheme). Complex pairs come out as consecutive conjugates.
+/// Returns `false` if some eigenvalue did not converge within `30·n` sweeps in total,
+/// and for `n > 32`.
+///
+/// The iteration runs on a padded copy ([`hqr_padded`]), so that its row and column
+/// updates work in whole chunks of four; on x86-64 CPUs with AVX2 they run as AVX2
+/// kernels ([`simd::reflect3`]) with the portable code's operations in its order, so
+/// the results are bit-identical on every CPU.
+pub fn hqr<const N: usize>(a: &Square<N>, n: usize, wr: &mut [f64; N], wi: &mut [f64; N]) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        #[allow(unsafe_code)]
+        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
+        // exactly when the CPU supports AVX2, which the line above just checked.
+        return unsafe { hqr_avx2(a, n, wr, wi) };
+    }
+    hqr_with::<N, false>(a, n, wr, wi)
+}
+
+/// [`hqr`]; `AVX` selects the AVX2 kernels ([`simd`]) and may be true only in code
+/// that runs after a check that the CPU has AVX2 ([`hqr_avx2`]).
 #[inline(always)]
-pub fn hqr<const N: usize>(
-    a: &mut Square<N>,
+fn hqr_with<const N: usize, const AVX: bool>(
+    a: &Square<N>,
     n: usize,
     wr: &mut [f64; N],
     wi: &mut [f64; N],
 ) -> bool {
-    // The bound lets the compiler drop some index checks.
     let n = n.min(N);
+    if n <= 16 {
+        let mut w = padded::<N, 20, 20>(a, n);
+        hqr_padded::<_, _, AVX>(&mut w, n, &mut wr[..n], &mut wi[..n])
+    } else if n <= 32 {
+        let mut w = padded::<N, 36, 36>(a, n);
+        hqr_padded::<_, _, AVX>(&mut w, n, &mut wr[..n], &mut wi[..n])
+    } else {
+        false
+    }
+}
+
+/// Rows 0..n of `a` (their first min(N, P) entries: the block and, right of it,
+/// entries [`hqr_padded`] may update but never reads), zero rows from n. Fixed-length
+/// row copies instead of a memset of the whole array.
+#[inline(always)]
+fn padded<const N: usize, const R: usize, const P: usize>(
+    a: &Square<N>,
+    n: usize,
+) -> [[f64; P]; R] {
+    let m = N.min(P);
+    std::array::from_fn(|i| {
+        let mut row = [0.0; P];
+        if i < n {
+            row[..m].copy_from_slice(&a[i][..m]);
+        }
+        row
+    })
+}
+
+/// [`hqr`] on the leading `n×n` block of `a` (destroyed): `n + 3 ≤ R` rows and
+/// `n + 3 ≤ P` columns (else `false`), rows n..R zero; entries right of the block are
+/// updated but never read. As in EISPACK the sweeps update rows and columns `l..=nn`
+/// of the active block only; the AVX2 kernels' chunks of four also update entries
+/// right of it (columns past `nn`, never read again) and apply the column reflector
+/// to rows below the bulge, whose entries in the three columns are exact zeros (a
+/// no-op: `x − 0 = x`).
+#[inline(always)]
+fn hqr_padded<const R: usize, const P: usize, const AVX: bool>(
+    a: &mut [[f64; P]; R],
+    n: usize,
+    wr: &mut [f64],
+    wi: &mut [f64],
+) -> bool {
+    if n + 3 > R || n + 3 > P || wr.len() < n || wi.len() < n {
+        return false;
+    }
     let mut anorm = 0.0;
     for i in 0..n {
         for j in i.saturating_sub(1)..n {
@@ -348,43 +412,10 @@ pub fn hqr<const N: usize>(
                 let zz = r * inv_s;
                 q *= inv_p;
                 r *= inv_p;
-                // Rows k..k+3 (k..k+2 at the last position), columns k..=nu.
-                let (top, rest) = a[k..].split_at_mut(1);
-                let (mid, bot) = rest.split_at_mut(1);
-                let (r0, r1) = (&mut top[0][k..=nu], &mut mid[0][k..=nu]);
-                if !last {
-                    let r2 = &mut bot[0][k..=nu];
-                    for ((x0, x1), x2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
-                        let pp = *x0 + q * *x1 + r * *x2;
-                        *x2 -= pp * zz;
-                        *x1 -= pp * yy;
-                        *x0 -= pp * xx;
-                    }
+                if last {
+                    reflect2(a, l, k, nu, [xx, yy], q);
                 } else {
-                    for (x0, x1) in r0.iter_mut().zip(r1.iter_mut()) {
-                        let pp = *x0 + q * *x1;
-                        *x1 -= pp * yy;
-                        *x0 -= pp * xx;
-                    }
-                }
-                let mmin = if nu < k + 3 { nu } else { k + 3 };
-                if !last {
-                    for row in a[l..=mmin].iter_mut() {
-                        if let [x0, x1, x2] = &mut row[k..k + 3] {
-                            let pp = xx * *x0 + yy * *x1 + zz * *x2;
-                            *x2 -= pp * r;
-                            *x1 -= pp * q;
-                            *x0 -= pp;
-                        }
-                    }
-                } else {
-                    for row in a[l..=mmin].iter_mut() {
-                        if let [x0, x1] = &mut row[k..k + 2] {
-                            let pp = xx * *x0 + yy * *x1;
-                            *x1 -= pp * q;
-                            *x0 -= pp;
-                        }
-                    }
+                    reflect3::<R, P, AVX>(a, l, k, nu, [xx, yy, zz], [q, r]);
                 }
             }
         }
@@ -392,6 +423,77 @@ pub fn hqr<const N: usize>(
     true
 }
 
+/// The 3×3 reflector `I − u vᵀ` (`u = (x, y, z)`, `v = (1, q, r)`) of sweep position
+/// `k` from the left on rows k..=k+2 (columns k..=nu) and from the right on columns
+/// k..=k+2 (rows l..=min(k+3, nu)); with `AVX` by [`simd::reflect3`].
+#[inline(always)]
+fn reflect3<const R: usize, const P: usize, const AVX: bool>(
+    a: &mut [[f64; P]; R],
+    l: usize,
+    k: usize,
+    nu: usize,
+    u: [f64; 3],
+    v: [f64; 2],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if AVX {
+        #[allow(unsafe_code)]
+        // SAFETY: `AVX` is true only in the instantiation called by `hqr_avx2`
+        // (see `hqr_with`), which runs only after the CPU was found to have AVX2.
+        unsafe {
+            simd::reflect3(a, l, k, nu, u, v)
+        };
+        return;
+    }
+    let ([x, y, z], [q, r]) = (u, v);
+    if let [r0, r1, r2, ..] = &mut a[k..] {
+        for ((x0, x1), x2) in r0[k..=nu]
+            .iter_mut()
+            .zip(&mut r1[k..=nu])
+            .zip(&mut r2[k..=nu])
+        {
+            let pp = *x0 + q * *x1 + r * *x2;
+            *x2 -= pp * z;
+            *x1 -= pp * y;
+            *x0 -= pp * x;
+        }
+    }
+    for row in a[l..=nu.min(k + 3)].iter_mut() {
+        if let [x0, x1, x2] = &mut row[k..k + 3] {
+            let pp = x * *x0 + y * *x1 + z * *x2;
+            *x2 -= pp * r;
+            *x1 -= pp * q;
+            *x0 -= pp;
+        }
+    }
+}
+
+/// The 2×2 reflector of the last sweep position `k = nu − 1` (`u = (x, y)`,
+/// `v = (1, q)`): rows k, k+1 (columns k..=nu) and columns k, k+1 (rows l..=nu).
+#[inline(always)]
+fn reflect2<const R: usize, const P: usize>(
+    a: &mut [[f64; P]; R],
+    l: usize,
+    k: usize,
+    nu: usize,
+    [x, y]: [f64; 2],
+    q: f64,
+) {
+    if let [r0, r1, ..] = &mut a[k..] {
+        for (x0, x1) in r0[k..=nu].iter_mut().zip(&mut r1[k..=nu]) {
+            let pp = *x0 + q * *x1;
+            *x1 -= pp * y;
+            *x0 -= pp * x;
+        }
+    }
+    for row in a[l..=nu].iter_mut() {
+        if let [x0, x1] = &mut row[k..k + 2] {
+            let pp = x * *x0 + y * *x1;
+            *x1 -= pp * q;
+            *x0 -= pp;
+        }
+    }
+}
 /// Eigenvalues of the leading `n×n` block of `a` (destroyed): balance, reduce, iterate.
 ///
 /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (4-wide vectors, no
@@ -421,7 +523,7 @@ fn eigenvalues_portable<const N: usize>(
 ) -> bool {
     balance(a, n);
     hessenberg(a, n);
-    hqr(a, n, wr, wi)
+    hqr_with::<N, false>(a, n, wr, wi)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -454,13 +556,124 @@ fn hessenberg_avx2<const N: usize>(a: &mut Square<N>, n: usize) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline(never)]
-fn hqr_avx2<const N: usize>(
-    a: &mut Square<N>,
-    n: usize,
-    wr: &mut [f64; N],
-    wi: &mut [f64; N],
-) -> bool {
-    hqr(a, n, wr, wi)
+fn hqr_avx2<const N: usize>(a: &Square<N>, n: usize, wr: &mut [f64; N], wi: &mut [f64; N]) -> bool {
+    hqr_with::<N, true>(a, n, wr, wi)
+}
+
+/// AVX2 kernels of [`hqr`].
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd,
+        _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd,
+    };
+
+    /// The 3×3 reflector of [`super::reflect3`], with the scalar loops' operations in
+    /// their order (so bit-identical), four lanes at a time:
+    ///
+    /// * rows k..=k+2 in chunks of four columns from k: `pp = x0 + q x1 + r x2`,
+    ///   `x2 −= pp z`, `x1 −= pp y`, `x0 −= pp x`. Chunks run up to three columns past
+    ///   nu: entries right of the active block, which the eigenvalue iteration never
+    ///   reads again (or zero padding, which stays zero);
+    /// * columns k..=k+2 in blocks of four rows from l: each row's entries k..k+4
+    ///   are loaded, transposed into columns `c0..c3`, updated (`pp = (x c0 + y c1)
+    ///   + z c2`, `c2 −= pp r`, `c1 −= pp q`, `c0 −= pp`), transposed back (column
+    ///   k + 3 unchanged) and stored. Blocks run up to three rows past
+    ///   min(k + 3, nu): rows whose entries in columns k..=k+2 are exact zeros
+    ///   (Hessenberg, below the bulge; the subdiagonal entry below a deflated block
+    ///   is set to zero; zero padding), for which the update is `x − 0 = x`.
+    ///
+    /// Requires `k + 2 ≤ nu`, `nu + 3 < R` and `nu + 3 < P` (else it does nothing).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(super) fn reflect3<const R: usize, const P: usize>(
+        a: &mut [[f64; P]; R],
+        l: usize,
+        k: usize,
+        nu: usize,
+        [x, y, z]: [f64; 3],
+        [q, r]: [f64; 2],
+    ) {
+        if !(l <= k && k + 2 <= nu && nu + 3 < R && nu + 3 < P) {
+            return;
+        }
+        // Columns k..k + 4 nc ⊆ k..=nu + 3; rows l..l + 4 nb ⊆ l..=nu + 3.
+        let nc = (nu - k) / 4 + 1;
+        let nb = (nu.min(k + 3) - l) / 4 + 1;
+        let base = a.as_mut_ptr().cast::<f64>();
+        let (vq, vr, vx, vy, vz) = (
+            _mm256_set1_pd(q),
+            _mm256_set1_pd(r),
+            _mm256_set1_pd(x),
+            _mm256_set1_pd(y),
+            _mm256_set1_pd(z),
+        );
+        #[allow(unsafe_code)]
+        // SAFETY: `a` is `R` rows of `P` f64 stored contiguously (arrays have no
+        // padding), so `base.add(i * P + j)` for `i < R`, `j < P` points into it, and
+        // a 4-lane unaligned load or store at (i, j) with `j + 4 ≤ P` stays inside
+        // row i. Row chunks: rows k..=k+2 ≤ nu < R, columns from k + 4c with
+        // `c < nc`, the last ending at `k + 4 nc ≤ nu + 4 ≤ P`. Column blocks: rows
+        // `l + 4b + t ≤ l + 4 nb − 1 ≤ min(k + 3, nu) + 3 ≤ nu + 3 < R`, columns
+        // k..k + 4 with `k + 4 ≤ nu + 2 < P`. The pointer comes from the `&mut` to
+        // the whole array, so no other reference aliases it.
+        unsafe {
+            let r0 = base.add(k * P + k);
+            let (r1, r2) = (r0.add(P), r0.add(2 * P));
+            for c in 0..nc {
+                let o = 4 * c;
+                let x0 = _mm256_loadu_pd(r0.add(o));
+                let x1 = _mm256_loadu_pd(r1.add(o));
+                let x2 = _mm256_loadu_pd(r2.add(o));
+                let pp = _mm256_add_pd(
+                    _mm256_add_pd(x0, _mm256_mul_pd(vq, x1)),
+                    _mm256_mul_pd(vr, x2),
+                );
+                _mm256_storeu_pd(r2.add(o), _mm256_sub_pd(x2, _mm256_mul_pd(pp, vz)));
+                _mm256_storeu_pd(r1.add(o), _mm256_sub_pd(x1, _mm256_mul_pd(pp, vy)));
+                _mm256_storeu_pd(r0.add(o), _mm256_sub_pd(x0, _mm256_mul_pd(pp, vx)));
+            }
+            for b in 0..nb {
+                let pa = base.add((l + 4 * b) * P + k);
+                let (pb, pc, pd) = (pa.add(P), pa.add(2 * P), pa.add(3 * P));
+                let [c0, c1, c2, c3] = transpose([
+                    _mm256_loadu_pd(pa),
+                    _mm256_loadu_pd(pb),
+                    _mm256_loadu_pd(pc),
+                    _mm256_loadu_pd(pd),
+                ]);
+                let pp = _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(vx, c0), _mm256_mul_pd(vy, c1)),
+                    _mm256_mul_pd(vz, c2),
+                );
+                let c2 = _mm256_sub_pd(c2, _mm256_mul_pd(pp, vr));
+                let c1 = _mm256_sub_pd(c1, _mm256_mul_pd(pp, vq));
+                let c0 = _mm256_sub_pd(c0, pp);
+                let [ra, rb, rc, rd] = transpose([c0, c1, c2, c3]);
+                _mm256_storeu_pd(pa, ra);
+                _mm256_storeu_pd(pb, rb);
+                _mm256_storeu_pd(pc, rc);
+                _mm256_storeu_pd(pd, rd);
+            }
+        }
+    }
+
+    /// 4×4 transpose: `out[j][i] = rows[i][j]`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn transpose([a, b, c, d]: [__m256d; 4]) -> [__m256d; 4] {
+        // (a0 b0 a2 b2), (a1 b1 a3 b3), (c0 d0 c2 d2), (c1 d1 c3 d3)
+        let t0 = _mm256_unpacklo_pd(a, b);
+        let t1 = _mm256_unpackhi_pd(a, b);
+        let t2 = _mm256_unpacklo_pd(c, d);
+        let t3 = _mm256_unpackhi_pd(c, d);
+        [
+            _mm256_permute2f128_pd::<0x20>(t0, t2),
+            _mm256_permute2f128_pd::<0x20>(t1, t3),
+            _mm256_permute2f128_pd::<0x31>(t0, t2),
+            _mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
+    }
 }
 
 #[cfg(test)]
@@ -590,6 +803,37 @@ mod tests {
         let want: Vec<(f64, f64)> = wr.iter().zip(&wi).map(|(r, i)| (*r, *i)).collect();
         let err = max_mismatch(&br[..N], &bi[..N], &want);
         assert!(err < 1e-12, "eigenvalue mismatch {err}");
+    }
+
+    /// The AVX2 kernels (where the CPU has them) against the portable loops, bit for
+    /// bit, on random Hessenberg matrices: whole (16, 24) and leading blocks (9 of 16).
+    #[test]
+    fn qr_kernels_match_portable_bit_for_bit() {
+        fn check<const N: usize>(rng: &mut ChaCha8Rng, n: usize) {
+            let mut a: Square<N> = [[0.0; N]; N];
+            for (i, row) in a.iter_mut().enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    // Hessenberg inside the block, junk outside it.
+                    if j + 1 >= i || i >= n || j >= n {
+                        *x = rng.random_range(-1.0..1.0);
+                    }
+                }
+            }
+            let (mut wr, mut wi) = ([0.0; N], [0.0; N]);
+            let (mut pr, mut pi) = ([0.0; N], [0.0; N]);
+            assert!(hqr(&a, n, &mut wr, &mut wi));
+            assert!(hqr_with::<N, false>(&a, n, &mut pr, &mut pi));
+            for k in 0..n {
+                assert_eq!(wr[k].to_bits(), pr[k].to_bits(), "n = {n}, re {k}");
+                assert_eq!(wi[k].to_bits(), pi[k].to_bits(), "n = {n}, im {k}");
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..50 {
+            check::<16>(&mut rng, 16);
+            check::<24>(&mut rng, 24);
+            check::<16>(&mut rng, 9);
+        }
     }
 
     #[test]
