@@ -17,7 +17,7 @@
 //! 16×16 matrix is `Z2ᵀ L1⁻¹ L0 Z2` (`L1⁻¹ L0 Z1 = Z1 Λ`, so `Z2ᵀ L1⁻¹ L0 Z1 = 0`).
 
 use super::assembly::{Lhs, HALF};
-use super::linalg::{Lu, Square};
+use super::linalg::{avx2_dispatch, Lu, Square};
 use nalgebra::{Complex, SMatrix};
 
 /// The arm-only deflating subspace of the spurious roots.
@@ -33,6 +33,11 @@ pub struct Deflation {
     /// [`Deflation::matrix`]).
     g: [[f64; 16]; 16],
 }
+
+avx2_dispatch!(
+    fn matrix_avx2<>(d: &Deflation, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> =
+        Deflation::matrix_impl
+);
 
 /// `y ← M x` for a 12×12 row-major `M`, accumulated with sign `sg`.
 #[inline]
@@ -197,9 +202,14 @@ impl Deflation {
     /// The deflated 16×16 matrix `Z2ᵀ L1⁻¹ L0 Z2`, `L1⁻¹ L0 = [[0, I], [−A⁻¹C, −A⁻¹B]]`
     /// (`lu` factorises A). With `Z2 = [Zt; Zb]` (top and bottom 12 rows) this is
     /// `Ztᵀ Zb + Zbᵀ A⁻¹ R`, `R = −C Zt − B Zb`; `Ztᵀ Zb` is arm-only (precomputed).
-    /// Every product runs along contiguous rows of 16.
-    #[inline(never)]
+    /// Every product runs along contiguous rows of 16 (compiled for AVX2 where
+    /// available).
     pub fn matrix(&self, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> {
+        matrix_avx2(self, lu, b, c)
+    }
+
+    #[inline(always)]
+    fn matrix_impl(&self, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> {
         let mut r = [[0.0; 16]; 12];
         for (ri, (ci, bi)) in r.iter_mut().zip(c.iter().zip(b)) {
             // The columns where row i of B or C is nonzero: a quarter of each row of

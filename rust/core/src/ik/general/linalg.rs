@@ -1,8 +1,40 @@
 //! Small dense kernels on stack arrays: LU with partial pivoting, solves, a 1-norm
-//! condition number, and the null vector of a nearly singular matrix.
+//! condition number, and the null vector of a nearly singular matrix. The
+//! factorisation, the condition estimates and the null vector run compiled for AVX2
+//! on CPUs that have it (`avx2_dispatch!`; bit-identical results).
 
 /// `N×N` matrix, row-major array of rows.
 pub type Square<const N: usize> = [[f64; N]; N];
+
+/// `fn $name(args) -> R` that runs `$body(args)` (an `#[inline(always)]` kernel)
+/// compiled for AVX2 on x86-64 CPUs that have it, else the portable build. Wider
+/// vectors only: no FMA contraction and no reordering, so the results are
+/// bit-identical on every CPU.
+macro_rules! avx2_dispatch {
+    ($(#[$m:meta])* $vis:vis fn $name:ident<$(const $c:ident: usize),*>($($arg:ident: $ty:ty),*) -> $ret:ty = $body:path) => {
+        $(#[$m])*
+        $vis fn $name<$(const $c: usize),*>($($arg: $ty),*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                #[target_feature(enable = "avx2")]
+                fn with_avx2<$(const $c: usize),*>($($arg: $ty),*) -> $ret {
+                    $body($($arg),*)
+                }
+                #[allow(unsafe_code)]
+                // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is
+                // sound exactly when the CPU supports AVX2, which was just checked.
+                return unsafe { with_avx2($($arg),*) };
+            }
+            $body($($arg),*)
+        }
+    };
+}
+pub(crate) use avx2_dispatch;
+
+avx2_dispatch!(
+    /// [`Lu::new`], compiled for AVX2 where available.
+    fn lu_factor<const N: usize>(a: Square<N>) -> Lu<N> = Lu::factor
+);
 
 /// An LU factorisation `P A = L U` with partial pivoting, in place.
 #[derive(Debug, Clone)]
@@ -19,8 +51,14 @@ pub struct Lu<const N: usize> {
 
 impl<const N: usize> Lu<N> {
     /// Factorises `a`. Zero pivots are kept (solves then produce inf/NaN, which
-    /// callers test); use [`Lu::regularise`] for inverse iteration.
-    pub fn new(mut a: Square<N>) -> Self {
+    /// callers test); use [`Lu::regularise`] for inverse iteration. Compiled for
+    /// AVX2 where available ([`avx2`]).
+    pub fn new(a: Square<N>) -> Self {
+        lu_factor(a)
+    }
+
+    #[inline(always)]
+    fn factor(mut a: Square<N>) -> Self {
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
         let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
         let mut sign = 1.0;
@@ -98,6 +136,7 @@ impl<const N: usize> Lu<N> {
     }
 
     /// Solves `A x = b` in place.
+    #[inline(always)]
     pub fn solve(&self, b: &mut [f64; N]) {
         let mut x = [0.0; N];
         for i in 0..N {
@@ -122,6 +161,7 @@ impl<const N: usize> Lu<N> {
 
     /// Solves `A X = B` in place for the `M` columns of `x` (`N` rows of `M`): the
     /// substitutions run along rows of `M`, so they vectorise.
+    #[inline(always)]
     pub fn solve_rows<const M: usize>(&self, x: &mut [[f64; M]; N]) {
         let mut y: [[f64; M]; N] = std::array::from_fn(|i| x[self.perm[i]]);
         for i in 0..N {
@@ -152,6 +192,7 @@ impl<const N: usize> Lu<N> {
     }
 
     /// Solves `Uᵀ Lᵀ P x = b`, i.e. `Aᵀ x = b`, in place.
+    #[inline(always)]
     pub fn solve_transpose(&self, b: &mut [f64; N]) {
         let mut x = *b;
         for i in 0..N {
@@ -203,10 +244,15 @@ pub fn cond1<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
     }
 }
 
-/// Upper bound `√(κ₁ κ∞) ≥ κ₂` of the 2-norm condition number from a factorisation
-/// (N solves; `‖X‖₂ ≤ √(‖X‖₁ ‖X‖∞)` for `A` and `A⁻¹`); infinite for a singular or
-/// non-finite matrix. At least as tight as `N·κ₁` (since `κ∞ ≤ N² κ₁`).
-pub fn cond2_bound<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
+avx2_dispatch!(
+    /// Upper bound `√(κ₁ κ∞) ≥ κ₂` of the 2-norm condition number from a factorisation
+    /// (N solves; `‖X‖₂ ≤ √(‖X‖₁ ‖X‖∞)` for `A` and `A⁻¹`); infinite for a singular or
+    /// non-finite matrix. At least as tight as `N·κ₁` (since `κ∞ ≤ N² κ₁`).
+    pub fn cond2_bound<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 = cond2_bound_impl
+);
+
+#[inline(always)]
+fn cond2_bound_impl<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
     let mut col_max: f64 = 0.0;
     let mut row_sum = [0.0; N];
     for j in 0..N {
@@ -236,12 +282,16 @@ pub fn cond2_bound<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
     }
 }
 
-/// Estimate of `‖A‖₁ ‖A⁻¹‖₁` from a factorisation: Hager's (Higham's LAPACK
-/// `dlacon`) estimator of `‖A⁻¹‖₁`, a lower bound that is usually within a factor
-/// of ~3, with 4–10 solves instead of N; infinite for a singular or non-finite
-/// matrix.
-#[inline(never)]
-pub fn cond1_est<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
+avx2_dispatch!(
+    /// Estimate of `‖A‖₁ ‖A⁻¹‖₁` from a factorisation: Hager's (Higham's LAPACK
+    /// `dlacon`) estimator of `‖A⁻¹‖₁`, a lower bound that is usually within a factor
+    /// of ~3, with 4–10 solves instead of N; infinite for a singular or non-finite
+    /// matrix.
+    pub fn cond1_est<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 = cond1_est_impl
+);
+
+#[inline(always)]
+fn cond1_est_impl<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
     let mut x = [1.0 / N as f64; N];
     let mut est = 0.0f64;
     for it in 0..5 {
@@ -279,12 +329,16 @@ pub fn cond1_est<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
     }
 }
 
-/// A unit null vector of a nearly singular `a` by two steps of inverse iteration
-/// (the factorisation is regularised, so an exactly singular `a` works too).
-#[inline(never)]
-pub fn null_vector<const N: usize>(a: &Square<N>) -> [f64; N] {
+avx2_dispatch!(
+    /// A unit null vector of a nearly singular `a` by two steps of inverse iteration
+    /// (the factorisation is regularised, so an exactly singular `a` works too).
+    pub fn null_vector<const N: usize>(a: &Square<N>) -> [f64; N] = null_vector_impl
+);
+
+#[inline(always)]
+fn null_vector_impl<const N: usize>(a: &Square<N>) -> [f64; N] {
     let scale = norm1(a).max(f64::MIN_POSITIVE);
-    let mut lu = Lu::new(*a);
+    let mut lu = Lu::factor(*a);
     lu.regularise(scale * 1e-300_f64.max(f64::EPSILON * 1e-3));
     // A fixed start with no special structure.
     let mut x: [f64; N] = std::array::from_fn(|i| 1.0 + 0.3 * ((i * 7 % 11) as f64) / 11.0);
