@@ -217,23 +217,27 @@ impl Deflation {
             let nz = |p: &usize| ci[*p] != 0.0 || bi[*p] != 0.0;
             let lo = (0..12).find(nz).unwrap_or(12);
             let hi = (lo..12).rfind(nz).map_or(lo, |p| p + 1);
+            // Accumulated in a local row (registers), not through memory.
+            let mut acc = [0.0; 16];
             for p in lo..hi {
                 let (cp, bp) = (ci[p], bi[p]);
                 let (zt, zb) = (&self.z2t[p], &self.z2t[12 + p]);
                 for k in 0..16 {
-                    ri[k] -= cp * zt[k] + bp * zb[k];
+                    acc[k] -= cp * zt[k] + bp * zb[k];
                 }
             }
+            *ri = acc;
         }
         lu.solve_rows(&mut r);
         let mut h = self.g;
         for (hi, zi) in h.iter_mut().zip(&self.z2) {
-            for p in 0..12 {
-                let zp = zi[12 + p];
-                for (hk, rk) in hi.iter_mut().zip(&r[p]) {
+            let mut acc = *hi;
+            for (&zp, rp) in zi[12..].iter().zip(&r) {
+                for (hk, rk) in acc.iter_mut().zip(rp) {
                     *hk += zp * rk;
                 }
             }
+            *hi = acc;
         }
         h
     }

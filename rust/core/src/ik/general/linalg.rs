@@ -164,29 +164,28 @@ impl<const N: usize> Lu<N> {
     #[inline(always)]
     pub fn solve_rows<const M: usize>(&self, x: &mut [[f64; M]; N]) {
         let mut y: [[f64; M]; N] = std::array::from_fn(|i| x[self.perm[i]]);
+        // Each row accumulates in a local copy (registers), not through memory.
         for i in 0..N {
-            let (done, rest) = y.split_at_mut(i);
-            let yi = &mut rest[0];
-            for (j, yj) in done.iter().enumerate() {
-                let f = self.lu[i][j];
-                for (a, b) in yi.iter_mut().zip(yj) {
+            let mut acc = y[i];
+            for (yj, &f) in y[..i].iter().zip(&self.lu[i][..i]) {
+                for (a, b) in acc.iter_mut().zip(yj) {
                     *a -= f * b;
                 }
             }
+            y[i] = acc;
         }
         for i in (0..N).rev() {
-            let (head, tail) = y.split_at_mut(i + 1);
-            let yi = &mut head[i];
-            for (j, yj) in tail.iter().enumerate() {
-                let f = self.lu[i][i + 1 + j];
-                for (a, b) in yi.iter_mut().zip(yj) {
+            let mut acc = y[i];
+            for (yj, &f) in y[i + 1..].iter().zip(&self.lu[i][i + 1..]) {
+                for (a, b) in acc.iter_mut().zip(yj) {
                     *a -= f * b;
                 }
             }
             let d = 1.0 / self.lu[i][i];
-            for a in yi.iter_mut() {
+            for a in acc.iter_mut() {
                 *a *= d;
             }
+            y[i] = acc;
         }
         *x = y;
     }
