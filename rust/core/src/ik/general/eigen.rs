@@ -301,7 +301,11 @@ fn hqr_padded<const R: usize, const P: usize, const AVX: bool>(
     while nn >= 0 {
         let mut its = 0;
         loop {
-            let nu = nn as usize;
+            // nn < n ≤ min(R, P) − 3; the bound (a no-op) lets the compiler drop the
+            // index checks of the sweep.
+            let nu = (nn as usize)
+                .min(R.saturating_sub(4))
+                .min(P.saturating_sub(4));
             // Look for a single small subdiagonal element.
             let mut l = nu;
             while l >= 1 {
