@@ -207,9 +207,9 @@ fn sign(a: f64, b: f64) -> f64 {
 /// Returns `false` if some eigenvalue did not converge within `30·n` sweeps in total,
 /// and for `n > 32`.
 ///
-/// The iteration runs on a padded copy ([`hqr_padded`]), so that its row and column
+/// The iteration runs on a padded copy (`hqr_padded`), so that its row and column
 /// updates work in whole chunks of four; on x86-64 CPUs with AVX2 they run as AVX2
-/// kernels ([`simd::reflect3`]) with the portable code's operations in its order, so
+/// kernels (`simd::reflect3`) with the portable code's operations in its order, so
 /// the results are bit-identical on every CPU.
 pub fn hqr<const N: usize>(a: &Square<N>, n: usize, wr: &mut [f64; N], wi: &mut [f64; N]) -> bool {
     #[cfg(target_arch = "x86_64")]

@@ -52,7 +52,7 @@ pub struct Lu<const N: usize> {
 impl<const N: usize> Lu<N> {
     /// Factorises `a`. Zero pivots are kept (solves then produce inf/NaN, which
     /// callers test); use [`Lu::regularise`] for inverse iteration. Compiled for
-    /// AVX2 where available ([`avx2`]).
+    /// AVX2 where available (`avx2_dispatch!`).
     pub fn new(a: Square<N>) -> Self {
         lu_factor(a)
     }
