@@ -7,9 +7,7 @@
 
 use crate::error::{Error, Result};
 use crate::fk;
-use crate::ik::parallel::ParallelArm;
-use crate::ik::spherical::SphericalArm;
-use crate::ik::x4::{self, Refs, RowsOut};
+use crate::ik::x4::{Kernel, Refs, RowsOut};
 use crate::ik::{IkOptions, SlotsMut, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
@@ -124,13 +122,6 @@ pub struct IkBuffers<'a> {
 /// Poses per parallel IK task.
 const IK_CHUNK: usize = 64;
 
-/// A closed form with a four-pose kernel.
-#[derive(Clone, Copy)]
-enum Four<'a> {
-    Spherical(&'a SphericalArm),
-    Parallel(&'a ParallelArm),
-}
-
 /// Batch IK: `poses` holds N row-major 4×4 world poses of the tool; `q_ref` is
 /// `None`, one joint vector (6 values, for every pose) or N·6 values: references for
 /// representatives at singular poses. Every row gets a status; only shape errors fail
@@ -174,48 +165,33 @@ pub fn ik_batch(
     }
     let solver = Solver::new(robot, kind)?;
     // The closed forms' common cases solve four poses at a time (same results).
-    let four_at_a_time = if opts.approximate {
-        None
-    } else {
-        match solver {
-            Solver::Spherical(arm) if arm.has_solve4() => Some(Four::Spherical(arm)),
-            Solver::Parallel(arm) if arm.has_solve4() => Some(Four::Parallel(arm)),
-            _ => None,
-        }
-    };
+    let kernel = Kernel::of(&solver, opts);
     let run =
         |first: usize, p: &[f64], q: &mut [f64], res: &mut [f64], fl: &mut [u8], st: &mut [u8]| {
-            if let Some(arm) = four_at_a_time {
-                let refs = match (q_ref, per_row_ref) {
-                    (Some(r), Some(true)) => Refs::PerRow(&r[first * 6..]),
-                    (Some(r), Some(false)) => Refs::Same(joints(r)),
-                    _ => Refs::None,
-                };
+            let refs = match (q_ref, per_row_ref) {
+                (Some(r), Some(true)) => Refs::PerRow(&r[first * 6..]),
+                (Some(r), Some(false)) => Refs::Same(joints(r)),
+                _ => Refs::None,
+            };
+            if let Some(kernel) = kernel {
                 let out = RowsOut {
                     q,
                     residual: res,
                     flags: fl,
                     status: st,
                 };
-                match arm {
-                    Four::Spherical(a) => x4::solve_rows(a, robot, p, refs, opts, out),
-                    Four::Parallel(a) => x4::solve_rows(a, robot, p, refs, opts, out),
-                }
+                kernel.solve_rows(robot, p, refs, opts, out);
                 return;
             }
             for (i, row) in p.chunks_exact(16).enumerate() {
                 let mut m = [0.0; 16];
                 m.copy_from_slice(row);
-                let reference = match (q_ref, per_row_ref) {
-                    (Some(r), Some(true)) => Some(joints(&r[(first + i) * 6..(first + i) * 6 + 6])),
-                    (Some(r), Some(false)) => Some(joints(r)),
-                    _ => None,
-                };
                 let slots = SlotsMut {
                     q: &mut q[i * k * 6..(i + 1) * k * 6],
                     residual: &mut res[i * k..(i + 1) * k],
                     flags: &mut fl[i * k..(i + 1) * k],
                 };
+                let reference = refs.of(i);
                 st[i] = solver.solve_row_into(robot, &m, reference.as_ref(), opts, slots) as u8;
             }
         };

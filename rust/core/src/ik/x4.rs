@@ -17,12 +17,50 @@
 //! (tested for every kernel).
 
 use super::angles::{solve_dispatch, ClosedForm, PoseIn, FREE_EQUATION, REACH_TOL};
+use super::parallel::ParallelArm;
+use super::spherical::SphericalArm;
+use super::Solver;
 use super::{
     flags, flange_target, lanes_within_range, read_pose, wrap, wrap_fast, wrap_fix, IkOptions,
     SlotsMut, Status, POLISH_ABOVE, SINGULAR_DET, WRAP_FAST_BELOW,
 };
 use crate::frame::Frame;
 use crate::robot::{Joints, Link, Robot};
+
+/// The four-pose kernel of a batch's solver, where it has one.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Kernel<'a> {
+    Spherical(&'a SphericalArm),
+    Parallel(&'a ParallelArm),
+}
+
+impl<'a> Kernel<'a> {
+    /// `solver`'s kernel for a batch with `opts`: none in approximate mode, for the
+    /// general solver and for the closed forms' cases without one.
+    pub(crate) fn of(solver: &Solver<'a>, opts: &IkOptions) -> Option<Self> {
+        match *solver {
+            _ if opts.approximate => None,
+            Solver::Spherical(arm) if arm.has_solve4() => Some(Kernel::Spherical(arm)),
+            Solver::Parallel(arm) if arm.has_solve4() => Some(Kernel::Parallel(arm)),
+            _ => None,
+        }
+    }
+
+    /// [`solve_rows`] with this kernel.
+    pub(crate) fn solve_rows(
+        self,
+        robot: &Robot,
+        rows: &[f64],
+        refs: Refs<'_>,
+        opts: &IkOptions,
+        out: RowsOut<'_>,
+    ) {
+        match self {
+            Kernel::Spherical(arm) => solve_rows(arm, robot, rows, refs, opts, out),
+            Kernel::Parallel(arm) => solve_rows(arm, robot, rows, refs, opts, out),
+        }
+    }
+}
 
 /// A closed form with a four-pose kernel.
 pub(crate) trait FourPoses: ClosedForm {
@@ -285,15 +323,15 @@ fn solve_rows_impl<S: FourPoses>(
         flags,
         status,
     } = out;
-    let one_by_one = |i: usize, q: &mut [f64], residual: &mut [f64], flags: &mut [u8]| {
-        let m = row(i);
+    // Row i by the per-pose solver, from the row or from its already validated pose.
+    let one_by_one = |i: usize, pose: PoseIn<'_>, q: &mut [f64], res: &mut [f64], fl: &mut [u8]| {
         let slots = SlotsMut {
             q: &mut q[48 * i..48 * i + 48],
-            residual: &mut residual[8 * i..8 * i + 8],
-            flags: &mut flags[8 * i..8 * i + 8],
+            residual: &mut res[8 * i..8 * i + 8],
+            flags: &mut fl[8 * i..8 * i + 8],
         };
         let q_ref = refs.of(i);
-        solve_dispatch(arm, robot, PoseIn::Row(&m), q_ref.as_ref(), opts, slots) as u8
+        solve_dispatch(arm, robot, pose, q_ref.as_ref(), opts, slots) as u8
     };
     let mut group = Group {
         q: [[0.0; 32]; 6],
@@ -320,12 +358,14 @@ fn solve_rows_impl<S: FourPoses>(
         }
         arm.solve4(robot, &targets, &flanges, &mut group);
         for p in 0..4 {
-            group.irregular[p] |= invalid[p];
-        }
-        for p in 0..4 {
             let r = i + p;
+            if invalid[p] {
+                status[r] = one_by_one(r, PoseIn::Row(&row(r)), q, residual, flags);
+                continue;
+            }
             if group.irregular[p] {
-                status[r] = one_by_one(r, q, residual, flags);
+                let pose = PoseIn::Frame(&targets[p]);
+                status[r] = one_by_one(r, pose, q, residual, flags);
                 continue;
             }
             let qo = &mut q[48 * r..48 * r + 48];
@@ -345,7 +385,7 @@ fn solve_rows_impl<S: FourPoses>(
         i += 4;
     }
     for r in i..n {
-        status[r] = one_by_one(r, q, residual, flags);
+        status[r] = one_by_one(r, PoseIn::Row(&row(r)), q, residual, flags);
     }
 }
 
@@ -389,6 +429,16 @@ pub(crate) mod testing {
             rows.extend_from_slice(&m);
         }
         rows
+    }
+
+    /// `spec` mounted on a base, with a tool and joint offsets (every frame of the chain
+    /// then differs from the bare arm's).
+    pub(crate) fn mounted(spec: &crate::RobotSpec) -> crate::RobotSpec {
+        let mut s = spec.clone();
+        s.base = Frame::rot_z(0.3) * Frame::translation(0.1, -0.2, 0.3);
+        s.tool = Frame::translation(0.01, 0.02, 0.1) * Frame::rot_x(0.4);
+        s.offset = [0.1, -0.2, 0.3, 0.0, 2.5, -3.0];
+        s
     }
 
     /// Asserts the agreement on `n` rows for `arm` (whose per-pose solver is

@@ -70,17 +70,12 @@ impl ParallelArm {
     pub(crate) fn has_solve4(&self) -> bool {
         !self.quartic
     }
+}
 
-    /// See [`FourPoses::solve4`]; the per-pose solver's `solve_impl` (a5 = 0) step by
-    /// step.
+impl FourPoses for ParallelArm {
+    /// The per-pose solver's `solve_impl` (a5 = 0) step by step.
     #[inline(always)]
-    fn solve_four(
-        &self,
-        robot: &Robot,
-        targets: &[Frame; 4],
-        flanges: &[Frame; 4],
-        out: &mut Group,
-    ) {
+    fn solve4(&self, robot: &Robot, targets: &[Frame; 4], flanges: &[Frame; 4], out: &mut Group) {
         let (ca, sa, a, d) = (&self.ca, &self.sa, &self.a, &self.d);
         let (c2, c23, l) = (self.c2, self.c23, self.scale);
         let mut irregular = [false; 4];
@@ -121,6 +116,8 @@ impl ParallelArm {
         };
         let mut pair_t1 = [zero; 4];
         let mut pair_t5 = [zero; 4];
+        // ν = R'ᵀ n of each pair (it depends on θ1 only).
+        let mut pair_nu = [[[0.0; 4]; 3]; 4];
         let mut present = [[false; 4]; 4];
         let mut bad = [[false; 4]; 4];
         for (b1, r1) in t1s.iter().enumerate() {
@@ -154,6 +151,7 @@ impl ParallelArm {
             for (b5, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let ip = 2 * b1 + b5;
                 pair_t1[ip] = *r1;
+                pair_nu[ip] = nu;
                 pair_t5[ip] = Cs4 {
                     c: t5.c,
                     s: t5.s.map(|s| sign * s),
@@ -169,15 +167,9 @@ impl ParallelArm {
         let (mut live6, mut free6s) = ([[false; 4]; 4], [[false; 4]; 4]);
         let inv_l = 1.0 / robot.scale();
         for ip in 0..4 {
-            let (t1, t5) = (&pair_t1[ip], &pair_t5[ip]);
+            let (t1, t5, nu) = (&pair_t1[ip], &pair_t5[ip], &pair_nu[ip]);
             let bad = &mut bad[ip];
-            // θ6 from RotZ(−θ6) v = c23 ν, ν = R'ᵀ n.
-            let nv = [
-                t1.s.map(|s| sa[1] * s),
-                t1.c.map(|c| -sa[1] * c),
-                [ca[1]; 4],
-            ];
-            let nu = tr_mul(&rp, &nv);
+            // θ6 from RotZ(−θ6) v = c23 ν.
             let (mut vx, mut vy, mut nx, mut ny) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
             for p in 0..4 {
                 vx[p] = t5.s[p] * sa[4];
@@ -353,16 +345,9 @@ impl ParallelArm {
     }
 }
 
-impl FourPoses for ParallelArm {
-    #[inline(always)]
-    fn solve4(&self, robot: &Robot, targets: &[Frame; 4], flanges: &[Frame; 4], out: &mut Group) {
-        self.solve_four(robot, targets, flanges, out);
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::super::super::x4::testing::agrees_bit_for_bit;
+    use super::super::super::x4::testing::{agrees_bit_for_bit, mounted};
     use crate::ik::{Solver, SolverKind};
     use crate::{models, Convention, Frame, Robot, RobotSpec};
 
@@ -380,11 +365,7 @@ mod tests {
         ur10.name = "ur10".into();
         let mut specs = vec![models::ur5(), ur10];
         for k in 0..2 {
-            let mut s = specs[k].clone();
-            s.base = Frame::rot_z(0.3) * Frame::translation(0.1, -0.2, 0.3);
-            s.tool = Frame::translation(0.01, 0.02, 0.1) * Frame::rot_x(0.4);
-            s.offset = [0.1, -0.2, 0.3, 0.0, 2.5, -3.0];
-            specs.push(s);
+            specs.push(mounted(&specs[k]));
         }
         for k in 0..6 {
             let mut alpha: [f64; 6] = std::array::from_fn(|_| 3.0 * next());

@@ -112,17 +112,12 @@ impl SphericalArm {
             }
         }
     }
+}
 
-    /// Solves four validated world poses (`targets`, with their flange poses
-    /// `flanges`); see the module docs. Only for [`SphericalArm::has_solve4`] arms.
+impl FourPoses for SphericalArm {
+    /// Only for [`SphericalArm::has_solve4`] arms.
     #[inline(always)]
-    fn solve_four(
-        &self,
-        robot: &Robot,
-        targets: &[Frame; 4],
-        flanges: &[Frame; 4],
-        out: &mut Group,
-    ) {
+    fn solve4(&self, robot: &Robot, targets: &[Frame; 4], flanges: &[Frame; 4], out: &mut Group) {
         let links = &self.links;
         let mut irregular = [false; 4];
         // r = RotX(α0)ᵀ W − a0 e_x with the wrist centre W = p − d6 R e_z.
@@ -290,16 +285,9 @@ impl SphericalArm {
     }
 }
 
-impl FourPoses for SphericalArm {
-    #[inline(always)]
-    fn solve4(&self, robot: &Robot, targets: &[Frame; 4], flanges: &[Frame; 4], out: &mut Group) {
-        self.solve_four(robot, targets, flanges, out);
-    }
-}
-
 #[cfg(test)]
 mod tests {
-    use super::super::super::x4::testing::agrees_bit_for_bit;
+    use super::super::super::x4::testing::{agrees_bit_for_bit, mounted};
     use crate::ik::{Solver, SolverKind};
     use crate::{models, Convention, Frame, Robot, RobotSpec};
 
@@ -309,11 +297,7 @@ mod tests {
         let mut next = crate::ik::test_uniform(0x51ED_2701_93A4_4C0F);
         let mut specs = vec![models::seed(), models::puma560(), models::irb2400()];
         for k in 0..3 {
-            let mut s = specs[k].clone();
-            s.base = Frame::rot_z(0.3) * Frame::translation(0.1, -0.2, 0.3);
-            s.tool = Frame::translation(0.01, 0.02, 0.1) * Frame::rot_x(0.4);
-            s.offset = [0.1, -0.2, 0.3, 0.0, 2.5, -3.0];
-            specs.push(s);
+            specs.push(mounted(&specs[k]));
         }
         for k in 0..8 {
             let mut alpha: [f64; 6] = std::array::from_fn(|_| 3.0 * next());

@@ -1,12 +1,13 @@
-//! Criterion benches of the spherical-wrist closed form on the seed robot, the Puma
-//! 560 and the IRB 2400: one pose (all 8 slots, FK-verified residuals, the per-pose
-//! solver), and a 10^4 batch through `ik_batch` (four poses at a time; the path
-//! Python calls; multi-threaded: run with `RAYON_NUM_THREADS=1` for one thread).
+//! Criterion benches of the closed forms: the spherical-wrist solver on the seed
+//! robot, the Puma 560 and the IRB 2400, the three-parallel-axes solver on the UR5.
+//! One pose (all 8 slots, FK-verified residuals, the per-pose solver), and a 10^4
+//! batch through `ik_batch` (four poses at a time; the path Python calls;
+//! multi-threaded: run with `RAYON_NUM_THREADS=1` for one thread).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use sixr_core::batch::{ik_batch, IkBuffers};
 use sixr_core::fk::forward;
-use sixr_core::ik::{IkOptions, Solver, SolverKind};
+use sixr_core::ik::{IkOptions, Solver};
 use sixr_core::{models, Frame, Robot};
 use std::hint::black_box;
 
@@ -21,17 +22,18 @@ fn joints(n: usize) -> Vec<[f64; 6]> {
         .collect()
 }
 
-fn bench_ik_spherical(c: &mut Criterion) {
-    let mut g = c.benchmark_group("ik_spherical");
+fn bench_ik_closed(c: &mut Criterion) {
+    let mut g = c.benchmark_group("ik_closed");
     let opts = IkOptions::default();
-    for name in ["seed", "puma560", "irb2400"] {
+    for name in ["seed", "puma560", "irb2400", "ur5"] {
         let Some(spec) = models::by_name(name) else {
             continue;
         };
         let Ok(robot) = Robot::new(spec) else {
             continue;
         };
-        let Ok(solver) = Solver::new(&robot, SolverKind::Spherical) else {
+        let kind = robot.auto_solver();
+        let Ok(solver) = Solver::new(&robot, kind) else {
             continue;
         };
         let targets: Vec<Frame> = joints(1024).iter().map(|q| forward(&robot, q)).collect();
@@ -48,7 +50,7 @@ fn bench_ik_spherical(c: &mut Criterion) {
             .iter()
             .flat_map(|q| forward(&robot, q).to_row_major())
             .collect();
-        let k = SolverKind::Spherical.max_solutions();
+        let k = kind.max_solutions();
         let (mut q, mut res) = (vec![0.0; n * k * 6], vec![0.0; n * k]);
         let (mut fl, mut st) = (vec![0u8; n * k], vec![0u8; n]);
         g.throughput(Throughput::Elements(n as u64));
@@ -60,19 +62,12 @@ fn bench_ik_spherical(c: &mut Criterion) {
                     flags: &mut fl,
                     status: &mut st,
                 };
-                ik_batch(
-                    &robot,
-                    SolverKind::Spherical,
-                    black_box(&poses),
-                    None,
-                    &opts,
-                    bufs,
-                )
+                ik_batch(&robot, kind, black_box(&poses), None, &opts, bufs)
             })
         });
     }
     g.finish();
 }
 
-criterion_group!(benches, bench_ik_spherical);
+criterion_group!(benches, bench_ik_closed);
 criterion_main!(benches);
