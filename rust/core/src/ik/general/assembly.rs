@@ -20,6 +20,7 @@
 
 use crate::frame::Frame;
 use crate::robot::{Link, Robot};
+use crate::trig::{atan2, sin_cos};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// A 15-vector.
@@ -416,9 +417,9 @@ impl Reduced {
 
     /// Least-squares `X12 = Q⁺ b` with `b = P(θ3) (m4 ⊗ m5)`; returns `(θ1, θ2)`.
     pub fn theta12(&self, th3: f64, th4: f64, th5: f64) -> (f64, f64) {
-        let (s3, c3) = th3.sin_cos();
-        let (s4, c4) = th4.sin_cos();
-        let (s5, c5) = th5.sin_cos();
+        let (s3, c3) = sin_cos(th3);
+        let (s4, c4) = sin_cos(th4);
+        let (s5, c5) = sin_cos(th5);
         let m4 = [1.0, c4, s4];
         let m5 = [1.0, c5, s5];
         let x45: [f64; 9] = std::array::from_fn(|r| m4[r / 3] * m5[r % 3]);
@@ -438,7 +439,7 @@ impl Reduced {
         for i in (0..8).rev() {
             let d = self.r[(i, i)];
             if d == 0.0 {
-                return (0.0f64.atan2(0.0), 0.0f64.atan2(0.0));
+                return (0.0, 0.0);
             }
             let mut s = t[i];
             for j in i + 1..8 {
@@ -446,7 +447,7 @@ impl Reduced {
             }
             x[i] = s / d;
         }
-        ((x[5]).atan2(x[2]), (x[1]).atan2(x[0]))
+        (atan2(x[5], x[2]), atan2(x[1], x[0]))
     }
 }
 

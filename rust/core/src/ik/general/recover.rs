@@ -3,6 +3,7 @@
 use super::assembly::{Arm, Reduced};
 use super::linalg::{null_vector, Square};
 use crate::frame::Frame;
+use crate::trig::{atan2, sin_cos};
 
 /// `(C, S)` with `C² + S² = 1` minimising `Σ_k (u[k+1] C − u[k] S)²`, the homogeneous
 /// form of `u[k] ∝ C^{n−k} S^k` (so `tan(θ/2) = S/C`). Exact for θ = π (C = 0), where
@@ -14,10 +15,10 @@ fn half_angle_of_powers(u: &[f64]) -> f64 {
         n12 -= u[k + 1] * u[k];
         n22 += u[k] * u[k];
     }
-    // Principal axis (largest eigenvalue) at angle φ; the null direction is ⟂.
-    let phi = 0.5 * (2.0 * n12).atan2(n11 - n22);
-    let (c, s) = (-phi.sin(), phi.cos());
-    2.0 * s.atan2(c)
+    // The principal axis (largest eigenvalue) is at φ = ½ atan2(2 n12, n11 − n22) and
+    // the null direction (C, S) = (−sin φ, cos φ) ⟂ to it, so θ = 2 atan2(S, C) =
+    // 2φ + π (mod 2π): one atan2, no half-angle round trip.
+    atan2(-2.0 * n12, n22 - n11)
 }
 
 /// `M(x) = A x² + B x + C` as a 12×12 matrix.
@@ -68,7 +69,7 @@ pub fn theta6(arm: &Arm, tp: &Frame, th: &[f64; 6]) -> f64 {
         v[2] = -s * y + c * z;
     };
     let rot_z = |v: &mut [f64; 3], ang: f64| {
-        let (s, c) = ang.sin_cos();
+        let (s, c) = sin_cos(ang);
         let (x, y) = (v[0], v[1]);
         v[0] = c * x + s * y;
         v[1] = -s * x + c * y;
@@ -78,7 +79,7 @@ pub fn theta6(arm: &Arm, tp: &Frame, th: &[f64; 6]) -> f64 {
         rot_z(&mut v, th[i]);
     }
     rot_x(&mut v, arm.alpha_sc[5]);
-    v[1].atan2(v[0])
+    atan2(v[1], v[0])
 }
 
 /// Relative distance of the 4×3 array `y` from rank one (Frobenius norm of the part
@@ -163,7 +164,7 @@ fn rank_one_pair(ya: &[f64; 12], yb: &[f64; 12]) -> ([f64; 12], Option<[f64; 12]
 /// sin θ3 Σs` in rows 0–5, columns 0..9, and again in rows 6–11, columns 3..12):
 /// `cos²(θ3/2)·M(tan(θ3/2))` of any shifted pencil, finite also at θ3 = π.
 pub fn sigma_stack(red: &Reduced, th3: f64) -> Square<12> {
-    let (s3, c3) = th3.sin_cos();
+    let (s3, c3) = sin_cos(th3);
     let mut m = [[0.0; 12]; 12];
     let [s0, sc, ss] = &red.sigma;
     for i in 0..6 {
