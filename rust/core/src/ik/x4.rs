@@ -17,6 +17,7 @@
 //! (tested for every kernel).
 
 use super::angles::{solve_dispatch, ClosedForm, PoseIn, FREE_EQUATION, REACH_TOL};
+use super::lanes::Frames;
 use super::parallel::ParallelArm;
 use super::spherical::SphericalArm;
 use super::Solver;
@@ -92,6 +93,61 @@ pub(crate) struct Group {
 
 /// A mask per pose.
 pub(crate) type M = [bool; 4];
+
+/// The world poses of a group, entry by entry across the poses (`rot[i][k][pose]`,
+/// `pos[i][pose]`), so that the check's residuals run lane = pose.
+pub(crate) struct Targets4 {
+    rot: [[P; 3]; 3],
+    pos: [P; 3],
+}
+
+impl Targets4 {
+    #[inline(always)]
+    pub(crate) fn of(targets: &[Frame; 4]) -> Self {
+        let mut t = Targets4 {
+            rot: [[[0.0; 4]; 3]; 3],
+            pos: [[0.0; 4]; 3],
+        };
+        for p in 0..4 {
+            for i in 0..3 {
+                for k in 0..3 {
+                    t.rot[i][k][p] = targets[p].rot[(i, k)];
+                }
+                t.pos[i][p] = targets[p].pos[i];
+            }
+        }
+        t
+    }
+
+    /// `lanes::small_residual` of the tool frames `f` (lane = pose), with its
+    /// operations in its order: the residuals, and which poses' rotation errors are
+    /// small (the others need the exact logarithm).
+    #[inline(always)]
+    pub(crate) fn residuals(&self, scale: f64, f: &Frames<4>) -> (P, M) {
+        let (cols, pos) = f;
+        let (tr, tp) = (&self.rot, &self.pos);
+        let (mut res, mut small) = ([0.0; 4], [false; 4]);
+        for l in 0..4 {
+            let dp0 = tp[0][l] - pos[0][l];
+            let dp1 = tp[1][l] - pos[1][l];
+            let dp2 = tp[2][l] - pos[2][l];
+            let dpn = (dp0 * dp0 + dp1 * dp1 + dp2 * dp2).sqrt();
+            let e = |i: usize, j: usize| {
+                tr[i][0][l] * cols[0][j][l]
+                    + tr[i][1][l] * cols[1][j][l]
+                    + tr[i][2][l] * cols[2][j][l]
+            };
+            let wx = e(2, 1) - e(1, 2);
+            let wy = e(0, 2) - e(2, 0);
+            let wz = e(1, 0) - e(0, 1);
+            let trace = e(0, 0) + e(1, 1) + e(2, 2);
+            let n2 = wx * wx + wy * wy + wz * wz;
+            small[l] = n2 < 1e-12 && trace > 2.9;
+            res[l] = dpn.max(scale * 0.5 * n2.sqrt() * (1.0 + n2 / 24.0));
+        }
+        (res, small)
+    }
+}
 
 /// Roots `[φ + h, φ − h]` of `A cos θ + B sin θ = C` per pose, as `trig_solve` computes
 /// them, and which poses have them (`live` and `|C/R| ≤ 1`, as `trig_solve` clamps);

@@ -4,8 +4,8 @@
 
 use super::super::angles::FREE_TOL;
 use super::super::angles::REACH_TOL;
-use super::super::lanes::{self, small_residual, sub3, triple, Frames};
-use super::super::x4::{finish4, trig_roots, Cs4, FourPoses, Group, M, P};
+use super::super::lanes::{self, sub3, triple, Frames};
+use super::super::x4::{finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P};
 use super::ParallelArm;
 use crate::frame::Frame;
 use crate::robot::Robot;
@@ -78,6 +78,7 @@ impl FourPoses for ParallelArm {
     fn solve4(&self, robot: &Robot, targets: &[Frame; 4], flanges: &[Frame; 4], out: &mut Group) {
         let (ca, sa, a, d) = (&self.ca, &self.sa, &self.a, &self.d);
         let (c2, c23, l) = (self.c2, self.c23, self.scale);
+        let goal = Targets4::of(targets);
         let mut irregular = [false; 4];
         // Frame 0': R' = RotX(α0)ᵀ R, p' = RotX(α0)ᵀ p − a0 e_x; rp[i][j][pose].
         let mut rp = [[[0.0; 4]; 3]; 3];
@@ -288,11 +289,10 @@ impl FourPoses for ParallelArm {
                     o[j] = f.1;
                 }
                 lanes::with_tool(robot, &mut f);
+                let (res, small) = goal.residuals(robot.scale(), &f);
+                out.residual[slot] = res;
                 for p in 0..4 {
-                    let t = &targets[p];
-                    let (res, small) = small_residual(robot.scale(), &t.rot, &t.pos, &f.0, &f.1, p);
-                    out.residual[slot][p] = res;
-                    bad[p] |= !small;
+                    bad[p] |= !small[p];
                     let axis = |j: usize| [z[j][0][p], z[j][1][p], z[j][2][p]];
                     let point = |j: usize| [o[j][0][p], o[j][1][p], o[j][2][p]];
                     let n = axis(1);

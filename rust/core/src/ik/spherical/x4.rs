@@ -3,8 +3,8 @@
 //! IRB 2400 and most industrial arms); the other cases take the per-pose solver.
 
 use super::super::angles::REACH_TOL;
-use super::super::lanes::{self, cross3, small_residual, sub3, triple, Frames};
-use super::super::x4::{between, finish4, trig_roots, Cs4, FourPoses, Group, M, P};
+use super::super::lanes::{self, cross3, sub3, triple, Frames};
+use super::super::x4::{between, finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P};
 use super::{ArmCase, SphericalArm, FREE_TOL};
 use crate::frame::Frame;
 use crate::robot::Robot;
@@ -119,6 +119,7 @@ impl FourPoses for SphericalArm {
     #[inline(always)]
     fn solve4(&self, robot: &Robot, targets: &[Frame; 4], flanges: &[Frame; 4], out: &mut Group) {
         let links = &self.links;
+        let goal = Targets4::of(targets);
         let mut irregular = [false; 4];
         // r = RotX(α0)ᵀ W − a0 e_x with the wrist centre W = p − d6 R e_z.
         let mut r = [[0.0; 4]; 3];
@@ -241,11 +242,10 @@ impl FourPoses for SphericalArm {
                 (cth[5], sth[5]) = (th6.c, th6.s);
                 let mut f = arm_frames;
                 lanes::tool_frames_from(robot, links, 3, &mut f, &cth, &sth);
+                let (res, small) = goal.residuals(robot.scale(), &f);
+                out.residual[slot] = res;
                 for p in 0..4 {
-                    let t = &targets[p];
-                    let (res, small) = small_residual(robot.scale(), &t.rot, &t.pos, &f.0, &f.1, p);
-                    out.residual[slot][p] = res;
-                    bad[p] |= !small;
+                    bad[p] |= !small[p];
                     det[slot][p] = det_arm[p] * (wrist * s5[p]);
                 }
             }
