@@ -76,6 +76,37 @@ pub(crate) fn step<const N: usize>(f: &mut Frames<N>, link: &Link, c: &[f64; N],
     }
 }
 
+/// [`step`] into new frames: `src` followed by joint `link` at `(c, s)`. Reading
+/// `src` in place instead of copying it first: a copy of frames whose parts the
+/// compiler holds in half-width registers is stored in halves and then reloaded at
+/// full width, which stalls store forwarding (measured on the four-pose kernels).
+#[inline(always)]
+pub(crate) fn stepped<const N: usize>(
+    src: &Frames<N>,
+    link: &Link,
+    c: &[f64; N],
+    s: &[f64; N],
+) -> Frames<N> {
+    let (cols, p) = src;
+    let (ca, sa, a, d) = (link.ca, link.sa, link.a, link.d);
+    let mut out: Frames<N> = ([[[0.0; N]; 3]; 3], [[0.0; N]; 3]);
+    for r in 0..3 {
+        for l in 0..N {
+            let (c0, c1, c2) = (cols[0][r][l], cols[1][r][l], cols[2][r][l]);
+            let c1x = c1 * ca + c2 * sa;
+            let c2x = c2 * ca - c1 * sa;
+            let mut pr = p[r][l] + c0 * a;
+            let (co, si) = (c[l], s[l]);
+            out.0[0][r][l] = c0 * co + c1x * si;
+            out.0[1][r][l] = c1x * co - c0 * si;
+            out.0[2][r][l] = c2x;
+            pr += c2x * d;
+            out.1[r][l] = pr;
+        }
+    }
+    out
+}
+
 /// `base · A_1 ⋯ A_6 · tool` of 8 joint configurations given as cos/sin per joint and
 /// lane (`cth[j][lane]`), the same operations in the same order as `fk::forward`.
 /// The joint axes and points go to the caller's `z` and `o` (moving 2.3 kB of

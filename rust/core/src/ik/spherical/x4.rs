@@ -171,8 +171,7 @@ impl FourPoses for SphericalArm {
                 zj[j] = arm_frames.0[2];
                 oj[j] = arm_frames.1;
             }
-            let mut frame4 = arm_frames;
-            lanes::step(&mut frame4, &links[3], &[1.0; 4], &[0.0; 4]);
+            let frame4 = lanes::stepped(&arm_frames, &links[3], &[1.0; 4], &[0.0; 4]);
             let r3 = &frame4.0;
             // M = R3ᵀ R_world; the wrist reads its third row and column only (the
             // rest serves the continuum, which is irregular here).
@@ -240,8 +239,8 @@ impl FourPoses for SphericalArm {
                 (cth[3], sth[3]) = (th4.c, th4.s);
                 (cth[4], sth[4]) = (c5, s5);
                 (cth[5], sth[5]) = (th6.c, th6.s);
-                let mut f = arm_frames;
-                lanes::tool_frames_from(robot, links, 3, &mut f, &cth, &sth);
+                let mut f = lanes::stepped(&arm_frames, &links[3], &cth[3], &sth[3]);
+                lanes::tool_frames_from(robot, links, 4, &mut f, &cth, &sth);
                 let (res, small) = goal.residuals(robot.scale(), &f);
                 out.residual[slot] = res;
                 for p in 0..4 {
