@@ -309,7 +309,7 @@ pub(crate) fn solve_rows<S: FourPoses>(
         // exactly when the CPU supports AVX2, which the line above just checked.
         return unsafe { solve_rows_avx2(arm, robot, rows, refs, opts, out) };
     }
-    solve_rows_impl(arm, robot, rows, refs, opts, out)
+    solve_rows_impl::<S, false>(arm, robot, rows, refs, opts, out)
 }
 
 /// References of the rows of [`solve_rows`] (for representatives at singular poses,
@@ -355,11 +355,13 @@ fn solve_rows_avx2<S: FourPoses>(
     opts: &IkOptions,
     out: RowsOut<'_>,
 ) {
-    solve_rows_impl(arm, robot, rows, refs, opts, out)
+    solve_rows_impl::<S, true>(arm, robot, rows, refs, opts, out)
 }
 
+/// With `AVX` (only in [`solve_rows_avx2`]) a group's results are transposed to the
+/// outputs by [`simd::write_group`].
 #[inline(always)]
-fn solve_rows_impl<S: FourPoses>(
+fn solve_rows_impl<S: FourPoses, const AVX: bool>(
     arm: &S,
     robot: &Robot,
     rows: &[f64],
@@ -413,6 +415,28 @@ fn solve_rows_impl<S: FourPoses>(
             }
         }
         arm.solve4(robot, &targets, &flanges, &mut group);
+        #[cfg(target_arch = "x86_64")]
+        if AVX && !invalid.iter().chain(&group.irregular).any(|&b| b) {
+            let qs = &mut q[48 * i..48 * i + 192];
+            let rs = &mut residual[8 * i..8 * i + 32];
+            if let (Ok(qs), Ok(rs)) = (qs.try_into(), rs.try_into()) {
+                #[allow(unsafe_code)]
+                // SAFETY: `AVX` is true only in the instantiation called by
+                // `solve_rows_avx2`, which runs only after the CPU was found to have AVX2.
+                unsafe {
+                    simd::write_group(&group, qs, rs)
+                };
+                for p in 0..4 {
+                    let r = i + p;
+                    for slot in 0..8 {
+                        flags[8 * r + slot] = group.flags[slot][p];
+                    }
+                    status[r] = group.status[p] as u8;
+                }
+                i += 4;
+                continue;
+            }
+        }
         for p in 0..4 {
             let r = i + p;
             if invalid[p] {
@@ -442,6 +466,76 @@ fn solve_rows_impl<S: FourPoses>(
     }
     for r in i..n {
         status[r] = one_by_one(r, PoseIn::Row(&row(r)), q, residual, flags);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use super::Group;
+    use std::arch::x86_64::*;
+
+    /// A group's joints and residuals into the batch layout of its four poses:
+    /// `q[48·pose + 6·slot + joint] = group.q[joint][4·slot + pose]` and
+    /// `residual[8·pose + slot] = group.residual[slot][pose]`, by 4×4 (joints 0–3,
+    /// slots 0–3 and 4–7) and 2×4 (joints 4, 5) register transposes instead of 224
+    /// scalar loads and stores.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    pub(super) fn write_group(group: &Group, q: &mut [f64; 192], residual: &mut [f64; 32]) {
+        let qo = q.as_mut_ptr();
+        let ro = residual.as_mut_ptr();
+        #[allow(unsafe_code)]
+        // SAFETY: every pointer is into one of the fixed-size arrays: loads of four
+        // f64 at `group.q[j][4 s..4 s + 4]` (4 s + 4 ≤ 32) and `group.residual[s]`
+        // (four entries); stores of four at `q[48 p + 6 s..+4]` and of two at
+        // `q[48 p + 6 s + 4..+2]` (p ≤ 3, s ≤ 7: at most 144 + 42 + 6 = 192), and of
+        // four at `residual[8 p + 4 h..+4]` (h ≤ 1: at most 24 + 4 + 4 = 32).
+        // Unaligned loads and stores need no alignment; `q` and `residual` are
+        // exclusive borrows, and `group` is not written.
+        unsafe {
+            for s in 0..8 {
+                let a: [__m256d; 6] =
+                    std::array::from_fn(|j| _mm256_loadu_pd(group.q[j].as_ptr().add(4 * s)));
+                let rows = transpose([a[0], a[1], a[2], a[3]]);
+                let lo = _mm256_unpacklo_pd(a[4], a[5]);
+                let hi = _mm256_unpackhi_pd(a[4], a[5]);
+                let tails = [
+                    _mm256_castpd256_pd128(lo),
+                    _mm256_castpd256_pd128(hi),
+                    _mm256_extractf128_pd::<1>(lo),
+                    _mm256_extractf128_pd::<1>(hi),
+                ];
+                for p in 0..4 {
+                    let at = qo.add(48 * p + 6 * s);
+                    _mm256_storeu_pd(at, rows[p]);
+                    _mm_storeu_pd(at.add(4), tails[p]);
+                }
+            }
+            for h in 0..2 {
+                let r: [__m256d; 4] =
+                    std::array::from_fn(|k| _mm256_loadu_pd(group.residual[4 * h + k].as_ptr()));
+                let cols = transpose(r);
+                for p in 0..4 {
+                    _mm256_storeu_pd(ro.add(8 * p + 4 * h), cols[p]);
+                }
+            }
+        }
+    }
+
+    /// 4×4 transpose: `out[j][i] = rows[i][j]`.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn transpose([a, b, c, d]: [__m256d; 4]) -> [__m256d; 4] {
+        let t0 = _mm256_unpacklo_pd(a, b);
+        let t1 = _mm256_unpackhi_pd(a, b);
+        let t2 = _mm256_unpacklo_pd(c, d);
+        let t3 = _mm256_unpackhi_pd(c, d);
+        [
+            _mm256_permute2f128_pd::<0x20>(t0, t2),
+            _mm256_permute2f128_pd::<0x20>(t1, t3),
+            _mm256_permute2f128_pd::<0x31>(t0, t2),
+            _mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
     }
 }
 
