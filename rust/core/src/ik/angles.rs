@@ -47,12 +47,13 @@ impl Cs {
     /// them is (numerically) zero relative to `tol`.
     #[inline(always)]
     pub fn between(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> Option<Self> {
-        let na = (ax * ax + ay * ay).sqrt();
-        let nb = (bx * bx + by * by).sqrt();
-        if na <= tol || nb <= tol {
+        let (na2, nb2) = (ax * ax + ay * ay, bx * bx + by * by);
+        let tol2 = tol * tol;
+        if na2 <= tol2 || nb2 <= tol2 {
             return None;
         }
-        let k = 1.0 / (na * nb);
+        // One square root: 1/(|a| |b|) = 1/√(|a|² |b|²).
+        let k = 1.0 / (na2 * nb2).sqrt();
         Some(Self {
             c: (ax * bx + ay * by) * k,
             s: (ax * by - ay * bx) * k,
@@ -134,13 +135,17 @@ pub(crate) fn trig_solve(
             clamped: !holds,
         });
     }
-    let x = c / r;
+    let inv_r = 1.0 / r;
+    let x = c * inv_r;
     let clamped = x.abs() > 1.0 + REACH_TOL;
     if clamped && !approx {
         return None;
     }
     let x = x.clamp(-1.0, 1.0);
-    let phi = Cs { c: a / r, s: b / r };
+    let phi = Cs {
+        c: a * inv_r,
+        s: b * inv_r,
+    };
     let half = Cs {
         c: x,
         s: ((1.0 - x) * (1.0 + x)).sqrt(),

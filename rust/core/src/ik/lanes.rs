@@ -234,7 +234,7 @@ pub(crate) fn small_residual<const N: usize>(
     let dp0 = tp[0] - p[0][l];
     let dp1 = tp[1] - p[1][l];
     let dp2 = tp[2] - p[2][l];
-    let dpn = (dp0 * dp0 + dp1 * dp1 + dp2 * dp2).sqrt();
+    let dpn2 = dp0 * dp0 + dp1 * dp1 + dp2 * dp2;
     // E = T* Rᵀ: E_ij = Σ_k T*_ik R_jk with R_jk = cols[k][j][l].
     let e = |i: usize, j: usize| {
         tr[(i, 0)] * cols[0][j][l] + tr[(i, 1)] * cols[1][j][l] + tr[(i, 2)] * cols[2][j][l]
@@ -244,9 +244,12 @@ pub(crate) fn small_residual<const N: usize>(
     let wz = e(1, 0) - e(0, 1);
     let trace = e(0, 0) + e(1, 1) + e(2, 2);
     let n2 = wx * wx + wy * wy + wz * wz;
-    // |w| = 2 sin θ: θ ≈ (|w|/2)(1 + |w|²/24).
+    // |w| = 2 sin θ: θ ≈ (|w|/2)(1 + |w|²/24); the larger of the position and
+    // rotation errors from their squares, with one square root.
     let small = n2 < 1e-12 && trace > 2.9;
-    (dpn.max(scale * 0.5 * n2.sqrt() * (1.0 + n2 / 24.0)), small)
+    let g = 1.0 + n2 * (1.0 / 24.0);
+    let rot = n2 * g * g;
+    (dpn2.max((0.25 * scale * scale) * rot).sqrt(), small)
 }
 
 /// `a · (b × c)`.

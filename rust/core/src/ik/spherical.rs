@@ -445,10 +445,10 @@ struct Slots8 {
 /// whether both directions are longer than `tol`.
 #[inline(always)]
 fn between_lane(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> (Cs, bool) {
-    let na = (ax * ax + ay * ay).sqrt();
-    let nb = (bx * bx + by * by).sqrt();
-    let ok = na > tol && nb > tol;
-    let k = 1.0 / (na * nb);
+    let (na2, nb2) = (ax * ax + ay * ay, bx * bx + by * by);
+    let tol2 = tol * tol;
+    let ok = na2 > tol2 && nb2 > tol2;
+    let k = 1.0 / (na2 * nb2).sqrt();
     (
         Cs {
             c: (ax * bx + ay * by) * k,

@@ -131,7 +131,7 @@ impl Targets4 {
             let dp0 = tp[0][l] - pos[0][l];
             let dp1 = tp[1][l] - pos[1][l];
             let dp2 = tp[2][l] - pos[2][l];
-            let dpn = (dp0 * dp0 + dp1 * dp1 + dp2 * dp2).sqrt();
+            let dpn2 = dp0 * dp0 + dp1 * dp1 + dp2 * dp2;
             let e = |i: usize, j: usize| {
                 tr[i][0][l] * cols[0][j][l]
                     + tr[i][1][l] * cols[1][j][l]
@@ -143,7 +143,9 @@ impl Targets4 {
             let trace = e(0, 0) + e(1, 1) + e(2, 2);
             let n2 = wx * wx + wy * wy + wz * wz;
             small[l] = n2 < 1e-12 && trace > 2.9;
-            res[l] = dpn.max(scale * 0.5 * n2.sqrt() * (1.0 + n2 / 24.0));
+            let g = 1.0 + n2 * (1.0 / 24.0);
+            let rot = n2 * g * g;
+            res[l] = dpn2.max((0.25 * scale * scale) * rot).sqrt();
         }
         (res, small)
     }
@@ -169,13 +171,14 @@ pub(crate) fn trig_roots(
     for p in 0..4 {
         let r = (a[p] * a[p] + b[p] * b[p]).sqrt();
         let free = r <= FREE_EQUATION * mag;
-        let x = c[p] / r;
+        let inv_r = 1.0 / r;
+        let x = c[p] * inv_r;
         let clamped = x.abs() > 1.0 + REACH_TOL;
         // NaN (r = 0) is irregular through `free`.
         irregular[p] |= live[p] & free;
         ok[p] = live[p] & !clamped;
         let x = x.clamp(-1.0, 1.0);
-        let (pc, ps) = (a[p] / r, b[p] / r);
+        let (pc, ps) = (a[p] * inv_r, b[p] * inv_r);
         let (hc, hs) = (x, ((1.0 - x) * (1.0 + x)).sqrt());
         // Cs::add and Cs::sub.
         roots[0].c[p] = pc * hc - ps * hs;
@@ -203,10 +206,11 @@ pub(crate) fn between(
         s: [0.0; 4],
     };
     for p in 0..4 {
-        let na = (ax[p] * ax[p] + ay[p] * ay[p]).sqrt();
-        let nb = (bx[p] * bx[p] + by[p] * by[p]).sqrt();
-        irregular[p] |= live[p] & !((na > tol) & (nb > tol));
-        let k = 1.0 / (na * nb);
+        let na2 = ax[p] * ax[p] + ay[p] * ay[p];
+        let nb2 = bx[p] * bx[p] + by[p] * by[p];
+        let tol2 = tol * tol;
+        irregular[p] |= live[p] & !((na2 > tol2) & (nb2 > tol2));
+        let k = 1.0 / (na2 * nb2).sqrt();
         t.c[p] = (ax[p] * bx[p] + ay[p] * by[p]) * k;
         t.s[p] = (ax[p] * by[p] - ay[p] * bx[p]) * k;
     }
