@@ -52,6 +52,26 @@ def poe(robot: sixr.Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return axes, P, F[7, :3, :3]
 
 
+def solves(robot: sixr.Robot, solve: Solve) -> bool:
+    """True when ``solve`` finds a finite solution that FKs back (to 1e-9 of the reach)
+    for each of three FK-made poses: a library can accept an arm's model and still
+    return nothing, least-squares points or NaNs for it (ik-geo on the seed robot and
+    UR5), which is "cannot model this arm", not a recall of 0."""
+    rng = np.random.default_rng(7)
+    for q in rng.uniform(-1.0, 1.0, (3, 6)):
+        T = robot.fk(q)
+        good = False
+        for s in solve(T):
+            if np.isfinite(s).all():
+                E = robot.fk(s)
+                if np.abs(E - T).max() <= 1e-9 * robot.scale:
+                    good = True
+                    break
+        if not good:
+            return False
+    return True
+
+
 def ik_geo_solver(robot: sixr.Robot) -> Solve | None:
     try:
         import ik_geo
@@ -71,7 +91,7 @@ def ik_geo_solver(robot: sixr.Robot) -> Solve | None:
         out = bot.get_ik(R.T.tolist(), T[:3, 3].tolist())  # column-major rotation
         return [np.asarray(q) for q, is_ls in out if not is_ls]
 
-    return solve
+    return solve if solves(robot, solve) else None
 
 
 def eaik_solver(robot: sixr.Robot) -> Solve | None:
@@ -93,7 +113,7 @@ def eaik_solver(robot: sixr.Robot) -> Solve | None:
         sol = bot.IK(T @ Rt)
         return [np.asarray(q) for q, ls in zip(sol.Q, sol.is_LS, strict=True) if not ls]
 
-    return solve
+    return solve if solves(robot, solve) else None
 
 
 ADAPTERS: dict[str, Callable[[sixr.Robot], Solve | None]] = {

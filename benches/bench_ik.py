@@ -50,7 +50,7 @@ def external(robots: list[str], n: int) -> str:
         for lib, make in ADAPTERS.items():
             solve = make(robot)
             if solve is None:
-                rows.append([name, lib, "n/a (not installed or geometry unsupported)", "", ""])
+                rows.append([name, lib, "n/a (not installed, or cannot model this arm)", "", ""])
                 continue
             t0 = time.perf_counter()
             outs = [solve(Ti) for Ti in T]
