@@ -347,6 +347,18 @@ impl Eval {
     }
 }
 
+/// `joint_distance(a, b) < tol`, stopping at the first joint that is `tol` or more
+/// apart (a NaN difference counts as near, as `joint_distance`'s max ignores it).
+#[inline]
+fn within(a: &Joints, b: &Joints, tol: f64) -> bool {
+    for (x, y) in a.iter().zip(b) {
+        if wrap(x - y).abs() >= tol {
+            return false;
+        }
+    }
+    true
+}
+
 /// Largest joint difference modulo 2π.
 pub fn joint_distance(a: &Joints, b: &Joints) -> f64 {
     a.iter()
@@ -606,8 +618,7 @@ impl<'r> Prepared<'r> {
                         continue;
                     }
                     let near = (0.25 * sep).max(SAME);
-                    let complete =
-                        (0..acc.n).any(|j| j != k && joint_distance(&acc.q[j], &seeds[0]) < near);
+                    let complete = (0..acc.n).any(|j| j != k && within(&acc.q[j], &seeds[0], near));
                     if complete {
                         continue;
                     }
@@ -626,14 +637,14 @@ impl<'r> Prepared<'r> {
                     }
                     let qw = qs.map(wrap);
                     for (j, p) in paired[..n0].iter_mut().enumerate() {
-                        if j != k && joint_distance(&acc.q[j], &qw) < SAME {
+                        if j != k && within(&acc.q[j], &qw, SAME) {
                             *p = true;
                         }
                     }
                     // Newton's residual and Jacobian are those at `qs`.
                     acc.insert(qw, &Eval::from_jacobian(robot, r, jac));
-                    let new = (k >= n0 || joint_distance(&from, &qw) >= SAME)
-                        && got[..n_got].iter().all(|g| joint_distance(g, &qw) >= SAME);
+                    let new = (k >= n0 || !within(&from, &qw, SAME))
+                        && got[..n_got].iter().all(|g| !within(g, &qw, SAME));
                     if new {
                         got[n_got] = qw;
                         n_got += 1;
@@ -667,9 +678,7 @@ impl<'r> Prepared<'r> {
             polish::least_squares(robot, target, &mut q, 300);
             let q = q.map(wrap);
             let e = Eval::at(robot, target, &q);
-            if e.res <= max_deviation
-                && !acc.q[..acc.n].iter().any(|x| joint_distance(x, &q) < 1e-4)
-            {
+            if e.res <= max_deviation && !acc.q[..acc.n].iter().any(|x| within(x, &q, 1e-4)) {
                 acc.insert(q, &e);
             }
         }
@@ -971,7 +980,7 @@ impl Found {
     /// Inserts unless a solution within [`SAME`] exists (then keeps the better one).
     fn insert(&mut self, q: Joints, e: &Eval) {
         for k in 0..self.n {
-            if joint_distance(&self.q[k], &q) < SAME {
+            if within(&self.q[k], &q, SAME) {
                 if e.res < self.r[k] {
                     self.set(k, q, e);
                 }
@@ -1003,7 +1012,7 @@ impl Found {
         while i < self.n {
             let mut j = i + 1;
             while j < self.n {
-                if joint_distance(&self.q[i], &self.q[j]) < 1e-3
+                if within(&self.q[i], &self.q[j], 1e-3)
                     && same_solution(robot, target, &self.q[i], &self.q[j], tol)
                 {
                     if self.r[j] < self.r[i] {
