@@ -36,6 +36,20 @@ pub(crate) fn apply_link_cs(
     *c = [c0, c1, c2];
 }
 
+/// One row `r` of [`apply_link_cs`] on plain numbers: the row's entries `(c0, c1, c2)`
+/// of the three rotation columns and `p` of the origin, in, and the new ones out, with
+/// the same operations in the same order (the lane kernels' link step).
+#[inline(always)]
+pub(crate) fn link_row(link: &Link, [c0, c1, c2, p]: [f64; 4], co: f64, s: f64) -> [f64; 4] {
+    let c1x = c1 * link.ca + c2 * link.sa;
+    let c2x = c2 * link.ca - c1 * link.sa;
+    let mut pr = p + c0 * link.a;
+    let n0 = c0 * co + c1x * s;
+    let n1 = c1x * co - c0 * s;
+    pr += c2x * link.d;
+    [n0, n1, c2x, pr]
+}
+
 #[inline(always)]
 fn start(robot: &Robot) -> ([Vector3<f64>; 3], Vector3<f64>) {
     let b = robot.base();
@@ -103,20 +117,14 @@ fn forward_lanes(robot: &Robot, q: &[f64], out: &mut [f64]) {
             *t = q[6 * l + j] + link.offset;
         }
         let (s, co) = sin_cos_lanes(&th);
-        let (ca, sa, a, d) = (link.ca, link.sa, link.a, link.d);
         for r in 0..3 {
             for l in 0..LANES {
-                let (c0, c1, c2) = (c[0][r][l], c[1][r][l], c[2][r][l]);
-                let c1x = c1 * ca + c2 * sa;
-                let c2x = c2 * ca - c1 * sa;
-                let mut pr = p[r][l] + c0 * a;
-                let n0 = c0 * co[l] + c1x * s[l];
-                let n1 = c1x * co[l] - c0 * s[l];
-                pr += c2x * d;
+                let row = [c[0][r][l], c[1][r][l], c[2][r][l], p[r][l]];
+                let [n0, n1, n2, pr] = link_row(link, row, co[l], s[l]);
                 p[r][l] = pr;
                 c[0][r][l] = n0;
                 c[1][r][l] = n1;
-                c[2][r][l] = c2x;
+                c[2][r][l] = n2;
             }
         }
     }

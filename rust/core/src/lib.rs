@@ -15,6 +15,8 @@ pub mod ik;
 pub mod models;
 pub mod robot;
 pub mod select;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 pub mod traj;
 pub mod trig;
 

@@ -40,24 +40,48 @@ impl Cs {
     /// The direction of `(x, y)`, or `None` when `|(x, y)| ≤ tol`.
     #[inline(always)]
     pub fn unit(x: f64, y: f64, tol: f64) -> Option<Self> {
+        let (t, ok) = Self::unit_lane(x, y, tol);
+        ok.then_some(t)
+    }
+    /// [`Cs::unit`] without the branch: the direction (meaningless when not ok) and
+    /// whether `|(x, y)| > tol`.
+    #[inline(always)]
+    pub fn unit_lane(x: f64, y: f64, tol: f64) -> (Self, bool) {
         let m = (x * x + y * y).sqrt();
-        (m > tol).then(|| Self { c: x / m, s: y / m })
+        (Self { c: x / m, s: y / m }, m > tol)
     }
     /// The angle that turns direction `(ax, ay)` into `(bx, by)`, or `None` when one of
     /// them is (numerically) zero relative to `tol`.
     #[inline(always)]
     pub fn between(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> Option<Self> {
-        let (na2, nb2) = (ax * ax + ay * ay, bx * bx + by * by);
+        let (t, na2, nb2) = Self::between_parts(ax, ay, bx, by);
         let tol2 = tol * tol;
         if na2 <= tol2 || nb2 <= tol2 {
             return None;
         }
+        Some(t)
+    }
+    /// [`Cs::between`] without the branch (so that loops over lanes vectorise): the
+    /// pair (meaningless when not ok) and whether both directions are longer than
+    /// `tol` (false for NaN lengths).
+    #[inline(always)]
+    pub fn between_lane(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> (Self, bool) {
+        let (t, na2, nb2) = Self::between_parts(ax, ay, bx, by);
+        let tol2 = tol * tol;
+        (t, (na2 > tol2) & (nb2 > tol2))
+    }
+    /// The arithmetic of every solver's angle between two directions: the pair and
+    /// the squared lengths `|a|²`, `|b|²`.
+    #[inline(always)]
+    fn between_parts(ax: f64, ay: f64, bx: f64, by: f64) -> (Self, f64, f64) {
+        let (na2, nb2) = (ax * ax + ay * ay, bx * bx + by * by);
         // One square root: 1/(|a| |b|) = 1/√(|a|² |b|²).
         let k = 1.0 / (na2 * nb2).sqrt();
-        Some(Self {
+        let t = Self {
             c: (ax * bx + ay * by) * k,
             s: (ax * by - ay * bx) * k,
-        })
+        };
+        (t, na2, nb2)
     }
     /// The angle sum `self + o`.
     #[inline(always)]
@@ -135,12 +159,26 @@ pub(crate) fn trig_solve(
             clamped: !holds,
         });
     }
-    let inv_r = 1.0 / r;
-    let x = c * inv_r;
-    let clamped = x.abs() > 1.0 + REACH_TOL;
+    let (roots, clamped) = trig_roots_of(a, b, c, r);
     if clamped && !approx {
         return None;
     }
+    Some(Roots {
+        roots,
+        free: false,
+        clamped,
+    })
+}
+
+/// The roots `[φ + h, φ − h]` of `A cos θ + B sin θ = C` given `R = √(A² + B²)`
+/// (`cos h = C/R` clamped to [−1, 1]), and whether `|C/R|` exceeded `1 + REACH_TOL`:
+/// the arithmetic of [`trig_solve`]'s regular case, shared with the four-pose
+/// kernels.
+#[inline(always)]
+pub(crate) fn trig_roots_of(a: f64, b: f64, c: f64, r: f64) -> ([Cs; 2], bool) {
+    let inv_r = 1.0 / r;
+    let x = c * inv_r;
+    let clamped = x.abs() > 1.0 + REACH_TOL;
     let x = x.clamp(-1.0, 1.0);
     let phi = Cs {
         c: a * inv_r,
@@ -150,11 +188,7 @@ pub(crate) fn trig_solve(
         c: x,
         s: ((1.0 - x) * (1.0 + x)).sqrt(),
     };
-    Some(Roots {
-        roots: [phi.add(half), phi.sub(half)],
-        free: false,
-        clamped,
-    })
+    ([phi.add(half), phi.sub(half)], clamped)
 }
 
 /// A closed-form solver whose per-pose solve can be compiled for AVX2: `solve_impl`

@@ -3,6 +3,7 @@
 //! lanes and vectorise; the solvers dispatch their whole solve to an AVX2 build.
 
 use super::polish::{error_residual, pose_error};
+use crate::fk::link_row;
 use crate::frame::Frame;
 use crate::robot::{Link, Robot};
 use nalgebra::{Matrix3, Vector3};
@@ -59,19 +60,11 @@ pub(crate) fn base_frames<const N: usize>(robot: &Robot) -> Frames<N> {
 #[inline(always)]
 pub(crate) fn step<const N: usize>(f: &mut Frames<N>, link: &Link, c: &[f64; N], s: &[f64; N]) {
     let (cols, p) = f;
-    let (ca, sa, a, d) = (link.ca, link.sa, link.a, link.d);
     for r in 0..3 {
         for l in 0..N {
-            let (c0, c1, c2) = (cols[0][r][l], cols[1][r][l], cols[2][r][l]);
-            let c1x = c1 * ca + c2 * sa;
-            let c2x = c2 * ca - c1 * sa;
-            let mut pr = p[r][l] + c0 * a;
-            let (co, si) = (c[l], s[l]);
-            cols[0][r][l] = c0 * co + c1x * si;
-            cols[1][r][l] = c1x * co - c0 * si;
-            cols[2][r][l] = c2x;
-            pr += c2x * d;
-            p[r][l] = pr;
+            let row = [cols[0][r][l], cols[1][r][l], cols[2][r][l], p[r][l]];
+            [cols[0][r][l], cols[1][r][l], cols[2][r][l], p[r][l]] =
+                link_row(link, row, c[l], s[l]);
         }
     }
 }
@@ -88,20 +81,12 @@ pub(crate) fn stepped<const N: usize>(
     s: &[f64; N],
 ) -> Frames<N> {
     let (cols, p) = src;
-    let (ca, sa, a, d) = (link.ca, link.sa, link.a, link.d);
     let mut out: Frames<N> = ([[[0.0; N]; 3]; 3], [[0.0; N]; 3]);
     for r in 0..3 {
         for l in 0..N {
-            let (c0, c1, c2) = (cols[0][r][l], cols[1][r][l], cols[2][r][l]);
-            let c1x = c1 * ca + c2 * sa;
-            let c2x = c2 * ca - c1 * sa;
-            let mut pr = p[r][l] + c0 * a;
-            let (co, si) = (c[l], s[l]);
-            out.0[0][r][l] = c0 * co + c1x * si;
-            out.0[1][r][l] = c1x * co - c0 * si;
-            out.0[2][r][l] = c2x;
-            pr += c2x * d;
-            out.1[r][l] = pr;
+            let row = [cols[0][r][l], cols[1][r][l], cols[2][r][l], p[r][l]];
+            [out.0[0][r][l], out.0[1][r][l], out.0[2][r][l], out.1[r][l]] =
+                link_row(link, row, c[l], s[l]);
         }
     }
     out
@@ -231,13 +216,28 @@ pub(crate) fn small_residual<const N: usize>(
     p: &[[f64; N]; 3],
     l: usize,
 ) -> (f64, bool) {
+    small_residual_by(scale, |i, k| tr[(i, k)], [tp[0], tp[1], tp[2]], cols, p, l)
+}
+
+/// [`small_residual`] with the target rotation's entries given by `tr(i, k)` (the
+/// four-pose kernels keep each entry across their poses): the one formula both paths
+/// use.
+#[inline(always)]
+pub(crate) fn small_residual_by<const N: usize>(
+    scale: f64,
+    tr: impl Fn(usize, usize) -> f64,
+    tp: [f64; 3],
+    cols: &[[[f64; N]; 3]; 3],
+    p: &[[f64; N]; 3],
+    l: usize,
+) -> (f64, bool) {
     let dp0 = tp[0] - p[0][l];
     let dp1 = tp[1] - p[1][l];
     let dp2 = tp[2] - p[2][l];
     let dpn2 = dp0 * dp0 + dp1 * dp1 + dp2 * dp2;
     // E = T* Rᵀ: E_ij = Σ_k T*_ik R_jk with R_jk = cols[k][j][l].
     let e = |i: usize, j: usize| {
-        tr[(i, 0)] * cols[0][j][l] + tr[(i, 1)] * cols[1][j][l] + tr[(i, 2)] * cols[2][j][l]
+        tr(i, 0) * cols[0][j][l] + tr(i, 1) * cols[1][j][l] + tr(i, 2) * cols[2][j][l]
     };
     let wx = e(2, 1) - e(1, 2);
     let wy = e(0, 2) - e(2, 0);

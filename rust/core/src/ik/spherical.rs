@@ -375,12 +375,12 @@ impl SphericalArm {
                 // M e_z: θ4 turns v_xy onto M's third column.
                 let vx = sa5 * s5;
                 let vy = -ca4 * sa5 * c - sa4 * ca5;
-                (th4[l], ok4[l]) = between_lane(vx, vy, m[0][2][l], m[1][2][l], FREE_TOL);
+                (th4[l], ok4[l]) = Cs::between_lane(vx, vy, m[0][2][l], m[1][2][l], FREE_TOL);
                 // θ6: the third row of M is (w1 c6 + w2 s6, −w1 s6 + w2 c6, ·) = R(−θ6)·w
                 // with w = (sα4 s5, sα4 c5 cα5 + cα4 sα5), so θ6 turns that row onto w.
                 let w1 = sa4 * s5;
                 let w2 = sa4 * c * ca5 + ca4 * sa5;
-                (th6[l], ok6[l]) = between_lane(m[2][0][l], m[2][1][l], w1, w2, FREE_TOL);
+                (th6[l], ok6[l]) = Cs::between_lane(m[2][0][l], m[2][1][l], w1, w2, FREE_TOL);
             }
             // Every lane first (branch-free selects), then the rare continuum lanes.
             let mut slow = [false; 4];
@@ -439,23 +439,6 @@ struct Slots8 {
     present: [bool; 8],
     free: [bool; 8],
     clamped: [bool; 8],
-}
-
-/// [`Cs::between`] without the branch: the pair (meaningless when not ok) and
-/// whether both directions are longer than `tol`.
-#[inline(always)]
-fn between_lane(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> (Cs, bool) {
-    let (na2, nb2) = (ax * ax + ay * ay, bx * bx + by * by);
-    let tol2 = tol * tol;
-    let ok = na2 > tol2 && nb2 > tol2;
-    let k = 1.0 / (na2 * nb2).sqrt();
-    (
-        Cs {
-            c: (ax * bx + ay * by) * k,
-            s: (ax * by - ay * bx) * k,
-        },
-        ok,
-    )
 }
 
 /// The world frames 1–3 of the four arm solutions (lane = arm slot) and their joint

@@ -16,8 +16,8 @@
 //! contraction), so a regular pose's result is the same bit for bit either way
 //! (tested for every kernel).
 
-use super::angles::{solve_dispatch, ClosedForm, PoseIn, FREE_EQUATION, REACH_TOL};
-use super::lanes::Frames;
+use super::angles::{solve_dispatch, trig_roots_of, ClosedForm, Cs, PoseIn, FREE_EQUATION};
+use super::lanes::{small_residual_by, Frames};
 use super::parallel::ParallelArm;
 use super::spherical::SphericalArm;
 use super::Solver;
@@ -119,33 +119,16 @@ impl Targets4 {
         t
     }
 
-    /// `lanes::small_residual` of the tool frames `f` (lane = pose), with its
-    /// operations in its order: the residuals, and which poses' rotation errors are
-    /// small (the others need the exact logarithm).
+    /// `lanes::small_residual` of the tool frames `f` (lane = pose): the residuals, and
+    /// which poses' rotation errors are small (the others need the exact logarithm).
     #[inline(always)]
     pub(crate) fn residuals(&self, scale: f64, f: &Frames<4>) -> (P, M) {
         let (cols, pos) = f;
         let (tr, tp) = (&self.rot, &self.pos);
         let (mut res, mut small) = ([0.0; 4], [false; 4]);
         for l in 0..4 {
-            let dp0 = tp[0][l] - pos[0][l];
-            let dp1 = tp[1][l] - pos[1][l];
-            let dp2 = tp[2][l] - pos[2][l];
-            let dpn2 = dp0 * dp0 + dp1 * dp1 + dp2 * dp2;
-            let e = |i: usize, j: usize| {
-                tr[i][0][l] * cols[0][j][l]
-                    + tr[i][1][l] * cols[1][j][l]
-                    + tr[i][2][l] * cols[2][j][l]
-            };
-            let wx = e(2, 1) - e(1, 2);
-            let wy = e(0, 2) - e(2, 0);
-            let wz = e(1, 0) - e(0, 1);
-            let trace = e(0, 0) + e(1, 1) + e(2, 2);
-            let n2 = wx * wx + wy * wy + wz * wz;
-            small[l] = n2 < 1e-12 && trace > 2.9;
-            let g = 1.0 + n2 * (1.0 / 24.0);
-            let rot = n2 * g * g;
-            res[l] = dpn2.max((0.25 * scale * scale) * rot).sqrt();
+            let at = [tp[0][l], tp[1][l], tp[2][l]];
+            (res[l], small[l]) = small_residual_by(scale, |i, k| tr[i][k][l], at, cols, pos, l);
         }
         (res, small)
     }
@@ -171,20 +154,13 @@ pub(crate) fn trig_roots(
     for p in 0..4 {
         let r = (a[p] * a[p] + b[p] * b[p]).sqrt();
         let free = r <= FREE_EQUATION * mag;
-        let inv_r = 1.0 / r;
-        let x = c[p] * inv_r;
-        let clamped = x.abs() > 1.0 + REACH_TOL;
+        let (t, clamped) = trig_roots_of(a[p], b[p], c[p], r);
         // NaN (r = 0) is irregular through `free`.
         irregular[p] |= live[p] & free;
         ok[p] = live[p] & !clamped;
-        let x = x.clamp(-1.0, 1.0);
-        let (pc, ps) = (a[p] * inv_r, b[p] * inv_r);
-        let (hc, hs) = (x, ((1.0 - x) * (1.0 + x)).sqrt());
-        // Cs::add and Cs::sub.
-        roots[0].c[p] = pc * hc - ps * hs;
-        roots[0].s[p] = ps * hc + pc * hs;
-        roots[1].c[p] = pc * hc + ps * hs;
-        roots[1].s[p] = ps * hc - pc * hs;
+        for (root, tk) in roots.iter_mut().zip(t) {
+            (root.c[p], root.s[p]) = (tk.c, tk.s);
+        }
     }
     (roots, ok)
 }
@@ -206,19 +182,16 @@ pub(crate) fn between(
         s: [0.0; 4],
     };
     for p in 0..4 {
-        let na2 = ax[p] * ax[p] + ay[p] * ay[p];
-        let nb2 = bx[p] * bx[p] + by[p] * by[p];
-        let tol2 = tol * tol;
-        irregular[p] |= live[p] & !((na2 > tol2) & (nb2 > tol2));
-        let k = 1.0 / (na2 * nb2).sqrt();
-        t.c[p] = (ax[p] * bx[p] + ay[p] * by[p]) * k;
-        t.s[p] = (ax[p] * by[p] - ay[p] * bx[p]) * k;
+        let (tp, ok) = Cs::between_lane(ax[p], ay[p], bx[p], by[p], tol);
+        irregular[p] |= live[p] & !ok;
+        (t.c[p], t.s[p]) = (tp.c, tp.s);
     }
     t
 }
 
 /// Offsets removed, angles wrapped, limits tested and flags set, as `finish_lanes`
-/// does for a pose without a polish (which makes it irregular). `theta[j][4·slot +
+/// does for a pose without a polish (which makes it irregular); `irregular` (with the
+/// poses found so here) becomes `out.irregular`. `theta[j][4·slot +
 /// pose]`; a slot is present where its pair (`slot / 2`) is.
 #[inline(always)]
 pub(crate) fn finish4(
@@ -227,7 +200,7 @@ pub(crate) fn finish4(
     theta: &[[f64; 32]; 6],
     det: &[P; 8],
     pair_present: &[M; 4],
-    irregular: &mut M,
+    mut irregular: M,
     out: &mut Group,
 ) {
     // Slot present per lane 4·slot + pose.
@@ -289,6 +262,7 @@ pub(crate) fn finish4(
         }
         out.status[p] = Status::of_slots(&f);
     }
+    out.irregular = irregular;
 }
 
 /// Batch IK of `rows` (N row-major 4×4 world poses) by a closed form, not in
@@ -476,6 +450,7 @@ fn solve_rows_impl<S: FourPoses, const AVX: bool>(
 #[cfg(target_arch = "x86_64")]
 mod simd {
     use super::Group;
+    use crate::simd::transpose4;
     use std::arch::x86_64::*;
 
     /// A group's joints and residuals into the batch layout of its four poses:
@@ -500,7 +475,7 @@ mod simd {
             for s in 0..8 {
                 let a: [__m256d; 6] =
                     std::array::from_fn(|j| _mm256_loadu_pd(group.q[j].as_ptr().add(4 * s)));
-                let rows = transpose([a[0], a[1], a[2], a[3]]);
+                let rows = transpose4([a[0], a[1], a[2], a[3]]);
                 let lo = _mm256_unpacklo_pd(a[4], a[5]);
                 let hi = _mm256_unpackhi_pd(a[4], a[5]);
                 let tails = [
@@ -518,28 +493,12 @@ mod simd {
             for h in 0..2 {
                 let r: [__m256d; 4] =
                     std::array::from_fn(|k| _mm256_loadu_pd(group.residual[4 * h + k].as_ptr()));
-                let cols = transpose(r);
+                let cols = transpose4(r);
                 for p in 0..4 {
                     _mm256_storeu_pd(ro.add(8 * p + 4 * h), cols[p]);
                 }
             }
         }
-    }
-
-    /// 4×4 transpose: `out[j][i] = rows[i][j]`.
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    fn transpose([a, b, c, d]: [__m256d; 4]) -> [__m256d; 4] {
-        let t0 = _mm256_unpacklo_pd(a, b);
-        let t1 = _mm256_unpackhi_pd(a, b);
-        let t2 = _mm256_unpacklo_pd(c, d);
-        let t3 = _mm256_unpackhi_pd(c, d);
-        [
-            _mm256_permute2f128_pd::<0x20>(t0, t2),
-            _mm256_permute2f128_pd::<0x20>(t1, t3),
-            _mm256_permute2f128_pd::<0x31>(t0, t2),
-            _mm256_permute2f128_pd::<0x31>(t1, t3),
-        ]
     }
 }
 

@@ -567,9 +567,10 @@ fn hqr_avx2<const N: usize>(a: &Square<N>, n: usize, wr: &mut [f64; N], wi: &mut
 /// AVX2 kernels of [`hqr`].
 #[cfg(target_arch = "x86_64")]
 mod simd {
+    use crate::simd::transpose4;
     use std::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_permute2f128_pd,
-        _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd,
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+        _mm256_sub_pd,
     };
 
     /// The 3×3 reflector of [`super::reflect3`], with the scalar loops' operations in
@@ -640,7 +641,7 @@ mod simd {
             for b in 0..nb {
                 let pa = base.add((l + 4 * b) * P + k);
                 let (pb, pc, pd) = (pa.add(P), pa.add(2 * P), pa.add(3 * P));
-                let [c0, c1, c2, c3] = transpose([
+                let [c0, c1, c2, c3] = transpose4([
                     _mm256_loadu_pd(pa),
                     _mm256_loadu_pd(pb),
                     _mm256_loadu_pd(pc),
@@ -653,30 +654,13 @@ mod simd {
                 let c2 = _mm256_sub_pd(c2, _mm256_mul_pd(pp, vr));
                 let c1 = _mm256_sub_pd(c1, _mm256_mul_pd(pp, vq));
                 let c0 = _mm256_sub_pd(c0, pp);
-                let [ra, rb, rc, rd] = transpose([c0, c1, c2, c3]);
+                let [ra, rb, rc, rd] = transpose4([c0, c1, c2, c3]);
                 _mm256_storeu_pd(pa, ra);
                 _mm256_storeu_pd(pb, rb);
                 _mm256_storeu_pd(pc, rc);
                 _mm256_storeu_pd(pd, rd);
             }
         }
-    }
-
-    /// 4×4 transpose: `out[j][i] = rows[i][j]`.
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    fn transpose([a, b, c, d]: [__m256d; 4]) -> [__m256d; 4] {
-        // (a0 b0 a2 b2), (a1 b1 a3 b3), (c0 d0 c2 d2), (c1 d1 c3 d3)
-        let t0 = _mm256_unpacklo_pd(a, b);
-        let t1 = _mm256_unpackhi_pd(a, b);
-        let t2 = _mm256_unpacklo_pd(c, d);
-        let t3 = _mm256_unpackhi_pd(c, d);
-        [
-            _mm256_permute2f128_pd::<0x20>(t0, t2),
-            _mm256_permute2f128_pd::<0x20>(t1, t3),
-            _mm256_permute2f128_pd::<0x31>(t0, t2),
-            _mm256_permute2f128_pd::<0x31>(t1, t3),
-        ]
     }
 }
 

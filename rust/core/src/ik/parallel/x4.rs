@@ -2,8 +2,7 @@
 //! for arms with a5 = 0 (every UR arm); the quartic case (a5 ≠ 0) takes the per-pose
 //! solver.
 
-use super::super::angles::FREE_TOL;
-use super::super::angles::REACH_TOL;
+use super::super::angles::{Cs, FREE_TOL, REACH_TOL};
 use super::super::lanes::{self, sub3, triple, Frames};
 use super::super::x4::{finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P};
 use super::ParallelArm;
@@ -21,10 +20,8 @@ fn unit(x: &P, y: &P, tol: f64) -> (Cs4, M) {
     };
     let mut ok = [false; 4];
     for p in 0..4 {
-        let m = (x[p] * x[p] + y[p] * y[p]).sqrt();
-        ok[p] = m > tol;
-        t.c[p] = x[p] / m;
-        t.s[p] = y[p] / m;
+        let (tp, okp) = Cs::unit_lane(x[p], y[p], tol);
+        (t.c[p], t.s[p], ok[p]) = (tp.c, tp.s, okp);
     }
     (t, ok)
 }
@@ -332,16 +329,7 @@ impl FourPoses for ParallelArm {
                 theta[3][lane] = t4[p];
             }
         }
-        finish4(
-            robot,
-            &self.links,
-            &theta,
-            &det,
-            &present,
-            &mut irregular,
-            out,
-        );
-        out.irregular = irregular;
+        finish4(robot, &self.links, &theta, &det, &present, irregular, out);
     }
 }
 

@@ -277,10 +277,9 @@ impl FourPoses for SphericalArm {
             &theta,
             &det,
             &arm_present,
-            &mut irregular,
+            irregular,
             out,
         );
-        out.irregular = irregular;
     }
 }
 
