@@ -47,6 +47,9 @@ pub struct Lu<const N: usize> {
     pub pivot_range: (f64, f64),
     /// Sign of the permutation.
     pub sign: f64,
+    /// `1 / U[k][k]` (±∞ for a zero pivot): the substitutions multiply, so no
+    /// division sits on their chains of dependent operations.
+    pub inv_diag: [f64; N],
 }
 
 impl<const N: usize> Lu<N> {
@@ -111,11 +114,13 @@ impl<const N: usize> Lu<N> {
                 }
             }
         }
+        let inv_diag = std::array::from_fn(|k| 1.0 / a[k][k]);
         Self {
             lu: a,
             perm,
             pivot_range: (pmin, pmax),
             sign,
+            inv_diag,
         }
     }
 
@@ -126,6 +131,7 @@ impl<const N: usize> Lu<N> {
         for k in 0..N {
             if self.lu[k][k].abs() < tiny {
                 self.lu[k][k] = if self.lu[k][k] < 0.0 { -tiny } else { tiny };
+                self.inv_diag[k] = 1.0 / self.lu[k][k];
             }
         }
     }
@@ -149,14 +155,23 @@ impl<const N: usize> Lu<N> {
             }
             x[i] = s;
         }
+        self.back_substitute(&mut x);
+        *b = x;
+    }
+
+    /// Solves `U x = b` in place (`U` the upper factor). Row `i` subtracts its terms
+    /// oldest unknown first (j = N−1 down to i+1), so that only the last term waits
+    /// for the unknown just computed: the chain of dependent operations is two per
+    /// row, not N − i.
+    #[inline(always)]
+    pub fn back_substitute(&self, x: &mut [f64; N]) {
         for i in (0..N).rev() {
             let mut s = x[i];
-            for j in i + 1..N {
+            for j in (i + 1..N).rev() {
                 s -= self.lu[i][j] * x[j];
             }
-            x[i] = s / self.lu[i][i];
+            x[i] = s * self.inv_diag[i];
         }
-        *b = x;
     }
 
     /// Solves `A X = B` in place for the `M` columns of `x` (`N` rows of `M`): the
@@ -176,12 +191,13 @@ impl<const N: usize> Lu<N> {
         }
         for i in (0..N).rev() {
             let mut acc = y[i];
-            for (yj, &f) in y[i + 1..].iter().zip(&self.lu[i][i + 1..]) {
+            // Oldest rows first (see `back_substitute`).
+            for (yj, &f) in y[i + 1..].iter().zip(&self.lu[i][i + 1..]).rev() {
                 for (a, b) in acc.iter_mut().zip(yj) {
                     *a -= f * b;
                 }
             }
-            let d = 1.0 / self.lu[i][i];
+            let d = self.inv_diag[i];
             for a in acc.iter_mut() {
                 *a *= d;
             }
@@ -199,11 +215,12 @@ impl<const N: usize> Lu<N> {
             for j in 0..i {
                 s -= self.lu[j][i] * x[j];
             }
-            x[i] = s / self.lu[i][i];
+            x[i] = s * self.inv_diag[i];
         }
         for i in (0..N).rev() {
             let mut s = x[i];
-            for j in i + 1..N {
+            // Oldest unknown first (see `back_substitute`).
+            for j in (i + 1..N).rev() {
                 s -= self.lu[j][i] * x[j];
             }
             x[i] = s;
@@ -216,9 +233,14 @@ impl<const N: usize> Lu<N> {
 
 /// 1-norm of a matrix.
 pub fn norm1<const N: usize>(a: &Square<N>) -> f64 {
-    (0..N)
-        .map(|j| (0..N).map(|i| a[i][j].abs()).sum::<f64>())
-        .fold(0.0, f64::max)
+    // Column sums accumulated row by row (contiguous, vectorised).
+    let mut col = [0.0; N];
+    for row in a {
+        for (c, x) in col.iter_mut().zip(row) {
+            *c += x.abs();
+        }
+    }
+    col.iter().fold(0.0, |m, &c| f64::max(m, c))
 }
 
 /// Exact 1-norm condition number `‖A‖₁ ‖A⁻¹‖₁` from a factorisation (N solves);
@@ -252,23 +274,20 @@ avx2_dispatch!(
 
 #[inline(always)]
 fn cond2_bound_impl<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
-    let mut col_max: f64 = 0.0;
-    let mut row_sum = [0.0; N];
-    for j in 0..N {
-        let mut e = [0.0; N];
-        e[j] = 1.0;
-        lu.solve(&mut e);
-        let mut s = 0.0;
-        for (r, x) in row_sum.iter_mut().zip(&e) {
-            s += x.abs();
-            *r += x.abs();
-        }
+    // A⁻¹ by one multi-column solve (its substitutions run along rows of N, so they
+    // vectorise), then its 1- and ∞-norms.
+    let mut inv: Square<N> = std::array::from_fn(|i| std::array::from_fn(|j| f64::from(i == j)));
+    lu.solve_rows(&mut inv);
+    let mut row_max: f64 = 0.0;
+    for r in &inv {
+        let s: f64 = r.iter().map(|x| x.abs()).sum();
         if !s.is_finite() {
+            // Also a NaN entry (which `max` would skip).
             return f64::INFINITY;
         }
-        col_max = col_max.max(s);
+        row_max = row_max.max(s);
     }
-    let row_max = row_sum.iter().fold(0.0f64, |m, x| m.max(*x));
+    let col_max = norm1(&inv);
     let norm_inf = a
         .iter()
         .map(|r| r.iter().map(|x| x.abs()).sum::<f64>())
@@ -339,10 +358,16 @@ fn null_vector_impl<const N: usize>(a: &Square<N>) -> [f64; N] {
     let scale = norm1(a).max(f64::MIN_POSITIVE);
     let mut lu = Lu::factor(*a);
     lu.regularise(scale * 1e-300_f64.max(f64::EPSILON * 1e-3));
-    // A fixed start with no special structure.
+    // A fixed start with no special structure. The first step solves `U x = x0`
+    // only (the start `Pᵀ L x0` of a full solve, as EISPACK's `invit`: the same
+    // amplification of the null direction without the forward substitution).
     let mut x: [f64; N] = std::array::from_fn(|i| 1.0 + 0.3 * ((i * 7 % 11) as f64) / 11.0);
-    for _ in 0..2 {
-        lu.solve(&mut x);
+    for step in 0..2 {
+        if step == 0 {
+            lu.back_substitute(&mut x);
+        } else {
+            lu.solve(&mut x);
+        }
         let n = x.iter().map(|v| v * v).sum::<f64>().sqrt();
         if !(n.is_finite() && n > 0.0) {
             break;
