@@ -7,7 +7,9 @@
 //! `4` (+ polish: the whole solve), `mc` (Manocha–Canny, whole solve), `time`
 //! (native wall time per pose: best of 7 per pose, then mean, median, p90 and worst
 //! per stage, and the five slowest poses of the whole solve)
-//! or `dump` (every solution, for comparing two builds, and the worst FK residual).
+//! or `dump` (every solution, for comparing two builds, and the worst FK residual),
+//! `mcres` (the raw back-substitution residuals ÷ L of the Manocha–Canny pose). `mc`
+//! repeats its solve `SIXR_MC_REPS` times (default 1; e.g. 20000 for `perf record`).
 //! Under callgrind the instruction count of stage k minus that of stage k − 1, divided
 //! by the number of poses, is the cost of stage k per pose.
 
@@ -86,10 +88,33 @@ fn main() {
     let mode = args.next().unwrap_or_else(|| "4".into());
     let arms: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(8);
     let poses: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(16);
+    if mode == "mcres" {
+        // Raw candidate residuals (÷ L) of the Manocha–Canny pose.
+        if let Some((r, t)) = manocha_canny() {
+            let p = Prepared::new(&r);
+            let (tp, red) = p.reduce(&t);
+            if let Some(roots) = p.roots(&red) {
+                let mut c = Candidates::default();
+                p.candidates(&red, &roots, &tp, &mut c);
+                for q in &c.q[..c.n] {
+                    let res = sixr_core::ik::polish::residual(&r, &t, q) / r.scale();
+                    println!("{res:.3e}");
+                }
+            }
+        }
+        return;
+    }
     if mode == "mc" {
         if let Some((r, t)) = manocha_canny() {
             let p = Prepared::new(&r);
-            let n = p.solve(black_box(&t)).count();
+            let reps: usize = std::env::var("SIXR_MC_REPS")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(1);
+            let mut n = 0;
+            for _ in 0..reps {
+                n = p.solve(black_box(&t)).count();
+            }
             println!("Manocha-Canny: {n} solutions");
         }
         return;

@@ -50,6 +50,16 @@ impl Cs {
         let m = (x * x + y * y).sqrt();
         (Self { c: x / m, s: y / m }, m > tol)
     }
+    /// The angle `atan2(y, x)` of `(x, y)` and its pair, without a trigonometric call
+    /// for the pair; `(0, (1, 0))` for the zero vector (as `atan2(0, 0) = 0`).
+    #[inline(always)]
+    pub fn polar(x: f64, y: f64) -> (f64, Self) {
+        let (t, ok) = Self::unit_lane(x, y, 0.0);
+        (
+            trig::atan2(y, x),
+            if ok { t } else { Self { c: 1.0, s: 0.0 } },
+        )
+    }
     /// The angle that turns direction `(ax, ay)` into `(bx, by)`, or `None` when one of
     /// them is (numerically) zero relative to `tol`.
     #[inline(always)]

@@ -19,8 +19,8 @@
 //! quantities mix L⁰, L¹ and L², and unnormalised mm arms give badly scaled matrices.
 
 use crate::frame::Frame;
+use crate::ik::angles::Cs;
 use crate::robot::{Link, Robot};
-use crate::trig::{atan2, sin_cos};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// A 15-vector.
@@ -263,6 +263,8 @@ pub struct Reduced {
     pub top: [[f64; 27]; 8],
     /// `[Σ0, Σc, Σs]` in half-angle monomials of θ4, θ5.
     pub sigma: [S6x9; 3],
+    /// `1 / R[i][i]` (the back-substitution of θ1, θ2 multiplies).
+    pub r_inv_diag: [f64; 8],
     /// `|R77| / |R00|`: 0 when `Q` has rank < 8.
     pub rank_ratio: f64,
 }
@@ -367,10 +369,12 @@ impl Reduced {
         let d7 = r[(7, 7)].abs();
         let rank_ratio = if d0 > 0.0 { d7 / d0 } else { 0.0 };
         let top = std::array::from_fn(|i| st[i]);
+        let r_inv_diag = std::array::from_fn(|i| 1.0 / r[(i, i)]);
         Self {
             r,
             top,
             sigma,
+            r_inv_diag,
             rank_ratio,
         }
     }
@@ -417,11 +421,16 @@ impl Reduced {
 
     /// Least-squares `X12 = Q⁺ b` with `b = P(θ3) (m4 ⊗ m5)`; returns `(θ1, θ2)`.
     pub fn theta12(&self, th3: f64, th4: f64, th5: f64) -> (f64, f64) {
-        let (s3, c3) = sin_cos(th3);
-        let (s4, c4) = sin_cos(th4);
-        let (s5, c5) = sin_cos(th5);
-        let m4 = [1.0, c4, s4];
-        let m5 = [1.0, c5, s5];
+        let [(t1, _), (t2, _)] = self.theta12_cs(Cs::of(th3), Cs::of(th4), Cs::of(th5));
+        (t1, t2)
+    }
+
+    /// [`Reduced::theta12`] from the (cos, sin) pairs of θ3, θ4, θ5; returns θ1, θ2
+    /// with their pairs (the normalised entries of `X12`, no trigonometric call).
+    pub(crate) fn theta12_cs(&self, cs3: Cs, cs4: Cs, cs5: Cs) -> [(f64, Cs); 2] {
+        let (s3, c3) = (cs3.s, cs3.c);
+        let m4 = [1.0, cs4.c, cs4.s];
+        let m5 = [1.0, cs5.c, cs5.s];
         let x45: [f64; 9] = std::array::from_fn(|r| m4[r / 3] * m5[r % 3]);
         // U1ᵀ b = (U1ᵀ P0 + c3 U1ᵀ Pc + s3 U1ᵀ Ps) x45 from the stored rows.
         let mut t = [0.0; 8];
@@ -437,17 +446,17 @@ impl Reduced {
         // Back-substitution R x = t (x = 0 when R is singular, as before).
         let mut x = [0.0; 8];
         for i in (0..8).rev() {
-            let d = self.r[(i, i)];
-            if d == 0.0 {
-                return (0.0, 0.0);
+            if self.r[(i, i)] == 0.0 {
+                return [(0.0, Cs { c: 1.0, s: 0.0 }); 2];
             }
             let mut s = t[i];
-            for j in i + 1..8 {
+            // Oldest unknown first: only the last term waits for x[i + 1].
+            for j in (i + 1..8).rev() {
                 s -= self.r[(i, j)] * x[j];
             }
-            x[i] = s / d;
+            x[i] = s * self.r_inv_diag[i];
         }
-        (atan2(x[5], x[2]), atan2(x[1], x[0]))
+        [Cs::polar(x[2], x[5]), Cs::polar(x[0], x[1])]
     }
 }
 

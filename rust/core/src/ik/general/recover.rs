@@ -1,14 +1,16 @@
 //! Recovering θ1..θ6 from one real eigenvalue `x = tan((θ3 − γ)/2)`.
 
 use super::assembly::{Arm, Reduced};
-use super::linalg::{null_vector, Square};
+use super::linalg::{avx2_dispatch, null_vector, Square};
 use crate::frame::Frame;
-use crate::trig::{atan2, sin_cos};
+use crate::ik::angles::Cs;
+use crate::trig::atan2;
 
 /// `(C, S)` with `C² + S² = 1` minimising `Σ_k (u[k+1] C − u[k] S)²`, the homogeneous
 /// form of `u[k] ∝ C^{n−k} S^k` (so `tan(θ/2) = S/C`). Exact for θ = π (C = 0), where
 /// ratio formulas break down.
-fn half_angle_of_powers(u: &[f64]) -> f64 {
+/// Returns the angle and its (cos, sin) pair.
+fn half_angle_of_powers(u: &[f64]) -> (f64, Cs) {
     let (mut n11, mut n12, mut n22) = (0.0, 0.0, 0.0);
     for k in 0..u.len() - 1 {
         n11 += u[k + 1] * u[k + 1];
@@ -18,7 +20,7 @@ fn half_angle_of_powers(u: &[f64]) -> f64 {
     // The principal axis (largest eigenvalue) is at φ = ½ atan2(2 n12, n11 − n22) and
     // the null direction (C, S) = (−sin φ, cos φ) ⟂ to it, so θ = 2 atan2(S, C) =
     // 2φ + π (mod 2π): one atan2, no half-angle round trip.
-    atan2(-2.0 * n12, n22 - n11)
+    Cs::polar(n22 - n11, -2.0 * n12)
 }
 
 /// `M(x) = A x² + B x + C` as a 12×12 matrix.
@@ -34,6 +36,12 @@ pub fn eval_pencil(pen: &[Square<12>; 3], x: f64) -> Square<12> {
 
 /// θ4, θ5 from the null vector `y[3p+q] ∝ x4^p x5^q` (a rank-one 4×3 array).
 pub fn theta45(y: &[f64; 12]) -> (f64, f64) {
+    let [(t4, _), (t5, _)] = theta45_cs(y);
+    (t4, t5)
+}
+
+/// [`theta45`] with the angles' (cos, sin) pairs.
+fn theta45_cs(y: &[f64; 12]) -> [(f64, Cs); 2] {
     let mut best = (0usize, -1.0);
     for p in 0..4 {
         let n: f64 = (0..3).map(|q| y[3 * p + q] * y[3 * p + q]).sum();
@@ -43,7 +51,7 @@ pub fn theta45(y: &[f64; 12]) -> (f64, f64) {
     }
     let u5 = [y[3 * best.0], y[3 * best.0 + 1], y[3 * best.0 + 2]];
     let u4: [f64; 4] = std::array::from_fn(|p| (0..3).map(|q| y[3 * p + q] * u5[q]).sum());
-    (half_angle_of_powers(&u4), half_angle_of_powers(&u5))
+    [half_angle_of_powers(&u4), half_angle_of_powers(&u5)]
 }
 
 /// Link transform `RotX(α) TransX(a) RotZ(θ) TransZ(d)` of the normalised arm.
@@ -58,8 +66,13 @@ pub fn link(arm: &Arm, i: usize, theta: f64) -> Frame {
 /// Only rotations matter: the first column of `RotX(−α5) R5ᵀ⋯R1ᵀ R'` (with
 /// `Ri = RotX(α_{i−1}) RotZ(θi)`) is `(cos θ6, sin θ6, 0)`, so one vector is rotated
 /// back through the chain instead of forming the five link frames.
-#[inline(never)]
 pub fn theta6(arm: &Arm, tp: &Frame, th: &[f64; 6]) -> f64 {
+    theta6_cs(arm, tp, &std::array::from_fn(|i| Cs::of(th[i])))
+}
+
+/// [`theta6`] from the (cos, sin) pairs of θ1..θ5.
+#[inline(never)]
+fn theta6_cs(arm: &Arm, tp: &Frame, cs: &[Cs; 5]) -> f64 {
     let c0 = tp.rot.column(0);
     let mut v = [c0[0], c0[1], c0[2]];
     // v ← RotX(−α) v and v ← RotZ(−θ) v.
@@ -68,15 +81,14 @@ pub fn theta6(arm: &Arm, tp: &Frame, th: &[f64; 6]) -> f64 {
         v[1] = c * y + s * z;
         v[2] = -s * y + c * z;
     };
-    let rot_z = |v: &mut [f64; 3], ang: f64| {
-        let (s, c) = sin_cos(ang);
+    let rot_z = |v: &mut [f64; 3], Cs { c, s }: Cs| {
         let (x, y) = (v[0], v[1]);
         v[0] = c * x + s * y;
         v[1] = -s * x + c * y;
     };
     for i in 0..5 {
         rot_x(&mut v, arm.alpha_sc[i]);
-        rot_z(&mut v, th[i]);
+        rot_z(&mut v, cs[i]);
     }
     rot_x(&mut v, arm.alpha_sc[5]);
     atan2(v[1], v[0])
@@ -164,7 +176,11 @@ fn rank_one_pair(ya: &[f64; 12], yb: &[f64; 12]) -> ([f64; 12], Option<[f64; 12]
 /// sin θ3 Σs` in rows 0–5, columns 0..9, and again in rows 6–11, columns 3..12):
 /// `cos²(θ3/2)·M(tan(θ3/2))` of any shifted pencil, finite also at θ3 = π.
 pub fn sigma_stack(red: &Reduced, th3: f64) -> Square<12> {
-    let (s3, c3) = sin_cos(th3);
+    sigma_stack_cs(red, Cs::of(th3))
+}
+
+/// [`sigma_stack`] from the (cos, sin) pair of θ3.
+fn sigma_stack_cs(red: &Reduced, Cs { c: c3, s: s3 }: Cs) -> Square<12> {
     let mut m = [[0.0; 12]; 12];
     let [s0, sc, ss] = &red.sigma;
     for i in 0..6 {
@@ -177,17 +193,144 @@ pub fn sigma_stack(red: &Reduced, th3: f64) -> Square<12> {
     m
 }
 
+/// Rows of the 6×9 block `S(θ3) = Σ0 + cos θ3 Σc + sin θ3 Σs` (the block that
+/// [`sigma_stack`] places twice).
+fn sigma_rows(red: &Reduced, Cs { c: c3, s: s3 }: Cs) -> [[f64; 9]; 6] {
+    let [s0, sc, ss] = &red.sigma;
+    std::array::from_fn(|i| std::array::from_fn(|j| s0[(i, j)] + c3 * sc[(i, j)] + s3 * ss[(i, j)]))
+}
+
+/// `‖S‖₁ ‖U⁻¹‖₁` above which [`structured_null_vector`] declines: solving for the
+/// eliminated block amplifies the rounding error of the reduced null vector by
+/// about this. Measured over 11,549 roots of 60 random arms: 99.6% below 1e3, 0.03%
+/// above 1e4; Manocha–Canny ≤ 190.
+const BLOCK_COND_MAX: f64 = 1e4;
+
+/// Three unknowns eliminated from six equations in nine (see [`eliminate3`]).
+struct Eliminated {
+    /// Inverse of the 3×3 upper triangular pivot block `U` (NaN or ∞ entries when
+    /// singular).
+    u_inv: [[f64; 3]; 3],
+    /// The pivot rows' last six columns `C`: the three unknowns are `−U⁻¹ C z`.
+    pivot_tail: [[f64; 6]; 3],
+    /// The three reduced equations on the last six unknowns `z`.
+    reduced: [[f64; 6]; 3],
+}
+
+/// The first three unknowns eliminated from six equations (rows `[b | c]`, `b` their
+/// first three columns) by Gaussian elimination with partial pivoting.
+#[inline(always)]
+fn eliminate3(mut rows: [[f64; 9]; 6]) -> Eliminated {
+    for k in 0..3 {
+        let mut piv = k;
+        for i in k + 1..6 {
+            if rows[i][k].abs() > rows[piv][k].abs() {
+                piv = i;
+            }
+        }
+        rows.swap(k, piv);
+        let inv = 1.0 / rows[k][k];
+        let pivot = rows[k];
+        // Whole rows (vectorised); columns ≤ k of the lower rows are not read again.
+        for row in &mut rows[k + 1..] {
+            let f = row[k] * inv;
+            for (x, p) in row.iter_mut().zip(&pivot) {
+                *x -= f * p;
+            }
+        }
+    }
+    let u = |i: usize, j: usize| rows[i][j];
+    let d: [f64; 3] = std::array::from_fn(|k| 1.0 / u(k, k));
+    let u_inv = [
+        [
+            d[0],
+            -u(0, 1) * d[0] * d[1],
+            (u(0, 1) * u(1, 2) - u(0, 2) * u(1, 1)) * d[0] * d[1] * d[2],
+        ],
+        [0.0, d[1], -u(1, 2) * d[1] * d[2]],
+        [0.0, 0.0, d[2]],
+    ];
+    let tail = |i: usize| -> [f64; 6] { std::array::from_fn(|j| rows[i][3 + j]) };
+    Eliminated {
+        u_inv,
+        pivot_tail: [tail(0), tail(1), tail(2)],
+        reduced: [tail(3), tail(4), tail(5)],
+    }
+}
+
+avx2_dispatch!(
+/// The null vector of the stacked `Σ(θ3)` from its block structure. With `S =
+/// [Sa Sb Sc]` (6×3 blocks) and `y = (Y0, Y1, Y2, Y3)`, the two block rows read
+/// `Sa Y0 + [Sb Sc] Z = 0` and `Sc Y3 + [Sa Sb] Z = 0` with `Z = (Y1, Y2)`.
+/// Eliminating `Y0` from the first six equations and `Y3` from the second leaves
+/// three equations each on `Z` alone: `Z` is the null vector of their 6×6 stack, and
+/// `Y0 = −Ua⁻¹ Ca Z`, `Y3 = −Uc⁻¹ Cc Z` from the pivot rows — two 3-column
+/// eliminations and a 6×6 null vector in place of the 12×12 one. `None` (use the
+/// full null vector) when `Sa` or `Sc` is far from full rank (`‖S‖₁ ‖U⁻¹‖₁` above
+/// [`BLOCK_COND_MAX`]). Compiled for AVX2 where available.
+    fn structured_null_vector<>(s: &[[f64; 9]; 6]) -> Option<[f64; 12]> = structured_null_vector_impl
+);
+
+#[inline(always)]
+fn structured_null_vector_impl(s: &[[f64; 9]; 6]) -> Option<[f64; 12]> {
+    let mut col = [0.0; 9];
+    for row in s {
+        for (c, x) in col.iter_mut().zip(row) {
+            *c += x.abs();
+        }
+    }
+    let norm_s = col.iter().fold(0.0, |m: f64, &c| m.max(c));
+    let ea = eliminate3(*s);
+    // Second block row: columns (Sc | Sa Sb) for unknowns (Y3 | Y1 Y2).
+    let ec = eliminate3(std::array::from_fn(|i| {
+        std::array::from_fn(|j| s[i][(j + 6) % 9])
+    }));
+    let inv_norm = |e: &Eliminated| {
+        (0..3)
+            .map(|j| (0..=j).map(|i| e.u_inv[i][j].abs()).sum::<f64>())
+            .fold(
+                0.0,
+                |m: f64, c| if c.is_nan() { f64::INFINITY } else { m.max(c) },
+            )
+    };
+    if !(norm_s * inv_norm(&ea) <= BLOCK_COND_MAX && norm_s * inv_norm(&ec) <= BLOCK_COND_MAX) {
+        return None;
+    }
+    let [a0, a1, a2] = ea.reduced;
+    let [c0, c1, c2] = ec.reduced;
+    let z = null_vector(&[a0, a1, a2, c0, c1, c2]);
+    // −U⁻¹ (C z).
+    let solve = |e: &Eliminated| -> [f64; 3] {
+        let t: [f64; 3] =
+            std::array::from_fn(|i| e.pivot_tail[i].iter().zip(&z).map(|(a, b)| a * b).sum());
+        std::array::from_fn(|i| -(i..3).map(|j| e.u_inv[i][j] * t[j]).sum::<f64>())
+    };
+    let y0 = solve(&ea);
+    let y3 = solve(&ec);
+    let mut y = [0.0; 12];
+    y[..3].copy_from_slice(&y0);
+    y[3..9].copy_from_slice(&z);
+    y[9..].copy_from_slice(&y3);
+    let n = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+    (n.is_finite() && n > 0.0).then(|| {
+        let inv = 1.0 / n;
+        y.map(|v| v * inv)
+    })
+}
+
 /// The DH angles θ (not joint values) for a real root θ3: one set, plus the two
 /// rank-one combinations of the two-dimensional near-null space of `Σ(θ3)` when the
 /// null vector is not rank one (double or near-double root; one when the two
 /// coincide). Returns the number written to `out`.
 pub fn angles(red: &Reduced, th3: f64, arm: &Arm, tp: &Frame, out: &mut [[f64; 6]; 3]) -> usize {
-    let m = sigma_stack(red, th3);
-    let y = null_vector(&m);
+    let cs3 = Cs::of(th3);
+    let y = structured_null_vector(&sigma_rows(red, cs3))
+        .unwrap_or_else(|| null_vector(&sigma_stack_cs(red, cs3)));
     let mut ys = [y; 3];
     let n = if rank_one_defect(&y) < 1e-5 {
         1
     } else {
+        let m = sigma_stack_cs(red, cs3);
         let mm = nalgebra::SMatrix::<f64, 12, 12>::from_fn(|i, j| m[i][j]);
         let svd = mm.svd(false, true);
         let Some(vt) = svd.v_t else {
@@ -210,11 +353,10 @@ pub fn angles(red: &Reduced, th3: f64, arm: &Arm, tp: &Frame, out: &mut [[f64; 6
         }
     };
     for k in 0..n {
-        let (th4, th5) = theta45(&ys[k]);
-        let (th1, th2) = red.theta12(th3, th4, th5);
-        let mut th = [th1, th2, th3, th4, th5, 0.0];
-        th[5] = theta6(arm, tp, &th);
-        out[k] = th;
+        let [(th4, cs4), (th5, cs5)] = theta45_cs(&ys[k]);
+        let [(th1, cs1), (th2, cs2)] = red.theta12_cs(cs3, cs4, cs5);
+        let th6 = theta6_cs(arm, tp, &[cs1, cs2, cs3, cs4, cs5]);
+        out[k] = [th1, th2, th3, th4, th5, th6];
     }
     n
 }
@@ -222,6 +364,88 @@ pub fn angles(red: &Reduced, th3: f64, arm: &Arm, tp: &Frame, out: &mut [[f64; 6
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A random 6×9 `S` whose stacked `Σ` has the exact null vector `y[3p+q] = x4^p
+    /// x5^q` (each random row projected off `y[0..9]`; `y[3..12] = x4 y[0..9]`), and
+    /// that `y` normalised.
+    fn singular_stack(rng: &mut ChaCha8Rng, x4: f64, x5: f64) -> ([[f64; 9]; 6], [f64; 12]) {
+        let y: [f64; 12] =
+            std::array::from_fn(|i| x4.powi((i / 3) as i32) * x5.powi((i % 3) as i32));
+        let ya: [f64; 9] = std::array::from_fn(|j| y[j]);
+        let dot = |a: &[f64; 9], b: &[f64; 9]| a.iter().zip(b).map(|(p, q)| p * q).sum::<f64>();
+        let na = dot(&ya, &ya).sqrt();
+        let e = ya.map(|v| v / na);
+        let s = std::array::from_fn(|_| {
+            let r: [f64; 9] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            let c = dot(&r, &e);
+            std::array::from_fn(|j| r[j] - c * e[j])
+        });
+        let n = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        (s, y.map(|v| v / n))
+    }
+
+    fn stack(s: &[[f64; 9]; 6]) -> Square<12> {
+        let mut m = [[0.0; 12]; 12];
+        for i in 0..6 {
+            for j in 0..9 {
+                m[i][j] = s[i][j];
+                m[i + 6][j + 3] = s[i][j];
+            }
+        }
+        m
+    }
+
+    /// The block-structured null vector against the constructed one and against the
+    /// 12×12 inverse iteration, over x4, x5 from 0 to ±60 (θ near π).
+    #[test]
+    fn structured_null_vector_matches_constructed_and_full() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut declined = 0;
+        for k in 0..400 {
+            let big = if k % 4 == 0 { 60.0 } else { 2.0 };
+            let (x4, x5) = (rng.random_range(-big..big), rng.random_range(-2.0..2.0));
+            let (s, want) = singular_stack(&mut rng, x4, x5);
+            let full = null_vector(&stack(&s));
+            let Some(got) = structured_null_vector(&s) else {
+                declined += 1;
+                continue;
+            };
+            for (name, other) in [("constructed", want), ("12×12", full)] {
+                let c: f64 = got.iter().zip(&other).map(|(a, b)| a * b).sum();
+                assert!(
+                    (1.0 - c.abs()) < 1e-12,
+                    "case {k} (x4 {x4}, x5 {x5}): |cos| = {} against the {name}",
+                    c.abs()
+                );
+            }
+            let m = stack(&s);
+            let res = m
+                .iter()
+                .map(|row| row.iter().zip(&got).map(|(a, b)| a * b).sum::<f64>().abs())
+                .fold(0.0, f64::max);
+            assert!(res < 1e-13, "case {k}: ‖Σ y‖∞ = {res:e}");
+        }
+        assert!(declined < 20, "{declined} of 400 declined");
+    }
+
+    /// A rank-deficient first block (column 2 = 2 × column 0): declined, so that
+    /// the caller takes the full 12×12 null vector.
+    #[test]
+    fn structured_null_vector_declines_a_rank_deficient_block() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let (mut s, _) = singular_stack(&mut rng, 0.7, -0.4);
+        for row in &mut s {
+            row[2] = 2.0 * row[0];
+        }
+        assert!(structured_null_vector(&s).is_none());
+        let (mut s, _) = singular_stack(&mut rng, 0.7, -0.4);
+        for row in &mut s {
+            row[8] = 0.0;
+        }
+        assert!(structured_null_vector(&s).is_none());
+    }
 
     /// θ6 recovered from FK-made `T'` of a general normalised arm, against the
     /// joint value that made it (the link frames of [`link`] are the reference).
@@ -252,7 +476,8 @@ mod tests {
             let (s, c) = (th / 2.0f64).sin_cos();
             let u4 = [c * c * c, c * c * s, c * s * s, s * s * s].map(|v| v * -2.7);
             let u5 = [c * c, c * s, s * s];
-            for got in [half_angle_of_powers(&u4), half_angle_of_powers(&u5)] {
+            for (got, cs) in [half_angle_of_powers(&u4), half_angle_of_powers(&u5)] {
+                assert!((cs.c - got.cos()).abs() < 1e-14 && (cs.s - got.sin()).abs() < 1e-14);
                 let d = (got - th).rem_euclid(2.0 * std::f64::consts::PI);
                 let d = d.min(2.0 * std::f64::consts::PI - d);
                 assert!(d < 1e-14, "θ = {th}: got {got}");
