@@ -331,20 +331,51 @@ impl Eval {
     }
 
     /// From the residual and the (unnormalised) Jacobian at the point.
-    fn from_jacobian(robot: &Robot, res: f64, mut j: nalgebra::Matrix6<f64>) -> Self {
+    fn from_jacobian(robot: &Robot, res: f64, j: nalgebra::Matrix6<f64>) -> Self {
+        Self::with_lu(robot, res, j).0
+    }
+
+    /// [`Eval::from_jacobian`] that also returns the LU factors of `J̃` (position
+    /// rows ÷ L), for a Newton step.
+    fn with_lu(robot: &Robot, res: f64, j: nalgebra::Matrix6<f64>) -> (Self, Lu<6>) {
         let inv_l = 1.0 / robot.scale();
-        for r in 0..3 {
-            for c in 0..6 {
-                j[(r, c)] *= inv_l;
-            }
-        }
-        let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]));
+        let a: Square<6> = std::array::from_fn(|i| {
+            let f = if i < 3 { inv_l } else { 1.0 };
+            std::array::from_fn(|k| j[(i, k)] * f)
+        });
         let lu = Lu::new(a);
         let det = lu.determinant();
         // σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞).
         let weak = 1.0 / cond2_bound(&a, &lu) < TWIN_SIGMA;
-        Self { res, det, weak }
+        (Self { res, det, weak }, lu)
     }
+}
+
+/// Candidates closer than this (residual ÷ L) try one plain Newton step with the LU
+/// their evaluation already made before the full Newton with line search.
+const ONE_STEP_BELOW: f64 = 1e-8;
+
+/// One Newton step `J̃ Δq = ẽ` from `q` (pose error `e` there, `lu` the factors of
+/// `J̃`), checked by FK: the new point and its residual when that is at most
+/// [`POLISH_ABOVE`]·L (as good as a candidate that needs no polish), else `None`.
+fn one_newton_step(
+    robot: &Robot,
+    target: &Frame,
+    q: &Joints,
+    e: &nalgebra::Vector6<f64>,
+    lu: &Lu<6>,
+) -> Option<(Joints, f64)> {
+    let l = robot.scale();
+    let inv_l = 1.0 / l;
+    let mut dq: [f64; 6] = std::array::from_fn(|i| if i < 3 { e[i] * inv_l } else { e[i] });
+    lu.solve(&mut dq);
+    if !dq.iter().all(|x| x.abs() < 1e-3) {
+        // Also NaN; a far step is the full Newton's (it caps and searches).
+        return None;
+    }
+    let next: Joints = std::array::from_fn(|i| q[i] + dq[i]);
+    let r = polish::error_residual(&pose_error(target, &fk::forward(robot, &next)), l);
+    (r <= POLISH_ABOVE * l).then_some((next, r))
 }
 
 /// `joint_distance(a, b) < tol`, stopping at the first joint that is `tol` or more
@@ -569,7 +600,19 @@ impl<'r> Prepared<'r> {
             // One FK pass per point: Newton starts from it and hands back the
             // Jacobian at its result, from which det J̃ and the conditioning follow.
             let (at, jac) = fk::forward_with_jacobian(robot, &q);
-            let res = polish::error_residual(&pose_error(target, &at), l);
+            let err = pose_error(target, &at);
+            let res = polish::error_residual(&err, l);
+            if polish && res > POLISH_ABOVE * l && res < ONE_STEP_BELOW * l {
+                // Near a well-conditioned root one Newton step converges (the error
+                // squares); its flags are those of the start, 1e-8·L away at most.
+                let (ev, lu) = Eval::with_lu(robot, res, jac);
+                if !ev.weak {
+                    if let Some((next, r)) = one_newton_step(robot, target, &q, &err, &lu) {
+                        acc.insert(next.map(wrap), &Eval { res: r, ..ev });
+                        continue;
+                    }
+                }
+            }
             let e = if polish && res > POLISH_ABOVE * l {
                 let (mut r, at, mut jac) =
                     newton::newton_ls_state(robot, target, &mut q, (at, jac), 6, tol);
