@@ -178,7 +178,21 @@ impl<const N: usize> Lu<N> {
     /// substitutions run along rows of `M`, so they vectorise.
     #[inline(always)]
     pub fn solve_rows<const M: usize>(&self, x: &mut [[f64; M]; N]) {
-        let mut y: [[f64; M]; N] = std::array::from_fn(|i| x[self.perm[i]]);
+        *x = self.substitute_rows(std::array::from_fn(|i| x[self.perm[i]]));
+    }
+
+    /// `A⁻¹` (by [`Lu::solve_rows`] of the identity, whose permuted rows are made
+    /// directly).
+    #[inline(always)]
+    pub fn inverse(&self) -> Square<N> {
+        self.substitute_rows(std::array::from_fn(|i| {
+            std::array::from_fn(|j| f64::from(self.perm[i] == j))
+        }))
+    }
+
+    /// `U⁻¹ L⁻¹ y` for the already permuted rows `y`.
+    #[inline(always)]
+    fn substitute_rows<const M: usize>(&self, mut y: [[f64; M]; N]) -> [[f64; M]; N] {
         // Each row accumulates in a local copy (registers), not through memory.
         for i in 0..N {
             let mut acc = y[i];
@@ -203,7 +217,7 @@ impl<const N: usize> Lu<N> {
             }
             y[i] = acc;
         }
-        *x = y;
+        y
     }
 
     /// Solves `Uᵀ Lᵀ P x = b`, i.e. `Aᵀ x = b`, in place.
@@ -276,8 +290,7 @@ avx2_dispatch!(
 fn cond2_bound_impl<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
     // A⁻¹ by one multi-column solve (its substitutions run along rows of N, so they
     // vectorise), then its 1- and ∞-norms.
-    let mut inv: Square<N> = std::array::from_fn(|i| std::array::from_fn(|j| f64::from(i == j)));
-    lu.solve_rows(&mut inv);
+    let inv = lu.inverse();
     let mut row_max: f64 = 0.0;
     for r in &inv {
         let s: f64 = r.iter().map(|x| x.abs()).sum();
