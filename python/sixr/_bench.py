@@ -176,9 +176,10 @@ def bench_ik_general(
 
     Cases: ``n_arms`` random general arms with ``n_poses`` FK poses each (batch call:
     best and median over repeats; then one call per pose: median and worst pose,
-    which include the Python call overhead), the Manocha-Canny 16-solution pose, the
-    closed-form spherical solver on the seed robot for scale, and the seed robot
-    forced onto the general solver (singular pencil: perturb-and-track fallback).
+    which include the Python call overhead), the Manocha-Canny 16-solution pose (a
+    batch of ``n_poses`` copies of it), the closed-form spherical solver on the seed
+    robot for scale, and the seed robot forced onto the general solver (singular
+    pencil: perturb-and-track fallback).
     Per-stage times are measured by the criterion bench
     ``cargo bench -p sixr-core --bench ik_general``.
     """
@@ -236,7 +237,9 @@ def bench_ik_general(
     for k, (robot, T) in enumerate(per_arm):
         record(f"random arm {k}", robot, T, "general")
     robot, T = manocha_canny_case()
-    record("Manocha-Canny", robot, T, "general")
+    # A batch of copies of its one pose: per pose, the call overhead is shared as
+    # for the random arms (nothing is cached between poses).
+    record("Manocha-Canny", robot, np.repeat(T[None], n_poses, axis=0), "general")
     seed = Robot.seed()
     Ts = seed.fk(rng.uniform(-1.0, 1.0, (n_poses, 6)))
     record("seed (closed form)", seed, Ts, "spherical")
