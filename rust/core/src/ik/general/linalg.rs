@@ -396,6 +396,8 @@ fn null_vector_impl<const N: usize>(a: &Square<N>) -> [f64; N] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
 
     #[test]
     fn lu_solves_and_transposed_solves() {
@@ -478,5 +480,32 @@ mod tests {
         assert!((v.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-14);
         let lu = Lu::new(a);
         assert!(cond1(&a, &lu) > 1e14);
+    }
+
+    /// A nearly singular 6×6 (σ_min/σ_max = 1e-12, the others ≥ 0.1) with random
+    /// singular vectors: the two inverse-iteration steps leave `‖A x‖ ≤ 1e-9` (the
+    /// direction error is about `σ_min / (σ_5 |u_minᵀ b|)` for the last step's right
+    /// side `b`, so it varies from matrix to matrix: LAPACK's `dgesv` twice from
+    /// ones gives a median of 3e-12, 99% below 1.4e-10 and at worst 6e-9 over 2,000
+    /// such matrices; here the worst of 50 is 3.5e-10).
+    #[test]
+    fn null_vector_of_nearly_singular_matrix() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..50 {
+            // A = U diag(σ) Vᵀ with random orthogonal U, V (QR of random matrices).
+            let rand6 = |rng: &mut ChaCha8Rng| {
+                nalgebra::Matrix6::<f64>::from_fn(|_, _| rng.random_range(-1.0..1.0))
+                    .qr()
+                    .q()
+            };
+            let (u, v) = (rand6(&mut rng), rand6(&mut rng));
+            let sig = nalgebra::Vector6::new(1.0, 0.7, 0.4, 0.2, 0.1, 1e-12);
+            let m = u * nalgebra::Matrix6::from_diagonal(&sig) * v.transpose();
+            let a: Square<6> = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
+            let d = null_vector(&a);
+            let dn = nalgebra::Vector6::from_iterator(d.iter().copied());
+            assert!((dn.norm() - 1.0).abs() < 1e-15);
+            assert!((m * dn).norm() < 1e-9, "{}", (m * dn).norm());
+        }
     }
 }
