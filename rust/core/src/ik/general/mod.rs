@@ -65,11 +65,13 @@ pub mod assembly;
 pub mod deflate;
 pub mod eigen;
 pub mod fallback;
+pub mod lanes4;
 pub mod linalg;
 pub mod newton;
 pub mod qz;
 pub mod recover;
 
+use super::angles::Cs;
 use super::polish::{self, pose_error};
 use super::{
     flags, within_limits, wrap, IkOptions, Solutions, Status, ACCEPT, MAX_SOLUTIONS, POLISH_ABOVE,
@@ -539,12 +541,17 @@ impl<'r> Prepared<'r> {
     /// Stage 3, back-substitution: the joint vector of each candidate root.
     pub fn candidates(&self, red: &Reduced, roots: &Roots, tp: &Frame, out: &mut Candidates) {
         let mut th = [[0.0; 6]; 3];
-        for &t3 in &roots.theta3[..roots.n] {
-            let n = recover::angles(red, t3, &self.g.arm, tp, &mut th);
-            for t in &th[..n] {
-                let q: Joints = std::array::from_fn(|i| t[i] - self.g.arm.offset[i]);
-                if q.iter().all(|v| v.is_finite()) {
-                    out.push(q);
+        // Null vectors four roots at a time (AVX2 lanes), the rest per root.
+        for group in roots.theta3[..roots.n].chunks(4) {
+            let cs: [Cs; 4] = std::array::from_fn(|l| Cs::of(group[l.min(group.len() - 1)]));
+            let ys = recover::null_vectors4(red, &cs);
+            for (l, &t3) in group.iter().enumerate() {
+                let n = recover::angles_with(red, t3, cs[l], ys[l], &self.g.arm, tp, &mut th);
+                for t in &th[..n] {
+                    let q: Joints = std::array::from_fn(|i| t[i] - self.g.arm.offset[i]);
+                    if q.iter().all(|v| v.is_finite()) {
+                        out.push(q);
+                    }
                 }
             }
         }

@@ -1,7 +1,8 @@
 //! Recovering θ1..θ6 from one real eigenvalue `x = tan((θ3 − γ)/2)`.
 
 use super::assembly::{Arm, Reduced};
-use super::linalg::{avx2_dispatch, null_vector, Square};
+use super::lanes4;
+use super::linalg::{null_vector, Square};
 use crate::frame::Frame;
 use crate::ik::angles::Cs;
 use crate::trig::atan2;
@@ -204,118 +205,43 @@ fn sigma_rows(red: &Reduced, Cs { c: c3, s: s3 }: Cs) -> [[f64; 9]; 6] {
 /// eliminated block amplifies the rounding error of the reduced null vector by
 /// about this. Measured over 11,549 roots of 60 random arms: 99.6% below 1e3, 0.03%
 /// above 1e4; Manocha–Canny ≤ 190.
-const BLOCK_COND_MAX: f64 = 1e4;
+pub const BLOCK_COND_MAX: f64 = 1e4;
 
-/// Three unknowns eliminated from six equations in nine (see [`eliminate3`]).
-struct Eliminated {
-    /// Inverse of the 3×3 upper triangular pivot block `U` (NaN or ∞ entries when
-    /// singular).
-    u_inv: [[f64; 3]; 3],
-    /// The pivot rows' last six columns `C`: the three unknowns are `−U⁻¹ C z`.
-    pivot_tail: [[f64; 6]; 3],
-    /// The three reduced equations on the last six unknowns `z`.
-    reduced: [[f64; 6]; 3],
-}
-
-/// The first three unknowns eliminated from six equations (rows `[b | c]`, `b` their
-/// first three columns) by Gaussian elimination with partial pivoting.
-#[inline(always)]
-fn eliminate3(mut rows: [[f64; 9]; 6]) -> Eliminated {
-    for k in 0..3 {
-        let mut piv = k;
-        for i in k + 1..6 {
-            if rows[i][k].abs() > rows[piv][k].abs() {
-                piv = i;
-            }
-        }
-        rows.swap(k, piv);
-        let inv = 1.0 / rows[k][k];
-        let pivot = rows[k];
-        // Whole rows (vectorised); columns ≤ k of the lower rows are not read again.
-        for row in &mut rows[k + 1..] {
-            let f = row[k] * inv;
-            for (x, p) in row.iter_mut().zip(&pivot) {
-                *x -= f * p;
-            }
-        }
-    }
-    let u = |i: usize, j: usize| rows[i][j];
-    let d: [f64; 3] = std::array::from_fn(|k| 1.0 / u(k, k));
-    let u_inv = [
-        [
-            d[0],
-            -u(0, 1) * d[0] * d[1],
-            (u(0, 1) * u(1, 2) - u(0, 2) * u(1, 1)) * d[0] * d[1] * d[2],
-        ],
-        [0.0, d[1], -u(1, 2) * d[1] * d[2]],
-        [0.0, 0.0, d[2]],
-    ];
-    let tail = |i: usize| -> [f64; 6] { std::array::from_fn(|j| rows[i][3 + j]) };
-    Eliminated {
-        u_inv,
-        pivot_tail: [tail(0), tail(1), tail(2)],
-        reduced: [tail(3), tail(4), tail(5)],
-    }
-}
-
-avx2_dispatch!(
 /// The null vector of the stacked `Σ(θ3)` from its block structure. With `S =
 /// [Sa Sb Sc]` (6×3 blocks) and `y = (Y0, Y1, Y2, Y3)`, the two block rows read
 /// `Sa Y0 + [Sb Sc] Z = 0` and `Sc Y3 + [Sa Sb] Z = 0` with `Z = (Y1, Y2)`.
-/// Eliminating `Y0` from the first six equations and `Y3` from the second leaves
-/// three equations each on `Z` alone: `Z` is the null vector of their 6×6 stack, and
-/// `Y0 = −Ua⁻¹ Ca Z`, `Y3 = −Uc⁻¹ Cc Z` from the pivot rows — two 3-column
-/// eliminations and a 6×6 null vector in place of the 12×12 one. `None` (use the
-/// full null vector) when `Sa` or `Sc` is far from full rank (`‖S‖₁ ‖U⁻¹‖₁` above
-/// [`BLOCK_COND_MAX`]). Compiled for AVX2 where available.
-    fn structured_null_vector<>(s: &[[f64; 9]; 6]) -> Option<[f64; 12]> = structured_null_vector_impl
-);
+/// Eliminating `Y0` from the first six equations and `Y3` from the second (Gaussian
+/// elimination with partial pivoting on three columns) leaves three equations each
+/// on `Z` alone: `Z` is the null vector of their 6×6 stack, and `Y0 = −Ua⁻¹ Ca Z`,
+/// `Y3 = −Uc⁻¹ Cc Z` from the pivot rows — two 3-column eliminations and a 6×6 null
+/// vector in place of the 12×12 one. `None` (use the full null vector) when `Sa` or
+/// `Sc` is far from full rank (`‖S‖₁ ‖U⁻¹‖₁` above [`BLOCK_COND_MAX`]).
+///
+/// One root; [`null_vectors4`] does four at once (this is its lane 0, the same
+/// operations).
+pub fn structured_null_vector(s: &[[f64; 9]; 6]) -> Option<[f64; 12]> {
+    let s4 = s.map(|row| row.map(|v| [v; 4]));
+    lanes4::structured_null_vectors(&s4)[0]
+}
 
-#[inline(always)]
-fn structured_null_vector_impl(s: &[[f64; 9]; 6]) -> Option<[f64; 12]> {
-    let mut col = [0.0; 9];
-    for row in s {
-        for (c, x) in col.iter_mut().zip(row) {
-            *c += x.abs();
+/// [`structured_null_vector`] of up to four roots θ3 (given by their (cos, sin)
+/// pairs; missing lanes repeat the last root), in AVX2 lanes.
+pub(crate) fn null_vectors4(red: &Reduced, cs3: &[Cs]) -> [Option<[f64; 12]>; 4] {
+    let cs: [Cs; 4] = std::array::from_fn(|l| cs3[l.min(cs3.len() - 1)]);
+    let (c3, s3): ([f64; 4], [f64; 4]) = (cs.map(|t| t.c), cs.map(|t| t.s));
+    let [s0, sc, ss] = &red.sigma;
+    // The rows of `sigma_rows`, lane by lane (the same operations); loops, not
+    // nested `from_fn`, which copied its temporaries.
+    let mut s4 = [[[0.0; 4]; 9]; 6];
+    for (i, row) in s4.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            let (a, b, c) = (s0[(i, j)], sc[(i, j)], ss[(i, j)]);
+            for l in 0..4 {
+                x[l] = a + c3[l] * b + s3[l] * c;
+            }
         }
     }
-    let norm_s = col.iter().fold(0.0, |m: f64, &c| m.max(c));
-    let ea = eliminate3(*s);
-    // Second block row: columns (Sc | Sa Sb) for unknowns (Y3 | Y1 Y2).
-    let ec = eliminate3(std::array::from_fn(|i| {
-        std::array::from_fn(|j| s[i][(j + 6) % 9])
-    }));
-    let inv_norm = |e: &Eliminated| {
-        (0..3)
-            .map(|j| (0..=j).map(|i| e.u_inv[i][j].abs()).sum::<f64>())
-            .fold(
-                0.0,
-                |m: f64, c| if c.is_nan() { f64::INFINITY } else { m.max(c) },
-            )
-    };
-    if !(norm_s * inv_norm(&ea) <= BLOCK_COND_MAX && norm_s * inv_norm(&ec) <= BLOCK_COND_MAX) {
-        return None;
-    }
-    let [a0, a1, a2] = ea.reduced;
-    let [c0, c1, c2] = ec.reduced;
-    let z = null_vector(&[a0, a1, a2, c0, c1, c2]);
-    // −U⁻¹ (C z).
-    let solve = |e: &Eliminated| -> [f64; 3] {
-        let t: [f64; 3] =
-            std::array::from_fn(|i| e.pivot_tail[i].iter().zip(&z).map(|(a, b)| a * b).sum());
-        std::array::from_fn(|i| -(i..3).map(|j| e.u_inv[i][j] * t[j]).sum::<f64>())
-    };
-    let y0 = solve(&ea);
-    let y3 = solve(&ec);
-    let mut y = [0.0; 12];
-    y[..3].copy_from_slice(&y0);
-    y[3..9].copy_from_slice(&z);
-    y[9..].copy_from_slice(&y3);
-    let n = y.iter().map(|v| v * v).sum::<f64>().sqrt();
-    (n.is_finite() && n > 0.0).then(|| {
-        let inv = 1.0 / n;
-        y.map(|v| v * inv)
-    })
+    lanes4::structured_null_vectors(&s4)
 }
 
 /// The DH angles θ (not joint values) for a real root θ3: one set, plus the two
@@ -324,8 +250,22 @@ fn structured_null_vector_impl(s: &[[f64; 9]; 6]) -> Option<[f64; 12]> {
 /// coincide). Returns the number written to `out`.
 pub fn angles(red: &Reduced, th3: f64, arm: &Arm, tp: &Frame, out: &mut [[f64; 6]; 3]) -> usize {
     let cs3 = Cs::of(th3);
-    let y = structured_null_vector(&sigma_rows(red, cs3))
-        .unwrap_or_else(|| null_vector(&sigma_stack_cs(red, cs3)));
+    let y = structured_null_vector(&sigma_rows(red, cs3));
+    angles_with(red, th3, cs3, y, arm, tp, out)
+}
+
+/// [`angles`] from θ3's pair and its structured null vector (`None`: the 12×12
+/// inverse iteration).
+pub(crate) fn angles_with(
+    red: &Reduced,
+    th3: f64,
+    cs3: Cs,
+    y: Option<[f64; 12]>,
+    arm: &Arm,
+    tp: &Frame,
+    out: &mut [[f64; 6]; 3],
+) -> usize {
+    let y = y.unwrap_or_else(|| null_vector(&sigma_stack_cs(red, cs3)));
     let mut ys = [y; 3];
     let n = if rank_one_defect(&y) < 1e-5 {
         1

@@ -1,0 +1,358 @@
+//! Four roots at a time: the structured null vector of back-substitution
+//! ([`super::recover::structured_null_vector`]) with lane `l` of every array holding
+//! root `l`.
+//!
+//! Per root the two 3-column eliminations and the 6×6 inverse iteration are short
+//! chains of dependent operations (pivot search, division, square root): one root
+//! leaves most of the core idle, four in lanes fill its vectors. Every lane performs
+//! the operations of the scalar algorithm in their order; its branches (pivot
+//! choice, row swap, a zero pivot, a failed normalisation) become per-lane
+//! selections. So the results are bit-identical to one root at a time: the 6×6 null
+//! vector is tested bit for bit against [`super::linalg::null_vector`], and the
+//! general solver's solutions on 60 arms × 200 poses did not change by a bit when
+//! the per-root version was replaced.
+
+use super::linalg::avx2_dispatch;
+use super::recover::BLOCK_COND_MAX;
+
+/// Four lanes.
+pub type X4 = [f64; 4];
+
+#[inline(always)]
+fn lanes(f: impl Fn(usize) -> f64) -> X4 {
+    std::array::from_fn(f)
+}
+
+/// Lane-wise `if m { a } else { b }`.
+#[inline(always)]
+fn select(m: [bool; 4], a: X4, b: X4) -> X4 {
+    std::array::from_fn(|l| if m[l] { a[l] } else { b[l] })
+}
+
+/// Partial pivoting on column `k` of `rows[k..]`: per lane, the first row with the
+/// largest |entry| (the scalar `if |a[i][k]| > |a[piv][k]|` scan), swapped into row
+/// `k`. Returns the chosen row index per lane (as f64).
+#[inline(always)]
+fn pivot<const C: usize, const R: usize>(rows: &mut [[X4; C]; R], k: usize) -> X4 {
+    let mut best = lanes(|l| rows[k][k][l].abs());
+    let mut piv = [k as f64; 4];
+    for i in k + 1..R {
+        for l in 0..4 {
+            let v = rows[i][k][l].abs();
+            if v > best[l] {
+                best[l] = v;
+                piv[l] = i as f64;
+            }
+        }
+    }
+    // At most one i matches per lane, so row k takes that row's old contents.
+    for i in k + 1..R {
+        let m: [bool; 4] = std::array::from_fn(|l| piv[l] == i as f64);
+        if m.iter().any(|&b| b) {
+            for j in 0..C {
+                let (a, b) = (rows[k][j], rows[i][j]);
+                rows[k][j] = select(m, b, a);
+                rows[i][j] = select(m, a, b);
+            }
+        }
+    }
+    piv
+}
+
+/// Three unknowns eliminated from six equations in nine (see [`eliminate3`]).
+struct Eliminated {
+    /// Inverse of the 3×3 upper triangular pivot block `U` (NaN or ∞ entries when
+    /// singular).
+    u_inv: [[X4; 3]; 3],
+    /// The pivot rows' last six columns `C`: the three unknowns are `−U⁻¹ C z`.
+    pivot_tail: [[X4; 6]; 3],
+    /// The three reduced equations on the last six unknowns `z`.
+    reduced: [[X4; 6]; 3],
+}
+
+/// The first three unknowns eliminated from six equations (rows `[b | c]`, `b` their
+/// first three columns) by Gaussian elimination with partial pivoting.
+#[inline(always)]
+fn eliminate3(mut rows: [[X4; 9]; 6]) -> Eliminated {
+    for k in 0..3 {
+        pivot(&mut rows, k);
+        let inv = lanes(|l| 1.0 / rows[k][k][l]);
+        let p = rows[k];
+        for row in &mut rows[k + 1..] {
+            let f = lanes(|l| row[k][l] * inv[l]);
+            for (x, pj) in row.iter_mut().zip(&p) {
+                for l in 0..4 {
+                    x[l] -= f[l] * pj[l];
+                }
+            }
+        }
+    }
+    let u = |i: usize, j: usize| rows[i][j];
+    let d: [X4; 3] = std::array::from_fn(|k| lanes(|l| 1.0 / u(k, k)[l]));
+    let (u01, u02, u12, u11) = (u(0, 1), u(0, 2), u(1, 2), u(1, 1));
+    let z = [0.0; 4];
+    let u_inv = [
+        [
+            d[0],
+            lanes(|l| -u01[l] * d[0][l] * d[1][l]),
+            lanes(|l| (u01[l] * u12[l] - u02[l] * u11[l]) * d[0][l] * d[1][l] * d[2][l]),
+        ],
+        [z, d[1], lanes(|l| -u12[l] * d[1][l] * d[2][l])],
+        [z, z, d[2]],
+    ];
+    let tail = |i: usize| -> [X4; 6] { std::array::from_fn(|j| rows[i][3 + j]) };
+    Eliminated {
+        u_inv,
+        pivot_tail: [tail(0), tail(1), tail(2)],
+        reduced: [tail(3), tail(4), tail(5)],
+    }
+}
+
+/// [`super::linalg::null_vector`] of `N×N` matrices in lanes (N < 10: the
+/// factorisation's small-matrix path): LU with partial pivoting, the pivots
+/// regularised, `U x = x0`, normalise, a full solve, normalise.
+#[inline(always)]
+fn null_vector<const N: usize>(a: &[[X4; N]; N]) -> [X4; N] {
+    // Scale for the regularisation: the 1-norm (column sums row by row).
+    let mut col = [[0.0; 4]; N];
+    for row in a {
+        for (c, x) in col.iter_mut().zip(row) {
+            for l in 0..4 {
+                c[l] += x[l].abs();
+            }
+        }
+    }
+    let scale = lanes(|l| {
+        col.iter()
+            .fold(0.0, |m: f64, c| f64::max(m, c[l]))
+            .max(f64::MIN_POSITIVE)
+    });
+    let mut lu = *a;
+    let mut perm: [X4; N] = std::array::from_fn(|i| [i as f64; 4]);
+    for k in 0..N {
+        let piv = pivot(&mut lu, k);
+        // The permutation follows the row swaps (the scalar `perm.swap(piv, k)`).
+        for i in k + 1..N {
+            let m: [bool; 4] = std::array::from_fn(|l| piv[l] == i as f64);
+            let (pk, pi) = (perm[k], perm[i]);
+            perm[k] = select(m, pi, pk);
+            perm[i] = select(m, pk, pi);
+        }
+        let d = lu[k][k];
+        let nz: [bool; 4] = std::array::from_fn(|l| d[l] != 0.0);
+        let inv = lanes(|l| 1.0 / d[l]);
+        let p = lu[k];
+        for row in &mut lu[k + 1..] {
+            let f = lanes(|l| row[k][l] * inv[l]);
+            // The scalar code skips rows with f = 0 and pivots d = 0; x − 0·p = x
+            // for finite p, so only the zero pivot needs a selection.
+            let f_eff = select(nz, f, [0.0; 4]);
+            row[k] = select(nz, f, row[k]);
+            for (x, pj) in row[k + 1..].iter_mut().zip(&p[k + 1..]) {
+                for l in 0..4 {
+                    x[l] -= f_eff[l] * pj[l];
+                }
+            }
+        }
+    }
+    // Regularised pivots and their reciprocals.
+    let tiny = lanes(|l| scale[l] * 1e-300_f64.max(f64::EPSILON * 1e-3));
+    let mut inv_diag = [[0.0; 4]; N];
+    for k in 0..N {
+        for l in 0..4 {
+            let u = lu[k][k][l];
+            if u.abs() < tiny[l] {
+                lu[k][k][l] = if u < 0.0 { -tiny[l] } else { tiny[l] };
+            }
+            inv_diag[k][l] = 1.0 / lu[k][k][l];
+        }
+    }
+    let back = |x: &mut [X4; N]| {
+        for i in (0..N).rev() {
+            let mut s = x[i];
+            for j in (i + 1..N).rev() {
+                for l in 0..4 {
+                    s[l] -= lu[i][j][l] * x[j][l];
+                }
+            }
+            x[i] = lanes(|l| s[l] * inv_diag[i][l]);
+        }
+    };
+    let mut x: [X4; N] = std::array::from_fn(|i| [1.0 + 0.3 * ((i * 7 % 11) as f64) / 11.0; 4]);
+    // Lanes whose normalisation failed keep their vector and stop (the scalar break).
+    let mut live = [true; 4];
+    for step in 0..2 {
+        let mut y = x;
+        if step == 0 {
+            back(&mut y);
+        } else {
+            // Pᵀ: row i of P A is row perm[i] of A.
+            let mut t = [[0.0; 4]; N];
+            for (i, ti) in t.iter_mut().enumerate() {
+                for l in 0..4 {
+                    ti[l] = y[perm[i][l] as usize][l];
+                }
+            }
+            for i in 0..N {
+                let mut s = t[i];
+                for j in 0..i {
+                    for l in 0..4 {
+                        s[l] -= lu[i][j][l] * t[j][l];
+                    }
+                }
+                t[i] = s;
+            }
+            back(&mut t);
+            y = t;
+        }
+        let n = lanes(|l| y.iter().map(|v| v[l] * v[l]).sum::<f64>().sqrt());
+        for l in 0..4 {
+            if !live[l] {
+                continue;
+            }
+            for (xi, yi) in x.iter_mut().zip(&y) {
+                xi[l] = yi[l];
+            }
+            if !(n[l].is_finite() && n[l] > 0.0) {
+                live[l] = false;
+                continue;
+            }
+            let inv = 1.0 / n[l];
+            for xi in x.iter_mut() {
+                xi[l] *= inv;
+            }
+        }
+    }
+    x
+}
+
+avx2_dispatch!(
+    /// The structured null vectors of four stacked `Σ(θ3)` (rows of the 6×9 blocks
+    /// `S`, lane l = root l); `None` in a lane whose block `Sa` or `Sc` is far from
+    /// full rank. Compiled for AVX2 where available.
+    pub fn structured_null_vectors<>(s: &[[X4; 9]; 6]) -> [Option<[f64; 12]>; 4] = structured_impl
+);
+
+#[inline(always)]
+fn structured_impl(s: &[[X4; 9]; 6]) -> [Option<[f64; 12]>; 4] {
+    let mut col = [[0.0; 4]; 9];
+    for row in s {
+        for (c, x) in col.iter_mut().zip(row) {
+            for l in 0..4 {
+                c[l] += x[l].abs();
+            }
+        }
+    }
+    let norm_s = lanes(|l| col.iter().fold(0.0, |m: f64, c| m.max(c[l])));
+    let ea = eliminate3(*s);
+    // Second block row: columns (Sc | Sa Sb) for unknowns (Y3 | Y1 Y2).
+    let mut rot = [[[0.0; 4]; 9]; 6];
+    for (r, row) in rot.iter_mut().zip(s) {
+        r[..3].copy_from_slice(&row[6..]);
+        r[3..].copy_from_slice(&row[..6]);
+    }
+    let ec = eliminate3(rot);
+    let inv_norm = |e: &Eliminated, l: usize| {
+        (0..3)
+            .map(|j| (0..=j).map(|i| e.u_inv[i][j][l].abs()).sum::<f64>())
+            .fold(
+                0.0,
+                |m: f64, c| if c.is_nan() { f64::INFINITY } else { m.max(c) },
+            )
+    };
+    let ok: [bool; 4] = std::array::from_fn(|l| {
+        norm_s[l] * inv_norm(&ea, l) <= BLOCK_COND_MAX
+            && norm_s[l] * inv_norm(&ec, l) <= BLOCK_COND_MAX
+    });
+    let [a0, a1, a2] = ea.reduced;
+    let [c0, c1, c2] = ec.reduced;
+    let k: [[X4; 6]; 6] = [a0, a1, a2, c0, c1, c2];
+    let z = null_vector(&k);
+    // −U⁻¹ (C z).
+    let solve = |e: &Eliminated, l: usize| -> [f64; 3] {
+        let t: [f64; 3] =
+            std::array::from_fn(|i| (0..6).map(|j| e.pivot_tail[i][j][l] * z[j][l]).sum());
+        std::array::from_fn(|i| -(i..3).map(|j| e.u_inv[i][j][l] * t[j]).sum::<f64>())
+    };
+    std::array::from_fn(|l| {
+        if !ok[l] {
+            return None;
+        }
+        let y0 = solve(&ea, l);
+        let y3 = solve(&ec, l);
+        let mut y = [0.0; 12];
+        y[..3].copy_from_slice(&y0);
+        for j in 0..6 {
+            y[3 + j] = z[j][l];
+        }
+        y[9..].copy_from_slice(&y3);
+        let n = y.iter().map(|v| v * v).sum::<f64>().sqrt();
+        (n.is_finite() && n > 0.0).then(|| {
+            let inv = 1.0 / n;
+            y.map(|v| v * inv)
+        })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::linalg::Square;
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Lane `l` of four matrices.
+    fn lane<const N: usize>(a: &[[X4; N]; N], l: usize) -> Square<N> {
+        std::array::from_fn(|i| std::array::from_fn(|j| a[i][j][l]))
+    }
+
+    /// The portable build of the four-root kernel against the dispatched (AVX2)
+    /// one, bit for bit, on random blocks with an exact null vector per lane.
+    #[test]
+    fn portable_and_dispatched_kernels_agree_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        for case in 0..200 {
+            let s: [[X4; 9]; 6] = std::array::from_fn(|_| {
+                std::array::from_fn(|_| std::array::from_fn(|_| rng.random_range(-1.0..1.0)))
+            });
+            let (a, b) = (structured_impl(&s), structured_null_vectors(&s));
+            for l in 0..4 {
+                let bits = |y: Option<[f64; 12]>| y.map(|v| v.map(f64::to_bits));
+                assert_eq!(bits(a[l]), bits(b[l]), "case {case} lane {l}");
+            }
+        }
+    }
+
+    /// Lanes against the scalar null vector, bit for bit, on random 6×6 matrices
+    /// made nearly singular (and one lane exactly singular, one with a zero column).
+    #[test]
+    fn null_vector_lanes_match_scalar_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for case in 0..200 {
+            let mut a = [[[0.0; 4]; 6]; 6];
+            for row in a.iter_mut() {
+                for x in row.iter_mut() {
+                    *x = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                }
+            }
+            // Lane 1: row 5 = row 0 + row 1 (singular); lane 2: column 0 zero.
+            for j in 0..6 {
+                a[5][j][1] = a[0][j][1] + a[1][j][1];
+                a[j][0][2] = 0.0;
+            }
+            let got = null_vector(&a);
+            for l in 0..4 {
+                let want = super::super::linalg::null_vector(&lane(&a, l));
+                for i in 0..6 {
+                    assert_eq!(
+                        got[i][l].to_bits(),
+                        want[i].to_bits(),
+                        "case {case} lane {l} entry {i}: {} vs {}",
+                        got[i][l],
+                        want[i]
+                    );
+                }
+            }
+        }
+    }
+}
