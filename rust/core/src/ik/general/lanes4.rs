@@ -108,29 +108,31 @@ fn eliminate3(mut rows: [[X4; 9]; 6]) -> Eliminated {
     }
 }
 
-/// [`super::linalg::null_vector`] of `N×N` matrices in lanes (N < 10: the
-/// factorisation's small-matrix path): LU with partial pivoting, the pivots
-/// regularised, `U x = x0`, normalise, a full solve, normalise.
+/// LU factors `P A = L U` of four `N×N` matrices with partial pivoting (lanes), as
+/// [`super::linalg::Lu`]'s factorisation for `N < 10` (rows with a zero multiplier
+/// are updated by `x − 0·p = x` instead of skipped: the same for finite `p`).
+#[derive(Debug, Clone, Copy)]
+pub struct Lu4<const N: usize> {
+    /// `L` (unit lower, below the diagonal) and `U` (on and above it).
+    lu: [[X4; N]; N],
+    /// Row `i` of `P A` is row `perm[i]` of `A` (as f64).
+    perm: [X4; N],
+    /// Sign of the permutation.
+    sign: X4,
+}
+
 #[inline(always)]
-fn null_vector<const N: usize>(a: &[[X4; N]; N]) -> [X4; N] {
-    // Scale for the regularisation: the 1-norm (column sums row by row).
-    let mut col = [[0.0; 4]; N];
-    for row in a {
-        for (c, x) in col.iter_mut().zip(row) {
-            for l in 0..4 {
-                c[l] += x[l].abs();
-            }
-        }
-    }
-    let scale = lanes(|l| {
-        col.iter()
-            .fold(0.0, |m: f64, c| f64::max(m, c[l]))
-            .max(f64::MIN_POSITIVE)
-    });
-    let mut lu = *a;
+fn factor<const N: usize>(a: [[X4; N]; N]) -> Lu4<N> {
+    let mut lu = a;
     let mut perm: [X4; N] = std::array::from_fn(|i| [i as f64; 4]);
+    let mut sign = [1.0; 4];
     for k in 0..N {
         let piv = pivot(&mut lu, k);
+        for l in 0..4 {
+            if piv[l] != k as f64 {
+                sign[l] = -sign[l];
+            }
+        }
         // The permutation follows the row swaps (the scalar `perm.swap(piv, k)`).
         for i in k + 1..N {
             let m: [bool; 4] = std::array::from_fn(|l| piv[l] == i as f64);
@@ -155,6 +157,59 @@ fn null_vector<const N: usize>(a: &[[X4; N]; N]) -> [X4; N] {
             }
         }
     }
+    Lu4 { lu, perm, sign }
+}
+
+impl<const N: usize> Lu4<N> {
+    /// `1 / U[k][k]` per lane.
+    #[inline(always)]
+    fn inv_diag(&self) -> [X4; N] {
+        std::array::from_fn(|k| lanes(|l| 1.0 / self.lu[k][k][l]))
+    }
+
+    /// Solves `A x = b` in place for lane `l` ([`super::linalg::Lu::solve`]'s
+    /// operations in their order).
+    pub fn solve_lane(&self, l: usize, b: &mut [f64; N]) {
+        let lu = |i: usize, j: usize| self.lu[i][j][l];
+        let mut x: [f64; N] = std::array::from_fn(|i| b[self.perm[i][l] as usize]);
+        for i in 0..N {
+            let mut s = x[i];
+            for j in 0..i {
+                s -= lu(i, j) * x[j];
+            }
+            x[i] = s;
+        }
+        for i in (0..N).rev() {
+            let mut s = x[i];
+            for j in (i + 1..N).rev() {
+                s -= lu(i, j) * x[j];
+            }
+            x[i] = s * (1.0 / lu(i, i));
+        }
+        *b = x;
+    }
+}
+
+/// [`super::linalg::null_vector`] of `N×N` matrices in lanes (N < 10: the
+/// factorisation's small-matrix path): LU with partial pivoting, the pivots
+/// regularised, `U x = x0`, normalise, a full solve, normalise.
+#[inline(always)]
+fn null_vector<const N: usize>(a: &[[X4; N]; N]) -> [X4; N] {
+    // Scale for the regularisation: the 1-norm (column sums row by row).
+    let mut col = [[0.0; 4]; N];
+    for row in a {
+        for (c, x) in col.iter_mut().zip(row) {
+            for l in 0..4 {
+                c[l] += x[l].abs();
+            }
+        }
+    }
+    let scale = lanes(|l| {
+        col.iter()
+            .fold(0.0, |m: f64, c| f64::max(m, c[l]))
+            .max(f64::MIN_POSITIVE)
+    });
+    let Lu4 { mut lu, perm, .. } = factor(*a);
     // Regularised pivots and their reciprocals.
     let tiny = lanes(|l| scale[l] * 1e-300_f64.max(f64::EPSILON * 1e-3));
     let mut inv_diag = [[0.0; 4]; N];
@@ -224,6 +279,97 @@ fn null_vector<const N: usize>(a: &[[X4; N]; N]) -> [X4; N] {
         }
     }
     x
+}
+
+/// Determinant, conditioning flag and LU factors of four 6×6 matrices (lanes).
+#[derive(Debug, Clone, Copy)]
+pub struct Eval4 {
+    /// `det A` per lane.
+    pub det: X4,
+    /// `1 / √(κ₁ κ∞) < TWIN_SIGMA` per lane (the bound of
+    /// [`super::linalg::cond2_bound`]).
+    pub weak: [bool; 4],
+    /// The factors, for a Newton step ([`Lu4::solve_lane`]).
+    pub lu: Lu4<6>,
+}
+
+avx2_dispatch!(
+    /// The general polish's evaluation of four normalised Jacobians `J̃` (lanes):
+    /// `det J̃` and whether `σ_min/σ_max` may be below `twin_sigma`, by
+    /// [`super::linalg::Lu`], `Lu::inverse` and `cond2_bound`'s operations in their
+    /// order (so bit-identical per lane). Compiled for AVX2 where available.
+    pub fn evaluate4<>(a: &[[X4; 6]; 6], twin_sigma: f64) -> Eval4 = evaluate4_impl
+);
+
+#[inline(always)]
+fn evaluate4_impl(a: &[[X4; 6]; 6], twin_sigma: f64) -> Eval4 {
+    const N: usize = 6;
+    let lu = factor(*a);
+    let det = lanes(|l| (0..N).fold(lu.sign[l], |d, k| d * lu.lu[k][k][l]));
+    let inv_diag = lu.inv_diag();
+    // A⁻¹: the permuted identity through the substitutions (rows of N, lanes).
+    let mut y: [[X4; N]; N] = std::array::from_fn(|i| {
+        std::array::from_fn(|j| lanes(|l| f64::from(lu.perm[i][l] == j as f64)))
+    });
+    for i in 0..N {
+        let mut acc = y[i];
+        for j in 0..i {
+            let f = lu.lu[i][j];
+            for (x, b) in acc.iter_mut().zip(&y[j]) {
+                for l in 0..4 {
+                    x[l] -= f[l] * b[l];
+                }
+            }
+        }
+        y[i] = acc;
+    }
+    for i in (0..N).rev() {
+        let mut acc = y[i];
+        for j in (i + 1..N).rev() {
+            let f = lu.lu[i][j];
+            for (x, b) in acc.iter_mut().zip(&y[j]) {
+                for l in 0..4 {
+                    x[l] -= f[l] * b[l];
+                }
+            }
+        }
+        for x in acc.iter_mut() {
+            for l in 0..4 {
+                x[l] *= inv_diag[i][l];
+            }
+        }
+        y[i] = acc;
+    }
+    // cond2_bound per lane: ‖·‖₁ (column sums row by row) and ‖·‖∞ (row sums).
+    let norm1 = |m: &[[X4; N]; N], l: usize| {
+        let mut col = [0.0; N];
+        for r in m {
+            for (c, x) in col.iter_mut().zip(r) {
+                *c += x[l].abs();
+            }
+        }
+        col.iter().fold(0.0, |m: f64, &c| f64::max(m, c))
+    };
+    let weak = std::array::from_fn(|l| {
+        let mut row_max: f64 = 0.0;
+        for r in &y {
+            let s: f64 = r.iter().map(|x| x[l].abs()).sum();
+            if !s.is_finite() {
+                // Also a NaN entry (which `max` would skip): κ = ∞.
+                return 0.0 < twin_sigma;
+            }
+            row_max = row_max.max(s);
+        }
+        let col_max = norm1(&y, l);
+        let norm_inf = a
+            .iter()
+            .map(|r| r.iter().map(|x| x[l].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        let c = (norm1(a, l) * norm_inf * col_max * row_max).sqrt();
+        let c = if c.is_finite() { c } else { f64::INFINITY };
+        1.0 / c < twin_sigma
+    });
+    Eval4 { det, weak, lu }
 }
 
 avx2_dispatch!(
@@ -304,6 +450,56 @@ mod tests {
     /// Lane `l` of four matrices.
     fn lane<const N: usize>(a: &[[X4; N]; N], l: usize) -> Square<N> {
         std::array::from_fn(|i| std::array::from_fn(|j| a[i][j][l]))
+    }
+
+    /// The polish's evaluation in lanes against the scalar one (determinant, the
+    /// cond2 bound's flag, a solve), bit for bit: random 6×6 matrices scaled so that
+    /// some are weak, one lane exactly singular, one with a zero column.
+    #[test]
+    fn evaluations_in_lanes_match_scalar_bit_for_bit() {
+        use super::super::linalg::{cond2_bound, Lu};
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let mut weak = 0;
+        for case in 0..300 {
+            let mut a = [[[0.0; 4]; 6]; 6];
+            for row in a.iter_mut() {
+                for x in row.iter_mut() {
+                    *x = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                }
+            }
+            // Lane 0: one column shrunk by up to 1e-6 (weak for small factors).
+            let shrink = 10f64.powf(-6.0 * rng.random_range(0.0..1.0));
+            for row in a.iter_mut() {
+                row[3][0] *= shrink;
+            }
+            for j in 0..6 {
+                a[5][j][1] = a[0][j][1] - 2.0 * a[2][j][1];
+                a[j][0][2] = 0.0;
+            }
+            let ev = evaluate4(&a, 1e-3);
+            for l in 0..4 {
+                let m = lane(&a, l);
+                let lu = Lu::new(m);
+                assert_eq!(
+                    ev.det[l].to_bits(),
+                    lu.determinant().to_bits(),
+                    "case {case} lane {l}"
+                );
+                let w = 1.0 / cond2_bound(&m, &lu) < 1e-3;
+                assert_eq!(ev.weak[l], w, "case {case} lane {l}");
+                weak += usize::from(w);
+                let b: [f64; 6] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                let (mut x1, mut x2) = (b, b);
+                lu.solve(&mut x1);
+                ev.lu.solve_lane(l, &mut x2);
+                assert_eq!(
+                    x1.map(f64::to_bits),
+                    x2.map(f64::to_bits),
+                    "case {case} lane {l}"
+                );
+            }
+        }
+        assert!(weak > 600 && weak < 1200, "{weak} weak of 1200");
     }
 
     /// The portable build of the four-root kernel against the dispatched (AVX2)

@@ -334,22 +334,30 @@ impl Eval {
 
     /// From the residual and the (unnormalised) Jacobian at the point.
     fn from_jacobian(robot: &Robot, res: f64, j: nalgebra::Matrix6<f64>) -> Self {
-        Self::with_lu(robot, res, j).0
-    }
-
-    /// [`Eval::from_jacobian`] that also returns the LU factors of `J̃` (position
-    /// rows ÷ L), for a Newton step.
-    fn with_lu(robot: &Robot, res: f64, j: nalgebra::Matrix6<f64>) -> (Self, Lu<6>) {
-        let inv_l = 1.0 / robot.scale();
-        let a: Square<6> = std::array::from_fn(|i| {
-            let f = if i < 3 { inv_l } else { 1.0 };
-            std::array::from_fn(|k| j[(i, k)] * f)
-        });
+        let a = Self::normalised(robot, &j);
         let lu = Lu::new(a);
         let det = lu.determinant();
         // σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞).
         let weak = 1.0 / cond2_bound(&a, &lu) < TWIN_SIGMA;
-        (Self { res, det, weak }, lu)
+        Self { res, det, weak }
+    }
+
+    /// `J̃`: the Jacobian with its position rows ÷ L, row-major.
+    fn normalised(robot: &Robot, j: &nalgebra::Matrix6<f64>) -> Square<6> {
+        let inv_l = 1.0 / robot.scale();
+        std::array::from_fn(|i| {
+            let f = if i < 3 { inv_l } else { 1.0 };
+            std::array::from_fn(|k| j[(i, k)] * f)
+        })
+    }
+
+    /// [`Eval::from_jacobian`]'s determinant and flag (bit-identical) of four points
+    /// at once, with the LU factors of their `J̃` for a Newton step.
+    fn four(robot: &Robot, at: &[(Frame, nalgebra::Matrix6<f64>); 4]) -> lanes4::Eval4 {
+        let js = at.each_ref().map(|(_, j)| Self::normalised(robot, j));
+        let a =
+            std::array::from_fn(|i| std::array::from_fn(|k| std::array::from_fn(|g| js[g][i][k])));
+        lanes4::evaluate4(&a, TWIN_SIGMA)
     }
 }
 
@@ -357,20 +365,20 @@ impl Eval {
 /// their evaluation already made before the full Newton with line search.
 const ONE_STEP_BELOW: f64 = 1e-8;
 
-/// One Newton step `J̃ Δq = ẽ` from `q` (pose error `e` there, `lu` the factors of
-/// `J̃`), checked by FK: the new point and its residual when that is at most
+/// One Newton step `J̃ Δq = ẽ` from `q` (pose error `e` there, `solve` by the
+/// factors of `J̃`), checked by FK: the new point and its residual when that is at most
 /// [`POLISH_ABOVE`]·L (as good as a candidate that needs no polish), else `None`.
 fn one_newton_step(
     robot: &Robot,
     target: &Frame,
     q: &Joints,
     e: &nalgebra::Vector6<f64>,
-    lu: &Lu<6>,
+    solve: impl Fn(&mut [f64; 6]),
 ) -> Option<(Joints, f64)> {
     let l = robot.scale();
     let inv_l = 1.0 / l;
     let mut dq: [f64; 6] = std::array::from_fn(|i| if i < 3 { e[i] * inv_l } else { e[i] });
-    lu.solve(&mut dq);
+    solve(&mut dq);
     if !dq.iter().all(|x| x.abs() < 1e-3) {
         // Also NaN; a far step is the full Newton's (it caps and searches).
         return None;
@@ -602,45 +610,67 @@ impl<'r> Prepared<'r> {
         // one point between the two roots, where Newton stalls.
         let mut stalled = [[0.0; 6]; MAX_STALLED];
         let mut n_stalled = 0;
-        for q0 in &cands.q[..cands.n] {
-            let mut q = *q0;
+        for group in cands.q[..cands.n].chunks(4) {
             // One FK pass per point: Newton starts from it and hands back the
             // Jacobian at its result, from which det J̃ and the conditioning follow.
-            let (at, jac) = fk::forward_with_jacobian(robot, &q);
-            let err = pose_error(target, &at);
-            let res = polish::error_residual(&err, l);
-            if polish && res > POLISH_ABOVE * l && res < ONE_STEP_BELOW * l {
-                // Near a well-conditioned root one Newton step converges (the error
-                // squares); its flags are those of the start, 1e-8·L away at most.
-                let (ev, lu) = Eval::with_lu(robot, res, jac);
-                if !ev.weak {
-                    if let Some((next, r)) = one_newton_step(robot, target, &q, &err, &lu) {
-                        acc.insert(next.map(wrap), &Eval { res: r, ..ev });
+            // The start points' evaluations (used unless Newton moves the point far)
+            // run four at a time in lanes (missing lanes repeat the last point).
+            let mut starts = [(Frame::IDENTITY, nalgebra::Matrix6::zeros()); 4];
+            for g in 0..4 {
+                starts[g] = match group.get(g) {
+                    Some(q) => fk::forward_with_jacobian(robot, q),
+                    None => starts[group.len() - 1],
+                };
+            }
+            let ev4 = Eval::four(robot, &starts);
+            for (g, q0) in group.iter().enumerate() {
+                let mut q = *q0;
+                let (at, jac) = starts[g];
+                let err = pose_error(target, &at);
+                let res = polish::error_residual(&err, l);
+                let start_eval = Eval {
+                    res,
+                    det: ev4.det[g],
+                    weak: ev4.weak[g],
+                };
+                if polish && res > POLISH_ABOVE * l && res < ONE_STEP_BELOW * l && !start_eval.weak
+                {
+                    // Near a well-conditioned root one Newton step converges (the error
+                    // squares); its flags are those of the start, 1e-8·L away at most.
+                    let solve = |b: &mut [f64; 6]| ev4.lu.solve_lane(g, b);
+                    if let Some((next, r)) = one_newton_step(robot, target, &q, &err, solve) {
+                        acc.insert(
+                            next.map(wrap),
+                            &Eval {
+                                res: r,
+                                ..start_eval
+                            },
+                        );
                         continue;
                     }
                 }
-            }
-            let e = if polish && res > POLISH_ABOVE * l {
-                let (mut r, at, mut jac) =
-                    newton::newton_ls_state(robot, target, &mut q, (at, jac), 6, tol);
-                if r > ACCEPT * l && r < 1e-4 * l {
-                    // Near-singular roots converge slowly.
-                    (r, _, jac) =
-                        newton::newton_ls_state(robot, target, &mut q, (at, jac), 30, tol);
-                }
-                if r > ACCEPT * l {
-                    if r < 1e-4 * l && n_stalled < MAX_STALLED {
-                        stalled[n_stalled] = q;
-                        n_stalled += 1;
+                let e = if polish && res > POLISH_ABOVE * l {
+                    let (mut r, at, mut jac) =
+                        newton::newton_ls_state(robot, target, &mut q, (at, jac), 6, tol);
+                    if r > ACCEPT * l && r < 1e-4 * l {
+                        // Near-singular roots converge slowly.
+                        (r, _, jac) =
+                            newton::newton_ls_state(robot, target, &mut q, (at, jac), 30, tol);
                     }
-                    continue;
+                    if r > ACCEPT * l {
+                        if r < 1e-4 * l && n_stalled < MAX_STALLED {
+                            stalled[n_stalled] = q;
+                            n_stalled += 1;
+                        }
+                        continue;
+                    }
+                    Eval::from_jacobian(robot, r, jac)
+                } else {
+                    start_eval
+                };
+                if e.res <= ACCEPT * l {
+                    acc.insert(q.map(wrap), &e);
                 }
-                Eval::from_jacobian(robot, r, jac)
-            } else {
-                Eval::from_jacobian(robot, res, jac)
-            };
-            if e.res <= ACCEPT * l {
-                acc.insert(q.map(wrap), &e);
             }
         }
         if polish && self.twins {
