@@ -23,11 +23,15 @@
 //!    and whenever the first fails. Near-real eigenvalues
 //!    (`μ = 2|Im x| / (|x|² + 1) < 1e-3`) are candidates.
 //! 3. **Back-substitution** ([`Prepared::candidates`]): per candidate θ3, the null
-//!    vector of `Σ(θ3)` (stacked 12×12) gives θ4, θ5 (homogeneous, exact at π; the
-//!    rank-one pair of a two-dimensional null space at double roots), least squares
-//!    on the 14 equations gives θ1, θ2, and θ6 follows from the pose ([`recover`]).
-//! 4. **Polish and finalize** ([`Prepared::polish`]): Newton with line search
-//!    ([`newton`]) where the residual is above 1e-13·L (as the closed forms), accept
+//!    vector of `Σ(θ3)` (stacked 12×12; computed from its block structure as a 6×6
+//!    null vector, four roots at a time in AVX2 lanes, [`lanes4`]) gives θ4, θ5
+//!    (homogeneous, exact at π; the rank-one pair of a two-dimensional null space at
+//!    double roots), least squares on the 14 equations gives θ1, θ2, and θ6 follows
+//!    from the pose ([`recover`]).
+//! 4. **Polish and finalize** ([`Prepared::polish`]): where the residual is above
+//!    1e-13·L (as the closed forms), one plain Newton step for a candidate within
+//!    1e-8·L of a well-conditioned root, else Newton with line search ([`newton`]);
+//!    the start points are evaluated (det J̃, conditioning) four at a time; accept
 //!    residual ≤ 1e-10·L, wrap to (−π, π], de-duplicate at 1e-6 rad, search for the
 //!    lost twin of near-singular roots, merge near-singular "blobs". The twin search
 //!    ([`twin_seeds`]) starts from weakly conditioned solutions and from candidates

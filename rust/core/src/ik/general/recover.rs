@@ -217,7 +217,7 @@ pub const BLOCK_COND_MAX: f64 = 1e4;
 /// vector in place of the 12×12 one. `None` (use the full null vector) when `Sa` or
 /// `Sc` is far from full rank (`‖S‖₁ ‖U⁻¹‖₁` above [`BLOCK_COND_MAX`]).
 ///
-/// One root; [`null_vectors4`] does four at once (this is its lane 0, the same
+/// One root; `null_vectors4` does four at once (this is its lane 0, the same
 /// operations).
 pub fn structured_null_vector(s: &[[f64; 9]; 6]) -> Option<[f64; 12]> {
     let s4 = s.map(|row| row.map(|v| [v; 4]));
