@@ -6,7 +6,8 @@
 //! `0` (setup only), `1` (assembly), `2` (+ eigenproblem), `3` (+ back-substitution),
 //! `4` (+ polish: the whole solve), `mc` (Manocha–Canny, whole solve), `time`
 //! (native wall time per pose: best of 7 per pose, then mean, median, p90 and worst
-//! per stage, and the five slowest poses of the whole solve)
+//! per stage, and the five slowest poses of the whole solve; then the Manocha–Canny
+//! solve and its stages, best of 20 and 200)
 //! or `dump` (every solution, for comparing two builds, and the worst FK residual),
 //! `mcres` (the raw back-substitution residuals ÷ L of the Manocha–Canny pose). `mc`
 //! repeats its solve `SIXR_MC_REPS` times (default 1; e.g. 20000 for `perf record`).
@@ -176,6 +177,19 @@ fn main() {
                 best = best.min(t0.elapsed().as_secs_f64());
             }
             println!("Manocha-Canny solve: {:.1} µs", best * 1e6);
+            // Its stages 1..=k (best of 200 each).
+            let stages: Vec<String> = (1..=4)
+                .map(|stage| {
+                    let mut best = f64::INFINITY;
+                    for _ in 0..200 {
+                        let t0 = Instant::now();
+                        black_box(run(&p, black_box(&t), stage));
+                        best = best.min(t0.elapsed().as_secs_f64());
+                    }
+                    format!("1..={stage} {:.1} µs", best * 1e6)
+                })
+                .collect();
+            println!("Manocha-Canny stages: {}", stages.join(", "));
         }
         return;
     }
