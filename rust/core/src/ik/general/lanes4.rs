@@ -1,16 +1,17 @@
-//! Four roots at a time: the structured null vector of back-substitution
-//! ([`super::recover::structured_null_vector`]) with lane `l` of every array holding
-//! root `l`.
+//! Four at a time, lane `l` of every array holding item `l`: the structured null
+//! vectors of back-substitution ([`super::recover::structured_null_vector`], four
+//! roots) and the polish's evaluation of four candidates ([`evaluate4`]: det J̃, the
+//! conditioning flag, the LU for a Newton step).
 //!
-//! Per root the two 3-column eliminations and the 6×6 inverse iteration are short
-//! chains of dependent operations (pivot search, division, square root): one root
-//! leaves most of the core idle, four in lanes fill its vectors. Every lane performs
-//! the operations of the scalar algorithm in their order; its branches (pivot
-//! choice, row swap, a zero pivot, a failed normalisation) become per-lane
-//! selections. So the results are bit-identical to one root at a time: the 6×6 null
-//! vector is tested bit for bit against [`super::linalg::null_vector`], and the
-//! general solver's solutions on 60 arms × 200 poses did not change by a bit when
-//! the per-root version was replaced.
+//! Per item these are short chains of dependent operations (pivot search, division,
+//! square root): one item leaves most of the core idle, four in lanes fill its
+//! vectors. Every lane performs the operations of the scalar algorithm in their
+//! order; its branches (pivot choice, row swap, a zero pivot, a failed
+//! normalisation) become per-lane selections. So the results are bit-identical to one
+//! at a time: the lane kernels are tested bit for bit against
+//! [`super::linalg::null_vector`], `Lu::determinant`, `cond2_bound` and `Lu::solve`,
+//! and the general solver's solutions on 60 arms × 200 poses did not change by a bit
+//! when the per-item code was replaced.
 
 use super::linalg::avx2_dispatch;
 use super::recover::BLOCK_COND_MAX;
