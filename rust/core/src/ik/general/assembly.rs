@@ -419,15 +419,10 @@ impl Reduced {
         m
     }
 
-    /// Least-squares `X12 = Q⁺ b` with `b = P(θ3) (m4 ⊗ m5)`; returns `(θ1, θ2)`.
-    pub fn theta12(&self, th3: f64, th4: f64, th5: f64) -> (f64, f64) {
-        let [(t1, _), (t2, _)] = self.theta12_cs(Cs::of(th3), Cs::of(th4), Cs::of(th5));
-        (t1, t2)
-    }
-
-    /// [`Reduced::theta12`] from the (cos, sin) pairs of θ3, θ4, θ5; returns θ1, θ2
-    /// with their pairs (the normalised entries of `X12`, no trigonometric call).
-    pub(crate) fn theta12_cs(&self, cs3: Cs, cs4: Cs, cs5: Cs) -> [(f64, Cs); 2] {
+    /// Least-squares `X12 = Q⁺ b` with `b = P(θ3) (m4 ⊗ m5)`, from the (cos, sin)
+    /// pairs of θ3, θ4, θ5; returns θ1, θ2 with their pairs (the normalised entries of
+    /// `X12`, no trigonometric call).
+    pub(crate) fn theta12(&self, cs3: Cs, cs4: Cs, cs5: Cs) -> [(f64, Cs); 2] {
         let (s3, c3) = (cs3.s, cs3.c);
         let m4 = [1.0, cs4.c, cs4.s];
         let m5 = [1.0, cs5.c, cs5.s];

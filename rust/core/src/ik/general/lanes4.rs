@@ -1,6 +1,6 @@
 //! Four at a time, lane `l` of every array holding item `l`: the structured null
-//! vectors of back-substitution ([`super::recover::structured_null_vector`], four
-//! roots) and the polish's evaluation of four candidates ([`evaluate4`]: det J̃, the
+//! vectors of back-substitution (`recover::null_vectors4`, four roots) and the
+//! polish's evaluation of four candidates ([`evaluate4`]: det J̃, the
 //! conditioning flag, the LU for a Newton step).
 //!
 //! Per item these are short chains of dependent operations (pivot search, division,
@@ -30,6 +30,29 @@ fn select(m: [bool; 4], a: X4, b: X4) -> X4 {
     std::array::from_fn(|l| if m[l] { a[l] } else { b[l] })
 }
 
+/// Swaps `a` and `b` in the lanes where `m` holds.
+#[inline(always)]
+fn swap_where(m: [bool; 4], a: &mut X4, b: &mut X4) {
+    let (x, y) = (*a, *b);
+    *a = select(m, y, x);
+    *b = select(m, x, y);
+}
+
+/// 1-norm per lane: column sums accumulated row by row, then their maximum (the
+/// operations of [`super::linalg::norm1`]).
+#[inline(always)]
+fn norm1<const C: usize, const R: usize>(m: &[[X4; C]; R]) -> X4 {
+    let mut col = [[0.0; 4]; C];
+    for row in m {
+        for (c, x) in col.iter_mut().zip(row) {
+            for l in 0..4 {
+                c[l] += x[l].abs();
+            }
+        }
+    }
+    lanes(|l| col.iter().fold(0.0, |m: f64, c| f64::max(m, c[l])))
+}
+
 /// Partial pivoting on column `k` of `rows[k..]`: per lane, the first row with the
 /// largest |entry| (the scalar `if |a[i][k]| > |a[piv][k]|` scan), swapped into row
 /// `k`. Returns the chosen row index per lane (as f64).
@@ -50,10 +73,9 @@ fn pivot<const C: usize, const R: usize>(rows: &mut [[X4; C]; R], k: usize) -> X
     for i in k + 1..R {
         let m: [bool; 4] = std::array::from_fn(|l| piv[l] == i as f64);
         if m.iter().any(|&b| b) {
-            for j in 0..C {
-                let (a, b) = (rows[k][j], rows[i][j]);
-                rows[k][j] = select(m, b, a);
-                rows[i][j] = select(m, a, b);
+            let (top, rest) = rows.split_at_mut(i);
+            for (a, b) in top[k].iter_mut().zip(rest[0].iter_mut()) {
+                swap_where(m, a, b);
             }
         }
     }
@@ -137,9 +159,8 @@ fn factor<const N: usize>(a: [[X4; N]; N]) -> Lu4<N> {
         // The permutation follows the row swaps (the scalar `perm.swap(piv, k)`).
         for i in k + 1..N {
             let m: [bool; 4] = std::array::from_fn(|l| piv[l] == i as f64);
-            let (pk, pi) = (perm[k], perm[i]);
-            perm[k] = select(m, pi, pk);
-            perm[i] = select(m, pk, pi);
+            let (top, rest) = perm.split_at_mut(i);
+            swap_where(m, &mut top[k], &mut rest[0]);
         }
         let d = lu[k][k];
         let nz: [bool; 4] = std::array::from_fn(|l| d[l] != 0.0);
@@ -166,6 +187,58 @@ impl<const N: usize> Lu4<N> {
     #[inline(always)]
     fn inv_diag(&self) -> [X4; N] {
         std::array::from_fn(|k| lanes(|l| 1.0 / self.lu[k][k][l]))
+    }
+
+    /// Pivots smaller than `tiny` (per lane, in absolute value) become ±`tiny`
+    /// ([`super::linalg::Lu::regularise`]).
+    #[inline(always)]
+    fn regularise(&mut self, tiny: X4) {
+        for k in 0..N {
+            for l in 0..4 {
+                let u = self.lu[k][k][l];
+                if u.abs() < tiny[l] {
+                    self.lu[k][k][l] = if u < 0.0 { -tiny[l] } else { tiny[l] };
+                }
+            }
+        }
+    }
+
+    /// `U x = b` in place, every lane (`inv_diag` from [`Lu4::inv_diag`]; the
+    /// operations of `Lu::back_substitute`).
+    #[inline(always)]
+    fn back_substitute(&self, x: &mut [X4; N], inv_diag: &[X4; N]) {
+        for i in (0..N).rev() {
+            let mut s = x[i];
+            for j in (i + 1..N).rev() {
+                for l in 0..4 {
+                    s[l] -= self.lu[i][j][l] * x[j][l];
+                }
+            }
+            x[i] = lanes(|l| s[l] * inv_diag[i][l]);
+        }
+    }
+
+    /// `A x = b` in place, every lane (the operations of `Lu::solve`).
+    #[inline(always)]
+    fn solve(&self, x: &mut [X4; N], inv_diag: &[X4; N]) {
+        // Pᵀ: row i of P A is row perm[i] of A.
+        let mut t = [[0.0; 4]; N];
+        for (i, ti) in t.iter_mut().enumerate() {
+            for l in 0..4 {
+                ti[l] = x[self.perm[i][l] as usize][l];
+            }
+        }
+        for i in 0..N {
+            let mut s = t[i];
+            for j in 0..i {
+                for l in 0..4 {
+                    s[l] -= self.lu[i][j][l] * t[j][l];
+                }
+            }
+            t[i] = s;
+        }
+        self.back_substitute(&mut t, inv_diag);
+        *x = t;
     }
 
     /// Solves `A x = b` in place for lane `l` ([`super::linalg::Lu::solve`]'s
@@ -196,70 +269,20 @@ impl<const N: usize> Lu4<N> {
 /// regularised, `U x = x0`, normalise, a full solve, normalise.
 #[inline(always)]
 fn null_vector<const N: usize>(a: &[[X4; N]; N]) -> [X4; N] {
-    // Scale for the regularisation: the 1-norm (column sums row by row).
-    let mut col = [[0.0; 4]; N];
-    for row in a {
-        for (c, x) in col.iter_mut().zip(row) {
-            for l in 0..4 {
-                c[l] += x[l].abs();
-            }
-        }
-    }
-    let scale = lanes(|l| {
-        col.iter()
-            .fold(0.0, |m: f64, c| f64::max(m, c[l]))
-            .max(f64::MIN_POSITIVE)
-    });
-    let Lu4 { mut lu, perm, .. } = factor(*a);
-    // Regularised pivots and their reciprocals.
-    let tiny = lanes(|l| scale[l] * 1e-300_f64.max(f64::EPSILON * 1e-3));
-    let mut inv_diag = [[0.0; 4]; N];
-    for k in 0..N {
-        for l in 0..4 {
-            let u = lu[k][k][l];
-            if u.abs() < tiny[l] {
-                lu[k][k][l] = if u < 0.0 { -tiny[l] } else { tiny[l] };
-            }
-            inv_diag[k][l] = 1.0 / lu[k][k][l];
-        }
-    }
-    let back = |x: &mut [X4; N]| {
-        for i in (0..N).rev() {
-            let mut s = x[i];
-            for j in (i + 1..N).rev() {
-                for l in 0..4 {
-                    s[l] -= lu[i][j][l] * x[j][l];
-                }
-            }
-            x[i] = lanes(|l| s[l] * inv_diag[i][l]);
-        }
-    };
+    let n1 = norm1(a);
+    let scale = lanes(|l| n1[l].max(f64::MIN_POSITIVE));
+    let mut lu = factor(*a);
+    lu.regularise(lanes(|l| scale[l] * 1e-300_f64.max(f64::EPSILON * 1e-3)));
+    let inv_diag = lu.inv_diag();
     let mut x: [X4; N] = std::array::from_fn(|i| [1.0 + 0.3 * ((i * 7 % 11) as f64) / 11.0; 4]);
     // Lanes whose normalisation failed keep their vector and stop (the scalar break).
     let mut live = [true; 4];
     for step in 0..2 {
         let mut y = x;
         if step == 0 {
-            back(&mut y);
+            lu.back_substitute(&mut y, &inv_diag);
         } else {
-            // Pᵀ: row i of P A is row perm[i] of A.
-            let mut t = [[0.0; 4]; N];
-            for (i, ti) in t.iter_mut().enumerate() {
-                for l in 0..4 {
-                    ti[l] = y[perm[i][l] as usize][l];
-                }
-            }
-            for i in 0..N {
-                let mut s = t[i];
-                for j in 0..i {
-                    for l in 0..4 {
-                        s[l] -= lu[i][j][l] * t[j][l];
-                    }
-                }
-                t[i] = s;
-            }
-            back(&mut t);
-            y = t;
+            lu.solve(&mut y, &inv_diag);
         }
         let n = lanes(|l| y.iter().map(|v| v[l] * v[l]).sum::<f64>().sqrt());
         for l in 0..4 {
@@ -341,16 +364,8 @@ fn evaluate4_impl(a: &[[X4; 6]; 6], twin_sigma: f64) -> Eval4 {
         }
         y[i] = acc;
     }
-    // cond2_bound per lane: ‖·‖₁ (column sums row by row) and ‖·‖∞ (row sums).
-    let norm1 = |m: &[[X4; N]; N], l: usize| {
-        let mut col = [0.0; N];
-        for r in m {
-            for (c, x) in col.iter_mut().zip(r) {
-                *c += x[l].abs();
-            }
-        }
-        col.iter().fold(0.0, |m: f64, &c| f64::max(m, c))
-    };
+    // cond2_bound per lane: ‖·‖₁ and ‖·‖∞ (row sums) of A⁻¹ and A.
+    let (n1_inv, n1_a) = (norm1(&y), norm1(a));
     let weak = std::array::from_fn(|l| {
         let mut row_max: f64 = 0.0;
         for r in &y {
@@ -361,12 +376,12 @@ fn evaluate4_impl(a: &[[X4; 6]; 6], twin_sigma: f64) -> Eval4 {
             }
             row_max = row_max.max(s);
         }
-        let col_max = norm1(&y, l);
+        let col_max = n1_inv[l];
         let norm_inf = a
             .iter()
             .map(|r| r.iter().map(|x| x[l].abs()).sum::<f64>())
             .fold(0.0, f64::max);
-        let c = (norm1(a, l) * norm_inf * col_max * row_max).sqrt();
+        let c = (n1_a[l] * norm_inf * col_max * row_max).sqrt();
         let c = if c.is_finite() { c } else { f64::INFINITY };
         1.0 / c < twin_sigma
     });
@@ -382,15 +397,7 @@ avx2_dispatch!(
 
 #[inline(always)]
 fn structured_impl(s: &[[X4; 9]; 6]) -> [Option<[f64; 12]>; 4] {
-    let mut col = [[0.0; 4]; 9];
-    for row in s {
-        for (c, x) in col.iter_mut().zip(row) {
-            for l in 0..4 {
-                c[l] += x[l].abs();
-            }
-        }
-    }
-    let norm_s = lanes(|l| col.iter().fold(0.0, |m: f64, c| m.max(c[l])));
+    let norm_s = norm1(s);
     let ea = eliminate3(*s);
     // Second block row: columns (Sc | Sa Sb) for unknowns (Y3 | Y1 Y2).
     let mut rot = [[[0.0; 4]; 9]; 6];

@@ -375,20 +375,22 @@ fn null_vector_impl<const N: usize>(a: &Square<N>) -> [f64; N] {
     // only (the start `Pᵀ L x0` of a full solve, as EISPACK's `invit`: the same
     // amplification of the null direction without the forward substitution).
     let mut x: [f64; N] = std::array::from_fn(|i| 1.0 + 0.3 * ((i * 7 % 11) as f64) / 11.0);
-    for step in 0..2 {
-        if step == 0 {
-            lu.back_substitute(&mut x);
-        } else {
-            lu.solve(&mut x);
-        }
+    // Unit length after each step; a step whose result cannot be normalised ends it.
+    let normalise = |x: &mut [f64; N]| {
         let n = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if !(n.is_finite() && n > 0.0) {
-            break;
+        let ok = n.is_finite() && n > 0.0;
+        if ok {
+            let inv = 1.0 / n;
+            for v in x.iter_mut() {
+                *v *= inv;
+            }
         }
-        let inv = 1.0 / n;
-        for v in x.iter_mut() {
-            *v *= inv;
-        }
+        ok
+    };
+    lu.back_substitute(&mut x);
+    if normalise(&mut x) {
+        lu.solve(&mut x);
+        normalise(&mut x);
     }
     x
 }

@@ -555,10 +555,17 @@ impl<'r> Prepared<'r> {
         let mut th = [[0.0; 6]; 3];
         // Null vectors four roots at a time (AVX2 lanes), the rest per root.
         for group in roots.theta3[..roots.n].chunks(4) {
-            let cs: [Cs; 4] = std::array::from_fn(|l| Cs::of(group[l.min(group.len() - 1)]));
+            let mut cs = [Cs { c: 1.0, s: 0.0 }; 4];
+            for l in 0..4 {
+                // A short group repeats its last root.
+                cs[l] = match group.get(l) {
+                    Some(&t3) => Cs::of(t3),
+                    None => cs[group.len() - 1],
+                };
+            }
             let ys = recover::null_vectors4(red, &cs);
             for (l, &t3) in group.iter().enumerate() {
-                let n = recover::angles_with(red, t3, cs[l], ys[l], &self.g.arm, tp, &mut th);
+                let n = recover::angles(red, t3, cs[l], ys[l], &self.g.arm, tp, &mut th);
                 for t in &th[..n] {
                     let q: Joints = std::array::from_fn(|i| t[i] - self.g.arm.offset[i]);
                     if q.iter().all(|v| v.is_finite()) {

@@ -35,14 +35,9 @@ pub fn eval_pencil(pen: &[Square<12>; 3], x: f64) -> Square<12> {
     m
 }
 
-/// θ4, θ5 from the null vector `y[3p+q] ∝ x4^p x5^q` (a rank-one 4×3 array).
-pub fn theta45(y: &[f64; 12]) -> (f64, f64) {
-    let [(t4, _), (t5, _)] = theta45_cs(y);
-    (t4, t5)
-}
-
-/// [`theta45`] with the angles' (cos, sin) pairs.
-fn theta45_cs(y: &[f64; 12]) -> [(f64, Cs); 2] {
+/// θ4, θ5 and their (cos, sin) pairs from the null vector `y[3p+q] ∝ x4^p x5^q` (a
+/// rank-one 4×3 array).
+pub(crate) fn theta45(y: &[f64; 12]) -> [(f64, Cs); 2] {
     let mut best = (0usize, -1.0);
     for p in 0..4 {
         let n: f64 = (0..3).map(|q| y[3 * p + q] * y[3 * p + q]).sum();
@@ -66,14 +61,10 @@ pub fn link(arm: &Arm, i: usize, theta: f64) -> Frame {
 /// θ6 from θ1..θ5: `M56 = (A1⋯A5)⁻¹ T' = RotX(α5) TransX(a5) RotZ(θ6) TransZ(d6)`.
 /// Only rotations matter: the first column of `RotX(−α5) R5ᵀ⋯R1ᵀ R'` (with
 /// `Ri = RotX(α_{i−1}) RotZ(θi)`) is `(cos θ6, sin θ6, 0)`, so one vector is rotated
-/// back through the chain instead of forming the five link frames.
-pub fn theta6(arm: &Arm, tp: &Frame, th: &[f64; 6]) -> f64 {
-    theta6_cs(arm, tp, &std::array::from_fn(|i| Cs::of(th[i])))
-}
-
-/// [`theta6`] from the (cos, sin) pairs of θ1..θ5.
+/// back through the chain instead of forming the five link frames. Takes the
+/// (cos, sin) pairs of θ1..θ5.
 #[inline(never)]
-fn theta6_cs(arm: &Arm, tp: &Frame, cs: &[Cs; 5]) -> f64 {
+pub(crate) fn theta6(arm: &Arm, tp: &Frame, cs: &[Cs; 5]) -> f64 {
     let c0 = tp.rot.column(0);
     let mut v = [c0[0], c0[1], c0[2]];
     // v ← RotX(−α) v and v ← RotZ(−θ) v.
@@ -173,61 +164,44 @@ fn rank_one_pair(ya: &[f64; 12], yb: &[f64; 12]) -> ([f64; 12], Option<[f64; 12]
     (p0, if disc > 0.0 { Some(p1) } else { None })
 }
 
-/// The stacked 12×12 matrix `Σ(θ3)` of the eliminated equations (`Σ0 + cos θ3 Σc +
-/// sin θ3 Σs` in rows 0–5, columns 0..9, and again in rows 6–11, columns 3..12):
-/// `cos²(θ3/2)·M(tan(θ3/2))` of any shifted pencil, finite also at θ3 = π.
-pub fn sigma_stack(red: &Reduced, th3: f64) -> Square<12> {
-    sigma_stack_cs(red, Cs::of(th3))
-}
-
-/// [`sigma_stack`] from the (cos, sin) pair of θ3.
-fn sigma_stack_cs(red: &Reduced, Cs { c: c3, s: s3 }: Cs) -> Square<12> {
-    let mut m = [[0.0; 12]; 12];
-    let [s0, sc, ss] = &red.sigma;
-    for i in 0..6 {
-        for j in 0..9 {
-            let v = s0[(i, j)] + c3 * sc[(i, j)] + s3 * ss[(i, j)];
-            m[i][j] = v;
-            m[i + 6][j + 3] = v;
-        }
-    }
-    m
-}
-
-/// Rows of the 6×9 block `S(θ3) = Σ0 + cos θ3 Σc + sin θ3 Σs` (the block that
-/// [`sigma_stack`] places twice).
+/// Rows of the 6×9 block `S(θ3) = Σ0 + cos θ3 Σc + sin θ3 Σs` (given θ3's (cos, sin)
+/// pair).
 fn sigma_rows(red: &Reduced, Cs { c: c3, s: s3 }: Cs) -> [[f64; 9]; 6] {
     let [s0, sc, ss] = &red.sigma;
     std::array::from_fn(|i| std::array::from_fn(|j| s0[(i, j)] + c3 * sc[(i, j)] + s3 * ss[(i, j)]))
 }
 
-/// `‖S‖₁ ‖U⁻¹‖₁` above which [`structured_null_vector`] declines: solving for the
-/// eliminated block amplifies the rounding error of the reduced null vector by
-/// about this. Measured over 11,549 roots of 60 random arms: 99.6% below 1e3, 0.03%
-/// above 1e4; Manocha–Canny ≤ 190.
-pub const BLOCK_COND_MAX: f64 = 1e4;
-
-/// The null vector of the stacked `Σ(θ3)` from its block structure. With `S =
-/// [Sa Sb Sc]` (6×3 blocks) and `y = (Y0, Y1, Y2, Y3)`, the two block rows read
-/// `Sa Y0 + [Sb Sc] Z = 0` and `Sc Y3 + [Sa Sb] Z = 0` with `Z = (Y1, Y2)`.
-/// Eliminating `Y0` from the first six equations and `Y3` from the second (Gaussian
-/// elimination with partial pivoting on three columns) leaves three equations each
-/// on `Z` alone: `Z` is the null vector of their 6×6 stack, and `Y0 = −Ua⁻¹ Ca Z`,
-/// `Y3 = −Uc⁻¹ Cc Z` from the pivot rows — two 3-column eliminations and a 6×6 null
-/// vector in place of the 12×12 one. `None` (use the full null vector) when `Sa` or
-/// `Sc` is far from full rank (`‖S‖₁ ‖U⁻¹‖₁` above [`BLOCK_COND_MAX`]).
-///
-/// One root; `null_vectors4` does four at once (this is its lane 0, the same
-/// operations).
-pub fn structured_null_vector(s: &[[f64; 9]; 6]) -> Option<[f64; 12]> {
-    let s4 = s.map(|row| row.map(|v| [v; 4]));
-    lanes4::structured_null_vectors(&s4)[0]
+/// The stacked 12×12 matrix `Σ(θ3)` of the eliminated equations ([`sigma_rows`] in
+/// rows 0–5, columns 0..9, and again in rows 6–11, columns 3..12):
+/// `cos²(θ3/2)·M(tan(θ3/2))` of any shifted pencil, finite also at θ3 = π.
+fn sigma_stack(red: &Reduced, cs3: Cs) -> Square<12> {
+    let rows = sigma_rows(red, cs3);
+    let mut m = [[0.0; 12]; 12];
+    for (i, row) in rows.iter().enumerate() {
+        m[i][..9].copy_from_slice(row);
+        m[i + 6][3..].copy_from_slice(row);
+    }
+    m
 }
 
-/// [`structured_null_vector`] of up to four roots θ3 (given by their (cos, sin)
-/// pairs; missing lanes repeat the last root), in AVX2 lanes.
-pub(crate) fn null_vectors4(red: &Reduced, cs3: &[Cs]) -> [Option<[f64; 12]>; 4] {
-    let cs: [Cs; 4] = std::array::from_fn(|l| cs3[l.min(cs3.len() - 1)]);
+/// `‖S‖₁ ‖U⁻¹‖₁` above which the structured null vector (`null_vectors4`)
+/// declines: solving for the eliminated block amplifies the rounding error of the
+/// reduced null vector by about this. Measured over 11,549 roots of 60 random arms:
+/// 99.6% below 1e3, 0.03% above 1e4; Manocha–Canny ≤ 190.
+pub const BLOCK_COND_MAX: f64 = 1e4;
+
+/// The null vectors of the stacked `Σ(θ3)` of four roots θ3 (given by their (cos,
+/// sin) pairs; pad a short group by repeating a root), from its block structure, in
+/// AVX2 lanes ([`lanes4`]). With `S = [Sa Sb Sc]` (6×3 blocks) and `y = (Y0, Y1, Y2,
+/// Y3)`, the two block rows read `Sa Y0 + [Sb Sc] Z = 0` and `Sc Y3 + [Sa Sb] Z = 0`
+/// with `Z = (Y1, Y2)`. Eliminating `Y0` from the first six equations and `Y3` from
+/// the second (Gaussian elimination with partial pivoting on three columns) leaves
+/// three equations each on `Z` alone: `Z` is the null vector of their 6×6 stack, and
+/// `Y0 = −Ua⁻¹ Ca Z`, `Y3 = −Uc⁻¹ Cc Z` from the pivot rows — two 3-column
+/// eliminations and a 6×6 null vector in place of the 12×12 one. `None` (use the full
+/// null vector) when `Sa` or `Sc` is far from full rank (`‖S‖₁ ‖U⁻¹‖₁` above
+/// [`BLOCK_COND_MAX`]).
+pub(crate) fn null_vectors4(red: &Reduced, cs: &[Cs; 4]) -> [Option<[f64; 12]>; 4] {
     let (c3, s3): ([f64; 4], [f64; 4]) = (cs.map(|t| t.c), cs.map(|t| t.s));
     let [s0, sc, ss] = &red.sigma;
     // The rows of `sigma_rows`, lane by lane (the same operations); loops, not
@@ -247,16 +221,10 @@ pub(crate) fn null_vectors4(red: &Reduced, cs3: &[Cs]) -> [Option<[f64; 12]>; 4]
 /// The DH angles θ (not joint values) for a real root θ3: one set, plus the two
 /// rank-one combinations of the two-dimensional near-null space of `Σ(θ3)` when the
 /// null vector is not rank one (double or near-double root; one when the two
-/// coincide). Returns the number written to `out`.
-pub fn angles(red: &Reduced, th3: f64, arm: &Arm, tp: &Frame, out: &mut [[f64; 6]; 3]) -> usize {
-    let cs3 = Cs::of(th3);
-    let y = structured_null_vector(&sigma_rows(red, cs3));
-    angles_with(red, th3, cs3, y, arm, tp, out)
-}
-
-/// [`angles`] from θ3's pair and its structured null vector (`None`: the 12×12
-/// inverse iteration).
-pub(crate) fn angles_with(
+/// coincide). Returns the number written to `out`. Takes θ3's (cos, sin) pair and
+/// its structured null vector from [`null_vectors4`] (`None`: the 12×12 inverse
+/// iteration).
+pub(crate) fn angles(
     red: &Reduced,
     th3: f64,
     cs3: Cs,
@@ -265,12 +233,15 @@ pub(crate) fn angles_with(
     tp: &Frame,
     out: &mut [[f64; 6]; 3],
 ) -> usize {
-    let y = y.unwrap_or_else(|| null_vector(&sigma_stack_cs(red, cs3)));
+    // The 12×12 stack only where the structured null vector declined or the null
+    // space is two-dimensional, made once.
+    let mut stack = None;
+    let y = y.unwrap_or_else(|| null_vector(stack.get_or_insert_with(|| sigma_stack(red, cs3))));
     let mut ys = [y; 3];
     let n = if rank_one_defect(&y) < 1e-5 {
         1
     } else {
-        let m = sigma_stack_cs(red, cs3);
+        let m = stack.unwrap_or_else(|| sigma_stack(red, cs3));
         let mm = nalgebra::SMatrix::<f64, 12, 12>::from_fn(|i, j| m[i][j]);
         let svd = mm.svd(false, true);
         let Some(vt) = svd.v_t else {
@@ -293,9 +264,9 @@ pub(crate) fn angles_with(
         }
     };
     for k in 0..n {
-        let [(th4, cs4), (th5, cs5)] = theta45_cs(&ys[k]);
-        let [(th1, cs1), (th2, cs2)] = red.theta12_cs(cs3, cs4, cs5);
-        let th6 = theta6_cs(arm, tp, &[cs1, cs2, cs3, cs4, cs5]);
+        let [(th4, cs4), (th5, cs5)] = theta45(&ys[k]);
+        let [(th1, cs1), (th2, cs2)] = red.theta12(cs3, cs4, cs5);
+        let th6 = theta6(arm, tp, &[cs1, cs2, cs3, cs4, cs5]);
         out[k] = [th1, th2, th3, th4, th5, th6];
     }
     n
@@ -306,6 +277,11 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    /// The structured null vector of one 6×9 block `S` (all four lanes the same).
+    fn structured_null_vector(s: &[[f64; 9]; 6]) -> Option<[f64; 12]> {
+        lanes4::structured_null_vectors(&s.map(|row| row.map(|v| [v; 4])))[0]
+    }
 
     /// A random 6×9 `S` whose stacked `Σ` has the exact null vector `y[3p+q] = x4^p
     /// x5^q` (each random row projected off `y[0..9]`; `y[3..12] = x4 y[0..9]`), and
@@ -403,7 +379,7 @@ mod tests {
             for (i, &t) in th.iter().enumerate() {
                 tp = tp * link(&arm, i, t);
             }
-            let got = theta6(&arm, &tp, &th);
+            let got = theta6(&arm, &tp, &std::array::from_fn(|i| Cs::of(th[i])));
             let d = (got - th[5]).rem_euclid(2.0 * std::f64::consts::PI);
             let d = d.min(2.0 * std::f64::consts::PI - d);
             assert!(d < 1e-13, "pose {k}: θ6 {got} vs {}", th[5]);
