@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from ._traj_common import Sample
+from .traj import Sample
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

@@ -24,18 +24,18 @@ from math import factorial
 import numpy as np
 import numpy.typing as npt
 
-from .._traj_common import (
-    Sample,
-    _as_float64,
+from .._validate import FloatArray
+from ..traj._inputs import (
+    as_float64,
     fraction,
-    joint_vector,
+    move_ends,
     optional_vector,
     point_list,
     positive_duration,
     sample_times,
     time_list,
 )
-from .._validate import FloatArray
+from ..traj._trajectory import Sample
 
 __all__ = [
     "RefTrajectory",
@@ -79,11 +79,6 @@ class RefTrajectory:
         )
 
 
-def _move(q0: npt.ArrayLike, qf: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
-    a = joint_vector(q0, "q0")
-    return a, joint_vector(qf, "qf", a.shape[0])
-
-
 # ------------------------------------------------------------------ polynomials
 def _poly_through(conditions: list[tuple[float, int, FloatArray]], n: int) -> FloatArray:
     """Coefficients ``(d + 1, n)`` of the polynomial of degree d = len(conditions) − 1
@@ -117,7 +112,7 @@ def cubic(
     vf: npt.ArrayLike | None = None,
 ) -> RefTrajectory:
     """Reference of :func:`sixr.traj.cubic`: solves the 4×4 boundary system."""
-    a, b = _move(q0, qf)
+    a, b = move_ends(q0, qf)
     n = a.shape[0]
     T = positive_duration(duration)
     c = _poly_through(
@@ -143,7 +138,7 @@ def quintic(
     af: npt.ArrayLike | None = None,
 ) -> RefTrajectory:
     """Reference of :func:`sixr.traj.quintic`: solves the 6×6 boundary system."""
-    a, b = _move(q0, qf)
+    a, b = move_ends(q0, qf)
     n = a.shape[0]
     T = positive_duration(duration)
     c = _poly_through(
@@ -161,7 +156,7 @@ def quintic(
 
 
 # -------------------------------------------------------------------- via cubic
-def _segment_index(t: FloatArray, knots: FloatArray) -> FloatArray:
+def _segment_index(t: FloatArray, knots: FloatArray) -> npt.NDArray[np.intp]:
     """Index of the piece ``[knots[i], knots[i+1])`` containing each t (the last piece
     for t == knots[-1])."""
     return np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
@@ -267,7 +262,7 @@ def via_cubic(
         same_sign = slopes[:-1] * slopes[1:] > 0
         v = np.vstack([v0a, np.where(same_sign, 0.5 * (slopes[:-1] + slopes[1:]), 0.0), vfa])
         return RefTrajectory(t[-1], n, _hermite(p, v, t), "via_cubic[heuristic]")
-    v = _as_float64(velocities, "velocities")
+    v = as_float64(velocities, "velocities")
     if n == 1 and v.ndim == 1:
         v = v.reshape(-1, 1)
     if v.shape != (k, n):
@@ -325,7 +320,7 @@ def lspb(
     q0: npt.ArrayLike, qf: npt.ArrayLike, duration: float, *, blend: float = 1 / 3
 ) -> RefTrajectory:
     """Reference of :func:`sixr.traj.lspb`."""
-    a, b = _move(q0, qf)
+    a, b = move_ends(q0, qf)
     T = positive_duration(duration)
     fraction(blend, "blend", 0.0, 0.5, closed_high=True)
     tr = via_lspb(np.vstack([a, b]), [0.0, T], blend=blend)
@@ -423,7 +418,7 @@ def bspline(
         )
     if any(x is not None for x in (v0, vf, a0, af)):
         raise ValueError("v0: end conditions apply only with interpolate=True")
-    tt = _as_float64(times, "times")
+    tt = as_float64(times, "times")
     if tt.ndim == 0:
         tt = np.linspace(0.0, positive_duration(float(tt), "times"), k - deg + 1)
     b = time_list(tt, "times", k - deg + 1)
@@ -435,7 +430,7 @@ def bspline_move(
 ) -> RefTrajectory:
     """Reference of :func:`sixr.traj.bspline_move`: the control points from the
     velocity polygon ``[0, V, V, V, 0]`` integrated over the knot spans."""
-    a, b = _move(q0, qf)
+    a, b = move_ends(q0, qf)
     T = positive_duration(duration)
     bl = fraction(blend, "blend", 0.0, 0.5, closed_high=False)
     tr = bl * T
@@ -464,7 +459,7 @@ def hybrid(
     ``ṡ = σV (t/t_s)²`` on ``[0, t_s]``, ``ṡ = V − (1 − σ) V (1 − (t − t_s)/h)²`` on
     ``[t_s, t_r]``, ``ṡ = V`` after; positions are the integrals.
     """
-    a, b = _move(q0, qf)
+    a, b = move_ends(q0, qf)
     T = positive_duration(duration)
     sig = fraction(switch, "switch", 0.0, 1.0, closed_high=False)
     bl = fraction(blend, "blend", 0.0, 0.5, closed_high=True)

@@ -1,54 +1,26 @@
-"""Input policy and result types shared by :mod:`sixr.traj` and its numpy reference.
+"""Input policy of the trajectory constructors, shared by :mod:`sixr.traj` and its
+numpy reference :mod:`sixr.reference.traj`.
 
 Both implementations accept the same inputs and raise the same ``ValueError`` for bad
 ones, naming the argument; the checks live here so that the contracts cannot drift.
+Each function returns the checked value (float64 arrays, C-contiguous) or raises.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 import numpy.typing as npt
 
-from ._validate import FloatArray
+from .._validate import FloatArray
 
 
-def _as_float64(x: npt.ArrayLike, name: str) -> FloatArray:
+def as_float64(x: npt.ArrayLike, name: str) -> FloatArray:
     """Real numbers as a C-contiguous float64 array of the same rank (scalars stay 0-D,
     unlike ``np.ascontiguousarray``)."""
     arr = np.asarray(x)
     if arr.dtype.kind not in "iuf":
         raise ValueError(f"{name}: expected real numbers, got an array of dtype {arr.dtype}")
     return np.require(arr, dtype=np.float64, requirements="C")
-
-
-class Sample(NamedTuple):
-    """Samples of a trajectory.
-
-    Attributes
-    ----------
-    t : ndarray, shape (M,) or ()
-        The requested times (seconds), as given (not clamped).
-    q : ndarray, shape (M, n) or (n,)
-        Joint positions (the unit of the trajectory's points, radians in sixr).
-    qd : ndarray, shape (M, n) or (n,)
-        Joint velocities (unit/s).
-    qdd : ndarray, shape (M, n) or (n,)
-        Joint accelerations (unit/s²).
-    qddd : ndarray, shape (M, n) or (n,)
-        Joint jerks (unit/s³): the third derivative of the polynomial piece that
-        contains ``t``. Where the acceleration jumps (LSPB blends, cubic via points
-        with given or heuristic velocities, B-splines of degree ≤ 2) the jerk is a
-        Dirac impulse that this value does not show; :meth:`Trajectory.check` reports
-        it as unbounded.
-    """
-
-    t: FloatArray
-    q: FloatArray
-    qd: FloatArray
-    qdd: FloatArray
-    qddd: FloatArray
 
 
 def _finite(arr: FloatArray, name: str) -> FloatArray:
@@ -63,7 +35,7 @@ def _finite(arr: FloatArray, name: str) -> FloatArray:
 
 def joint_vector(x: npt.ArrayLike, name: str, n: int | None = None) -> FloatArray:
     """One value per joint: a scalar (one joint) or shape ``(n,)``, finite."""
-    arr = _as_float64(x, name)
+    arr = as_float64(x, name)
     if arr.ndim == 0:
         arr = arr.reshape(1)
     if arr.ndim != 1:
@@ -77,11 +49,17 @@ def joint_vector(x: npt.ArrayLike, name: str, n: int | None = None) -> FloatArra
     return _finite(arr, name)
 
 
+def move_ends(q0: npt.ArrayLike, qf: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Start and goal of a point-to-point move: two joint vectors of one length n."""
+    a = joint_vector(q0, "q0")
+    return a, joint_vector(qf, "qf", a.shape[0])
+
+
 def optional_vector(x: npt.ArrayLike | None, name: str, n: int) -> FloatArray:
     """Per-joint values that default to zeros; a scalar applies to every joint."""
     if x is None:
         return np.zeros(n)
-    arr = _as_float64(x, name)
+    arr = as_float64(x, name)
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     return joint_vector(arr, name, n)
@@ -102,7 +80,7 @@ def positive_duration(T: object, name: str = "duration") -> float:
 
 def point_list(x: npt.ArrayLike, name: str = "points", min_k: int = 2) -> FloatArray:
     """Points as ``(K, n)`` with K ≥ ``min_k``; a 1-D array is K points of one joint."""
-    arr = _as_float64(x, name)
+    arr = as_float64(x, name)
     if arr.ndim == 1:
         arr = arr.reshape(-1, 1)
     if arr.ndim != 2 or arr.shape[1] == 0:
@@ -114,7 +92,7 @@ def point_list(x: npt.ArrayLike, name: str = "points", min_k: int = 2) -> FloatA
 
 def time_list(x: npt.ArrayLike, name: str = "times", k: int | None = None) -> FloatArray:
     """Point times ``(K,)``: finite, starting at 0, strictly increasing."""
-    arr = _as_float64(x, name)
+    arr = as_float64(x, name)
     if arr.ndim != 1:
         raise ValueError(f"{name}: expected shape (K,), got {arr.shape}")
     if k is not None and arr.shape[0] != k:
@@ -136,7 +114,7 @@ def time_list(x: npt.ArrayLike, name: str = "times", k: int | None = None) -> Fl
 
 def sample_times(t: npt.ArrayLike) -> tuple[FloatArray, bool]:
     """Times to sample: a scalar (single flag set) or shape ``(M,)``, finite."""
-    arr = _as_float64(t, "t")
+    arr = as_float64(t, "t")
     single = arr.ndim == 0
     if single:
         arr = arr.reshape(1)
