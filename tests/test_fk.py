@@ -8,8 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import sixr
-from conftest import random_robot
 from sixr import reference
+from sixr.testing import random_general_arm
 
 # The paper's printed matrix (Guo et al., §II.E) for q = (0, 0, 30, 30, 30, 0) degrees.
 PAPER_T = np.array(
@@ -51,7 +51,7 @@ def test_builtin_home_pose_matches_published_value(name: str, position: list[flo
 def test_rust_equals_reference_on_random_robots(convention: str, scale: float) -> None:
     rng = np.random.default_rng(7)
     for _ in range(20):
-        robot = random_robot(rng, convention, scale)
+        robot = random_general_arm(rng, scale, convention=convention, offsets=True, base_tool=True)
         q = rng.uniform(-np.pi, np.pi, (200, 6))
         q[:40] = rng.choice([0.0, np.pi / 2, -np.pi / 2, np.pi], (40, 6))
         T = robot.fk(q)
@@ -68,7 +68,9 @@ def test_rust_equals_reference_on_random_robots(convention: str, scale: float) -
     convention=st.sampled_from(["modified", "standard"]),
 )
 def test_property_rust_equals_reference(q: list[float], seed: int, convention: str) -> None:
-    robot = random_robot(np.random.default_rng(seed), convention)
+    robot = random_general_arm(
+        np.random.default_rng(seed), convention=convention, offsets=True, base_tool=True
+    )
     np.testing.assert_allclose(
         robot.fk(q), reference.fk(robot, q), rtol=0, atol=1e-12 * robot.scale
     )
@@ -83,7 +85,7 @@ def test_batch_equals_single(builtin: sixr.Robot, rng: np.random.Generator) -> N
 
 def test_jacobian_equals_finite_differences_of_fk(rng: np.random.Generator) -> None:
     for convention in ("modified", "standard"):
-        robot = random_robot(rng, convention)
+        robot = random_general_arm(rng, convention=convention, offsets=True, base_tool=True)
         q = rng.uniform(-np.pi, np.pi, 6)
         J = robot.jacobian(q)
         h = 1e-6
@@ -120,7 +122,7 @@ def test_base_and_tool_compose_as_documented(rng: np.random.Generator) -> None:
 
 
 def test_standard_table_equals_its_modified_rewrite(rng: np.random.Generator) -> None:
-    std = random_robot(rng, "standard", base_tool=False)
+    std = random_general_arm(rng, convention="standard", offsets=True)
     # Standard link i = modified link i+1 shifted: α'_i = α_{i-1}, a'_i = a_{i-1}.
     tail = np.eye(4)
     ca, sa = np.cos(std.alpha[5]), np.sin(std.alpha[5])

@@ -2,56 +2,43 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 import pytest
 
 import sixr
-from conftest import N_POSES, angle_diff, random_rigid, sample_joints
+from conftest import N_POSES
 from sixr import Status, reference
+from sixr.testing import (
+    angle_diff,
+    assert_ik_complete,
+    assert_ik_sound,
+    random_joints,
+    random_spherical_arm,
+    singular_distance,
+)
 
 SPHERICAL = ("seed", "puma560", "irb2400")
-
-
-def conditioning(robot: sixr.Robot, q: np.ndarray) -> np.ndarray:
-    """σ_min/σ_max of the Jacobian with position rows divided by L (0 = singular)."""
-    J = robot.jacobian(q).copy()
-    J[:, :3] /= robot.scale
-    s = np.linalg.svd(J, compute_uv=False)
-    return s[:, -1] / s[:, 0]
-
-
-def recall_distance(sol: sixr.IKSolutions, q: np.ndarray) -> np.ndarray:
-    """Per pose: distance (max over joints, mod 2π) from q to its nearest valid solution."""
-    d = angle_diff(sol.q, q[:, None, :]).max(-1)
-    return np.where(sol.valid, d, np.inf).min(-1)
 
 
 def check_round_trip(robot: sixr.Robot, q: np.ndarray, cond_min: float = 1e-6) -> None:
     T = robot.fk(q)
     sol = robot.ik(T)
-    L = robot.scale
-    # Soundness: every valid slot FKs back to its pose (re-measured independently).
-    idx = np.nonzero(sol.valid)
-    res = reference.residual(robot, T[idx[0]], sol.q[idx])
-    assert res.max() <= 1e-10 * L, res.max() / L
-    np.testing.assert_allclose(sol.residual[idx], res, rtol=0, atol=1e-12 * L)
-    assert (sol.q[idx] > -np.pi).all() and (sol.q[idx] <= np.pi).all()
-    assert np.isnan(sol.q[~sol.valid]).all() and np.isnan(sol.residual[~sol.valid]).all()
-    np.testing.assert_array_equal(sol.count, sol.valid.sum(-1))
+    # Soundness: every valid slot FKs back to its pose (re-measured by the numpy FK,
+    # ≤ 1e-10·L, and equal to the reported residual within 1e-12·L), joints wrapped
+    # to (−π, π], empty slots NaN, count == valid.sum(-1).
+    assert_ik_sound(robot, T, sol)
     # Completeness away from singular sets: the generating vector is always found.
-    regular = conditioning(robot, q) > cond_min
+    regular = singular_distance(robot, q) > cond_min
     assert regular.mean() > 0.8
-    dist = recall_distance(sol, q)
-    bad = np.flatnonzero(regular & (dist > 1e-7))
-    assert bad.size == 0, (
-        f"{robot.name}: {bad.size} poses lost their generating q, e.g. {q[bad[:3]]}"
-    )
+    assert_ik_complete(sol, q, tol=1e-7, where=regular)
 
 
 @pytest.mark.parametrize("name", SPHERICAL)
 def test_round_trip_builtin(name: str) -> None:
     robot = sixr.Robot.builtin(name)
-    q = sample_joints(np.random.default_rng(hash(name) % 2**32), robot, N_POSES)
+    q = random_joints(np.random.default_rng(hash(name) % 2**32), robot, N_POSES)
     check_round_trip(robot, q)
 
 
@@ -59,7 +46,7 @@ def test_round_trip_builtin(name: str) -> None:
 def test_rust_equals_reference_slot_by_slot(name: str) -> None:
     robot = sixr.Robot.builtin(name)
     rng = np.random.default_rng(11)
-    q = sample_joints(rng, robot, 3000)
+    q = random_joints(rng, robot, 3000)
     T = robot.fk(q)
     a, b = robot.ik(T), reference.ik(robot, T)
     np.testing.assert_array_equal(a.valid, b.valid)
@@ -71,7 +58,7 @@ def test_rust_equals_reference_slot_by_slot(name: str) -> None:
     # implementations may round across it, but only at poses on a singular set.
     differ = a.status != b.status
     assert set(a.status[differ]) | set(b.status[differ]) <= {Status.OK, Status.SINGULAR}
-    assert (conditioning(robot, q[differ]) < 1e-6).all()
+    assert (singular_distance(robot, q[differ]) < 1e-6).all()
     both = a.valid & b.valid & regular
     # Same branch in the same slot: equal up to the conditioning of the solution.
     assert np.percentile(angle_diff(a.q[both], b.q[both]).max(-1), 99) < 1e-9
@@ -80,50 +67,16 @@ def test_rust_equals_reference_slot_by_slot(name: str) -> None:
     assert reference.residual(robot, T[idx[0]], b.q[idx]).max() <= 1e-10 * robot.scale
 
 
-def random_spherical_robot(rng: np.random.Generator, case: int, convention: str) -> sixr.Robot:
-    alpha = rng.uniform(-3, 3, 6)
-    a = rng.uniform(-1, 1, 6)
-    d = rng.uniform(-1, 1, 6)
-    if convention == "modified":
-        a[4] = a[5] = 0.0
-        d[4] = 0.0
-        if case == 0:
-            alpha[2] = 0.0
-        elif case == 1:
-            a[1] = 0.0
-        elif case == 2:
-            alpha[1] = 0.0
-    else:
-        # Standard table: modified α_i, a_i are standard α_{i-1}, a_{i-1}.
-        a[3] = a[4] = 0.0
-        d[4] = 0.0
-        if case == 0:
-            alpha[1] = 0.0
-        elif case == 1:
-            a[0] = 0.0
-        elif case == 2:
-            alpha[0] = 0.0
-    return sixr.Robot.from_dh(
-        alpha,
-        a * 500,
-        d * 500,
-        rng.uniform(-1, 1, 6),
-        convention=convention,
-        base=random_rigid(rng, 300),
-        tool=random_rigid(rng, 100),
-    )
-
-
 @pytest.mark.parametrize("convention", ["modified", "standard"])
 @pytest.mark.parametrize("case", [0, 1, 2, 3])
-def test_random_spherical_arms(case: int, convention: str) -> None:
+def test_random_spherical_arms(case: int, convention: Literal["modified", "standard"]) -> None:
     rng = np.random.default_rng(100 + case)
     expected = ["parallel23", "shoulder-intersecting", "shoulder-parallel", "quartic"][case]
     for _ in range(4):
-        robot = random_spherical_robot(rng, case, convention)
+        robot = random_spherical_arm(rng, case, convention)
         assert robot.solver == "spherical"
         assert reference.arm_case(robot) == robot._core.spherical_case == expected
-        q = sample_joints(rng, robot, max(200, N_POSES // 40))
+        q = random_joints(rng, robot, max(200, N_POSES // 40))
         check_round_trip(robot, q)
         T = robot.fk(q[:300])
         a, b = robot.ik(T), reference.ik(robot, T)
@@ -180,7 +133,7 @@ def test_wrist_singularity(eps: float) -> None:
         # Near but off the singular set both wrist flips are distinct solutions, and
         # the generating vector is found to the accuracy its conditioning allows.
         assert sol.count == 8
-        cond = conditioning(robot, q[None])[0]
+        cond = singular_distance(robot, q)
         assert np.nanmin(angle_diff(sol.q, q).max(-1)) < max(1e-9, 1e-14 / cond)
 
 
@@ -195,7 +148,7 @@ def test_elbow_singularity_stretched(eps: float) -> None:
         reference.residual(robot, np.broadcast_to(T, (sol.count, 4, 4)), sol.q[sol.valid])
         <= 1e-10 * robot.scale
     ).all()
-    cond = conditioning(robot, q[None])[0]
+    cond = singular_distance(robot, q)
     if eps <= 1e-7:
         assert sol.singular[sol.valid].any()
     # At θ3 = eps the wrist centre is eps·d4 from axis 2 and axes 2 and 4 are nearly
@@ -239,7 +192,7 @@ def test_shoulder_singularity_wrist_on_axis_one() -> None:
 
 def test_unreachable_poses_give_no_solution_and_approximate_mode(rng: np.random.Generator) -> None:
     robot = sixr.Robot.seed()
-    T = robot.fk(sample_joints(rng, robot, 50))
+    T = robot.fk(random_joints(rng, robot, 50))
     far = T.copy()
     direction = T[:, :3, 3] / np.linalg.norm(T[:, :3, 3], axis=-1, keepdims=True)
     far[:, :3, 3] = 2.0 * robot.scale * direction  # twice the total link length away
@@ -297,7 +250,7 @@ def test_forcing_a_solver_that_does_not_apply_raises() -> None:
 
 def test_for_pose_compacts_valid_solutions(rng: np.random.Generator) -> None:
     robot = sixr.Robot.seed()
-    T = robot.fk(sample_joints(rng, robot, 3))
+    T = robot.fk(random_joints(rng, robot, 3))
     sol = robot.ik(T)
     assert sol.for_pose(1).shape == (sol.count[1], 6)
     single = robot.ik(T[0])

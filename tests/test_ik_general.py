@@ -14,17 +14,21 @@ import numpy.typing as npt
 import pytest
 
 import sixr
-from sixr._bench import _random_general_arm, manocha_canny_case
+from sixr.testing import (
+    angle_diff,
+    assert_ik_complete,
+    assert_ik_sound,
+    manocha_canny_case,
+    random_general_arm,
+    recall_distance,
+)
 
 N = int(os.environ.get("SIXR_IK_GENERAL_N", "20"))
 
 
-def _wrapdiff(a: npt.NDArray[np.float64], b: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    return np.abs((a - b + np.pi) % (2 * np.pi) - np.pi)
-
-
 def _contains(qs: npt.NDArray[np.float64], q: npt.NDArray[np.float64], tol: float) -> bool:
-    return bool(np.any(np.max(_wrapdiff(qs, q), axis=-1) < tol))
+    """Whether q is among the joint vectors qs (K, 6), modulo 2π, within tol (rad)."""
+    return bool(recall_distance(qs, q) < tol)
 
 
 def _pose_error(
@@ -67,7 +71,7 @@ def multistart(
     ok = np.max(np.abs(e), axis=-1) < 1e-11
     found: list[npt.NDArray[np.float64]] = []
     for x in (q[ok] + np.pi) % (2 * np.pi) - np.pi:
-        if not any(np.max(_wrapdiff(x, y)) < 1e-5 for y in found):
+        if not any(np.max(angle_diff(x, y)) < 1e-5 for y in found):
             found.append(x)
     return np.array(found).reshape(-1, 6)
 
@@ -93,26 +97,23 @@ def test_manocha_canny_sixteen_solutions() -> None:
 def test_random_general_arms_round_trip(unit: float) -> None:
     rng = np.random.default_rng(42 if unit == 1.0 else 43)
     for _ in range(max(1, N // 5)):
-        robot = _random_general_arm(rng, unit)
+        robot = random_general_arm(rng, unit)
         q = rng.uniform(-np.pi, np.pi, (5, 6))
         T = robot.fk(q)
         sol = robot.ik(T, solver="general")
         assert sol.q.shape == (5, 16, 6)
-        L = robot.scale
-        for i in range(5):
-            qs = sol.q[i][sol.valid[i]]
-            assert _contains(qs, q[i], 1e-7), "generating joint vector missing"
-            assert np.all(sol.residual[i][sol.valid[i]] <= 1e-10 * L)
-            F = robot.fk(qs)
-            assert np.max(np.abs(F[:, :3, 3] - T[i, :3, 3])) <= 1e-10 * L
-            assert np.max(np.abs(F[:, :3, :3] - T[i, :3, :3])) <= 1e-10
-            assert np.all(np.isnan(sol.q[i][~sol.valid[i]]))
+        # Every generating joint vector is found (within 1e-7 rad) ...
+        assert_ik_complete(sol, q, tol=1e-7)
+        # ... and every valid slot FKs back (numpy FK: |Δp| ≤ 1e-10·L and the
+        # rotation within 1e-10 rad, so every entry within 1e-10·L and 1e-10), with
+        # its reported residual ≤ 1e-10·L; empty slots are NaN.
+        assert_ik_sound(robot, T, sol)
 
 
 def test_random_arms_match_independent_multistart() -> None:
     rng = np.random.default_rng(7)
     for k in range(max(1, N // 5)):
-        robot = _random_general_arm(rng, 1.0 if k % 2 == 0 else 500.0)
+        robot = random_general_arm(rng, 1.0 if k % 2 == 0 else 500.0)
         q = rng.uniform(-np.pi, np.pi, 6)
         T = robot.fk(q)
         sol = robot.ik(T, solver="general")
@@ -190,7 +191,7 @@ def test_general_polish_false_and_approximate() -> None:
     least the polished ones); approximate=True on a pose out of reach returns the
     nearest configurations, flagged approximate, best first."""
     rng = np.random.default_rng(5)
-    robot = _random_general_arm(rng)
+    robot = random_general_arm(rng)
     q = rng.uniform(-np.pi, np.pi, (4, 6))
     T = robot.fk(q)
     pol = robot.ik(T, solver="general")

@@ -16,9 +16,18 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import sixr
-from conftest import N_POSES, angle_diff, random_rigid, sample_joints
+from conftest import N_POSES
 from sixr.reference import ik_parallel
 from sixr.reference.ik_parallel import applies
+from sixr.testing import (
+    angle_diff,
+    assert_ik_complete,
+    assert_ik_sound,
+    random_joints,
+    random_parallel_arm,
+    recall_distance,
+    singular_distance,
+)
 
 N = max(200, N_POSES // 10)
 HALF_PI = np.pi / 2
@@ -34,41 +43,6 @@ def ur(d1: float, a2: float, a3: float, d4: float, d5: float, d6: float, name: s
         d=[d1, 0, 0, d4, d5, d6],
         convention="standard",
         name=name,
-    )
-
-
-def random_parallel_arm(rng: np.random.Generator, standard: bool, a5_zero: bool) -> sixr.Robot:
-    """Random arm with α2, α3 ∈ {0, π} (internal modified indices), other twists 0.05
-    rad away from parallel, |a2|, |a3| ≥ 0.1, random offsets, base and tool."""
-
-    def twist() -> float:
-        while True:
-            t = float(rng.uniform(-np.pi, np.pi))
-            if abs(np.sin(t)) > 0.05:
-                return t
-
-    al = np.array(
-        [twist(), twist(), rng.choice([0.0, np.pi]), rng.choice([0.0, np.pi]), twist(), twist()]
-    )
-    a = rng.uniform(-1, 1, 6)
-    d = rng.uniform(-1, 1, 6)
-    a[2:4] = np.where(np.abs(a[2:4]) < 0.1, 0.1 * np.sign(a[2:4] + 1e-300), a[2:4])
-    if a5_zero:
-        a[5] = 0.0
-    base = random_rigid(rng)
-    tool = random_rigid(rng, 0.3)
-    if standard:  # standard (α_i, a_i) = internal (α_{i+1}, a_{i+1}), i < 5
-        al = np.concatenate([al[1:], [rng.uniform(-np.pi, np.pi)]])
-        a = np.concatenate([a[1:], [rng.uniform(-1, 1)]])
-    return sixr.Robot.from_dh(
-        al,
-        a,
-        d,
-        rng.uniform(-1, 1, 6),
-        convention="standard" if standard else "modified",
-        base=base,
-        tool=tool,
-        name=f"random-{'std' if standard else 'mod'}-a5{'0' if a5_zero else 'x'}",
     )
 
 
@@ -99,14 +73,6 @@ def assert_slotwise_equal(
     assert np.all(ref.residual[ref.valid] <= 1e-10 * robot.scale)
 
 
-def conditioning(robot: sixr.Robot, q: np.ndarray) -> np.ndarray:
-    """σ_min / σ_max of the Jacobians at q (M, 6), position rows divided by L."""
-    J = sixr.reference.jacobian(robot, q).copy()
-    J[:, :3] /= robot.scale
-    sv = np.linalg.svd(J, compute_uv=False)
-    return sv[:, -1] / sv[:, 0]
-
-
 def assert_same_joints(robot: sixr.Robot, rust: sixr.IKSolutions, ref: sixr.IKSolutions) -> None:
     """Joints of slots valid in both agree within 1e-8 rad where the arm is well
     conditioned (σ_min/σ_max ≥ 1e-6), and within 1e-4 rad where it is not (there the
@@ -115,7 +81,7 @@ def assert_same_joints(robot: sixr.Robot, rust: sixr.IKSolutions, ref: sixr.IKSo
     of a (near-)continuum; their soundness is checked through the residuals."""
     both = rust.valid & ref.valid & ~rust.singular & ~ref.singular
     good = np.zeros_like(both)
-    good[both] = conditioning(robot, rust.q[both]) >= 1e-6
+    good[both] = singular_distance(robot, rust.q[both]) >= 1e-6
     tol = np.where(good, 1e-8, 1e-4)
     diff = np.where(both[..., None], angle_diff(rust.q, ref.q), 0.0).max(axis=-1)
     assert np.all(diff < tol), f"slot joints differ by {diff.max():.1e} rad"
@@ -135,20 +101,18 @@ def test_ur_arms_match_reference_and_round_trip(name: str) -> None:
     assert robot.solver == "parallel"
     assert applies(robot)
     rng = np.random.default_rng(11)
-    q = sample_joints(rng, robot, N)  # 10% special angles 0, ±π/2, π
+    q = random_joints(rng, robot, N)  # 10% special angles 0, ±π/2, π
     T = robot.fk(q)
     assert_slotwise_equal(robot, T)
     sol = robot.ik(T)
     assert sol.solver == "parallel"
     # Completeness away from singular sets: the generating joints are valid slots.
-    d = np.where(sol.valid, angle_diff(sol.q, q[:, None, :]).max(-1), np.inf).min(-1)
-    regular = conditioning(robot, q) >= 1e-6
+    regular = singular_distance(robot, q) >= 1e-6
     assert regular.mean() > 0.8
-    assert np.all(d[regular] < 1e-7), f"missed {np.count_nonzero(d[regular] >= 1e-7)} of {N}"
-    # Soundness, by the independent numpy FK.
-    Tq = sixr.reference.fk(robot, np.where(sol.valid[..., None], sol.q, 0.0).reshape(-1, 6))
-    err = np.abs(Tq.reshape(N, 8, 4, 4) - T[:, None])[sol.valid].max()
-    assert err < 1e-10 * max(1.0, robot.scale)
+    assert_ik_complete(sol, q, tol=1e-7, where=regular)
+    # Soundness, by the independent numpy FK: max(|Δp|, L·|log(R* Rᵀ)|) ≤ 1e-10·L,
+    # which bounds every entry of the FK difference by 1e-10·max(1, L).
+    assert_ik_sound(robot, T, sol)
 
 
 @pytest.mark.parametrize("standard", [False, True])
@@ -156,13 +120,13 @@ def test_ur_arms_match_reference_and_round_trip(name: str) -> None:
 def test_random_parallel_arms_match_reference(standard: bool, a5_zero: bool) -> None:
     rng = np.random.default_rng(12 + 2 * standard + a5_zero)
     for _ in range(4):
-        robot = random_parallel_arm(rng, standard, a5_zero)
+        robot = random_parallel_arm(rng, "standard" if standard else "modified", a5_zero)
         assert robot.solver == "parallel", robot.name
         q = rng.uniform(-np.pi, np.pi, (N // 4, 6))
         T = robot.fk(q)
         assert_slotwise_equal(robot, T)
         sol = robot.ik(T)
-        d = np.where(sol.valid, angle_diff(sol.q, q[:, None, :]).max(-1), np.inf).min(-1)
+        d = recall_distance(sol.q, q, sol.valid)
         # Random arms meet singular sets only by accident: allow a handful.
         assert np.count_nonzero(d >= 1e-7) <= max(1, N // 1000), robot.name
 
@@ -178,7 +142,7 @@ def test_hypothesis_ur5_slots_match_reference(q: np.ndarray) -> None:
     assert_same_joints(robot, rust, ref)
     assert np.all(rust.residual[rust.valid] <= 1e-10 * robot.scale)
     # The generating q is found, away from singular sets.
-    if conditioning(robot, q[None])[0] > 1e-6:
+    if singular_distance(robot, q) > 1e-6:
         assert angle_diff(rust.q[rust.valid], q).max(-1).min() < 1e-7
 
 

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 
 import sixr
-from conftest import angle_diff, sample_joints
+from sixr.testing import angle_diff, random_joints
 
 
 @pytest.mark.parametrize("name", ["seed", "puma560", "irb2400"])
 def test_ik_nearest_recovers_the_generating_vector(name: str, rng: np.random.Generator) -> None:
     builtin = sixr.Robot.builtin(name)
-    q = sample_joints(rng, builtin, 2000, special=0.0)
+    q = random_joints(rng, builtin, 2000, special=0.0)
     got = builtin.ik_nearest(builtin.fk(q), q)
     ok = np.isfinite(got).all(-1)
     assert ok.mean() > 0.99

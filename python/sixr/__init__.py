@@ -28,14 +28,16 @@ __all__ = [
     "__version__",
     "plot",
     "reference",
+    "testing",
     "traj",
 ]
 
 
 def __getattr__(name: str) -> object:
-    # sixr.plot needs matplotlib (the "plot" extra): import it only when asked for.
-    if name == "plot":
+    # sixr.plot needs matplotlib (the "plot" extra) and sixr.testing is for tests:
+    # import them only when asked for.
+    if name in ("plot", "testing"):
         import importlib
 
-        return importlib.import_module(".plot", __name__)
+        return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'sixr' has no attribute {name!r}")
