@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import zlib
 from typing import Literal
 
 import numpy as np
@@ -38,7 +39,8 @@ def check_round_trip(robot: sixr.Robot, q: np.ndarray, cond_min: float = 1e-6) -
 @pytest.mark.parametrize("name", SPHERICAL)
 def test_round_trip_builtin(name: str) -> None:
     robot = sixr.Robot.builtin(name)
-    q = random_joints(np.random.default_rng(hash(name) % 2**32), robot, N_POSES)
+    # One fixed seed per arm (str hash() changes between runs: PYTHONHASHSEED).
+    q = random_joints(np.random.default_rng(zlib.crc32(name.encode())), robot, N_POSES)
     check_round_trip(robot, q)
 
 
