@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any, Literal
 
 import numpy as np
@@ -21,14 +22,18 @@ NEAREST_CHUNK = 1 << 16
 SolverName = Literal["auto", "spherical", "parallel", "general"]
 
 BUILTIN_MODELS = ("seed", "puma560", "ur5", "irb2400")
+#: Length units a robot may declare (:attr:`Robot.length_unit`).
+LENGTH_UNITS = ("m", "cm", "mm", "in", "ft")
+_BUILTIN_UNITS = {"seed": "mm", "puma560": "m", "ur5": "m", "irb2400": "m"}
 
 
 class Robot:
     """A serial arm with six revolute joints, defined by a Denavit–Hartenberg table.
 
-    Build one with :meth:`from_dh` or a built-in model (:meth:`seed`, :meth:`puma560`,
-    :meth:`ur5`, :meth:`irb2400`). Robots are immutable, hashable by identity, and
-    picklable (so they travel to dask workers).
+    Build one with :meth:`from_dh`, a built-in model (:meth:`seed`, :meth:`puma560`,
+    :meth:`ur5`, :meth:`irb2400`), or from a file (:meth:`from_urdf`, :meth:`load`,
+    :meth:`from_dict`). Robots are immutable, hashable by identity, and picklable
+    (so they travel to dask workers; a pickled robot is rebuilt bit for bit).
 
     Conventions: joint angles in radians; lengths in the robot's own unit (the seed
     robot is in millimetres, the industrial models in metres); poses are ``(4, 4)``
@@ -36,19 +41,25 @@ class Robot:
     ``T = base · A_1(q_1) ⋯ A_6(q_6) · tool``.
     """
 
-    __slots__ = ("_core",)
+    __slots__ = ("_core", "_spec")
     _core: _CoreRobot
+    # The from_dh arguments as given (base/tool before the core re-orthonormalises
+    # them, which is not idempotent in floating point): pickles and robot files
+    # rebuild from these, so the rebuilt robot is the same bit for bit.
+    _spec: dict[str, Any]
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         raise TypeError(
-            "build robots with Robot.from_dh(alpha, a, d, ...) or a built-in model "
-            f"such as Robot.seed(); built-ins: {', '.join(BUILTIN_MODELS)}"
+            "build robots with Robot.from_dh(alpha, a, d, ...), a built-in model such as "
+            f"Robot.seed() (built-ins: {', '.join(BUILTIN_MODELS)}), Robot.from_urdf(...) "
+            "or Robot.load(file)"
         )
 
     @classmethod
-    def _wrap(cls, core: _CoreRobot) -> Robot:
+    def _wrap(cls, core: _CoreRobot, spec: dict[str, Any]) -> Robot:
         obj = object.__new__(cls)
         object.__setattr__(obj, "_core", core)
+        object.__setattr__(obj, "_spec", spec)
         return obj
 
     def __setattr__(self, name: str, value: object) -> None:
@@ -71,6 +82,7 @@ class Robot:
         base: npt.ArrayLike | None = None,
         tool: npt.ArrayLike | None = None,
         name: str = "custom",
+        length_unit: str | None = None,
     ) -> Robot:
         """Define an arm from its DH table.
 
@@ -94,6 +106,9 @@ class Robot:
             Matrices within 1e-6 of rigid are accepted and re-orthonormalised.
         name : str
             Display name.
+        length_unit : str, optional
+            The unit of ``a``, ``d`` and the base/tool translations, one of
+            :data:`LENGTH_UNITS` (recorded, not converted; robot files keep it).
 
         Raises
         ------
@@ -103,26 +118,144 @@ class Robot:
         """
         if convention not in ("modified", "standard"):
             raise ValueError(f"convention: expected 'modified' or 'standard', got {convention!r}")
+        if length_unit is not None and length_unit not in LENGTH_UNITS:
+            raise ValueError(
+                f"length_unit: expected one of {', '.join(LENGTH_UNITS)} (or None), "
+                f"got {length_unit!r}"
+            )
+        spec: dict[str, Any] = {
+            "convention": convention,
+            "alpha": as_six(alpha, "alpha", 0.0),
+            "a": as_six(a, "a", 0.0),
+            "d": as_six(d, "d", 0.0),
+            "offset": as_six(offset, "offset", 0.0),
+            "lower": as_six(lower, "lower", -np.inf),
+            "upper": as_six(upper, "upper", np.inf),
+            "vmax": None if vmax is None else as_six(vmax, "vmax", 0.0),
+            "amax": None if amax is None else as_six(amax, "amax", 0.0),
+            "base": as_transform(base, "base"),
+            "tool": as_transform(tool, "tool"),
+            "name": str(name),
+        }
         core = _core.Robot(
-            convention,
-            as_six(alpha, "alpha", 0.0),
-            as_six(a, "a", 0.0),
-            as_six(d, "d", 0.0),
-            as_six(offset, "offset", 0.0),
-            as_six(lower, "lower", -np.inf),
-            as_six(upper, "upper", np.inf),
-            None if vmax is None else as_six(vmax, "vmax", 0.0),
-            None if amax is None else as_six(amax, "amax", 0.0),
-            as_transform(base, "base"),
-            as_transform(tool, "tool"),
-            str(name),
+            spec["convention"],
+            spec["alpha"],
+            spec["a"],
+            spec["d"],
+            spec["offset"],
+            spec["lower"],
+            spec["upper"],
+            spec["vmax"],
+            spec["amax"],
+            spec["base"],
+            spec["tool"],
+            spec["name"],
         )
-        return cls._wrap(core)
+        spec["length_unit"] = length_unit
+        return cls._wrap(core, spec)
 
     @classmethod
     def builtin(cls, name: str) -> Robot:
         """A built-in model by name: one of ``"seed"``, ``"puma560"``, ``"ur5"``, ``"irb2400"``."""
-        return cls._wrap(_core.Robot.builtin(name))
+        core = _core.Robot.builtin(name)
+        spec: dict[str, Any] = {
+            "convention": core.convention,
+            "alpha": core.alpha,
+            "a": core.a,
+            "d": core.d,
+            "offset": core.offset,
+            "lower": core.lower,
+            "upper": core.upper,
+            "vmax": core.vmax,
+            "amax": core.amax,
+            "base": core.base,
+            "tool": core.tool,
+            "name": core.name,
+            "length_unit": _BUILTIN_UNITS.get(name),
+        }
+        return cls._wrap(core, spec)
+
+    @classmethod
+    def from_urdf(
+        cls,
+        path_or_string: str | os.PathLike[str] | bytes,
+        base_link: str | None = None,
+        tip_link: str | None = None,
+        *,
+        parallel_tol: float = 1e-10,
+    ) -> Robot:
+        """The six revolute joints between two links of a URDF, as an exact DH model.
+
+        Parameters
+        ----------
+        path_or_string : str, path or bytes
+            A ``.urdf`` file, or the XML itself (a string starting with ``<``).
+        base_link : str, optional
+            The link the arm stands on; default the root link of the file.
+        tip_link : str, optional
+            The link whose frame is the tool; default the child link of the sixth
+            revolute joint below ``base_link`` (the flange). Fixed joints between
+            them fold into the base and tool transforms.
+        parallel_tol : float
+            Consecutive axes less than this (|sin| of the angle) from parallel are
+            modelled as parallel (a warning tells when that moves the FK by more
+            than 1e-12·L).
+
+        Returns
+        -------
+        Robot
+            Modified DH, metres (``length_unit="m"``), ``q`` = the URDF joint values:
+            joint limits from ``<limit lower upper>`` (continuous joints unlimited),
+            ``vmax`` from ``velocity`` (inf where absent). FK equals the file's chain.
+
+        Raises
+        ------
+        ValueError
+            (``sixr.robot_files.UrdfError``) naming the joint and links: malformed
+            XML, unknown links, a tip not below the base, prismatic, floating, planar
+            or mimic joints in the chain, or not exactly six revolute joints.
+        """
+        from .robot_files.urdf import robot_from_urdf
+
+        return robot_from_urdf(path_or_string, base_link, tip_link, parallel_tol=parallel_tol)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Robot:
+        """A robot from a document of the ``sixr-robot`` schema (what :meth:`to_dict`
+        returns; the schema is in ``docs/robots.md``). Raises ``ValueError`` naming
+        the bad key."""
+        from .robot_files.document import from_dict
+
+        return from_dict(d)
+
+    def to_dict(self) -> dict[str, Any]:
+        """This robot as a ``sixr-robot`` document of plain Python values (JSON/TOML
+        ready): ``from_dict(robot.to_dict())`` rebuilds it bit for bit."""
+        from .robot_files.document import to_dict
+
+        return to_dict(self)
+
+    @classmethod
+    def load(
+        cls,
+        source: str | os.PathLike[str],
+        *,
+        base_link: str | None = None,
+        tip_link: str | None = None,
+    ) -> Robot:
+        """A built-in model by name, or a robot file: ``.json``, ``.toml`` (see
+        :meth:`to_dict`) or ``.urdf`` (see :meth:`from_urdf`, which takes
+        ``base_link`` and ``tip_link``)."""
+        from .robot_files import load
+
+        return load(source, base_link, tip_link)
+
+    def save(self, path: str | os.PathLike[str]) -> Any:
+        """Write this robot to a ``.json`` or ``.toml`` file (:meth:`load` reads it
+        back bit for bit); returns the ``pathlib.Path``."""
+        from .robot_files.document import write
+
+        return write(self, os.fspath(path))
 
     @classmethod
     def seed(cls) -> Robot:
@@ -149,6 +282,13 @@ class Robot:
     def name(self) -> str:
         """Display name."""
         return self._core.name
+
+    @property
+    def length_unit(self) -> str | None:
+        """Unit of the lengths (``"m"``, ``"mm"``, ... see :data:`LENGTH_UNITS`), or
+        None when the robot was defined without one."""
+        unit: str | None = self._spec["length_unit"]
+        return unit
 
     @property
     def convention(self) -> Convention:
@@ -578,20 +718,26 @@ class Robot:
 
     # ----------------------------------------------------------------- python glue
     def spec(self) -> dict[str, Any]:
-        """The keyword arguments of :meth:`from_dh` that rebuild this robot."""
+        """The keyword arguments of :meth:`from_dh` that rebuild this robot bit for bit.
+
+        ``base`` and ``tool`` are the matrices as given (:attr:`base` and :attr:`tool`
+        are them re-orthonormalised by the core, which can differ in the last bits).
+        """
+        s = self._spec
         return {
-            "alpha": self.alpha,
-            "a": self.a,
-            "d": self.d,
-            "offset": self.offset,
-            "convention": self.convention,
-            "lower": self.lower,
-            "upper": self.upper,
-            "vmax": self.vmax,
-            "amax": self.amax,
-            "base": self.base,
-            "tool": self.tool,
-            "name": self.name,
+            "alpha": np.array(s["alpha"]),
+            "a": np.array(s["a"]),
+            "d": np.array(s["d"]),
+            "offset": np.array(s["offset"]),
+            "convention": s["convention"],
+            "lower": np.array(s["lower"]),
+            "upper": np.array(s["upper"]),
+            "vmax": None if s["vmax"] is None else np.array(s["vmax"]),
+            "amax": None if s["amax"] is None else np.array(s["amax"]),
+            "base": np.array(s["base"]).reshape(4, 4),
+            "tool": np.array(s["tool"]).reshape(4, 4),
+            "name": s["name"],
+            "length_unit": s["length_unit"],
         }
 
     def __reduce__(self) -> tuple[Any, ...]:
