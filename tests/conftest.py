@@ -8,6 +8,8 @@ round-trip sizes of the IK tests.
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
+from typing import Any
 
 import numpy as np
 import pytest
@@ -90,3 +92,19 @@ def rng() -> np.random.Generator:
 @pytest.fixture(params=sixr.BUILTIN_MODELS)
 def builtin(request: pytest.FixtureRequest) -> sixr.Robot:
     return sixr.Robot.builtin(request.param)
+
+
+@pytest.fixture(scope="session")
+def dask_cluster() -> Iterator[Any]:
+    """A distributed LocalCluster of two single-threaded worker processes (each with a
+    one-thread rayon pool), shared by the tests that need one."""
+    from distributed import LocalCluster
+
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        env={"RAYON_NUM_THREADS": "1"},
+    ) as cluster:
+        yield cluster

@@ -205,3 +205,15 @@ def test_fk_out_buffer(robot: sixr.Robot, rng: np.random.Generator) -> None:
     ):
         with pytest.raises(ValueError, match="out: expected"):
             robot.fk(q, out=bad)
+
+
+def test_misaligned_buffers_are_copied() -> None:
+    """A C-contiguous but misaligned float64 buffer (as unpickled dask task arguments
+    can be) is copied, not refused."""
+    buf = np.zeros(6 * 8 + 1, np.uint8)
+    q = np.frombuffer(buf.data[1:], dtype=np.float64)
+    assert not q.flags.aligned and q.flags.c_contiguous
+    robot = sixr.Robot.ur5()
+    np.testing.assert_array_equal(robot.fk(q), robot.fk(np.zeros(6)))
+    T = np.frombuffer(bytearray(1) + robot.fk(np.zeros(6)).tobytes(), np.float64, offset=1)
+    assert robot.ik(T.reshape(4, 4)).count > 0

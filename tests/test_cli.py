@@ -88,3 +88,190 @@ def test_ik_file_all_solutions_and_nearest(tmp_path: Path) -> None:
     with pytest.raises(SystemExit):
         main(["ik", str(src)])  # -o is required
     assert main(["ik", str(src), "-o", str(tmp_path / "x.npy")]) == 2
+
+
+# ------------------------------------------------- --robot, streaming, the cluster
+def _urdf_file(tmp_path: Path) -> Path:
+    """The UR5 of example-robot-data (in the test extra)."""
+    import importlib.metadata
+
+    dist = importlib.metadata.distribution("example-robot-data")
+    hit = next(f for f in dist.files or () if str(f).endswith("/ur5_robot.urdf"))
+    return Path(str(dist.locate_file(hit)))
+
+
+def test_every_robot_command_takes_a_robot_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    urdf = _urdf_file(tmp_path)
+    assert (
+        main(
+            ["robot", "--robot", str(urdf), "--tip-link", "tool0", "-o", str(tmp_path / "ur5.toml")]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "solver parallel" in out and "0.089159" in out and "lengths in m" in out
+    from_urdf = sixr.Robot.from_urdf(urdf, tip_link="tool0")
+    q = np.random.default_rng(0).uniform(-3, 3, (7, 6))
+    np.save(tmp_path / "q.npy", q)
+    for robot in (str(tmp_path / "ur5.toml"), str(urdf)):
+        extra = ["--tip-link", "tool0"] if robot.endswith(".urdf") else []
+        assert (
+            main(
+                [
+                    "fk",
+                    str(tmp_path / "q.npy"),
+                    "-o",
+                    str(tmp_path / "T.npy"),
+                    "--robot",
+                    robot,
+                    *extra,
+                ]
+            )
+            == 0
+        )
+        assert np.array_equal(np.load(tmp_path / "T.npy"), from_urdf.fk(q))
+    sixr.Robot.seed().save(tmp_path / "seed.json")
+    assert (
+        main(
+            [
+                "traj",
+                "--q0",
+                "0",
+                "0",
+                "0",
+                "0",
+                "0",
+                "0",
+                "--qf",
+                "10",
+                "10",
+                "10",
+                "10",
+                "10",
+                "200",
+                "--duration",
+                "1",
+                "--degrees",
+                "--robot",
+                str(tmp_path / "seed.json"),
+            ]
+        )
+        == 2
+    )
+    assert "--qf: joint 6 = 200.0 is outside the limits of 'seed'" in capsys.readouterr().err
+    assert (
+        main(
+            [
+                "traj",
+                "--q0",
+                *["0"] * 6,
+                "--qf",
+                *["1"] * 6,
+                "--duration",
+                "1",
+                "--robot",
+                str(tmp_path / "ur5.toml"),
+            ]
+        )
+        == 0
+    )
+    assert "re-timed to the limits" in capsys.readouterr().out  # the UR5's 3.15 rad/s
+    assert main(["fk", str(tmp_path / "q.npy"), "--robot", "ur6"]) == 2
+    assert (
+        "expected a built-in model (seed, puma560, ur5, irb2400) or a file"
+        in capsys.readouterr().err
+    )
+    assert main(["fk", str(tmp_path / "q.npy"), "--robot", str(urdf), "--tip-link", "nope"]) == 2
+    assert "tip_link='nope' is not a link of the file" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("output", ["sol.npz", "sol_dir", "sol.zarr"])
+def test_ik_streams_any_output(
+    tmp_path: Path, output: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import zarr
+
+    robot = sixr.Robot.ur5()
+    T = robot.fk(np.random.default_rng(1).uniform(-3, 3, (1000, 6)))
+    np.save(tmp_path / "T.npy", T.reshape(1000, 16))
+    full = robot.ik(T)
+    out = tmp_path / output
+    args = ["ik", str(tmp_path / "T.npy"), "-o", str(out), "--robot", "ur5", "--chunk", "77"]
+    assert main([*args, "--degrees", "--progress"]) == 0
+    assert (
+        f"1000 poses, solver parallel: {int(full.count.sum())} solutions" in capsys.readouterr().out
+    )
+    if output.endswith(".npz"):
+        data = dict(np.load(out))
+    elif output.endswith(".zarr"):
+        g = zarr.open_group(str(out), mode="r")
+        data = {f: g[f][:] for f in g.array_keys()}
+    else:
+        data = {p.stem: np.load(p) for p in out.iterdir()}
+    assert sorted(data) == sorted(
+        ("q", "valid", "count", "residual", "status", "singular", "within_limits")
+    )
+    assert np.array_equal(data["q"], np.degrees(full.q), equal_nan=True)
+    for f in ("valid", "count", "residual", "status", "singular", "within_limits"):
+        assert np.array_equal(data[f], getattr(full, f), equal_nan=True), f
+
+
+def test_ik_nearest_streams_to_csv_in_degrees(tmp_path: Path) -> None:
+    robot = sixr.Robot.seed()
+    q = np.random.default_rng(2).uniform(-1, 1, (500, 6))
+    np.savetxt(tmp_path / "T.csv", robot.fk(q).reshape(500, 16), delimiter=",")
+    T = np.loadtxt(tmp_path / "T.csv", delimiter=",").reshape(500, 4, 4)
+    args = [
+        "ik",
+        str(tmp_path / "T.csv"),
+        "--nearest",
+        "0,0,30,30,30,0",
+        "--degrees",
+        "--chunk",
+        "64",
+    ]
+    assert main([*args, "-o", str(tmp_path / "near.csv")]) == 0
+    expect = robot.ik_nearest(T, np.radians([0, 0, 30, 30, 30, 0]))
+    back = np.loadtxt(tmp_path / "near.csv", delimiter=",")
+    np.testing.assert_array_equal(back, np.degrees(expect))
+
+
+def test_ik_on_a_cluster(
+    dask_cluster: object, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot = sixr.Robot.irb2400()
+    T = robot.fk(np.random.default_rng(3).uniform(-2, 2, (2000, 6)))
+    np.save(tmp_path / "T.npy", T)
+    address = dask_cluster.scheduler_address  # type: ignore[attr-defined]
+    base = [
+        "ik",
+        str(tmp_path / "T.npy"),
+        "--robot",
+        "irb2400",
+        "--scheduler",
+        address,
+        "--chunk",
+        "300",
+    ]
+    assert main([*base, "-o", str(tmp_path / "sol.npz"), "--fields", "q,count,status"]) == 0
+    full = robot.ik(T)
+    assert (
+        f"2000 poses, solver spherical: {int(full.count.sum())} solutions"
+        in capsys.readouterr().out
+    )
+    with np.load(tmp_path / "sol.npz") as data:
+        assert sorted(data.files) == ["count", "q", "status"]
+        for f in data.files:
+            assert np.array_equal(data[f], getattr(full, f), equal_nan=True)
+    assert main([*base, "-o", str(tmp_path / "near.npy"), "--nearest", "0,0,0,0,0,0"]) == 0
+    assert np.array_equal(
+        np.load(tmp_path / "near.npy"), robot.ik_nearest(T, np.zeros(6)), equal_nan=True
+    )
+    assert (
+        main([*base, "-o", str(tmp_path / "x.npz"), "--nearest", "0,0,0,0,0,0", "--sequential"])
+        == 2
+    )
+    assert main([*base[:1], str(tmp_path / "T.csv"), *base[2:], "-o", str(tmp_path / "y.npz")]) == 2
+    assert "--scheduler reads .npy input" in capsys.readouterr().err

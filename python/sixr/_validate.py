@@ -18,7 +18,10 @@ def _as_float64(x: npt.ArrayLike, name: str) -> FloatArray:
     arr = np.asarray(x)
     if arr.dtype.kind not in "iuf":
         raise ValueError(f"{name}: expected real numbers, got an array of dtype {arr.dtype}")
-    return np.ascontiguousarray(arr, dtype=np.float64)
+    out = np.ascontiguousarray(arr, dtype=np.float64)
+    # Buffers unpickled from another process (e.g. a dask worker's task arguments) can
+    # be C-contiguous yet misaligned, which the core refuses: copy those.
+    return out if out.flags.aligned else out.copy()
 
 
 def as_batch(x: npt.ArrayLike, name: str, tail: tuple[int, ...]) -> tuple[FloatArray, bool]:

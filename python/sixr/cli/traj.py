@@ -10,6 +10,7 @@ import argparse
 import numpy as np
 
 from .. import traj
+from ._robot import add_robot_arguments, robot_from_args
 
 METHODS = ("cubic", "quintic", "lspb", "bspline", "hybrid")
 
@@ -34,6 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg,
     p.add_argument("--vmax", type=float, nargs="+", help="speed limits per joint (or one for all)")
     p.add_argument("--amax", type=float, nargs="+", help="acceleration limits per joint (or one)")
     p.add_argument("--plot", metavar="PNG", help="save position/velocity/acceleration profiles")
+    add_robot_arguments(p, default=None)
     p.set_defaults(func=run)
 
 
@@ -62,10 +64,36 @@ def _limit(values: list[float] | None, n: int, degrees: bool) -> np.ndarray | No
     return np.full(n, v[0]) if v.size == 1 else v
 
 
+def _robot_limits(
+    args: argparse.Namespace, tr: traj.Trajectory
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """With --robot: check q0 and qf against its joint limits; its vmax/amax are the
+    defaults of --vmax/--amax."""
+    if args.robot is None:
+        return None, None
+    robot = robot_from_args(args)
+    if tr.n_joints != 6:
+        raise ValueError(f"--robot: a move of a 6R arm has 6 joints, got {tr.n_joints}")
+    conv = np.radians if args.degrees else np.asarray
+    for name, q in (("--q0", conv(args.q0)), ("--qf", conv(args.qf))):
+        bad = [i for i in range(6) if not robot.lower[i] <= q[i] <= robot.upper[i]]
+        if bad:
+            i = bad[0]
+            raise ValueError(
+                f"{name}: joint {i + 1} = {args.q0[i] if name == '--q0' else args.qf[i]} is "
+                f"outside the limits of {robot.name!r} "
+                f"[{robot.lower[i]:.6g}, {robot.upper[i]:.6g}] rad"
+            )
+    return robot.vmax, robot.amax
+
+
 def run(args: argparse.Namespace) -> int:
     tr = plan(args)
+    robot_vmax, robot_amax = _robot_limits(args, tr)
     vmax = _limit(args.vmax, tr.n_joints, args.degrees)
     amax = _limit(args.amax, tr.n_joints, args.degrees)
+    vmax = robot_vmax if vmax is None else vmax
+    amax = robot_amax if amax is None else amax
     if vmax is not None or amax is not None:
         before = tr.duration
         tr = tr.scaled(vmax=vmax, amax=amax)
