@@ -32,12 +32,16 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
-import dask
-import dask.array as da
 import numpy as np
 import numpy.typing as npt
-from dask.base import tokenize
-from dask.delayed import Delayed
+
+try:
+    import dask
+    import dask.array as da
+    from dask.base import tokenize
+    from dask.delayed import Delayed
+except ImportError as e:  # pragma: no cover - the extra is installed in the test runs
+    raise ImportError(f"sixr.dask needs the 'dask' extra: pip install 'sixr[dask]' ({e})") from e
 
 from .ik import IKSolutions
 from .stream import CHUNK, NpyRows, slots

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -250,7 +251,7 @@ class Robot:
 
         return load(source, base_link, tip_link)
 
-    def save(self, path: str | os.PathLike[str]) -> Any:
+    def save(self, path: str | os.PathLike[str]) -> Path:
         """Write this robot to a ``.json`` or ``.toml`` file (:meth:`load` reads it
         back bit for bit); returns the ``pathlib.Path``."""
         from .robot_files.document import write

@@ -421,5 +421,5 @@ def _check_fk(
         f"URDF {src.label}: the DH model's FK differs from the file's chain by up to "
         f"{err:.2g} m (1e-12·L = {FK_TOLERANCE * scale:.2g} m): {why}",
         UserWarning,
-        stacklevel=3,
+        stacklevel=4,
     )
