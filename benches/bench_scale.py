@@ -67,7 +67,7 @@ else:
     import sixr.dask as sd
     from distributed import Client, LocalCluster
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None, env={"RAYON_NUM_THREADS": "1"}) as cluster:
+                      dashboard_address=":0", env={"RAYON_NUM_THREADS": "1"}) as cluster:
         with Client(cluster) as client:
             client.run(lambda: sixr.Robot.ur5())  # workers import sixr before the clock
             t0 = time.perf_counter()

@@ -42,7 +42,7 @@ def main() -> None:
         client = Client(args.scheduler)
     else:  # one single-threaded worker process per core; sixr's pool gets one thread each
         cluster = LocalCluster(
-            threads_per_worker=1, dashboard_address=None, env={"RAYON_NUM_THREADS": "1"}
+            threads_per_worker=1, dashboard_address=":0", env={"RAYON_NUM_THREADS": "1"}
         )
         client = Client(cluster)
     with client:

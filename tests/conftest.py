@@ -104,7 +104,7 @@ def dask_cluster() -> Iterator[Any]:
         n_workers=2,
         threads_per_worker=1,
         processes=True,
-        dashboard_address=None,
+        dashboard_address=":0",
         env={"RAYON_NUM_THREADS": "1"},
     ) as cluster:
         yield cluster
