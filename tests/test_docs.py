@@ -29,3 +29,12 @@ def test_page_examples_run(page: Path, tmp_path: Path, monkeypatch: pytest.Monke
     for i, code in enumerate(blocks(page)):
         exec(compile(code, f"{page.name} block {i}", "exec"), namespace)  # asserts run here
     assert "np" in namespace and "sixr" in namespace
+
+
+@pytest.mark.parametrize("module", ["sixr.stream", "sixr.dask"])
+def test_module_docstring_examples(module: str) -> None:
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), raise_on_error=False)
+    assert result.attempted > 0 and result.failed == 0, result

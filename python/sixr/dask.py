@@ -8,7 +8,7 @@ arrays, one task per block running the same Rust kernels as the in-memory calls.
 >>> sol.q.shape, sol.q.numblocks
 ((1000, 8, 6), (4, 1, 1))
 >>> int(sol.count.sum().compute())
-4000
+6000
 
 The robot enters the graph once, as one key that every block task depends on (a
 distributed scheduler sends it to each worker once), not inside every task. Each
