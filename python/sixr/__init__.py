@@ -11,7 +11,7 @@ Rust core. Angles are radians, lengths are in the robot's own unit, poses are
 (4, 4)
 """
 
-from . import reference, traj
+from . import cartesian, reference, traj
 from ._core import InvalidRobotError, KinematicsError
 from ._core import __version__ as __version__
 from .ik import IKSolutions, Selection, Status
@@ -26,6 +26,7 @@ __all__ = [
     "Selection",
     "Status",
     "__version__",
+    "cartesian",
     "plot",
     "reference",
     "traj",

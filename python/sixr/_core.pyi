@@ -158,3 +158,23 @@ def traj_hybrid(q0: _F, qf: _F, duration: float, switch: float, blend: float) ->
 def traj_hybrid_timing(
     duration: float, switch: float, blend: float
 ) -> tuple[float, float, float, float]: ...
+
+# --------------------------------------------------------------- Cartesian paths
+def cartesian_follow(
+    q: _F,
+    valid: npt.NDArray[np.uint8],
+    bound: _F,
+    lower: list[float],
+    upper: list[float],
+    weights: list[float],
+    start: list[float] | None = None,
+    start_tolerance: float = 1e-6,
+) -> tuple[_F, npt.NDArray[np.int64], npt.NDArray[np.uint8], _F, float, int, int, bool]: ...
+def cartesian_retime(
+    breaks: _F,
+    coefs: _F,
+    sub: int,
+    vmax: list[float],
+    amax: list[float],
+    sd_max: float,
+) -> tuple[_F, _F, _F, _F, _F, _F]: ...

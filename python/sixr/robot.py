@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -12,6 +12,9 @@ from ._core import Robot as _CoreRobot
 from ._progress import Progress, chunks
 from ._validate import FloatArray, as_joints, as_poses, as_six, as_transform
 from .ik import IKSolutions, Selection, from_core
+
+if TYPE_CHECKING:
+    from .cartesian import CartesianPath, CartesianResult
 
 Convention = Literal["modified", "standard"]
 Criterion = Literal["distance", "time"]
@@ -559,6 +562,100 @@ class Robot:
             options.append(v[i] + 2 * np.pi * np.arange(k0, k1 + 1))
         grids = np.meshgrid(*options, indexing="ij")
         return np.stack([g.ravel() for g in grids], axis=-1)
+
+    def cartesian_path(
+        self,
+        poses: npt.ArrayLike | CartesianPath,
+        q_start: npt.ArrayLike | None = None,
+        *,
+        blend: npt.ArrayLike = 0.0,
+        max_step: float | None = None,
+        max_rot_step: float | None = None,
+        tolerance: float | None = None,
+        weights: npt.ArrayLike | None = None,
+        solver: SolverName = "auto",
+        speed: float | None = None,
+        continuity: float = 0.3,
+        floor: float = 1e-5,
+        max_rounds: int = 48,
+        rate_threshold: float = 20.0,
+        singular_sigma: float = 1e-2,
+    ) -> CartesianResult:
+        """Follow a Cartesian path: straight lines (slerp orientation) through poses,
+        one continuous IK branch sequence chosen globally, and a diagnosis.
+
+        Parameters
+        ----------
+        poses : array-like, shape (P, 4, 4), or CartesianPath
+            Start, via poses and goal (P ≥ 2), or a prepared
+            :class:`sixr.cartesian.CartesianPath` (e.g. with per-via blends).
+        q_start : array-like, shape (6,), optional
+            The arm's configuration at the first pose: the sequence starts in its
+            branch and 2π-equivalent. FK(q_start) must be the first pose (within
+            1e-6·L). Without it the cheapest start is chosen.
+        blend : float or array-like, shape (P − 2,)
+            Blend radius at the via poses (combined length; see
+            :class:`~sixr.cartesian.CartesianPath`); 0 passes through them.
+        max_step, max_rot_step : float, optional
+            Largest position step (length unit; default 1% of :attr:`scale`) and
+            rotation step (rad; default 0.01) between the initial samples.
+        tolerance : float, optional
+            Largest combined distance (position + L·angle) of the joint-space midpoint
+            between two samples from the path (default 1e-4·L); wider gaps are bisected.
+        weights : array-like, shape (6,), optional
+            Per-joint weights of the joint distance the search minimises (default 1).
+        solver : {"auto", "spherical", "parallel", "general"}
+            IK solver, as in :meth:`ik` (all samples are solved in batch calls).
+        speed : float, optional
+            Nominal tool speed (combined length unit/s) for the diagnosis: joint rates
+            are compared with :attr:`vmax` at this speed, and, where the robot has
+            speed limits, a branch sequence within them is preferred.
+        continuity : float
+            Continuity bound β (rad) at a gap of 1% of :attr:`scale`; a gap of combined
+            length Δλ allows joint steps up to ``β·√(Δλ / 0.01 L)`` (< π).
+        floor : float
+            Smallest gap the bisection makes, as a fraction of 0.01·L.
+        max_rounds : int
+            Most refinement rounds (each one batch IK call).
+        rate_threshold : float
+            A joint moving faster than ``rate_threshold`` rad per L of tool travel
+            marks a near-singular stretch.
+        singular_sigma : float
+            σ_min of the scaled Jacobian below which a break counts as a flip at a
+            singularity.
+
+        Returns
+        -------
+        sixr.cartesian.CartesianResult
+            ``q (M, 6)``, ``s (M,)``, ``slot``, ``status``, ``cost``, ``problems``
+            (unreachable, near-singular, branch, joint-limit records with locations
+            and sizes), ``ok``, and ``retime(vmax=, amax=)`` for the time-optimal
+            motion.
+
+        Notes
+        -----
+        The search and the re-timing run in Rust; see :mod:`sixr.cartesian` and
+        docs/cartesian.md for the algorithms and their guarantees.
+        """
+        from .cartesian import plan
+
+        return plan(
+            self,
+            poses,
+            q_start,
+            blend=blend,
+            max_step=max_step,
+            max_rot_step=max_rot_step,
+            tolerance=tolerance,
+            weights=weights,
+            solver=solver,
+            speed=speed,
+            continuity=continuity,
+            floor=floor,
+            max_rounds=max_rounds,
+            rate_threshold=rate_threshold,
+            singular_sigma=singular_sigma,
+        )
 
     def _criterion_params(
         self, criterion: str, weights: npt.ArrayLike | None, vmax: npt.ArrayLike | None

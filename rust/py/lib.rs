@@ -5,6 +5,7 @@
 #![deny(clippy::unwrap_used, clippy::indexing_slicing)]
 
 mod arrays;
+mod cartesian;
 mod errors;
 mod robot;
 mod select;
@@ -16,6 +17,8 @@ use pyo3::prelude::*;
 mod _core {
     use super::*;
 
+    #[pymodule_export]
+    use super::cartesian::{follow_py, retime_py};
     #[pymodule_export]
     use super::errors::InvalidRobotError;
     #[pymodule_export]

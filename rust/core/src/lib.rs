@@ -8,6 +8,7 @@
 //! [`Frame`]s (row-major 4×4 at the batch boundary).
 
 pub mod batch;
+pub mod cartesian;
 pub mod error;
 pub mod fk;
 pub mod frame;

@@ -1,0 +1,563 @@
+"""Following a Cartesian path with the arm: IK of every sample, the global branch
+choice, and adaptive refinement.
+
+The planner (:func:`follow`, behind :meth:`sixr.Robot.cartesian_path`):
+
+1. samples the path by tolerances (:meth:`CartesianPath.grid`) and solves the IK of
+   all samples in one batch call (any solver);
+2. runs the global branch choice in Rust (``sixr._core.cartesian_follow``: fewest
+   breaks, then least weighted joint distance) with a continuity bound per gap;
+3. refines, in rounds of one batch IK call each: it bisects every gap that breaks the
+   sequence (down to a floor: to tell a real discontinuity from coarse sampling), the
+   boundaries of stretches without solutions and the crossings of singular sets
+   (to locate them), every gap whose joint-space midpoint leaves the path by more than
+   the tolerance (this catches "shortcuts" through another branch), and finally the
+   gaps around the peak joint rate of each near-singular stretch (so the peak is
+   resolved);
+4. drops samples whose IK is inconsistent with both neighbours (a branch missing at a
+   single sample, as the IK may do very near singular poses) and hands over to the
+   diagnosis.
+
+The continuity bound of a gap of combined length ``Δλ`` is
+``B = β·√(Δλ / λ_ref)`` (β = ``continuity``, λ_ref = 1% of the robot's scale), the same
+for every joint and below π. A branch followed continuously moves its joints by
+``O(Δλ)``, a jump to another branch by ``O(1)``; the square root lies between both, so
+bisection separates them: a continuous motion at rate ``g`` (rad per length) passes
+once ``Δλ ≤ β² λ_ref / g²``, a jump of ``D`` fails once ``Δλ < λ_ref (D/β)²``. With a
+tool ``speed`` and the robot's joint speed limits the final search also bounds each
+joint's step by ``vmax_j · Δλ / speed`` and keeps that result unless it needs more
+breaks than the continuity bound alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .. import _core
+from .._validate import FloatArray, as_joints, as_six
+from .geometry import CartesianPath, rotation_angle
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+__all__ = ["Samples", "Search", "Settings", "follow_samples", "joint_rates"]
+
+#: Largest continuity bound (rad): the nearest 2π-equivalent is unique below π.
+BOUND_CAP = 3.0
+#: A sample's IK solution must match ``q_start`` to this (rad) to start there.
+START_TOLERANCE = 1e-3
+#: Past a break, the ended branch is followed (nearest solution) for at most
+#: TRACK_SAMPLES samples, while its step stays below TRACK_STOP rad and until
+#: TRACK_CALM steps in a row are within the bound.
+TRACK_SAMPLES = 4096
+TRACK_STOP = 2.0
+TRACK_CALM = 16
+TAU = 2.0 * np.pi
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Sampling, continuity and diagnosis parameters (see
+    :meth:`sixr.Robot.cartesian_path` for each)."""
+
+    max_step: float
+    max_rot_step: float
+    tolerance: float
+    continuity: float
+    floor: float
+    boundary_floor: float
+    max_rounds: int
+    rate_threshold: float
+    speed: float | None
+    weights: tuple[float, ...]
+    solver: str
+    singular_sigma: float
+
+
+class Samples:
+    """The working set of samples: path parameters, poses and their IK solutions,
+    kept sorted by ``s``."""
+
+    def __init__(self, s: FloatArray, T: FloatArray, sol: Any) -> None:
+        self.s = s
+        self.T = T
+        self.q = np.ascontiguousarray(sol.q)
+        self.valid = np.asarray(sol.valid, bool)
+        self.singular = np.asarray(sol.singular, bool)
+        self.within = np.asarray(sol.within_limits, bool)
+        self.count = np.asarray(sol.count)
+        self.ik_status = np.asarray(sol.status, np.uint8)
+        #: Approximate-IK deviation of unreachable samples (NaN elsewhere), set by the
+        #: planner's last step.
+        self.deviation = np.full(self.s.shape[0], np.nan)
+
+    def __len__(self) -> int:
+        return int(self.s.shape[0])
+
+    def insert(self, s: FloatArray, T: FloatArray, sol: Any) -> None:
+        """Adds samples (keeping the order of ``s``)."""
+        order = np.argsort(np.concatenate([self.s, s]), kind="stable")
+        self.s = np.concatenate([self.s, s])[order]
+        self.T = np.concatenate([self.T, T])[order]
+        self.q = np.ascontiguousarray(np.concatenate([self.q, sol.q])[order])
+        self.valid = np.concatenate([self.valid, sol.valid])[order]
+        self.singular = np.concatenate([self.singular, sol.singular])[order]
+        self.within = np.concatenate([self.within, sol.within_limits])[order]
+        self.count = np.concatenate([self.count, sol.count])[order]
+        self.ik_status = np.concatenate([self.ik_status, sol.status])[order]
+        self.deviation = np.concatenate([self.deviation, np.full(s.shape[0], np.nan)])[order]
+
+    def replace(self, idx: npt.NDArray[np.intp], sol: Any) -> None:
+        """New IK solutions for the samples ``idx``."""
+        self.q[idx] = sol.q
+        self.valid[idx] = sol.valid
+        self.singular[idx] = sol.singular
+        self.within[idx] = sol.within_limits
+        self.count[idx] = sol.count
+        self.ik_status[idx] = sol.status
+
+    def remove(self, idx: npt.NDArray[np.intp]) -> None:
+        keep = np.ones(len(self), bool)
+        keep[idx] = False
+        for name in (
+            "s",
+            "T",
+            "q",
+            "valid",
+            "singular",
+            "within",
+            "count",
+            "ik_status",
+            "deviation",
+        ):
+            setattr(self, name, getattr(self, name)[keep])
+        self.q = np.ascontiguousarray(self.q)
+
+
+@dataclass(frozen=True)
+class Search:
+    """One result of the Rust search (see ``sixr_core::cartesian::follow``)."""
+
+    q: FloatArray  # (M, 6), NaN where no node
+    slot: npt.NDArray[np.int64]  # (M,)
+    gap: npt.NDArray[np.uint8]  # (M − 1,): 0 continuous, 1 jump, 2 hole
+    step: FloatArray  # (M − 1,)
+    cost: float
+    breaks: int
+    peak_states: int
+    truncated: bool
+
+    @property
+    def jumps(self) -> int:
+        """Number of breaks between samples that both have a node."""
+        return int(np.count_nonzero(self.gap == 1))
+
+
+def joint_rates(s: FloatArray, q: FloatArray, gap: npt.NDArray[np.uint8]) -> FloatArray:
+    """``dq/ds`` (M, 6) by finite differences along each continuous piece
+    (second-order central differences inside, one-sided at the piece ends); NaN where
+    a sample has no joint vector, 0 for isolated samples."""
+    m = s.shape[0]
+    out = np.full((m, 6), np.nan)
+    if m == 0:
+        return out
+    cut = np.flatnonzero(gap != 0) + 1
+    for a, b in zip(np.concatenate([[0], cut]), np.concatenate([cut, [m]]), strict=True):
+        if not np.all(np.isfinite(q[a])):
+            continue
+        n = b - a
+        if n == 1:
+            out[a] = 0.0
+        elif n == 2:
+            d = (q[a + 1] - q[a]) / (s[a + 1] - s[a])
+            out[a] = out[a + 1] = d
+        else:
+            out[a:b] = np.gradient(q[a:b], s[a:b], axis=0)
+    return out
+
+
+class _Planner:
+    """State of one :func:`follow_samples` call."""
+
+    def __init__(
+        self,
+        robot: Robot,
+        path: CartesianPath,
+        q_start: FloatArray | None,
+        cfg: Settings,
+    ) -> None:
+        self.robot = robot
+        self.path = path
+        self.q_start = q_start
+        self.cfg = cfg
+        self.L = robot.scale
+        self.lam_ref = 0.01 * robot.scale
+        self.lower = [float(v) for v in robot.lower]
+        self.upper = [float(v) for v in robot.upper]
+        self.ik_calls = 0
+        self._verified: tuple[FloatArray, npt.NDArray[np.int64], npt.NDArray[np.bool_]] | None = (
+            None
+        )
+        self.notes: list[str] = []
+        self.rounds = 0
+
+    # --------------------------------------------------------------------- pieces
+    def ik(self, T: FloatArray, q_ref: FloatArray | None) -> Any:
+        self.ik_calls += 1
+        return self.robot.ik(T, self.cfg.solver, q_ref=q_ref)  # type: ignore[arg-type]
+
+    def normalised(self, smp: Samples) -> FloatArray:
+        """Combined length of each gap over λ_ref."""
+        return self.path.length * np.diff(smp.s) / self.lam_ref
+
+    def bound(self, smp: Samples, speed_limited: bool = False) -> FloatArray:
+        n = self.normalised(smp)
+        b = np.minimum(BOUND_CAP, self.cfg.continuity * np.sqrt(n))
+        out = np.repeat(b[:, None], 6, axis=1)
+        if speed_limited:
+            vmax = self.robot.vmax
+            assert vmax is not None and self.cfg.speed is not None
+            dt = self.path.length * np.diff(smp.s) / self.cfg.speed
+            out = np.minimum(out, vmax[None, :] * dt[:, None] * (1 + 1e-9))
+        return np.ascontiguousarray(np.maximum(out, 1e-300))
+
+    def search(self, smp: Samples, *, start: bool = True, speed_limited: bool = False) -> Search:
+        st = None
+        if start and self.q_start is not None:
+            st = [float(v) for v in self.q_start]
+        bound = self.bound(smp, speed_limited)
+        out = _core.cartesian_follow(
+            smp.q,
+            smp.valid.astype(np.uint8),
+            bound,
+            self.lower,
+            self.upper,
+            list(self.cfg.weights),
+            st,
+            START_TOLERANCE,
+        )
+        return Search(*out)
+
+    def deviation(self, smp: Samples, fol: Search, gaps: npt.NDArray[np.intp]) -> FloatArray:
+        """Combined distance (position + L·angle) of the joint-space midpoints of the
+        gaps from the path at the midpoint parameter."""
+        if gaps.size == 0:
+            return np.zeros(0)
+        qm = 0.5 * (fol.q[gaps] + fol.q[gaps + 1])
+        F = self.robot.fk(qm)
+        P = self.path.sample(0.5 * (smp.s[gaps] + smp.s[gaps + 1]))
+        dp = np.linalg.norm(F[:, :3, 3] - P[:, :3, 3], axis=-1)
+        da = rotation_angle(F[:, :3, :3], P[:, :3, :3])
+        return dp + self.path.rotation_length * da
+
+    def refine_gaps(self, smp: Samples, fol: Search) -> npt.NDArray[np.bool_]:
+        """Gaps to bisect for structural reasons (breaks, boundaries, crossings,
+        deviations)."""
+        cfg = self.cfg
+        norm = self.normalised(smp)
+        has = fol.slot >= 0
+        want = (fol.gap == 1) & (norm > cfg.floor)
+        boundary = (fol.gap == 2) & (has[:-1] != has[1:])
+        want |= boundary & (norm > cfg.boundary_floor)
+        cont = fol.gap == 0
+        if cfg.solver != "general":
+            crossing = cont & (fol.slot[:-1] != fol.slot[1:])
+            want |= crossing & (norm > cfg.boundary_floor)
+        cand = cont & ~want & (norm > cfg.floor)
+        # Gaps verified in an earlier round (same ends, same slots) need no new check.
+        passed = np.zeros(len(smp) - 1, bool)
+        if self._verified is not None:
+            ps, pslot, pok = self._verified
+            i = np.clip(np.searchsorted(ps, smp.s[:-1]), 0, max(ps.shape[0] - 2, 0))
+            same = (ps[i] == smp.s[:-1]) & (ps[i + 1] == smp.s[1:])
+            same &= (pslot[i] == fol.slot[:-1]) & (pslot[i + 1] == fol.slot[1:]) & pok[i]
+            passed = cand & same
+        idx = np.flatnonzero(cand & ~passed)
+        dev = self.deviation(smp, fol, idx)
+        bad = dev > cfg.tolerance
+        want[idx[bad]] = True
+        passed[idx[~bad]] = True
+        self._verified = (smp.s.copy(), fol.slot.copy(), passed)
+        # The branch that ends at a break may continue at a high rate: follow it past
+        # the break (nearest solution) and bisect every gap it needs, so that a fast
+        # stretch is resolved in parallel rather than one gap per round.
+        bound = self.bound(smp)[:, 0]
+        for g in np.flatnonzero(fol.gap == 1):
+            for k in self.track(smp, fol.q[g], int(g) + 1, bound):
+                if norm[k] > cfg.floor:
+                    want[k] = True
+        return want
+
+    def track(self, smp: Samples, v: FloatArray, k0: int, bound: FloatArray) -> list[int]:
+        """Gaps along the nearest-solution continuation of the joint vector ``v`` from
+        sample ``k0`` on whose step exceeds the bound. Stops where the nearest solution
+        is more than :data:`TRACK_STOP` rad away (a real jump), or after
+        :data:`TRACK_CALM` steps in a row within the bound (the branch is slow again)."""
+        out: list[int] = []
+        calm = 0
+        for k in range(k0, min(len(smp), k0 + TRACK_SAMPLES)):
+            ok = smp.valid[k] & smp.within[k]
+            if not ok.any():
+                break
+            c = smp.q[k, ok]
+            w = c + TAU * np.round((v - c) / TAU)
+            step = np.abs(w - v).max(-1)
+            i = int(np.argmin(step))
+            if step[i] > TRACK_STOP:
+                break
+            if step[i] > bound[k - 1]:
+                out.append(k - 1)
+                calm = 0
+            else:
+                calm += 1
+                if calm >= TRACK_CALM:
+                    break
+            v = w[i]
+        return out
+
+    def rate_ratio(self, smp: Samples, fol: Search) -> tuple[FloatArray, FloatArray]:
+        """Per sample and joint: ``|dq/ds|`` and the trigger ratio (≥ 1: flagged)."""
+        rates = np.abs(joint_rates(smp.s, fol.q, fol.gap))
+        ratio = rates * (self.L / self.path.length) / self.cfg.rate_threshold
+        vmax = self.robot.vmax
+        if self.cfg.speed is not None and vmax is not None:
+            v = rates * (self.cfg.speed / self.path.length) / vmax[None, :]
+            ratio = np.maximum(ratio, v)
+        return rates, np.nan_to_num(ratio)
+
+    def peak_gaps(self, smp: Samples, fol: Search) -> tuple[npt.NDArray[np.bool_], list[float]]:
+        """Gaps next to the peak rate of each flagged stretch, and the peak values."""
+        _, ratio = self.rate_ratio(smp, fol)
+        flag = ratio.max(-1) >= 1.0
+        want = np.zeros(len(smp) - 1, bool)
+        peaks: list[float] = []
+        norm = self.normalised(smp)
+        for a, b in _runs(flag):
+            k = a + int(np.argmax(ratio[a : b + 1].max(-1)))
+            peaks.append(float(ratio[k].max()))
+            for g in (k - 1, k):
+                if 0 <= g < len(smp) - 1 and fol.gap[g] == 0 and norm[g] > self.cfg.floor:
+                    want[g] = True
+        return want, peaks
+
+    def add(self, smp: Samples, fol: Search, gaps: npt.NDArray[np.intp]) -> None:
+        """Bisects ``gaps``; re-solves singular samples next to breaks with their
+        neighbour as the reference (the free joint of a singular pose)."""
+        s_new = 0.5 * (smp.s[gaps] + smp.s[gaps + 1])
+        has = fol.slot >= 0
+        ref = np.where(has[gaps, None], fol.q[gaps], fol.q[np.minimum(gaps + 1, len(smp) - 1)])
+        redo: list[int] = []
+        redo_ref: list[FloatArray] = []
+        for g in np.flatnonzero(fol.gap == 1):
+            for k, other in ((g, g + 1), (g + 1, g)):
+                if smp.singular[k].any() and has[other]:
+                    redo.append(int(k))
+                    redo_ref.append(fol.q[other])
+        fallback = self.q_start if self.q_start is not None else np.zeros(6)
+        ref = np.where(np.isfinite(ref), ref, fallback[None, :])
+        T_new = self.path.sample(s_new)
+        uniq = sorted(set(redo))
+        T_all = np.concatenate([T_new, smp.T[uniq]]) if uniq else T_new
+        ref_all = ref
+        if uniq:
+            first = {k: r for k, r in zip(redo, redo_ref, strict=True)}
+            ref_all = np.concatenate([ref, np.stack([first[k] for k in uniq])])
+        ref_all = np.ascontiguousarray(np.where(np.isfinite(ref_all), ref_all, 0.0))
+        sol = self.ik(T_all, ref_all)
+        n = s_new.shape[0]
+        if uniq:
+            part = _take(sol, slice(n, None))
+            smp.replace(np.array(uniq, np.intp), part)
+        smp.insert(s_new, T_new, _take(sol, slice(0, n)))
+
+    # ---------------------------------------------------------------------- run
+    def run(self) -> tuple[Samples, Search]:
+        cfg = self.cfg
+        s = self.path.grid(cfg.max_step, cfg.max_rot_step)
+        T = self.path.sample(s)
+        ref = None if self.q_start is None else self.q_start
+        smp = Samples(s, T, self.ik(T, ref))
+        prev_peaks: list[float] | None = None
+        fol = self.search(smp)
+        for rnd in range(cfg.max_rounds + 1):
+            self.rounds = rnd
+            want = self.refine_gaps(smp, fol)
+            if not want.any():
+                want, peaks = self.peak_gaps(smp, fol)
+                if prev_peaks is not None and len(peaks) == len(prev_peaks):
+                    change = max(
+                        (
+                            abs(a - b) / max(abs(b), 1e-300)
+                            for a, b in zip(peaks, prev_peaks, strict=True)
+                        ),
+                        default=0.0,
+                    )
+                    if change < 1e-4:
+                        break
+                prev_peaks = peaks
+                if not want.any():
+                    break
+            if rnd == cfg.max_rounds:
+                self.notes.append(
+                    f"refinement stopped after {cfg.max_rounds} rounds with "
+                    f"{int(want.sum())} gaps still to bisect"
+                )
+                break
+            self.add(smp, fol, np.flatnonzero(want))
+            fol = self.search(smp)
+        return self.clean(smp, fol)
+
+    def clean(self, smp: Samples, fol: Search) -> tuple[Samples, Search]:
+        """Drops samples whose IK is inconsistent: unreachable poses that the
+        approximate IK reaches exactly, and samples that disagree with both
+        neighbours when dropping them removes breaks (an IK branch missing at one
+        sample). Records the approximate deviation of the unreachable samples."""
+        smp.deviation = np.full(len(smp), np.nan)
+        out = np.flatnonzero(smp.count == 0)
+        if out.size:
+            self.ik_calls += 1
+            approx = self.robot.ik(smp.T[out], self.cfg.solver, approximate=True)  # type: ignore[arg-type]
+            res = np.where(approx.valid, approx.residual, np.inf)
+            dev = res.min(-1)
+            dev = np.where(np.isfinite(dev), dev, np.nan)
+            exact = dev <= 1e-9 * self.L
+            if np.any(exact):
+                where = ", ".join(f"{x:.6g}" for x in smp.s[out[exact]][:5])
+                self.notes.append(
+                    f"{int(exact.sum())} sample(s) dropped (s = {where}): the IK found no "
+                    "solution but the approximate IK reaches the pose exactly"
+                )
+            smp.deviation[out] = dev
+            if np.any(exact):
+                smp.remove(out[exact])
+                fol = self.search(smp)
+        for _ in range(3):
+            if len(smp) < 3:
+                break
+            iso = np.flatnonzero((fol.gap[:-1] == 1) & (fol.gap[1:] == 1)) + 1
+            if iso.size == 0:
+                break
+            trial = Samples.__new__(Samples)
+            trial.__dict__.update({k: v.copy() for k, v in smp.__dict__.items()})
+            trial.remove(iso)
+            f2 = self.search(trial)
+            if f2.breaks >= fol.breaks:
+                break
+            where = ", ".join(f"{x:.6g}" for x in smp.s[iso][:5])
+            self.notes.append(
+                f"{iso.size} sample(s) dropped (s = {where}{' …' if iso.size > 5 else ''}): "
+                "their IK had no solution continuous with either neighbour"
+            )
+            smp, fol = trial, f2
+        return smp, fol
+
+
+def _runs(flag: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """Maximal runs of True as (first, last) index pairs."""
+    if flag.size == 0:
+        return []
+    d = np.diff(np.concatenate([[0], flag.astype(np.int8), [0]]))
+    starts = np.flatnonzero(d == 1)
+    ends = np.flatnonzero(d == -1) - 1
+    return list(zip(starts.tolist(), ends.tolist(), strict=True))
+
+
+def _take(sol: Any, sl: slice) -> Any:
+    """Rows ``sl`` of an :class:`~sixr.IKSolutions`."""
+    return type(sol)(*(f[sl] if isinstance(f, np.ndarray) else f for f in sol))
+
+
+def follow_samples(
+    robot: Robot, path: CartesianPath, q_start: npt.ArrayLike | None, cfg: Settings
+) -> tuple[Samples, Search, _Planner]:
+    """Runs the planner; returns the final samples, the chosen sequence and the
+    planner (its notes and counters)."""
+    qs = None
+    if q_start is not None:
+        arr, single = as_joints(q_start, "q_start")
+        if not single:
+            raise ValueError(f"q_start: expected one joint vector of shape (6,), got {arr.shape}")
+        qs = arr[0].copy()
+        if not np.all(np.isfinite(qs)):
+            raise ValueError("q_start: contains NaN or inf")
+        F = robot.fk(qs)
+        T0 = path.poses[0]
+        dp = float(np.linalg.norm(F[:3, 3] - T0[:3, 3]))
+        da = float(rotation_angle(F[:3, :3], T0[:3, :3]))
+        if dp > 1e-6 * robot.scale or da > 1e-6:
+            raise ValueError(
+                f"q_start: FK(q_start) is {dp:.4g} (length unit) and {np.degrees(da):.4g}° "
+                "away from the path's first pose; pass the configuration at the first pose "
+                "(or put FK(q_start) first in the poses)"
+            )
+        lo, hi = robot.lower, robot.upper
+        out = (qs < lo - 1e-12) | (qs > hi + 1e-12)
+        if np.any(out):
+            j = int(np.flatnonzero(out)[0])
+            raise ValueError(
+                f"q_start: joint {j + 1} = {qs[j]:.6g} rad is outside its limits "
+                f"[{lo[j]:.6g}, {hi[j]:.6g}]"
+            )
+    planner = _Planner(robot, path, qs, cfg)
+    smp, fol = planner.run()
+    return smp, fol, planner
+
+
+def make_settings(
+    robot: Robot,
+    *,
+    max_step: float | None,
+    max_rot_step: float | None,
+    tolerance: float | None,
+    continuity: float,
+    floor: float,
+    max_rounds: int,
+    rate_threshold: float,
+    speed: float | None,
+    weights: npt.ArrayLike | None,
+    solver: str,
+    singular_sigma: float,
+) -> Settings:
+    """Validated :class:`Settings` with the robot's defaults."""
+    L = robot.scale
+
+    def positive(x: float, name: str) -> float:
+        v = float(x)
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{name}: expected a number > 0, got {x!r}")
+        return v
+
+    ms = positive(0.01 * L if max_step is None else max_step, "max_step")
+    mr = positive(0.01 if max_rot_step is None else max_rot_step, "max_rot_step")
+    tol = positive(1e-4 * L if tolerance is None else tolerance, "tolerance")
+    beta = positive(continuity, "continuity")
+    if beta >= BOUND_CAP:
+        raise ValueError(f"continuity: expected a bound below {BOUND_CAP} rad, got {continuity!r}")
+    fl = positive(floor, "floor")
+    thr = positive(rate_threshold, "rate_threshold")
+    sig = positive(singular_sigma, "singular_sigma")
+    sp = None if speed is None else positive(speed, "speed")
+    if int(max_rounds) < 0:
+        raise ValueError(f"max_rounds: expected an integer ≥ 0, got {max_rounds!r}")
+    w = tuple(as_six(weights, "weights", 1.0))
+    if any(not (np.isfinite(x) and x >= 0) for x in w):
+        raise ValueError(f"weights: expected 6 finite values ≥ 0, got {w}")
+    name = robot.solver if solver == "auto" else solver
+    return Settings(
+        max_step=ms,
+        max_rot_step=mr,
+        tolerance=tol,
+        continuity=beta,
+        floor=fl,
+        boundary_floor=max(fl, 1e-3),
+        max_rounds=int(max_rounds),
+        rate_threshold=thr,
+        speed=sp,
+        weights=w,
+        solver=name,
+        singular_sigma=sig,
+    )

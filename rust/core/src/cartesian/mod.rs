@@ -1,0 +1,20 @@
+//! Cartesian paths: the global branch choice along a sampled tool path, and
+//! time-optimal re-timing of the followed joint path.
+//!
+//! Both kernels take and return plain arrays and know nothing of the robot: the
+//! caller (the `sixr.cartesian` Python package) samples the path, solves the IK of
+//! every sample in one batch call and passes the solutions `q (M, K, 6)` (NaN-padded)
+//! with their validity here.
+//!
+//! * [`follow`]: a layered graph (layers = samples, nodes = IK slots × 2π-equivalents
+//!   inside the joint limits) searched by dynamic programming for the sequence with
+//!   the fewest discontinuities and, among those, the least weighted joint distance.
+//! * [`topp`]: time-optimal path parametrisation by reachability analysis (TOPP-RA)
+//!   under box joint velocity and acceleration limits, and the exact piecewise
+//!   polynomial `q(t)` of the result.
+
+pub mod follow;
+pub mod topp;
+
+pub use follow::{follow, FollowParams, Followed, Gap, Layers};
+pub use topp::{retime, RetimeParams, Retimed};

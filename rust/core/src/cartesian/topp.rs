@@ -1,0 +1,469 @@
+//! Time-optimal re-timing along a fixed joint path: TOPP by reachability analysis.
+//!
+//! The path is a piecewise cubic `q(s)` (the caller passes a spline through the
+//! followed joint samples). With `x = ṡ²` and `u = s̈`, joint velocity and
+//! acceleration are `q̇ = q′ ṡ` and `q̈ = q′ u + q″ x`, so box limits become, at each
+//! grid point `s_i`,
+//!
+//! * velocity: `q′_j² x ≤ v_j²`, a bound on `x` alone (the maximum velocity curve);
+//! * acceleration: `|q′_j u + q″_j x| ≤ a_j`, two half-planes in `(x, u)`.
+//!
+//! On stage `i` (`[s_i, s_{i+1}]`, length `Δ`) `u` is constant and
+//! `x_{i+1} = x_i + 2Δ u`. Following Pham & Pham (TOPP-RA, 2018) with toppra's default
+//! "interpolation" discretisation, the acceleration constraints of stage `i` hold at
+//! both its ends (at `s_{i+1}` with `x_{i+1} = x + 2Δu`). A backward pass computes the
+//! controllable sets `K_i = [0, X_i]` (the speeds from which the end can still be
+//! reached at rest), a forward pass from rest takes the largest admissible `u` at each
+//! stage. Per stage the constraints are half-planes `u ≥ p − r x` / `u ≤ p′ − r′ x`;
+//! every lower-upper pair with `r′ > r` bounds `x ≤ (p′ − p)/(r′ − r)`, and the
+//! smallest of these bounds (with the velocity bounds) is `X_i` — a closed form, 90
+//! pairs for six joints, O(N) overall. `x = 0` is always admissible, so `K_i` starts
+//! at 0 and the problem is always feasible.
+//!
+//! The result is exact in time: on each stage `s(τ) = s_i + ṡ_i τ + u τ²/2`, so the
+//! cubic `q(s)` composed with it is a polynomial of degree 6 in `τ`, and the stage
+//! lasts `2Δ/(ṡ_i + ṡ_{i+1})`. Between grid points the limits are not enforced (as in
+//! any TOPP-RA); the caller checks the exact peaks of the result.
+
+use crate::error::{Error, Result};
+
+/// Coefficients per joint and stage of the re-timed polynomials (degree 6).
+pub const ORDER: usize = 7;
+
+/// Inputs of [`retime`].
+#[derive(Debug, Clone, Copy)]
+pub struct RetimeParams<'a> {
+    /// Knots of the path spline in `s`, S + 1 values, strictly increasing.
+    pub breaks: &'a [f64],
+    /// Spline coefficients, S·n·4: piece `p`, joint `j`, ascending powers of
+    /// `s − breaks[p]`.
+    pub coefs: &'a [f64],
+    /// Joints n.
+    pub n: usize,
+    /// Grid stages per spline piece, ≥ 1.
+    pub sub: usize,
+    /// Joint speed limits (n values, > 0, `inf` for none).
+    pub vmax: &'a [f64],
+    /// Joint acceleration limits (n values, > 0, `inf` for none).
+    pub amax: &'a [f64],
+    /// Largest path speed `ṡ` (> 0, `inf` for none): a constant tool speed where the
+    /// joints allow it.
+    pub sd_max: f64,
+}
+
+/// The time-optimal parametrisation and its trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Retimed {
+    /// Grid points `s_i`, N + 1.
+    pub grid: Vec<f64>,
+    /// Squared path speed `ṡ²` at the grid points.
+    pub x: Vec<f64>,
+    /// Upper ends `X_i` of the controllable sets.
+    pub x_max: Vec<f64>,
+    /// The bound on `ṡ²` from the joint speed limits and `sd_max` alone.
+    pub x_vel: Vec<f64>,
+    /// Time of each grid point (s), from 0.
+    pub times: Vec<f64>,
+    /// N·n·[`ORDER`] coefficients of `q(t)`: stage `i`, joint `j`, ascending powers
+    /// of `t − times[i]`.
+    pub coefs: Vec<f64>,
+}
+
+fn invalid(param: &'static str, reason: String) -> Error {
+    Error::InvalidArgument { param, reason }
+}
+
+fn validate(p: &RetimeParams<'_>) -> Result<usize> {
+    let n = p.n;
+    if n == 0 || p.breaks.len() < 2 {
+        return Err(invalid(
+            "path",
+            format!(
+                "needs n ≥ 1 joints and ≥ 2 knots, got n = {n} and {} knots",
+                p.breaks.len()
+            ),
+        ));
+    }
+    let s = p.breaks.len() - 1;
+    if p.coefs.len() != s * n * 4 {
+        return Err(Error::ShapeMismatch {
+            what: "coefs",
+            expected: format!("{} values (shape ({s}, {n}, 4))", s * n * 4),
+            found: format!("{} values", p.coefs.len()),
+        });
+    }
+    if p.breaks.iter().any(|b| !b.is_finite()) || p.breaks.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(invalid(
+            "breaks",
+            "must be finite and strictly increasing".into(),
+        ));
+    }
+    if p.coefs.iter().any(|c| !c.is_finite()) {
+        return Err(invalid("coefs", "contain NaN or inf".into()));
+    }
+    if p.sub == 0 || p.sub > 1 << 20 {
+        return Err(invalid(
+            "sub",
+            format!("must be in 1 ..= 2^20, got {}", p.sub),
+        ));
+    }
+    for (name, v) in [("vmax", p.vmax), ("amax", p.amax)] {
+        if v.len() != n {
+            return Err(Error::ShapeMismatch {
+                what: name,
+                expected: format!("{n} values"),
+                found: format!("{} values", v.len()),
+            });
+        }
+        if let Some(j) = v.iter().position(|x| x.is_nan() || *x <= 0.0) {
+            return Err(invalid(
+                name,
+                format!("joint {}: {} must be > 0 (inf for none)", j + 1, v[j]),
+            ));
+        }
+    }
+    if p.sd_max.is_nan() || p.sd_max <= 0.0 {
+        return Err(invalid(
+            "sd_max",
+            format!("must be > 0 (inf for none), got {}", p.sd_max),
+        ));
+    }
+    Ok(s * p.sub)
+}
+
+/// One two-sided acceleration constraint `|α u + β x| ≤ a` in the pair form:
+/// `u ∈ [−c − d x, c − d x]`, or, when `α` is (nearly) zero, the bound `x ≤ a/|β|`.
+#[derive(Debug, Clone, Copy)]
+enum Accel {
+    Band { c: f64, d: f64 },
+    Bound(f64),
+    Free,
+}
+
+#[inline]
+fn accel(alpha: f64, beta: f64, a: f64, tiny: f64) -> Accel {
+    if !a.is_finite() {
+        return Accel::Free;
+    }
+    if alpha.abs() <= tiny {
+        if beta == 0.0 {
+            Accel::Free
+        } else {
+            Accel::Bound(a / beta.abs())
+        }
+    } else {
+        Accel::Band {
+            c: a / alpha.abs(),
+            d: beta / alpha,
+        }
+    }
+}
+
+/// Shifted cubic of one joint at one grid point: `[q, q′, q″/2, q‴/6]`.
+type Cubic = [f64; 4];
+
+fn shift(c: &[f64], delta: f64) -> Cubic {
+    let (c0, c1, c2, c3) = (c[0], c[1], c[2], c[3]);
+    [
+        c0 + delta * (c1 + delta * (c2 + delta * c3)),
+        c1 + delta * (2.0 * c2 + 3.0 * delta * c3),
+        c2 + 3.0 * delta * c3,
+        c3,
+    ]
+}
+
+/// Re-times the path `q(s)` to the shortest duration under the limits, from rest to
+/// rest (see the module docs).
+///
+/// ```
+/// use sixr_core::cartesian::{retime, RetimeParams};
+/// // One joint, q(s) = s on [0, 1]: a bang-bang move of 1 rad at amax = 1 rad/s²
+/// // (no speed limit binds) takes 2 s.
+/// let r = retime(RetimeParams {
+///     breaks: &[0.0, 1.0],
+///     coefs: &[0.0, 1.0, 0.0, 0.0],
+///     n: 1,
+///     sub: 1000,
+///     vmax: &[10.0],
+///     amax: &[1.0],
+///     sd_max: f64::INFINITY,
+/// })
+/// .unwrap();
+/// assert!((r.times[1000] - 2.0).abs() < 1e-9);
+/// ```
+pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
+    let stages = validate(&p)?;
+    let n = p.n;
+    let sub = p.sub;
+    let pieces = p.breaks.len() - 1;
+    // Grid and the shifted cubics at the start and end of every stage.
+    let mut grid = Vec::with_capacity(stages + 1);
+    let mut start: Vec<Cubic> = Vec::with_capacity(stages * n);
+    let mut end: Vec<Cubic> = Vec::with_capacity(stages * n);
+    for piece in 0..pieces {
+        let (b0, b1) = (p.breaks[piece], p.breaks[piece + 1]);
+        let h = b1 - b0;
+        let c = &p.coefs[piece * n * 4..(piece + 1) * n * 4];
+        for k in 0..sub {
+            let d0 = h * k as f64 / sub as f64;
+            let d1 = if k + 1 == sub {
+                h
+            } else {
+                h * (k + 1) as f64 / sub as f64
+            };
+            grid.push(b0 + d0);
+            for j in 0..n {
+                start.push(shift(&c[4 * j..4 * j + 4], d0));
+                end.push(shift(&c[4 * j..4 * j + 4], d1));
+            }
+        }
+    }
+    grid.push(p.breaks[pieces]);
+    // Scale of q′ below which a joint counts as not moving (its acceleration
+    // constraint then bounds x directly).
+    let qscale = start
+        .iter()
+        .map(|c| c[1].abs())
+        .fold(0.0f64, f64::max)
+        .max(1e-300);
+    let tiny = 1e-12 * qscale;
+    // Velocity bound on x at every grid point (both one-sided derivatives).
+    let sd2 = p.sd_max * p.sd_max;
+    let mut x_vel = vec![sd2; stages + 1];
+    for i in 0..stages {
+        for j in 0..n {
+            let v2 = p.vmax[j] * p.vmax[j];
+            for (at, c) in [(i, &start[i * n + j]), (i + 1, &end[i * n + j])] {
+                let a = c[1];
+                if a != 0.0 && v2.is_finite() {
+                    x_vel[at] = x_vel[at].min(v2 / (a * a));
+                }
+            }
+        }
+    }
+    // Backward pass: X_i.
+    let mut x_max = vec![0.0; stages + 1];
+    let mut bands: Vec<Accel> = vec![Accel::Free; 2 * n];
+    for i in (0..stages).rev() {
+        let delta = grid[i + 1] - grid[i];
+        let e = 0.5 / delta;
+        let next = x_max[i + 1];
+        let mut bound = x_vel[i];
+        for j in 0..n {
+            let (s, t) = (&start[i * n + j], &end[i * n + j]);
+            bands[j] = accel(s[1], 2.0 * s[2], p.amax[j], tiny);
+            // At s_{i+1}: q′′ u + q″′ (x + 2Δu) = (q′′ + 2Δ q″′) u + q″′ x.
+            bands[n + j] = accel(t[1] + 2.0 * delta * 2.0 * t[2], 2.0 * t[2], p.amax[j], tiny);
+        }
+        for (a, ba) in bands.iter().enumerate() {
+            match *ba {
+                Accel::Free => {}
+                Accel::Bound(b) => bound = bound.min(b),
+                Accel::Band { c, d } => {
+                    // With the link constraint 0 ≤ x + 2Δu ≤ X_{i+1}:
+                    // (link lower, this upper): x ≤ c / (d − e) when d > e;
+                    // (this lower, link upper): x ≤ (X e + c) / (e − d) when e > d.
+                    if d > e {
+                        bound = bound.min(c / (d - e));
+                    } else if e > d {
+                        bound = bound.min((next * e + c) / (e - d));
+                    }
+                    for bb in &bands[a + 1..] {
+                        if let Accel::Band { c: c2, d: d2 } = *bb {
+                            let gap = (d - d2).abs();
+                            if gap > 0.0 && c + c2 < bound * gap {
+                                bound = (c + c2) / gap;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if !bound.is_finite() {
+            return Err(invalid(
+                "vmax",
+                format!(
+                    "nothing bounds the path speed at s = {}: give finite joint speed \
+                     limits (or a tool speed)",
+                    grid[i]
+                ),
+            ));
+        }
+        x_max[i] = bound.max(0.0);
+    }
+    // Forward pass from rest.
+    let mut x = vec![0.0; stages + 1];
+    for i in 0..stages {
+        let delta = grid[i + 1] - grid[i];
+        let xi = x[i];
+        let mut u = (x_max[i + 1] - xi) / (2.0 * delta);
+        for j in 0..n {
+            let (s, t) = (&start[i * n + j], &end[i * n + j]);
+            for ba in [
+                accel(s[1], 2.0 * s[2], p.amax[j], tiny),
+                accel(t[1] + 4.0 * delta * t[2], 2.0 * t[2], p.amax[j], tiny),
+            ] {
+                if let Accel::Band { c, d } = ba {
+                    u = u.min(c - d * xi);
+                }
+            }
+        }
+        x[i + 1] = (xi + 2.0 * delta * u).clamp(0.0, x_max[i + 1]);
+    }
+    // Times and the composed polynomials.
+    let mut times = Vec::with_capacity(stages + 1);
+    times.push(0.0);
+    let mut coefs = vec![0.0; stages * n * ORDER];
+    for i in 0..stages {
+        let delta = grid[i + 1] - grid[i];
+        let (r0, r1) = (x[i].sqrt(), x[i + 1].sqrt());
+        let dt = 2.0 * delta / (r0 + r1);
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(invalid(
+                "path",
+                format!("the path speed is zero on a whole stage at s = {}", grid[i]),
+            ));
+        }
+        let prev = times[i];
+        times.push(prev + dt);
+        let e1 = r0;
+        let e2 = 0.5 * (x[i + 1] - x[i]) / (2.0 * delta);
+        for j in 0..n {
+            let c = &start[i * n + j];
+            let (c0, c1, c2, c3) = (c[0], c[1], c[2], c[3]);
+            let out = &mut coefs[(i * n + j) * ORDER..(i * n + j + 1) * ORDER];
+            out[0] = c0;
+            out[1] = c1 * e1;
+            out[2] = c1 * e2 + c2 * e1 * e1;
+            out[3] = 2.0 * c2 * e1 * e2 + c3 * e1 * e1 * e1;
+            out[4] = c2 * e2 * e2 + 3.0 * c3 * e1 * e1 * e2;
+            out[5] = 3.0 * c3 * e1 * e2 * e2;
+            out[6] = c3 * e2 * e2 * e2;
+        }
+    }
+    Ok(Retimed {
+        grid,
+        x,
+        x_max,
+        x_vel,
+        times,
+        coefs,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const INF: f64 = f64::INFINITY;
+
+    fn line(sub: usize, vmax: f64, amax: f64, sd_max: f64) -> Retimed {
+        retime(RetimeParams {
+            breaks: &[0.0, 1.0],
+            coefs: &[0.0, 2.0, 0.0, 0.0],
+            n: 1,
+            sub,
+            vmax: &[vmax],
+            amax: &[amax],
+            sd_max,
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn trapezoid_of_a_straight_joint_move() {
+        // q = 2s: a 2 rad move at vmax 1, amax 2: ramps of 0.5 s (0.25 rad each),
+        // cruise of 1.5 rad at 1 rad/s: 2.5 s. The grid is exact for constant q′.
+        let r = line(4000, 1.0, 2.0, INF);
+        let t = r.times[r.times.len() - 1];
+        assert!((t - 2.5).abs() < 1e-3, "{t}");
+        // Peak path speed ṡ = 0.5 (joint speed 1 rad/s).
+        let peak = r.x.iter().cloned().fold(0.0, f64::max).sqrt();
+        assert!((peak - 0.5).abs() < 1e-12);
+        // Rest at both ends.
+        assert_eq!(r.x[0], 0.0);
+        assert_eq!(*r.x.last().unwrap(), 0.0);
+    }
+
+    #[test]
+    fn tool_speed_cap_and_composition() {
+        // Cap ṡ at 0.25 (joint speed 0.5): ramps of 0.25 s, cruise 1.75 rad at
+        // 0.5 rad/s = 3.5 s − … : total 2/0.5 + 0.5/2 = 4.25 s.
+        let r = line(2000, 1.0, 2.0, 0.25);
+        let t = *r.times.last().unwrap();
+        assert!((t - 4.25).abs() < 1e-3, "{t}");
+        // The composed polynomial of each stage ends where the next begins.
+        for i in 0..r.times.len() - 2 {
+            let c = &r.coefs[i * ORDER..(i + 1) * ORDER];
+            let dt = r.times[i + 1] - r.times[i];
+            let q_end: f64 = c.iter().rev().fold(0.0, |acc, &v| acc * dt + v);
+            let q_next = r.coefs[(i + 1) * ORDER];
+            assert!(
+                (q_end - q_next).abs() < 1e-12,
+                "stage {i}: {q_end} vs {q_next}"
+            );
+        }
+    }
+
+    #[test]
+    fn curved_path_respects_acceleration_at_the_grid() {
+        // q1 = s, q2 = s² on [0, 1]: check |q̈| ≤ amax at every grid point from the
+        // stage polynomials.
+        let r = retime(RetimeParams {
+            breaks: &[0.0, 1.0],
+            coefs: &[0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+            n: 2,
+            sub: 500,
+            vmax: &[2.0, 2.0],
+            amax: &[1.0, 1.5],
+            sd_max: INF,
+        })
+        .unwrap();
+        for i in 0..500 {
+            for j in 0..2 {
+                let c = &r.coefs[(i * 2 + j) * ORDER..(i * 2 + j + 1) * ORDER];
+                let qdd = 2.0 * c[2];
+                assert!(
+                    qdd.abs() <= [1.0, 1.5][j] * (1.0 + 1e-9),
+                    "stage {i} joint {j}: {qdd}"
+                );
+                let qd = c[1];
+                assert!(qd.abs() <= 2.0 * (1.0 + 1e-9));
+            }
+        }
+    }
+
+    #[test]
+    fn bad_inputs() {
+        let ok = RetimeParams {
+            breaks: &[0.0, 1.0],
+            coefs: &[0.0, 1.0, 0.0, 0.0],
+            n: 1,
+            sub: 10,
+            vmax: &[1.0],
+            amax: &[1.0],
+            sd_max: INF,
+        };
+        assert!(retime(ok).is_ok());
+        assert!(retime(RetimeParams { vmax: &[0.0], ..ok }).is_err());
+        assert!(retime(RetimeParams {
+            breaks: &[1.0, 0.0],
+            ..ok
+        })
+        .is_err());
+        assert!(retime(RetimeParams {
+            coefs: &[0.0; 3],
+            ..ok
+        })
+        .is_err());
+        assert!(retime(RetimeParams { sub: 0, ..ok }).is_err());
+        // q = s with only an acceleration limit and q″ = 0: nothing bounds ṡ... except
+        // the end; the backward pass from rest bounds it. Without any limit: error.
+        assert!(retime(RetimeParams {
+            vmax: &[INF],
+            amax: &[INF],
+            ..ok
+        })
+        .is_err());
+    }
+}

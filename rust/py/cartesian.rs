@@ -1,0 +1,137 @@
+//! `sixr._core.cartesian_follow` and `sixr._core.cartesian_retime`: conversions only;
+//! the search and the re-timing live in `sixr_core::cartesian`.
+
+use crate::arrays::{borrow_nd, slice, to_numpy};
+use crate::errors::PyCoreError;
+use numpy::{PyArray1, PyArray2, PyArray3};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use sixr_core::cartesian as core;
+
+/// Output of `cartesian_follow`: (q (M, 6), slot (M,), gap (M − 1,) uint8,
+/// step (M − 1,), cost, breaks, peak states per layer, truncated).
+type FollowOut<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<u8>>,
+    Bound<'py, PyArray1<f64>>,
+    f64,
+    usize,
+    usize,
+    bool,
+);
+
+/// The global branch choice along M samples: `q` (M, K, 6) float64 (NaN-padded IK
+/// slots), `valid` (M, K) uint8, `bound` (M − 1, 6) float64 (largest joint step per
+/// gap). See `sixr_core::cartesian::follow`.
+#[pyfunction(name = "cartesian_follow")]
+#[pyo3(signature = (q, valid, bound, lower, upper, weights, start=None, start_tolerance=1e-6))]
+#[allow(clippy::too_many_arguments)]
+pub fn follow_py<'py>(
+    py: Python<'py>,
+    q: &Bound<'py, PyAny>,
+    valid: &Bound<'py, PyAny>,
+    bound: &Bound<'py, PyAny>,
+    lower: [f64; 6],
+    upper: [f64; 6],
+    weights: [f64; 6],
+    start: Option<[f64; 6]>,
+    start_tolerance: f64,
+) -> PyResult<FollowOut<'py>> {
+    let (qa, qshape) = borrow_nd::<f64>(q, "q", 3, Some(6), "(M, K, 6)", "float64")?;
+    let (va, vshape) = borrow_nd::<u8>(valid, "valid", 2, None, "(M, K)", "uint8")?;
+    if vshape.get(..2) != qshape.get(..2) {
+        return Err(PyValueError::new_err(format!(
+            "valid: expected shape {:?} to match q, got {vshape:?}",
+            qshape.get(..2)
+        )));
+    }
+    let (ba, _) = borrow_nd::<f64>(bound, "bound", 2, Some(6), "(M - 1, 6)", "float64")?;
+    let m = qshape.first().copied().unwrap_or(0);
+    let k = qshape.get(1).copied().unwrap_or(0).max(1);
+    let (qs, vs, bs) = (slice(&qa, "q")?, slice(&va, "valid")?, slice(&ba, "bound")?);
+    let out = py
+        .detach(|| {
+            core::follow(
+                core::Layers {
+                    q: qs,
+                    valid: vs,
+                    k,
+                },
+                core::FollowParams {
+                    bound: bs,
+                    lower,
+                    upper,
+                    weights,
+                    start,
+                    start_tolerance,
+                },
+            )
+        })
+        .map_err(PyCoreError)?;
+    let gaps = m.saturating_sub(1);
+    let gap: Vec<u8> = out.gap.iter().map(|g| *g as u8).collect();
+    Ok((
+        to_numpy(py, out.q, (m, 6))?,
+        to_numpy(py, out.slot, m)?,
+        to_numpy(py, gap, gaps)?,
+        to_numpy(py, out.step, gaps)?,
+        out.cost,
+        out.breaks,
+        out.peak_states,
+        out.truncated,
+    ))
+}
+
+/// Output of `cartesian_retime`: (grid (N + 1,), x, x_max, x_vel, times (N + 1,),
+/// coefs (N, n, 7)).
+type RetimeOut<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray3<f64>>,
+);
+
+/// Time-optimal re-timing of a piecewise cubic path: `breaks` (S + 1,) and `coefs`
+/// (S, n, 4) float64 (ascending powers of `s − breaks[p]`), `sub` grid stages per
+/// piece. See `sixr_core::cartesian::retime`.
+#[pyfunction(name = "cartesian_retime")]
+pub fn retime_py<'py>(
+    py: Python<'py>,
+    breaks: &Bound<'py, PyAny>,
+    coefs: &Bound<'py, PyAny>,
+    sub: usize,
+    vmax: Vec<f64>,
+    amax: Vec<f64>,
+    sd_max: f64,
+) -> PyResult<RetimeOut<'py>> {
+    let (ba, _) = borrow_nd::<f64>(breaks, "breaks", 1, None, "(S + 1,)", "float64")?;
+    let (ca, cshape) = borrow_nd::<f64>(coefs, "coefs", 3, Some(4), "(S, n, 4)", "float64")?;
+    let n = cshape.get(1).copied().unwrap_or(0);
+    let (bs, cs) = (slice(&ba, "breaks")?, slice(&ca, "coefs")?);
+    let r = py
+        .detach(|| {
+            core::retime(core::RetimeParams {
+                breaks: bs,
+                coefs: cs,
+                n,
+                sub,
+                vmax: &vmax,
+                amax: &amax,
+                sd_max,
+            })
+        })
+        .map_err(PyCoreError)?;
+    let pts = r.grid.len();
+    let stages = pts.saturating_sub(1);
+    Ok((
+        to_numpy(py, r.grid, pts)?,
+        to_numpy(py, r.x, pts)?,
+        to_numpy(py, r.x_max, pts)?,
+        to_numpy(py, r.x_vel, pts)?,
+        to_numpy(py, r.times, pts)?,
+        to_numpy(py, r.coefs, (stages, n, core::topp::ORDER))?,
+    ))
+}

@@ -1,0 +1,149 @@
+"""Path geometry of sixr.cartesian: exact segments, slerp, blends, sampling by tolerances.
+
+Expected values come from independent formulas: positions on the segment by hand,
+orientations from the quaternion slerp of ``sixr.reference.cartesian``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import random_rigid
+from sixr.cartesian import CartesianPath
+from sixr.cartesian.geometry import rotation_angle, rotation_exp, rotation_log
+from sixr.reference import cartesian as ref
+
+
+def _poses(rng: np.random.Generator, n: int, scale: float = 1.0) -> np.ndarray:
+    return np.stack([random_rigid(rng, scale) for _ in range(n)])
+
+
+def test_line_samples_lie_on_the_segment_with_slerp_orientation() -> None:
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        T = _poses(rng, 2, 0.8)
+        L = 0.7
+        path = CartesianPath(T, rotation_length=L)
+        s = np.sort(rng.uniform(0, 1, 200))
+        P = path.sample(s)
+        p0, p1 = T[0, :3, 3], T[1, :3, 3]
+        # Combined length of the one segment, by hand: |Δp| + L·angle.
+        q0, q1 = ref.quat_from_matrix(T[0, :3, :3]), ref.quat_from_matrix(T[1, :3, :3])
+        ang = 2 * np.arccos(min(1.0, abs(float(q0 @ q1))))
+        assert path.length == pytest.approx(np.linalg.norm(p1 - p0) + L * ang, rel=1e-12)
+        # On a single segment the local parameter is s itself.
+        assert np.abs(P[:, :3, 3] - (p0 + s[:, None] * (p1 - p0))).max() < 1e-12
+        expect = ref.quat_to_matrix(ref.quat_slerp(q0[None], q1[None], s))
+        assert rotation_angle(P[:, :3, :3], expect).max() < 1e-12
+        assert np.allclose(P[:, 3], [0, 0, 0, 1])
+
+
+def test_via_poses_without_blend_are_passed_exactly_and_s_is_proportional_to_length() -> None:
+    rng = np.random.default_rng(2)
+    T = _poses(rng, 4)
+    path = CartesianPath(T, rotation_length=0.5)
+    assert np.abs(path.sample(path.vertex_s) - T).max() < 1e-12
+    # Equal steps in s are equal steps of combined length (segment by segment).
+    s = np.linspace(0, 1, 2001)
+    P = path.sample(s)
+    d = np.linalg.norm(np.diff(P[:, :3, 3], axis=0), axis=-1) + 0.5 * rotation_angle(
+        P[:-1, :3, :3], P[1:, :3, :3]
+    )
+    inside = np.ones(d.size, bool)
+    for v in path.vertex_s[1:-1]:
+        inside &= ~((s[:-1] < v) & (s[1:] > v))
+    assert np.allclose(d[inside], path.length / 2000, rtol=1e-6)
+
+
+def test_reference_and_package_sample_the_same_path_with_blends() -> None:
+    rng = np.random.default_rng(3)
+    T = _poses(rng, 5)
+    for blend in (0.0, 0.05, 0.3):
+        path = CartesianPath(T, rotation_length=0.4, blend=blend)
+        s = np.linspace(0, 1, 333)
+        a = path.sample(s)
+        b = ref.path_poses(T, s, 0.4, blend)
+        assert np.abs(a[:, :3, 3] - b[:, :3, 3]).max() < 1e-12
+        assert rotation_angle(a[:, :3, :3], b[:, :3, :3]).max() < 1e-10
+
+
+def test_blend_is_c1_and_stays_on_the_segments_outside_its_window() -> None:
+    rng = np.random.default_rng(4)
+    T = _poses(rng, 3)
+    r = 0.1
+    path = CartesianPath(T, rotation_length=0.3, blend=r)
+    plain = CartesianPath(T, rotation_length=0.3)
+    ((w0, w1),) = path.blend_windows()
+    s = np.linspace(0, 1, 4001)
+    out = (s <= w0) | (s >= w1)
+    assert np.abs(path.sample(s[out]) - plain.sample(s[out])).max() < 1e-12
+    assert (w1 - w0) * path.length == pytest.approx(2 * r)
+    # C1 at the window ends: one-sided difference quotients of position and of the
+    # rotation agree (to the step).
+    h = 1e-7
+    for e in (w0, w1):
+        Pm, P0, Pp = path.sample(np.array([e - h, e, e + h]))
+        vl, vr = (P0[:3, 3] - Pm[:3, 3]) / h, (Pp[:3, 3] - P0[:3, 3]) / h
+        assert np.abs(vl - vr).max() < 1e-5 * (1 + np.abs(vl).max())
+        wl = rotation_log(Pm[:3, :3].T @ P0[:3, :3]) / h
+        wr = rotation_log(P0[:3, :3].T @ Pp[:3, :3]) / h
+        assert np.abs(wl - wr).max() < 1e-5 * (1 + np.abs(wl).max())
+    # The blend leaves the corner: the via point itself is not on the path.
+    corner = path.sample(path.vertex_s[1])
+    assert np.linalg.norm(corner[:3, 3] - T[1, :3, 3]) > 1e-6 or r == 0
+
+
+def test_grid_respects_the_steps() -> None:
+    rng = np.random.default_rng(5)
+    T = _poses(rng, 4, 2.0)
+    for blend in (0.0, 0.2):
+        path = CartesianPath(T, rotation_length=1.0, blend=blend)
+        s = path.grid(0.05, 0.02)
+        assert s[0] == 0.0 and s[-1] == 1.0 and np.all(np.diff(s) > 0)
+        P = path.sample(s)
+        dp = np.linalg.norm(np.diff(P[:, :3, 3], axis=0), axis=-1)
+        da = rotation_angle(P[:-1, :3, :3], P[1:, :3, :3])
+        assert dp.max() <= 0.05 * (1 + 1e-9) and da.max() <= 0.02 * (1 + 1e-9)
+        assert np.all(np.isin(np.round(path.vertex_s, 12), np.round(s, 12)))
+    # The reference grid of the unblended path is the same.
+    path = CartesianPath(T, rotation_length=1.0)
+    assert np.allclose(path.grid(0.05, 0.02), ref.grid(T, 1.0, 0.05, 0.02), atol=1e-12)
+
+
+def test_so3_helpers_round_trip_including_near_pi() -> None:
+    rng = np.random.default_rng(6)
+    axes = rng.normal(size=(500, 3))
+    axes /= np.linalg.norm(axes, axis=-1, keepdims=True)
+    ang = np.concatenate([rng.uniform(0, np.pi, 496), [0.0, 1e-9, np.pi - 1e-9, np.pi]])
+    w = axes * ang[:, None]
+    back = rotation_log(rotation_exp(w))
+    R1, R2 = rotation_exp(w), rotation_exp(back)
+    assert np.abs(R1 - R2).max() < 1e-9
+    assert np.allclose(np.linalg.norm(back, axis=-1), ang, atol=1e-7)
+
+
+def test_bad_paths_raise_naming_the_argument() -> None:
+    T = np.stack([np.eye(4), np.eye(4)])
+    with pytest.raises(ValueError, match="equal"):
+        CartesianPath(T, rotation_length=1.0)
+    with pytest.raises(ValueError, match="at least 2"):
+        CartesianPath(T[:1], rotation_length=1.0)
+    with pytest.raises(ValueError, match="rotation_length"):
+        CartesianPath(T, rotation_length=0.0)
+    bad = np.stack([np.eye(4), np.eye(4)])
+    bad[1, :3, 3] = 1.0
+    bad[1, 0, 0] = 2.0
+    with pytest.raises(ValueError, match="rigid"):
+        CartesianPath(bad, rotation_length=1.0)
+    good = np.stack([np.eye(4), np.eye(4), np.eye(4)])
+    good[1, 0, 3], good[2, 1, 3] = 1.0, 1.0
+    with pytest.raises(ValueError, match="blend"):
+        CartesianPath(good, rotation_length=1.0, blend=[0.1, 0.2])
+    with pytest.raises(ValueError, match="shape"):
+        CartesianPath(np.zeros((2, 3, 3)), rotation_length=1.0)
+    path = CartesianPath(good, rotation_length=1.0)
+    with pytest.raises(ValueError, match="max_step"):
+        path.grid(0.0, 0.1)
+    with pytest.raises(ValueError, match="s:"):
+        path.sample([np.nan])
