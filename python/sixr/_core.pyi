@@ -173,8 +173,8 @@ def cartesian_follow(
 def cartesian_retime(
     breaks: _F,
     coefs: _F,
-    sub: int,
+    sub: npt.NDArray[np.uint64],
     vmax: list[float],
     amax: list[float],
     sd_max: float,
-) -> tuple[_F, _F, _F, _F, _F, _F]: ...
+) -> tuple[_F, _F, _F, _F, _F, _F, float, float]: ...

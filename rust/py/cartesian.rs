@@ -84,7 +84,7 @@ pub fn follow_py<'py>(
 }
 
 /// Output of `cartesian_retime`: (grid (N + 1,), x, x_max, x_vel, times (N + 1,),
-/// coefs (N, n, 7)).
+/// coefs (N, n, 7), speed ratio bound, acceleration ratio bound).
 type RetimeOut<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -92,17 +92,19 @@ type RetimeOut<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray3<f64>>,
+    f64,
+    f64,
 );
 
 /// Time-optimal re-timing of a piecewise cubic path: `breaks` (S + 1,) and `coefs`
-/// (S, n, 4) float64 (ascending powers of `s − breaks[p]`), `sub` grid stages per
-/// piece. See `sixr_core::cartesian::retime`.
+/// (S, n, 4) float64 (ascending powers of `s − breaks[p]`), `sub` (S,) uint64 grid
+/// stages per piece. See `sixr_core::cartesian::retime`.
 #[pyfunction(name = "cartesian_retime")]
 pub fn retime_py<'py>(
     py: Python<'py>,
     breaks: &Bound<'py, PyAny>,
     coefs: &Bound<'py, PyAny>,
-    sub: usize,
+    sub: &Bound<'py, PyAny>,
     vmax: Vec<f64>,
     amax: Vec<f64>,
     sd_max: f64,
@@ -110,14 +112,19 @@ pub fn retime_py<'py>(
     let (ba, _) = borrow_nd::<f64>(breaks, "breaks", 1, None, "(S + 1,)", "float64")?;
     let (ca, cshape) = borrow_nd::<f64>(coefs, "coefs", 3, Some(4), "(S, n, 4)", "float64")?;
     let n = cshape.get(1).copied().unwrap_or(0);
+    let (sa, _) = borrow_nd::<u64>(sub, "sub", 1, None, "(S,)", "uint64")?;
     let (bs, cs) = (slice(&ba, "breaks")?, slice(&ca, "coefs")?);
+    let subs: Vec<usize> = slice(&sa, "sub")?
+        .iter()
+        .map(|&k| usize::try_from(k).unwrap_or(usize::MAX))
+        .collect();
     let r = py
         .detach(|| {
             core::retime(core::RetimeParams {
                 breaks: bs,
                 coefs: cs,
                 n,
-                sub,
+                sub: &subs,
                 vmax: &vmax,
                 amax: &amax,
                 sd_max,
@@ -133,5 +140,7 @@ pub fn retime_py<'py>(
         to_numpy(py, r.x_vel, pts)?,
         to_numpy(py, r.times, pts)?,
         to_numpy(py, r.coefs, (stages, n, core::topp::ORDER))?,
+        r.speed_ratio,
+        r.accel_ratio,
     ))
 }

@@ -8,12 +8,14 @@ fastest rest-to-rest motion along it under box joint speed and acceleration limi
 ``min_stages`` stages, toppra's interpolation discretisation). The result is an exact
 piecewise polynomial of degree 6 in time, wrapped as a :class:`sixr.traj.Trajectory`.
 
-TOPP-RA enforces the limits at the grid points only. :func:`retime` then computes the
-trajectory's exact peaks (polynomial roots, :meth:`sixr.traj.Trajectory.check`) and,
-if a limit is exceeded between grid points, slows the whole motion uniformly by the
-factor that brings the worst joint back to its limit (``TimedPath.correction``,
-typically 1 + 10⁻⁴ or less), so the returned trajectory respects every limit at its
-exact peaks.
+TOPP-RA enforces the limits at the grid points only. Between them, the Rust kernel
+bounds each joint's speed and acceleration on every stage from above (``max |q′|·√max
+ṡ²`` and ``max |q′|·|s̈| + max |q″|·max ṡ²``, each maximum exact on the stage: ``q′`` is
+a parabola and ``ṡ²`` linear in ``s`` there), and :func:`retime` slows the whole motion
+uniformly by the factor that brings the largest bound back to the limit
+(``TimedPath.correction``, typically 1 + 10⁻³ or less). The returned trajectory
+therefore respects every limit at its exact peaks (which
+:meth:`sixr.traj.Trajectory.check` computes from polynomial roots).
 """
 
 from __future__ import annotations
@@ -224,12 +226,15 @@ def retime(
         Joint speed (rad/s) and acceleration (rad/s²) limits, > 0 (``inf`` for none).
     tool_speed : float, optional
         A constant tool speed (combined length unit/s) to keep where the joints allow
-        it; the result's ``slowdowns`` say where it must slow down.
+        it; the result's ``slowdowns`` say where it must slow down. (The uniform
+        safety ``correction`` applies to it too: the cruise is ``tool_speed /
+        correction``.)
     path_length : float
         Combined length per unit of ``s`` (``path.length``), to convert
         ``tool_speed``.
     min_stages : int
-        Smallest TOPP-RA grid (stages); each spline piece gets the same number.
+        Smallest TOPP-RA grid (stages), spread about uniformly in ``s`` (every sample is
+        a grid point).
 
     Returns
     -------
@@ -259,9 +264,10 @@ def retime(
             raise ValueError(f"tool_speed: expected a speed > 0, got {tool_speed!r}")
         sd_max = v / length
     spline = traj.via_cubic(qa, sa - sa[0], "continuous", bc="natural")
-    pieces = sa.shape[0] - 1
-    sub = max(1, int(np.ceil(int(min_stages) / pieces)))
-    grid, x, _x_max, x_vel, times, coefs = _core.cartesian_retime(
+    # Stages per spline piece: about uniform in s, at least min_stages in all.
+    h = np.diff(sa)
+    sub = np.maximum(1, np.ceil(h * (int(min_stages) / (sa[-1] - sa[0])) - 1e-9)).astype(np.uint64)
+    grid, x, _x_max, x_vel, times, coefs, vr, ar = _core.cartesian_retime(
         np.ascontiguousarray(sa),
         np.ascontiguousarray(spline.coefficients[:, :, :4]),
         sub,
@@ -270,8 +276,9 @@ def retime(
         sd_max,
     )
     tr = traj.Trajectory.from_pieces(times, coefs, "topp-ra")
-    rep = tr.check(vmax=vl, amax=al)
-    correction = max(1.0, rep.factor)
+    # Bounds of the peaks over every stage (not just the grid points): slowing down
+    # by k divides speeds by k and accelerations by k².
+    correction = max(1.0, vr, float(np.sqrt(ar)))
     if correction > 1.0:
         tr = tr.retimed(tr.duration * correction)
         times = times * correction

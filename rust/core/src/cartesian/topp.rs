@@ -40,8 +40,8 @@ pub struct RetimeParams<'a> {
     pub coefs: &'a [f64],
     /// Joints n.
     pub n: usize,
-    /// Grid stages per spline piece, ≥ 1.
-    pub sub: usize,
+    /// Grid stages of each spline piece (S values, each ≥ 1).
+    pub sub: &'a [usize],
     /// Joint speed limits (n values, > 0, `inf` for none).
     pub vmax: &'a [f64],
     /// Joint acceleration limits (n values, > 0, `inf` for none).
@@ -67,6 +67,12 @@ pub struct Retimed {
     /// N·n·[`ORDER`] coefficients of `q(t)`: stage `i`, joint `j`, ascending powers
     /// of `t − times[i]`.
     pub coefs: Vec<f64>,
+    /// `max |q̇_j| / v_j` over the whole motion (not only at the grid points),
+    /// exact: see [`retime`]'s code (per stage, `q̈` is a quadratic in `s` and the
+    /// speed peaks where it vanishes).
+    pub speed_ratio: f64,
+    /// `max |q̈_j| / a_j` over the whole motion, exact.
+    pub accel_ratio: f64,
 }
 
 fn invalid(param: &'static str, reason: String) -> Error {
@@ -101,10 +107,24 @@ fn validate(p: &RetimeParams<'_>) -> Result<usize> {
     if p.coefs.iter().any(|c| !c.is_finite()) {
         return Err(invalid("coefs", "contain NaN or inf".into()));
     }
-    if p.sub == 0 || p.sub > 1 << 20 {
+    if p.sub.len() != s {
+        return Err(Error::ShapeMismatch {
+            what: "sub",
+            expected: format!("{s} values (one per spline piece)"),
+            found: format!("{} values", p.sub.len()),
+        });
+    }
+    if let Some(i) = p.sub.iter().position(|&k| k == 0 || k > 1 << 20) {
         return Err(invalid(
             "sub",
-            format!("must be in 1 ..= 2^20, got {}", p.sub),
+            format!("piece {i}: {} must be in 1 ..= 2^20", p.sub[i]),
+        ));
+    }
+    let stages: usize = p.sub.iter().sum();
+    if stages > 1 << 26 {
+        return Err(invalid(
+            "sub",
+            format!("at most 2^26 stages in all, got {stages}"),
         ));
     }
     for (name, v) in [("vmax", p.vmax), ("amax", p.amax)] {
@@ -128,7 +148,7 @@ fn validate(p: &RetimeParams<'_>) -> Result<usize> {
             format!("must be > 0 (inf for none), got {}", p.sd_max),
         ));
     }
-    Ok(s * p.sub)
+    Ok(stages)
 }
 
 /// One two-sided acceleration constraint `|α u + β x| ≤ a` in the pair form:
@@ -159,6 +179,24 @@ fn accel(alpha: f64, beta: f64, a: f64, tiny: f64) -> Accel {
     }
 }
 
+/// Real roots of `a + b x + c x²` (none, one or two; a linear equation when `c = 0`).
+fn quadratic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
+    if c == 0.0 {
+        return if b != 0.0 { vec![-a / b] } else { Vec::new() };
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return Vec::new();
+    }
+    // The stable pair: q = −(b + sign(b)√disc)/2, roots q/c and a/q.
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    let mut out = vec![q / c];
+    if q != 0.0 {
+        out.push(a / q);
+    }
+    out
+}
+
 /// Shifted cubic of one joint at one grid point: `[q, q′, q″/2, q‴/6]`.
 type Cubic = [f64; 4];
 
@@ -183,7 +221,7 @@ fn shift(c: &[f64], delta: f64) -> Cubic {
 ///     breaks: &[0.0, 1.0],
 ///     coefs: &[0.0, 1.0, 0.0, 0.0],
 ///     n: 1,
-///     sub: 1000,
+///     sub: &[1000],
 ///     vmax: &[10.0],
 ///     amax: &[1.0],
 ///     sd_max: f64::INFINITY,
@@ -194,7 +232,6 @@ fn shift(c: &[f64], delta: f64) -> Cubic {
 pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
     let stages = validate(&p)?;
     let n = p.n;
-    let sub = p.sub;
     let pieces = p.breaks.len() - 1;
     // Grid and the shifted cubics at the start and end of every stage.
     let mut grid = Vec::with_capacity(stages + 1);
@@ -204,6 +241,7 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         let (b0, b1) = (p.breaks[piece], p.breaks[piece + 1]);
         let h = b1 - b0;
         let c = &p.coefs[piece * n * 4..(piece + 1) * n * 4];
+        let sub = p.sub[piece];
         for k in 0..sub {
             let d0 = h * k as f64 / sub as f64;
             let d1 = if k + 1 == sub {
@@ -314,6 +352,7 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
     let mut times = Vec::with_capacity(stages + 1);
     times.push(0.0);
     let mut coefs = vec![0.0; stages * n * ORDER];
+    let (mut speed_ratio, mut accel_ratio) = (0.0f64, 0.0f64);
     for i in 0..stages {
         let delta = grid[i + 1] - grid[i];
         let (r0, r1) = (x[i].sqrt(), x[i + 1].sqrt());
@@ -328,9 +367,40 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         times.push(prev + dt);
         let e1 = r0;
         let e2 = 0.5 * (x[i + 1] - x[i]) / (2.0 * delta);
+        let u = 2.0 * e2;
         for j in 0..n {
             let c = &start[i * n + j];
             let (c0, c1, c2, c3) = (c[0], c[1], c[2], c[3]);
+            // Exact peaks over the stage. In σ = s − s_i ∈ [0, Δ]: q′ is a parabola,
+            // q″ linear and x = ṡ² = x_i + 2uσ linear, so q̈ = q′u + q″x is the
+            // quadratic A0 + A1 σ + A2 σ² (peak at the ends or its vertex), and the
+            // squared speed g = q′² x has dg/ds = 2 q′ q̈: its interior maxima are at
+            // the roots of that quadratic (q′ = 0 are minima).
+            let (q0, q1, q2) = (
+                u * c1 + 2.0 * c2 * x[i],
+                6.0 * u * c2 + 6.0 * c3 * x[i],
+                15.0 * u * c3,
+            );
+            let acc = |sg: f64| (q0 + sg * (q1 + sg * q2)).abs();
+            let speed2 = |sg: f64| {
+                let d = c1 + sg * (2.0 * c2 + 3.0 * c3 * sg);
+                d * d * (x[i] + 2.0 * u * sg).max(0.0)
+            };
+            let mut a_peak = acc(0.0).max(acc(delta));
+            let mut v_peak = speed2(0.0).max(speed2(delta));
+            for r in quadratic_roots(q0, q1, q2) {
+                if r > 0.0 && r < delta {
+                    v_peak = v_peak.max(speed2(r));
+                }
+            }
+            if q2 != 0.0 {
+                let v = -q1 / (2.0 * q2);
+                if v > 0.0 && v < delta {
+                    a_peak = a_peak.max(acc(v));
+                }
+            }
+            speed_ratio = speed_ratio.max(v_peak.sqrt() / p.vmax[j]);
+            accel_ratio = accel_ratio.max(a_peak / p.amax[j]);
             let out = &mut coefs[(i * n + j) * ORDER..(i * n + j + 1) * ORDER];
             out[0] = c0;
             out[1] = c1 * e1;
@@ -348,6 +418,8 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         x_vel,
         times,
         coefs,
+        speed_ratio,
+        accel_ratio,
     })
 }
 
@@ -362,7 +434,7 @@ mod tests {
             breaks: &[0.0, 1.0],
             coefs: &[0.0, 2.0, 0.0, 0.0],
             n: 1,
-            sub,
+            sub: &[sub],
             vmax: &[vmax],
             amax: &[amax],
             sd_max,
@@ -380,7 +452,9 @@ mod tests {
         // Peak path speed ṡ = 0.5 (joint speed 1 rad/s).
         let peak = r.x.iter().cloned().fold(0.0, f64::max).sqrt();
         assert!((peak - 0.5).abs() < 1e-12);
-        // Rest at both ends.
+        // Rest at both ends; q′ is constant, so the bounds are the exact peaks.
+        assert!((r.speed_ratio - 1.0).abs() < 1e-9, "{}", r.speed_ratio);
+        assert!((r.accel_ratio - 1.0).abs() < 1e-9, "{}", r.accel_ratio);
         assert_eq!(r.x[0], 0.0);
         assert_eq!(*r.x.last().unwrap(), 0.0);
     }
@@ -413,7 +487,7 @@ mod tests {
             breaks: &[0.0, 1.0],
             coefs: &[0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
             n: 2,
-            sub: 500,
+            sub: &[500],
             vmax: &[2.0, 2.0],
             amax: &[1.0, 1.5],
             sd_max: INF,
@@ -439,7 +513,7 @@ mod tests {
             breaks: &[0.0, 1.0],
             coefs: &[0.0, 1.0, 0.0, 0.0],
             n: 1,
-            sub: 10,
+            sub: &[10],
             vmax: &[1.0],
             amax: &[1.0],
             sd_max: INF,
@@ -456,7 +530,8 @@ mod tests {
             ..ok
         })
         .is_err());
-        assert!(retime(RetimeParams { sub: 0, ..ok }).is_err());
+        assert!(retime(RetimeParams { sub: &[0], ..ok }).is_err());
+        assert!(retime(RetimeParams { sub: &[1, 1], ..ok }).is_err());
         // q = s with only an acceleration limit and q″ = 0: nothing bounds ṡ... except
         // the end; the backward pass from rest bounds it. Without any limit: error.
         assert!(retime(RetimeParams {

@@ -1,0 +1,153 @@
+"""Time-optimal re-timing along a joint path (TOPP-RA in Rust).
+
+Expected values: closed-form bang-bang/trapezoid durations, exact peaks from
+``sixr.traj`` (polynomial roots, independent code), and toppra (PyPI) on the same
+spline and grid.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pytest
+
+import sixr
+from sixr.cartesian import retime
+
+
+def _random_path(rng: np.random.Generator, m: int = 30) -> tuple[np.ndarray, np.ndarray]:
+    # Jittered uniform knots (spacings between 0.5 and 1.5 times the mean).
+    s = np.linspace(0, 1, m)
+    s[1:-1] += rng.uniform(-0.25, 0.25, m - 2) / (m - 1)
+    q = np.cumsum(rng.normal(0, 0.1, (m, 6)), 0)
+    return s, q
+
+
+def test_straight_joint_move_is_the_trapezoid() -> None:
+    # q = s·Δ on every joint: a trapezoid at the slowest joint's limits.
+    d = np.array([2.0, 1.0, 0.5, 0.2, 0.1, 0.05])
+    s = np.linspace(0, 1, 11)
+    vmax, amax = np.full(6, 1.0), np.full(6, 2.0)
+    tp = retime(s, s[:, None] * d, vmax, amax)
+    # Joint 1 binds: ramps of v/a = 0.5 s covering 0.25 rad each, cruise 1.5 rad at 1.
+    assert tp.duration == pytest.approx(2.5, rel=1e-3)
+    rep = tp.check(vmax=vmax, amax=amax)
+    assert (
+        rep.ok and rep.velocity is not None and rep.velocity.ratio == pytest.approx(1.0, abs=1e-3)
+    )
+    # Rest to rest, through every sample.
+    end = tp.sample([0.0, tp.duration])
+    assert np.allclose(end.qd, 0) and np.allclose(end.q[1], d)
+
+
+def test_limits_hold_at_the_exact_peaks_and_one_is_active() -> None:
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        s, q = _random_path(rng)
+        vmax, amax = rng.uniform(0.5, 2, 6), rng.uniform(1, 5, 6)
+        tp = retime(s, q, vmax, amax)
+        rep = tp.check(vmax=vmax, amax=amax)  # exact peaks: polynomial roots
+        assert rep.ok, rep
+        assert tp.correction >= 1.0 and tp.correction < 1.01
+        worst = max(rep.velocity.ratio, rep.acceleration.ratio)  # type: ignore[union-attr]
+        assert worst > 0.995  # time-optimal: some limit is (nearly) reached
+        # Dense sampling agrees with the exact peaks (never above them).
+        t = np.linspace(0, tp.duration, 20001)
+        smp = tp.sample(t)
+        assert np.all(np.abs(smp.qd) <= vmax * (1 + 1e-9))
+        assert np.all(np.abs(smp.qdd) <= amax * (1 + 1e-9))
+        # The motion passes through the joint samples, at increasing times.
+        t_k = np.interp(s, tp.grid, tp.times)
+        assert np.abs(tp.sample(t_k).q - q).max() < 1e-9
+        sk, sdk = tp.path_parameter(t_k)
+        assert (
+            np.allclose(sk, s, atol=1e-9) and sdk[0] == 0 and sdk[-1] == pytest.approx(0, abs=1e-12)
+        )
+
+
+def _toppra_duration(
+    s: np.ndarray, q: np.ndarray, vmax: np.ndarray, amax: np.ndarray, grid: np.ndarray
+) -> float:
+    ta = pytest.importorskip("toppra", reason="toppra (test extra) is not installed here")
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+    path = ta.SplineInterpolator(s, q, bc_type="natural")  # the same interpolant
+    cons = [
+        constraint.JointVelocityConstraint(np.stack([-vmax, vmax], 1)),
+        constraint.JointAccelerationConstraint(np.stack([-amax, amax], 1)),
+    ]
+    inst = algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+    return float(inst.compute_trajectory(0, 0).duration)
+
+
+def test_duration_matches_toppra_on_20_random_paths() -> None:
+    rng = np.random.default_rng(12)
+    robot = sixr.Robot.seed()
+    cases = []
+    for _ in range(10):  # random joint paths
+        s, q = _random_path(rng)
+        cases.append((s, q))
+    while len(cases) < 20:  # followed Cartesian lines of the seed robot
+        q0 = rng.uniform(robot.lower, robot.upper) * 0.5
+        T0 = robot.fk(q0)
+        T1 = T0.copy()
+        T1[:3, 3] += rng.normal(0, 60.0, 3)
+        res = robot.cartesian_path([T0, T1], q_start=q0)
+        if res.breaks == 0 and np.all(np.isfinite(res.q)):
+            cases.append((res.s, res.q))
+    for s, q in cases:
+        vmax, amax = rng.uniform(0.5, 2, 6), rng.uniform(1, 5, 6)
+        tp = retime(s, q, vmax, amax)
+        ref = _toppra_duration(s, q, vmax, amax, tp.grid)
+        assert tp.duration == pytest.approx(ref, rel=1e-2)
+        assert tp.duration >= ref * (1 - 1e-4)  # same grid: sixr differs by its safety factor
+
+
+def test_constant_tool_speed_and_where_it_must_slow() -> None:
+    base = sixr.Robot.seed()
+    robot = sixr.Robot.from_dh(**{**base.spec(), "vmax": np.full(6, 1.0), "amax": np.full(6, 20.0)})
+    q0 = np.array([0.3, 0.2, 0.5, 0.4, 0.0, 0.1])
+    T0 = robot.fk(q0)
+    T = np.stack([T0.copy(), T0.copy()])
+    T[0, :3, 3] += [-1.0, 0.0, -40.0]  # 1 mm beside the wrist singularity
+    T[1, :3, 3] += [-1.0, 0.0, 40.0]
+    q_start = robot.ik(T[0]).q[4]
+    res = robot.cartesian_path(T, q_start=q_start)
+    (sing,) = res.problems_of(sixr.cartesian.NearSingular)
+    assert isinstance(sing, sixr.cartesian.NearSingular)
+    speed = 20.0  # mm/s, far above what joints 4 and 6 allow near the singularity
+    tp = res.retime(tool_speed=speed)
+    assert tp.check(robot).ok
+    slow = [d for d in tp.slowdowns if d.kind not in ("start", "stop")]
+    assert len(slow) == 1, tp.slowdowns
+    d = slow[0]
+    assert d.s[0] <= sing.peak_s <= d.s[1]
+    assert d.joint in (3, 5) and d.min_speed < speed
+    # At the peak, the binding joint runs at its speed limit: tool speed × rate ≈ vmax.
+    assert d.min_speed == pytest.approx(1.0 * res.path.length / sing.peak_rate, rel=0.05)
+    # Elsewhere the tool moves at the requested speed (less the uniform safety factor).
+    sd = tp.path_speed * res.path.length
+    mid = (tp.grid > 0.1) & (tp.grid < d.s[0] - 0.05)
+    assert tp.correction < 1.001
+    assert np.allclose(sd[mid], speed / tp.correction, rtol=1e-9)
+
+
+def test_retime_rejects_bad_input() -> None:
+    s = np.linspace(0, 1, 5)
+    q = np.zeros((5, 6))
+    q[:, 0] = s
+    with pytest.raises(ValueError, match="vmax"):
+        retime(s, q, None, 1.0)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="amax"):
+        retime(s, q, 1.0, -1.0)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        retime(s[::-1], q, 1.0, 1.0)
+    bad = q.copy()
+    bad[2, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        retime(s, bad, 1.0, 1.0)
+    with pytest.raises(ValueError, match="tool_speed"):
+        retime(s, q, 1.0, 1.0, tool_speed=0.0)
