@@ -84,7 +84,7 @@ pub fn follow_py<'py>(
 }
 
 /// Output of `cartesian_retime`: (grid (N + 1,), x, x_max, x_vel, times (N + 1,),
-/// coefs (N, n, 7), speed ratio bound, acceleration ratio bound).
+/// coefs (N, n, 7), peak speed ratio, peak acceleration ratio, correction).
 type RetimeOut<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -92,6 +92,7 @@ type RetimeOut<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray3<f64>>,
+    f64,
     f64,
     f64,
 );
@@ -142,5 +143,6 @@ pub fn retime_py<'py>(
         to_numpy(py, r.coefs, (stages, n, core::topp::ORDER))?,
         r.speed_ratio,
         r.accel_ratio,
+        r.correction,
     ))
 }

@@ -49,15 +49,22 @@ def _hat(w: FloatArray) -> FloatArray:
 
 
 def rotation_exp(w: npt.ArrayLike) -> FloatArray:
-    """Rotation matrices of rotation vectors (Rodrigues), shape (..., 3) → (..., 3, 3)."""
+    """Rotation matrices of rotation vectors (Rodrigues), shape (..., 3) → (..., 3, 3).
+
+    ``R = I + a K + b K²`` with ``K²  = w wᵀ − |w|² I``, elementwise (no batched
+    matrix products); ``a = sin θ/θ``, ``b = (1 − cos θ)/θ²`` by series below 1e-6.
+    """
     w = np.asarray(w, dtype=np.float64)
-    th = np.linalg.norm(w, axis=-1)[..., None, None]
-    K = _hat(w)
+    th2 = np.sum(w * w, axis=-1)
+    th = np.sqrt(th2)
     small = th < 1e-6
     t = np.where(small, 1.0, th)
-    a = np.where(small, 1.0 - th**2 / 6.0, np.sin(t) / t)
-    b = np.where(small, 0.5 - th**2 / 24.0, (1.0 - np.cos(t)) / t**2)
-    return np.eye(3) + a * K + b * (K @ K)
+    a = np.where(small, 1.0 - th2 / 6.0, np.sin(t) / t)[..., None, None]
+    b = np.where(small, 0.5 - th2 / 24.0, (1.0 - np.cos(t)) / t**2)[..., None, None]
+    R = b * (w[..., :, None] * w[..., None, :]) + a * _hat(w)
+    diag = (1.0 - b[..., 0, 0] * th2)[..., None]
+    R[..., [0, 1, 2], [0, 1, 2]] += diag
+    return R
 
 
 def rotation_log(R: npt.ArrayLike) -> FloatArray:
@@ -94,10 +101,14 @@ def rotation_log(R: npt.ArrayLike) -> FloatArray:
 
 
 def rotation_angle(Ra: npt.ArrayLike, Rb: npt.ArrayLike) -> FloatArray:
-    """Angle (rad, in [0, π]) of ``Raᵀ Rb``; arrays of shape (..., 3, 3)."""
-    Ra, Rb = np.asarray(Ra), np.asarray(Rb)
-    M = np.swapaxes(Ra, -1, -2) @ Rb
-    return np.linalg.norm(rotation_log(M), axis=-1)
+    """Angle (rad, in [0, π]) of ``Raᵀ Rb``; arrays of shape (..., 3, 3).
+
+    From ``‖Ra − Rb‖_F = 2√2 · sin(θ/2)``: elementwise, and accurate for small angles
+    (where the trace formula loses half the digits).
+    """
+    d = np.asarray(Ra, dtype=np.float64) - np.asarray(Rb, dtype=np.float64)
+    f = np.sqrt(np.sum(d * d, axis=(-2, -1))) / (2.0 * np.sqrt(2.0))
+    return 2.0 * np.arcsin(np.minimum(f, 1.0))
 
 
 def _rigid(T: FloatArray) -> FloatArray:
@@ -263,7 +274,10 @@ class CartesianPath:
         seg = np.clip(np.searchsorted(self._lam, lam, side="right") - 1, 0, self.segments - 1)
         u = (lam - self._lam[seg]) / self._seg_len[seg]
         p = self.poses[seg, :3, 3] + u[:, None] * self._dp[seg]
-        R = self.poses[seg, :3, :3] @ rotation_exp(u[:, None] * self._w[seg])
+        R = self.poses[seg, :3, :3].copy()
+        turn = np.any(self._w[seg] != 0.0, axis=-1)
+        if np.any(turn):
+            R[turn] = R[turn] @ rotation_exp(u[turn, None] * self._w[seg[turn]])
         if self._blend_tau.size and np.any(self._blend_tau > 0):
             # Nearest via pose of each sample and whether it is inside that blend.
             v = np.clip(

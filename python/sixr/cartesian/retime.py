@@ -8,14 +8,13 @@ fastest rest-to-rest motion along it under box joint speed and acceleration limi
 ``min_stages`` stages, toppra's interpolation discretisation). The result is an exact
 piecewise polynomial of degree 6 in time, wrapped as a :class:`sixr.traj.Trajectory`.
 
-TOPP-RA enforces the limits at the grid points only. Between them, the Rust kernel
-bounds each joint's speed and acceleration on every stage from above (``max |q′|·√max
-ṡ²`` and ``max |q′|·|s̈| + max |q″|·max ṡ²``, each maximum exact on the stage: ``q′`` is
-a parabola and ``ṡ²`` linear in ``s`` there), and :func:`retime` slows the whole motion
-uniformly by the factor that brings the largest bound back to the limit
-(``TimedPath.correction``, typically 1 + 10⁻³ or less). The returned trajectory
-therefore respects every limit at its exact peaks (which
-:meth:`sixr.traj.Trajectory.check` computes from polynomial roots).
+TOPP-RA enforces the limits at the grid points only. The Rust kernel then computes
+each joint's exact peak speed and acceleration over every stage (in ``s``, ``q̈`` is a
+quadratic on a stage and the speed peaks where it vanishes) and slows the whole motion
+uniformly by the factor that brings the worst back to its limit
+(``TimedPath.correction``, typically 1 + 10⁻³ or less): the returned trajectory
+respects every limit at its exact peaks (as :meth:`sixr.traj.Trajectory.check`, which
+computes them from polynomial roots, confirms in the tests).
 """
 
 from __future__ import annotations
@@ -168,7 +167,10 @@ def _slowdowns(
     length: float,
     dq: FloatArray,
     vmax: list[float],
+    correction: float,
 ) -> tuple[Slowdown, ...]:
+    """Stretches below the cap, from the path speed ``x`` before the uniform
+    correction (in which the cap and the velocity bound ``x_vel`` are expressed)."""
     below = x < cap2 * (1 - 1e-6)
     out = []
     d = np.diff(np.concatenate([[0], below.astype(np.int8), [0]]))
@@ -194,7 +196,9 @@ def _slowdowns(
                 s=(float(grid[a]), float(grid[b])),
                 t=(float(times[a]), float(times[b])),
                 min_speed=float(
-                    np.sqrt(max(x[interior].min() if interior.size else x[k], 0.0)) * length
+                    np.sqrt(max(x[interior].min() if interior.size else x[k], 0.0))
+                    * length
+                    / correction
                 ),
                 at_s=float(grid[k]),
                 joint=j,
@@ -267,7 +271,7 @@ def retime(
     # Stages per spline piece: about uniform in s, at least min_stages in all.
     h = np.diff(sa)
     sub = np.maximum(1, np.ceil(h * (int(min_stages) / (sa[-1] - sa[0])) - 1e-9)).astype(np.uint64)
-    grid, x, _x_max, x_vel, times, coefs, vr, ar = _core.cartesian_retime(
+    grid, x, _x_max, x_vel, times, coefs, _vr, _ar, correction = _core.cartesian_retime(
         np.ascontiguousarray(sa),
         np.ascontiguousarray(spline.coefficients[:, :, :4]),
         sub,
@@ -275,18 +279,25 @@ def retime(
         al,
         sd_max,
     )
+    # The kernel has already slowed the motion uniformly by `correction` (≥ 1) so that
+    # the exact peaks between grid points respect the limits.
     tr = traj.Trajectory.from_pieces(times, coefs, "topp-ra")
-    # Bounds of the peaks over every stage (not just the grid points): slowing down
-    # by k divides speeds by k and accelerations by k².
-    correction = max(1.0, vr, float(np.sqrt(ar)))
-    if correction > 1.0:
-        tr = tr.retimed(tr.duration * correction)
-        times = times * correction
-    path_speed = np.sqrt(np.maximum(x, 0.0)) / correction
+    path_speed = np.sqrt(np.maximum(x, 0.0))
     slow: tuple[Slowdown, ...] = ()
     if tool_speed is not None:
         dq = spline.sample(grid - sa[0]).qd
-        slow = _slowdowns(grid, x, x_vel, times, sd_max**2, float(tool_speed), length, dq, vl)
+        slow = _slowdowns(
+            grid,
+            x * correction**2,
+            x_vel,
+            times,
+            sd_max**2,
+            float(tool_speed),
+            length,
+            dq,
+            vl,
+            correction,
+        )
     return TimedPath(
         trajectory=tr,
         duration=float(tr.duration),

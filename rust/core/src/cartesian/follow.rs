@@ -41,6 +41,7 @@ use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
 const TAU: f64 = 2.0 * PI;
+const INV_TAU: f64 = 0.5 / PI;
 /// Shift bound for joints whose range is unbounded on a side (any value works there;
 /// the interval is clamped so that integer arithmetic stays small).
 const FREE_SHIFT: i32 = 1 << 20;
@@ -142,10 +143,40 @@ impl State {
     }
 }
 
-/// Rounds to the nearest integer (halfway cases away from zero), as an `f64`.
+/// Adding and subtracting 1.5·2^52 rounds an `f64` of magnitude below 2^51 to the
+/// nearest integer (ties to even) in the FPU's default mode, without the libm call
+/// that `f64::round` becomes on baseline x86-64 (no SSE4.1).
+const ROUNDER: f64 = 6_755_399_441_055_744.0;
+
+/// Rounds to the nearest integer, as an `f64` (ties to even, like numpy's `round`).
+/// Arguments beyond ±2^51 (never offsets of joint values) fall back to `f64::round`.
 #[inline]
 fn round(x: f64) -> f64 {
-    x.round()
+    if x.abs() < 2_251_799_813_685_248.0 {
+        (x + ROUNDER) - ROUNDER
+    } else {
+        x.round()
+    }
+}
+
+#[inline]
+fn floor(x: f64) -> f64 {
+    let r = round(x);
+    if r > x {
+        r - 1.0
+    } else {
+        r
+    }
+}
+
+#[inline]
+fn ceil(x: f64) -> f64 {
+    let r = round(x);
+    if r < x {
+        r + 1.0
+    } else {
+        r
+    }
 }
 
 /// The live shifts of a value under one joint's limits: the `t` with
@@ -153,7 +184,7 @@ fn round(x: f64) -> f64 {
 #[inline]
 fn shifts(v: f64, lower: f64, upper: f64) -> (i32, i32) {
     let lo = if lower.is_finite() {
-        let mut t = ((lower - v) / TAU).ceil();
+        let mut t = ceil((lower - v) * INV_TAU);
         if v + TAU * t < lower {
             t += 1.0;
         }
@@ -165,7 +196,7 @@ fn shifts(v: f64, lower: f64, upper: f64) -> (i32, i32) {
         -FREE_SHIFT
     };
     let hi = if upper.is_finite() {
-        let mut t = ((upper - v) / TAU).floor();
+        let mut t = floor((upper - v) * INV_TAU);
         if v + TAU * t > upper {
             t -= 1.0;
         }
@@ -259,12 +290,23 @@ fn validate(layers: &Layers<'_>, p: &FollowParams<'_>) -> Result<usize> {
             });
         }
     }
-    for (i, (qs, &v)) in layers.q.chunks_exact(6).zip(layers.valid).enumerate() {
-        if v != 0 && qs.iter().any(|x| !x.is_finite()) {
-            return Err(Error::NonFinite {
-                what: "q (valid slot)",
-                index: i / k,
-            });
+    // Finiteness of the valid slots: 0·x is NaN for NaN and ±inf and 0 otherwise, so
+    // one sum (which the compiler vectorises) tells; the slow scan only names the row.
+    let probe: f64 = layers
+        .q
+        .chunks_exact(6)
+        .zip(layers.valid)
+        .filter(|(_, &v)| v != 0)
+        .map(|(qs, _)| qs.iter().map(|x| 0.0 * x).sum::<f64>())
+        .sum();
+    if !probe.is_finite() || probe != 0.0 {
+        for (i, (qs, &v)) in layers.q.chunks_exact(6).zip(layers.valid).enumerate() {
+            if v != 0 && qs.iter().any(|x| !x.is_finite()) {
+                return Err(Error::NonFinite {
+                    what: "q (valid slot)",
+                    index: i / k,
+                });
+            }
         }
     }
     Ok(m)
@@ -476,30 +518,41 @@ impl<'a> Search<'a> {
                 let Some(q) = self.node(layer, slot) else {
                     continue;
                 };
+                // Joint steps first (most candidates fail on the first joint).
+                let mut m = [0.0; 6];
+                let mut w = [0.0; 6];
+                let mut ok = true;
+                for j in 0..6 {
+                    m[j] = round((v[j] - q[j]) * INV_TAU);
+                    w[j] = q[j] + TAU * m[j];
+                    if (w[j] - v[j]).abs() > bound[j] {
+                        ok = false;
+                        break;
+                    }
+                }
+                if !ok {
+                    continue;
+                }
                 let mut next = s;
                 next.layer = layer as u32;
                 next.slot = slot as u16;
                 next.parent = i as u32;
                 next.restart = false;
-                let mut ok = true;
                 let mut d2 = 0.0;
                 for j in 0..6 {
-                    let m = round((v[j] - q[j]) / TAU);
-                    let w = q[j] + TAU * m;
-                    let dq = w - v[j];
-                    if dq.abs() > bound[j] {
-                        ok = false;
-                        break;
+                    // Fast path: every live shift keeps the new value inside the limits.
+                    let (lo_v, hi_v) = (w[j] + TAU * s.lo[j] as f64, w[j] + TAU * s.hi[j] as f64);
+                    if !(lo_v >= self.p.lower[j] && hi_v <= self.p.upper[j]) {
+                        let (lo, hi) = shifts(w[j], self.p.lower[j], self.p.upper[j]);
+                        next.lo[j] = s.lo[j].max(lo);
+                        next.hi[j] = s.hi[j].min(hi);
+                        if next.lo[j] > next.hi[j] {
+                            ok = false;
+                            break;
+                        }
                     }
-                    let (lo, hi) = shifts(w, self.p.lower[j], self.p.upper[j]);
-                    next.lo[j] = s.lo[j].max(lo);
-                    next.hi[j] = s.hi[j].min(hi);
-                    if next.lo[j] > next.hi[j] {
-                        ok = false;
-                        break;
-                    }
-                    next.m[j] = m as i32;
-                    d2 += (self.p.weights[j] * dq).powi(2);
+                    next.m[j] = m[j] as i32;
+                    d2 += (self.p.weights[j] * (w[j] - v[j])).powi(2);
                 }
                 if ok {
                     next.cost = s.cost + d2.sqrt();
@@ -924,6 +977,22 @@ mod tests {
     }
 
     #[test]
+    fn fast_rounding_matches_the_library() {
+        for &x in &[
+            0.0f64, 0.4, 0.5, 1.5, 2.5, -0.5, -1.5, -2.4999, 3.7, -3.7, 1e15, -1e15, 7e15,
+        ] {
+            let even = if (x - x.trunc()).abs() == 0.5 {
+                2.0 * (x / 2.0).round()
+            } else {
+                x.round()
+            };
+            assert_eq!(round(x), even, "{x}");
+            assert_eq!(floor(x), x.floor(), "{x}");
+            assert_eq!(ceil(x), x.ceil(), "{x}");
+        }
+    }
+
+    #[test]
     fn bad_inputs_are_errors() {
         let (q, v, k) = one_joint(&[&[0.0], &[0.1]]);
         let p = params(&[0.3; 5], [-INF; 6], [INF; 6], None);
@@ -956,6 +1025,18 @@ mod tests {
             p
         )
         .is_err());
+        let mut nan = q.clone();
+        nan[7] = f64::NAN;
+        let p = params(&[0.3; 6], [-INF; 6], [INF; 6], None);
+        let r = follow(
+            Layers {
+                q: &nan,
+                valid: &v,
+                k,
+            },
+            p,
+        );
+        assert!(matches!(r, Err(Error::NonFinite { index: 1, .. })), "{r:?}");
         let out = follow(
             Layers {
                 q: &[],

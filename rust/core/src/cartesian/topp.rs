@@ -56,9 +56,9 @@ pub struct RetimeParams<'a> {
 pub struct Retimed {
     /// Grid points `s_i`, N + 1.
     pub grid: Vec<f64>,
-    /// Squared path speed `ṡ²` at the grid points.
+    /// Squared path speed `ṡ²` at the grid points (after the correction).
     pub x: Vec<f64>,
-    /// Upper ends `X_i` of the controllable sets.
+    /// Upper ends `X_i` of the controllable sets (before the correction).
     pub x_max: Vec<f64>,
     /// The bound on `ṡ²` from the joint speed limits and `sd_max` alone.
     pub x_vel: Vec<f64>,
@@ -73,6 +73,10 @@ pub struct Retimed {
     pub speed_ratio: f64,
     /// `max |q̈_j| / a_j` over the whole motion, exact.
     pub accel_ratio: f64,
+    /// The uniform slow-down `k = max(1, speed_ratio, √accel_ratio)` already applied
+    /// to `x`, `times` and `coefs` (TOPP-RA enforces the limits at the grid points
+    /// only; after it the exact peaks are within the limits).
+    pub correction: f64,
 }
 
 fn invalid(param: &'static str, reason: String) -> Error {
@@ -179,22 +183,28 @@ fn accel(alpha: f64, beta: f64, a: f64, tiny: f64) -> Accel {
     }
 }
 
-/// Real roots of `a + b x + c x²` (none, one or two; a linear equation when `c = 0`).
-fn quadratic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
+/// Real roots of `a + b x + c x²` (none, one or two; a linear equation when `c = 0`),
+/// as a pair and how many of it are set.
+#[inline]
+fn quadratic_roots(a: f64, b: f64, c: f64) -> ([f64; 2], usize) {
     if c == 0.0 {
-        return if b != 0.0 { vec![-a / b] } else { Vec::new() };
+        return if b != 0.0 {
+            ([-a / b, 0.0], 1)
+        } else {
+            ([0.0; 2], 0)
+        };
     }
     let disc = b * b - 4.0 * a * c;
     if disc < 0.0 {
-        return Vec::new();
+        return ([0.0; 2], 0);
     }
     // The stable pair: q = −(b + sign(b)√disc)/2, roots q/c and a/q.
     let q = -0.5 * (b + b.signum() * disc.sqrt());
-    let mut out = vec![q / c];
     if q != 0.0 {
-        out.push(a / q);
+        ([q / c, a / q], 2)
+    } else {
+        ([q / c, 0.0], 1)
     }
-    out
 }
 
 /// Shifted cubic of one joint at one grid point: `[q, q′, q″/2, q‴/6]`.
@@ -281,18 +291,21 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
     }
     // Backward pass: X_i.
     let mut x_max = vec![0.0; stages + 1];
-    let mut bands: Vec<Accel> = vec![Accel::Free; 2 * n];
+    // The 2n acceleration bands of every stage (kept for the forward pass).
+    let mut all_bands: Vec<Accel> = vec![Accel::Free; 2 * n * stages];
     for i in (0..stages).rev() {
         let delta = grid[i + 1] - grid[i];
         let e = 0.5 / delta;
         let next = x_max[i + 1];
         let mut bound = x_vel[i];
+        let bands = &mut all_bands[2 * n * i..2 * n * (i + 1)];
         for j in 0..n {
             let (s, t) = (&start[i * n + j], &end[i * n + j]);
             bands[j] = accel(s[1], 2.0 * s[2], p.amax[j], tiny);
             // At s_{i+1}: q′′ u + q″′ (x + 2Δu) = (q′′ + 2Δ q″′) u + q″′ x.
             bands[n + j] = accel(t[1] + 2.0 * delta * 2.0 * t[2], 2.0 * t[2], p.amax[j], tiny);
         }
+        let bands = &all_bands[2 * n * i..2 * n * (i + 1)];
         for (a, ba) in bands.iter().enumerate() {
             match *ba {
                 Accel::Free => {}
@@ -335,15 +348,9 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         let delta = grid[i + 1] - grid[i];
         let xi = x[i];
         let mut u = (x_max[i + 1] - xi) / (2.0 * delta);
-        for j in 0..n {
-            let (s, t) = (&start[i * n + j], &end[i * n + j]);
-            for ba in [
-                accel(s[1], 2.0 * s[2], p.amax[j], tiny),
-                accel(t[1] + 4.0 * delta * t[2], 2.0 * t[2], p.amax[j], tiny),
-            ] {
-                if let Accel::Band { c, d } = ba {
-                    u = u.min(c - d * xi);
-                }
+        for ba in &all_bands[2 * n * i..2 * n * (i + 1)] {
+            if let Accel::Band { c, d } = *ba {
+                u = u.min(c - d * xi);
             }
         }
         x[i + 1] = (xi + 2.0 * delta * u).clamp(0.0, x_max[i + 1]);
@@ -388,7 +395,8 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
             };
             let mut a_peak = acc(0.0).max(acc(delta));
             let mut v_peak = speed2(0.0).max(speed2(delta));
-            for r in quadratic_roots(q0, q1, q2) {
+            let (roots, count) = quadratic_roots(q0, q1, q2);
+            for &r in &roots[..count] {
                 if r > 0.0 && r < delta {
                     v_peak = v_peak.max(speed2(r));
                 }
@@ -411,6 +419,24 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
             out[6] = c3 * e2 * e2 * e2;
         }
     }
+    // Uniform slow-down by k so that the exact peaks respect the limits: time × k,
+    // coefficient of τ^m × k^(−m), ṡ² × k^(−2).
+    let correction = speed_ratio.max(accel_ratio.sqrt()).max(1.0);
+    if correction > 1.0 {
+        let inv = 1.0 / correction;
+        let scale: [f64; ORDER] = std::array::from_fn(|m| inv.powi(m as i32));
+        for t in &mut times {
+            *t *= correction;
+        }
+        for c in coefs.chunks_exact_mut(ORDER) {
+            for (v, f) in c.iter_mut().zip(&scale) {
+                *v *= f;
+            }
+        }
+        for v in &mut x {
+            *v *= inv * inv;
+        }
+    }
     Ok(Retimed {
         grid,
         x,
@@ -420,6 +446,7 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         coefs,
         speed_ratio,
         accel_ratio,
+        correction,
     })
 }
 
