@@ -19,7 +19,9 @@ from ._traj_common import Sample
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["compare", "paper_comparison", "profiles"]
+    from .cartesian import CartesianResult
+
+__all__ = ["cartesian", "compare", "paper_comparison", "profiles"]
 
 INSTALL_HINT = 'sixr.plot needs matplotlib; install the plot extra: pip install "sixr[plot]"'
 
@@ -200,3 +202,107 @@ def paper_comparison(path: str | Path = "traj_comparison.png", *, dpi: int = 130
     out = Path(path)
     fig.savefig(out, dpi=dpi)
     return out
+
+
+#: Shading of the problem kinds in :func:`cartesian`.
+PROBLEM_COLOURS = {
+    "unreachable": "tab:red",
+    "near-singular": "tab:orange",
+    "branch": "tab:purple",
+    "joint limit": "gold",
+}
+
+
+def cartesian(
+    res: CartesianResult,
+    *,
+    degrees: bool = False,
+    tool_path: bool = True,
+    title: str | None = None,
+) -> Figure:
+    """Joint angles and rates against the path parameter, problem stretches shaded,
+    and (optionally) the 3D tool path.
+
+    Parameters
+    ----------
+    res : sixr.cartesian.CartesianResult
+        A result of :meth:`sixr.Robot.cartesian_path`.
+    degrees : bool
+        Angles in degrees.
+    tool_path : bool
+        Add a 3D panel with the tool positions (samples coloured by status, the
+        path's poses marked).
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Rates are joint speeds (per second) at the result's nominal ``speed``, else
+        per length unit of tool travel, on a log scale (singular spikes span
+        decades).
+    """
+    scale = 180.0 / np.pi if degrees else 1.0
+    u = "°" if degrees else "rad"
+    fig = _figure(figsize=(11.0 if tool_path else 7.5, 6.4), layout="constrained")
+    if tool_path:
+        grid = fig.add_gridspec(2, 2, width_ratios=[1.5, 1.0])
+        ax_q = fig.add_subplot(grid[0, 0])
+        ax_r = fig.add_subplot(grid[1, 0], sharex=ax_q)
+        ax_3d = fig.add_subplot(grid[:, 1], projection="3d")
+    else:
+        ax_q, ax_r = fig.subplots(2, 1, sharex=True)
+    s = res.s
+    length = res.path.length
+    if res.speed is not None:
+        rate = np.abs(res.rates) * (res.speed / length) * scale
+        rate_label = f"|joint speed| [{u}/s] at {res.speed:g}/s"
+    else:
+        rate = np.abs(res.rates) / length * scale
+        rate_label = f"|dq/dλ| [{u} per length unit]"
+    for j in range(6):
+        ax_q.plot(s, res.q[:, j] * scale, lw=1.2, label=f"joint {j + 1}")
+        ax_r.plot(s, np.where(rate[:, j] > 0, rate[:, j], np.nan), lw=1.0)
+    vmax = res.robot.vmax
+    if vmax is not None and res.speed is not None:
+        for j in range(6):
+            ax_r.axhline(vmax[j] * scale, color=f"C{j}", lw=0.6, ls="--")
+    ax_r.set_yscale("log")
+    seen: set[str] = set()
+    for p in res.problems:
+        colour = PROBLEM_COLOURS.get(p.kind, "0.5")
+        label = None if p.kind in seen else p.kind
+        seen.add(p.kind)
+        for ax in (ax_q, ax_r):
+            a, b = p.s
+            if b - a < 2e-3:  # keep point-like stretches visible
+                a, b = a - 1e-3, b + 1e-3
+            ax.axvspan(a, b, color=colour, alpha=0.25, lw=0, label=label if ax is ax_q else None)
+    ax_q.set_ylabel(f"joint angle [{u}]")
+    ax_r.set_ylabel(rate_label)
+    ax_r.set_xlabel("path parameter s")
+    for ax in (ax_q, ax_r):
+        ax.grid(True, alpha=0.3)
+    ax_q.legend(fontsize="small", ncols=4, loc="best")
+    if tool_path:
+        xyz = res.poses[:, :3, 3]
+        ax_3d.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], color="0.4", lw=1.0)
+        for kind, colour in PROBLEM_COLOURS.items():
+            mask = np.zeros(s.shape[0], bool)
+            for pr in res.problems:
+                if pr.kind == kind:
+                    mask[pr.samples[0] : pr.samples[1] + 1] = True
+            if mask.any():
+                ax_3d.scatter(
+                    xyz[mask, 0], xyz[mask, 1], xyz[mask, 2], color=colour, s=6, label=kind
+                )
+        v = res.path.poses[:, :3, 3]
+        ax_3d.scatter(v[:, 0], v[:, 1], v[:, 2], color="k", marker="^", s=25, label="poses")
+        ax_3d.set_xlabel("x")
+        ax_3d.set_ylabel("y")
+        ax_3d.set_zlabel("z")
+        ax_3d.legend(fontsize="small", loc="upper left")
+        ax_3d.set_title("tool path")
+    status = "ok" if res.ok else f"{len(res.problems)} problem(s)"
+    fig.suptitle(title or f"Cartesian path on {res.robot.name}: {status}")
+    return fig

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from .._core import __version__
 
 # Modules of this package that define subcommands, in --help order.
-SUBCOMMANDS = ("demo", "fk", "ik", "traj", "bench")
+SUBCOMMANDS = ("demo", "fk", "ik", "traj", "plan", "bench")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -141,7 +141,59 @@ def run(args: argparse.Namespace) -> int:
     fk_throughput(robot, args.n)
     ik_throughput(robot, max(1, args.n // 10))
     traj_paper(args.outdir)
-    return 0 if err < 5e-5 and ik_err < 1e-9 else 1
+    found = cartesian_problems(robot, args.outdir)
+    return 0 if err < 5e-5 and ik_err < 1e-9 and found else 1
+
+
+def cartesian_problems(robot: Robot, outdir: str) -> bool:
+    """The paper's three problems of Cartesian paths (§III), each on a straight line of
+    the seed robot, diagnosed by ``robot.cartesian_path``; True when each is found."""
+    from pathlib import Path
+
+    from ..cartesian import BranchProblem, NearSingular, Unreachable
+
+    section("Cartesian paths: the paper's three problems (§III), found and measured")
+    # 1. Intermediate points unreachable: the wrist centre runs out of the torus
+    #    (ρ − 242)² + (z − 366.5)² = 356² (from Table I) at ρ = 583.7 mm.
+    down = np.diag([1.0, -1.0, -1.0])
+    a, b = np.eye(4), np.eye(4)
+    a[:3, :3] = b[:3, :3] = down
+    a[:3, 3], b[:3, 3] = (300.0, 0.0, 186.5), (700.0, 0.0, 186.5)
+    # 2. High joint rates near a singularity: 1 mm beside the wrist singularity of
+    #    q = (0.3, 0.2, 0.5, 0.4, 0, 0.1), at a nominal tool speed of 50 mm/s.
+    T0 = robot.fk(np.array([0.3, 0.2, 0.5, 0.4, 0.0, 0.1]))
+    c, d = T0.copy(), T0.copy()
+    c[:3, 3] += (-1.0, 0.0, -40.0)
+    d[:3, 3] += (-1.0, 0.0, 40.0)
+    # 3. Start and goal reachable only in different branches: 10 mm on the other side
+    #    of that singularity, joint 4 would have to turn past its 120° limit.
+    e, f = T0.copy(), T0.copy()
+    e[:3, 3] += (10.0, 0.0, -40.0)
+    f[:3, 3] += (10.0, 0.0, 40.0)
+    cases = [
+        ("1. intermediate points out of reach", np.stack([a, b]), None, None, Unreachable),
+        ("2. high joint rates near a singularity", np.stack([c, d]), 4, 50.0, NearSingular),
+        ("3. start and goal in different branches", np.stack([e, f]), 4, None, BranchProblem),
+    ]
+    ok = True
+    for (title, poses, slot, speed, kind), name in zip(
+        cases, ("unreachable", "singular", "branch"), strict=True
+    ):
+        q_start = None if slot is None else robot.ik(poses[0]).q[slot]
+        res = robot.cartesian_path(poses, q_start=q_start, speed=speed)
+        print(f"\n{title}:")
+        for line in res.summary().splitlines():
+            print(f"  {line}")
+        ok &= bool(res.problems_of(kind))
+        try:
+            from ..plot import cartesian
+
+            out = Path(outdir) / f"cartesian_{name}.png"
+            cartesian(res, title=title).savefig(out, dpi=100)
+            print(f"  figure: {out}")
+        except ImportError as err:
+            print(f"  figure skipped: {err}")
+    return ok
 
 
 def ik_throughput(robot: Robot, n: int) -> None:
