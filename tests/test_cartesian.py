@@ -287,15 +287,20 @@ def test_dp_matches_the_exhaustive_reference_on_random_layers() -> None:
 def test_dp_never_costs_more_than_greedy_and_beats_it_on_a_constructed_case() -> None:
     rng = np.random.default_rng(8)
     robot = sixr.Robot.seed()
-    for _ in range(20):
+    compared = 0
+    for _ in range(40):  # 20 random lines that stay in reach
+        if compared == 20:
+            break
         q0 = rng.uniform(robot.lower, robot.upper) * 0.5
         T = _line(robot, q0, rng.normal(0, 0.02, 3), rng.normal(0, 4, 3))
         res = robot.cartesian_path(T, q_start=q0)
-        if not np.all(np.isfinite(res.q)):
-            continue
         g = robot.ik_nearest(res.poses, q0, sequential=True)
+        if not (np.all(np.isfinite(res.q)) and np.all(np.isfinite(g))):
+            continue  # a line that leaves the reach: nothing to compare
         greedy_cost = float(np.linalg.norm(np.diff(g, axis=0), axis=-1).sum())
         assert res.cost <= greedy_cost + 1e-9
+        compared += 1
+    assert compared == 20
     # Constructed: three samples, two slots; the nearest first step (slot 0) leads
     # away (greedy total 0.264), the global choice takes slot 1 (0.13).
     q = np.zeros((3, 2, 6))

@@ -7,13 +7,14 @@ is the reference of ``robot.fk(q)``, ``reference.ik(robot, T)`` of
 ``robot.ik(T, solver="spherical")``.
 """
 
-from . import traj
+from . import cartesian, traj
 from .fk import fk, frames, jacobian, link_transforms
 from .ik import arm_case, ik, modified_chain, residual
 from .ik_parallel import ik_parallel
 
 __all__ = [
     "arm_case",
+    "cartesian",
     "fk",
     "frames",
     "ik",

@@ -6,10 +6,10 @@
 //! every sample in one batch call and passes the solutions `q (M, K, 6)` (NaN-padded)
 //! with their validity here.
 //!
-//! * [`follow`]: a layered graph (layers = samples, nodes = IK slots × 2π-equivalents
+//! * [`mod@follow`]: a layered graph (layers = samples, nodes = IK slots × 2π-equivalents
 //!   inside the joint limits) searched by dynamic programming for the sequence with
 //!   the fewest discontinuities and, among those, the least weighted joint distance.
-//! * [`topp`]: time-optimal path parametrisation by reachability analysis (TOPP-RA)
+//! * [`mod@topp`]: time-optimal path parametrisation by reachability analysis (TOPP-RA)
 //!   under box joint velocity and acceleration limits, and the exact piecewise
 //!   polynomial `q(t)` of the result.
 
