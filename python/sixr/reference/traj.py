@@ -161,7 +161,7 @@ def quintic(
 
 
 # -------------------------------------------------------------------- via cubic
-def _segment_index(t: FloatArray, knots: FloatArray) -> FloatArray:
+def _segment_index(t: FloatArray, knots: FloatArray) -> npt.NDArray[np.intp]:
     """Index of the piece ``[knots[i], knots[i+1])`` containing each t (the last piece
     for t == knots[-1])."""
     return np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
