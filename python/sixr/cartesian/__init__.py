@@ -116,6 +116,11 @@ def plan(
             )
         if limited.breaks <= fol.breaks:
             fol = limited
+    if fol.truncated:
+        planner.notes.append(
+            "the search held more states in one sample than its cap (1024) and dropped "
+            "the dearest: the sequence may not be the cheapest"
+        )
     problems, status = diagnose(planner, smp, fol)
     return CartesianResult(
         q=fol.q,
