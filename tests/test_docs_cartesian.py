@@ -1,5 +1,7 @@
 """Every ```python block of docs/cartesian.md runs, in order, in one namespace (the
-page builds on its earlier examples), and its assertions hold."""
+page builds on its earlier examples), and its assertions hold. (main's
+tests/test_docs.py runs every docs page the same way; after the merge this file is
+redundant.)"""
 
 from __future__ import annotations
 
