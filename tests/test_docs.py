@@ -18,7 +18,16 @@ def blocks(page: Path) -> list[str]:
 
 def test_every_capability_has_a_page_with_examples() -> None:
     names = {p.stem for p in PAGES}
-    for page in ("robots", "fk", "ik", "selection", "trajectories", "scale", "cli"):
+    for page in (
+        "robots",
+        "fk",
+        "ik",
+        "selection",
+        "trajectories",
+        "cartesian",
+        "scale",
+        "cli",
+    ):
         assert page in names, f"docs/{page}.md is missing or has no python example"
 
 
