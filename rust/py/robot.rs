@@ -1,4 +1,5 @@
-//! `sixr._core.Robot`: a frozen wrapper of `sixr_core::Robot` with the batch kernels.
+//! `sixr._core.Robot`: a frozen wrapper of `sixr_core::Robot` (for FK) and its
+//! `sixr_core::ik::IkModel` (built on the first IK call) with the batch kernels.
 
 use crate::arrays::{borrow_f64, fresh_mut, fresh_rw, slice, writable_out, zeros};
 use crate::errors::PyCoreError;
@@ -7,6 +8,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use sixr_core as core;
+use std::sync::OnceLock;
 
 /// The nine numpy arrays one IK call returns, allocated by numpy (huge pages for
 /// large batches) and filled while detached (see `arrays::fresh_mut`).
@@ -63,7 +65,7 @@ impl<'py> IkArrays<'py> {
     fn fill(
         &self,
         py: Python<'py>,
-        robot: &core::Robot,
+        model: &core::ik::IkModel,
         kind: core::ik::SolverKind,
         poses: &[f64],
         q_ref: Option<&[f64]>,
@@ -98,7 +100,7 @@ impl<'py> IkArrays<'py> {
         );
         py.detach(|| -> Result<(), core::Error> {
             core::batch::ik_batch(
-                robot,
+                model,
                 kind,
                 poses,
                 q_ref,
@@ -166,7 +168,23 @@ impl<'py> IkArrays<'py> {
 #[pyclass(name = "Robot", module = "sixr._core", frozen)]
 #[derive(Debug)]
 pub struct PyRobot {
-    pub inner: core::Robot,
+    inner: core::Robot,
+    /// The IK model, prepared on first use (FK-only robots never build it).
+    model: OnceLock<core::ik::IkModel>,
+}
+
+impl PyRobot {
+    fn of(robot: core::Robot) -> Self {
+        Self {
+            inner: robot,
+            model: OnceLock::new(),
+        }
+    }
+
+    fn model(&self) -> &core::ik::IkModel {
+        self.model
+            .get_or_init(|| core::ik::IkModel::new(&self.inner))
+    }
 }
 
 fn frame(m: [f64; 16]) -> core::Frame {
@@ -220,9 +238,7 @@ impl PyRobot {
             base: frame(base),
             tool: frame(tool),
         };
-        Ok(Self {
-            inner: core::Robot::new(spec).map_err(PyCoreError)?,
-        })
+        Ok(Self::of(core::Robot::new(spec).map_err(PyCoreError)?))
     }
 
     /// A built-in model by name.
@@ -234,9 +250,7 @@ impl PyRobot {
                 core::models::NAMES.join(", ")
             ))
         })?;
-        Ok(Self {
-            inner: core::Robot::new(spec).map_err(PyCoreError)?,
-        })
+        Ok(Self::of(core::Robot::new(spec).map_err(PyCoreError)?))
     }
 
     #[getter]
@@ -339,19 +353,19 @@ impl PyRobot {
     /// Solver names that apply to this robot, fastest first.
     #[getter]
     fn solvers(&self) -> Vec<&'static str> {
-        self.inner.solvers().iter().map(|k| k.name()).collect()
+        self.model().solvers().iter().map(|k| k.name()).collect()
     }
 
     /// The solver `solver="auto"` picks.
     #[getter]
     fn auto_solver(&self) -> &'static str {
-        self.inner.auto_solver().name()
+        self.model().auto_solver().name()
     }
 
     /// How the arm part of the spherical-wrist solver works (None if it does not apply).
     #[getter]
     fn spherical_case(&self) -> Option<&'static str> {
-        self.inner.geometry().spherical.map(|c| c.name())
+        self.model().geometry().spherical.map(|c| c.name())
     }
 
     /// Batch IK: `T` (N, 4, 4) → a tuple of arrays (q (N, K, 6), residual (N, K),
@@ -371,8 +385,9 @@ impl PyRobot {
         polish: bool,
         single: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
+        let model = self.model();
         let kind = if solver == "auto" {
-            self.inner.auto_solver()
+            model.auto_solver()
         } else {
             core::ik::SolverKind::from_name(solver).ok_or_else(|| {
                 PyValueError::new_err(format!(
@@ -404,7 +419,7 @@ impl PyRobot {
             approximate,
             max_deviation,
         };
-        out.fill(py, &self.inner, kind, poses, ref_slice, &opts)?;
+        out.fill(py, model, kind, poses, ref_slice, &opts)?;
         out.into_tuple(py, single)
     }
 

@@ -7,6 +7,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use sixr_core::batch::{ik_batch, IkBuffers};
 use sixr_core::fk::forward;
+use sixr_core::ik::IkModel;
 use sixr_core::ik::{IkOptions, Solver};
 use sixr_core::{models, Frame, Robot};
 use std::hint::black_box;
@@ -32,8 +33,9 @@ fn bench_ik_closed(c: &mut Criterion) {
         let Ok(robot) = Robot::new(spec) else {
             continue;
         };
-        let kind = robot.auto_solver();
-        let Ok(solver) = Solver::new(&robot, kind) else {
+        let model = IkModel::new(&robot);
+        let kind = model.auto_solver();
+        let Ok(solver) = Solver::new(&model, kind) else {
             continue;
         };
         let targets: Vec<Frame> = joints(1024).iter().map(|q| forward(&robot, q)).collect();
@@ -42,7 +44,7 @@ fn bench_ik_closed(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("single", name), |b| {
             b.iter(|| {
                 i = (i + 1) % targets.len();
-                solver.solve(&robot, black_box(&targets[i]), None, &opts)
+                solver.solve(black_box(&targets[i]), None, &opts)
             })
         });
         let n = 10_000;
@@ -62,7 +64,7 @@ fn bench_ik_closed(c: &mut Criterion) {
                     flags: &mut fl,
                     status: &mut st,
                 };
-                ik_batch(&robot, kind, black_box(&poses), None, &opts, bufs)
+                ik_batch(&model, kind, black_box(&poses), None, &opts, bufs)
             })
         });
     }

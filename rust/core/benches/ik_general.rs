@@ -7,6 +7,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sixr_core::ik::general::{Candidates, Method, Path, Prepared};
+use sixr_core::ik::IkModel;
 use sixr_core::{fk, Convention, Frame, Robot, RobotSpec};
 use std::f64::consts::PI;
 use std::hint::black_box;
@@ -36,7 +37,7 @@ fn random_arm(g: &mut Lcg) -> Option<Robot> {
     Robot::new(s).ok()
 }
 
-fn cases() -> Vec<(Robot, Vec<Frame>)> {
+fn cases() -> Vec<(IkModel, Vec<Frame>)> {
     let mut g = Lcg(12345);
     let mut out = Vec::new();
     for _ in 0..8 {
@@ -46,7 +47,7 @@ fn cases() -> Vec<(Robot, Vec<Frame>)> {
         let poses = (0..16)
             .map(|_| fk::forward(&r, &std::array::from_fn(|_| g.next() * PI)))
             .collect();
-        out.push((r, poses));
+        out.push((IkModel::new(&r), poses));
     }
     out
 }
@@ -80,8 +81,8 @@ fn bench_general(c: &mut Criterion) {
     ] {
         let preps: Vec<(Prepared<'_>, &Vec<Frame>)> = data
             .iter()
-            .map(|(r, p)| {
-                let pr = Prepared::with_method(r, method);
+            .map(|(model, p)| {
+                let pr = Prepared::with_method(model, method);
                 (if deflate { pr } else { pr.without_deflation() }, p)
             })
             .collect();
@@ -147,13 +148,15 @@ fn bench_general(c: &mut Criterion) {
         });
     }
     if let Some((r, t)) = manocha_canny() {
-        let p = Prepared::new(&r);
+        let model = IkModel::new(&r);
+        let p = Prepared::new(&model);
         grp.bench_function("manocha_canny_solve", |b| {
             b.iter(|| p.solve(black_box(&t)).count())
         });
     }
     if let Ok(seed) = Robot::new(sixr_core::models::seed()) {
-        let p = Prepared::new(&seed).without_closed_form_seeds();
+        let seed_model = IkModel::new(&seed);
+        let p = Prepared::new(&seed_model).without_closed_form_seeds();
         let t = fk::forward(&seed, &[0.3, -0.5, 0.9, 1.1, -0.7, 0.2]);
         grp.sample_size(10);
         grp.bench_function("seed_fallback_solve", |b| {

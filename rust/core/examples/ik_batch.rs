@@ -1,7 +1,7 @@
 //! Batch IK for profiling: `cargo run --release --example ik_batch -- ROBOT N`.
 use sixr_core::batch::{ik_batch, IkBuffers};
 use sixr_core::fk::forward;
-use sixr_core::ik::IkOptions;
+use sixr_core::ik::{IkModel, IkOptions};
 use sixr_core::{models, Robot};
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -11,7 +11,8 @@ fn main() {
         return;
     };
     let Ok(robot) = Robot::new(spec) else { return };
-    let kind = robot.auto_solver();
+    let model = IkModel::new(&robot);
+    let kind = model.auto_solver();
     let k = kind.max_solutions();
     let mut poses = Vec::with_capacity(n * 16);
     for i in 0..n {
@@ -31,7 +32,7 @@ fn main() {
     for run in 0..3 {
         let t = std::time::Instant::now();
         let res = ik_batch(
-            &robot,
+            &model,
             kind,
             &poses,
             None,

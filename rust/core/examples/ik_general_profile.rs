@@ -15,6 +15,7 @@
 //! by the number of poses, is the cost of stage k per pose.
 
 use sixr_core::ik::general::{Candidates, Path, Prepared};
+use sixr_core::ik::IkModel;
 use sixr_core::{fk, Convention, Frame, Robot, RobotSpec};
 use std::f64::consts::PI;
 use std::hint::black_box;
@@ -92,7 +93,8 @@ fn main() {
     if mode == "mcres" {
         // Raw candidate residuals (÷ L) of the Manocha–Canny pose.
         if let Some((r, t)) = manocha_canny() {
-            let p = Prepared::new(&r);
+            let model = IkModel::new(&r);
+            let p = Prepared::new(&model);
             let (tp, red) = p.reduce(&t);
             if let Some(roots) = p.roots(&red) {
                 let mut c = Candidates::default();
@@ -107,7 +109,8 @@ fn main() {
     }
     if mode == "mc" {
         if let Some((r, t)) = manocha_canny() {
-            let p = Prepared::new(&r);
+            let model = IkModel::new(&r);
+            let p = Prepared::new(&model);
             let reps: usize = std::env::var("SIXR_MC_REPS")
                 .ok()
                 .and_then(|s| s.parse().ok())
@@ -137,7 +140,8 @@ fn main() {
             let mut per = Vec::with_capacity(npose);
             let mut slow = Vec::with_capacity(npose);
             for (a, (r, ts)) in data.iter().enumerate() {
-                let p = Prepared::new(r);
+                let model = IkModel::new(r);
+                let p = Prepared::new(&model);
                 for (k, t) in ts.iter().enumerate() {
                     let mut best = f64::INFINITY;
                     for _ in 0..7 {
@@ -169,7 +173,8 @@ fn main() {
             }
         }
         if let Some((r, t)) = manocha_canny() {
-            let p = Prepared::new(&r);
+            let model = IkModel::new(&r);
+            let p = Prepared::new(&model);
             let mut best = f64::INFINITY;
             for _ in 0..20 {
                 let t0 = Instant::now();
@@ -198,7 +203,8 @@ fn main() {
         // residual ÷ L, checked by FK.
         let mut worst: f64 = 0.0;
         for (r, ts) in &data {
-            let p = Prepared::new(r);
+            let model = IkModel::new(r);
+            let p = Prepared::new(&model);
             for (k, t) in ts.iter().enumerate() {
                 let sol = p.solve(t);
                 for (_, q) in sol.valid() {
@@ -217,7 +223,8 @@ fn main() {
     let stage: u32 = mode.parse().unwrap_or(4);
     let mut count = 0;
     for (r, ts) in &data {
-        let p = Prepared::new(r);
+        let model = IkModel::new(r);
+        let p = Prepared::new(&model);
         for t in ts {
             if stage > 0 {
                 count += run(&p, black_box(t), stage);

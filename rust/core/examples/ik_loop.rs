@@ -1,5 +1,6 @@
 //! IK timing loop for profiling: `cargo run --release --example ik_loop -- ROBOT N`.
 use sixr_core::fk::forward;
+use sixr_core::ik::IkModel;
 use sixr_core::ik::{IkOptions, Solver};
 use sixr_core::{models, Robot};
 fn main() {
@@ -10,7 +11,8 @@ fn main() {
         return;
     };
     let Ok(robot) = Robot::new(spec) else { return };
-    let Ok(solver) = Solver::new(&robot, robot.auto_solver()) else {
+    let model = IkModel::new(&robot);
+    let Ok(solver) = Solver::new(&model, model.auto_solver()) else {
         return;
     };
     let targets: Vec<_> = (0..n)
@@ -26,7 +28,7 @@ fn main() {
     let t = std::time::Instant::now();
     let mut count = 0;
     for target in &targets {
-        count += solver.solve(&robot, target, None, &opts).count();
+        count += solver.solve(target, None, &opts).count();
     }
     let dt = t.elapsed().as_secs_f64();
     println!(

@@ -2,6 +2,7 @@
 //! loop on one thread, with the number of Newton polishes:
 //! `cargo run --release --example ik_random -- ROBOT N`.
 use sixr_core::fk::forward;
+use sixr_core::ik::IkModel;
 use sixr_core::ik::{IkOptions, Solver};
 use sixr_core::{models, Robot};
 fn main() {
@@ -12,7 +13,8 @@ fn main() {
         return;
     };
     let Ok(robot) = Robot::new(spec) else { return };
-    let Ok(solver) = Solver::new(&robot, robot.auto_solver()) else {
+    let model = IkModel::new(&robot);
+    let Ok(solver) = Solver::new(&model, model.auto_solver()) else {
         return;
     };
     let mut state = 0x2545F4914F6CDD1Du64;
@@ -42,7 +44,7 @@ fn main() {
     let solve = mode.as_deref() != Some("setup");
     let q_ref = (mode.as_deref() == Some("ref")).then_some([0.1; 6]);
     for target in targets.iter().filter(|_| solve) {
-        count += solver.solve(&robot, target, q_ref.as_ref(), &opts).count();
+        count += solver.solve(target, q_ref.as_ref(), &opts).count();
     }
     let dt = t.elapsed().as_secs_f64();
     println!(

@@ -8,7 +8,7 @@
 use crate::error::{Error, Result};
 use crate::fk;
 use crate::ik::x4::{Kernel, Refs, RowsOut};
-use crate::ik::{IkOptions, SlotsMut, Solver, SolverKind};
+use crate::ik::{IkModel, IkOptions, SlotsMut, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
 
@@ -122,12 +122,13 @@ pub struct IkBuffers<'a> {
 /// Poses per parallel IK task.
 const IK_CHUNK: usize = 64;
 
-/// Batch IK: `poses` holds N row-major 4×4 world poses of the tool; `q_ref` is
+/// Batch IK with the solver `kind` of `model`: `poses` holds N row-major 4×4 world
+/// poses of the tool; `q_ref` is
 /// `None`, one joint vector (6 values, for every pose) or N·6 values: references for
 /// representatives at singular poses. Every row gets a status; only shape errors fail
 /// the call.
 pub fn ik_batch(
-    robot: &Robot,
+    model: &IkModel,
     kind: SolverKind,
     poses: &[f64],
     q_ref: Option<&[f64]>,
@@ -163,7 +164,7 @@ pub fn ik_batch(
             index: i / 6,
         });
     }
-    let solver = Solver::new(robot, kind)?;
+    let solver = Solver::new(model, kind)?;
     // The closed forms' common cases solve four poses at a time (same results).
     let kernel = Kernel::of(&solver, opts);
     let run =
@@ -180,7 +181,7 @@ pub fn ik_batch(
                     flags: fl,
                     status: st,
                 };
-                kernel.solve_rows(robot, p, refs, opts, out);
+                kernel.solve_rows(p, refs, opts, out);
                 return;
             }
             for (i, row) in p.chunks_exact(16).enumerate() {
@@ -192,7 +193,7 @@ pub fn ik_batch(
                     flags: &mut fl[i * k..(i + 1) * k],
                 };
                 let reference = refs.of(i);
-                st[i] = solver.solve_row_into(robot, &m, reference.as_ref(), opts, slots) as u8;
+                st[i] = solver.solve_row_into(&m, reference.as_ref(), opts, slots) as u8;
             }
         };
     if n < IK_CHUNK * 2 {

@@ -6,6 +6,22 @@
 //!
 //! Conventions: angles in radians, lengths in the robot's own unit, poses as rigid
 //! [`Frame`]s (row-major 4×4 at the batch boundary).
+//!
+//! # Layers
+//! Each module uses only modules of the layers below it (`grep -rn "^use crate"`
+//! shows it):
+//!
+//! 1. [`error`], [`frame`], [`trig`]: the vocabulary (errors, rigid transforms,
+//!    bit-exact sin/cos/atan2).
+//! 2. [`robot`]: the validated DH chain, its limits, base and tool — geometry only;
+//!    [`models`]: the built-in robots.
+//! 3. [`fk`]: forward kinematics and the Jacobian.
+//! 4. [`ik`]: everything the IK solvers prepare from a robot ([`ik::IkModel`]) and
+//!    the solvers themselves.
+//! 5. [`select`] (one solution per pose) and [`batch`] (the slice kernels the
+//!    binding calls).
+//!
+//! [`traj`] (joint trajectories) is independent of all of them but [`error`].
 
 pub mod batch;
 pub mod error;

@@ -11,11 +11,6 @@
 
 use crate::error::{Error, Result};
 use crate::frame::{check_homogeneous, Frame};
-use crate::ik::classify::{classify, Geometry};
-use crate::ik::general::GeneralArm;
-use crate::ik::parallel::ParallelArm;
-use crate::ik::spherical::SphericalArm;
-use crate::ik::SolverKind;
 use nalgebra::Matrix3;
 
 /// Six joint values (radians).
@@ -110,7 +105,10 @@ pub struct Link {
 /// matrices are re-orthonormalised exactly.
 pub const FRAME_TOLERANCE: f64 = 1e-6;
 
-/// A validated 6R arm. Immutable after construction, `Send + Sync`.
+/// A validated 6R arm: geometry, joint limits and frames. Immutable after
+/// construction, `Send + Sync`. What the IK solvers prepare from it (classification,
+/// closed-form constants, the general solver's matrices) lives in
+/// [`IkModel`](crate::ik::IkModel), so FK-only users pay for none of it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
     spec: RobotSpec,
@@ -122,12 +120,8 @@ pub struct Robot {
     base_is_identity: bool,
     tool_is_identity: bool,
     scale: f64,
-    geometry: Geometry,
-    spherical: Option<SphericalArm>,
-    parallel: Option<ParallelArm>,
     /// Joints whose range is narrower than 2π.
     limited: [bool; 6],
-    general: GeneralArm,
 }
 
 fn check_finite(param: &'static str, v: &Joints) -> Result<()> {
@@ -247,14 +241,8 @@ impl Robot {
                 reason: "all link lengths, offsets and the tool translation are zero".into(),
             });
         }
-        let geometry = classify(&links, scale);
         let limited: [bool; 6] =
             std::array::from_fn(|i| spec.upper[i] - spec.lower[i] < 2.0 * std::f64::consts::PI);
-        let spherical = geometry
-            .spherical
-            .map(|case| SphericalArm::new(&links, scale, case));
-        let parallel = geometry.parallel.then(|| ParallelArm::new(&links, scale));
-        let general = GeneralArm::new(&links, scale);
         Ok(Self {
             base_is_identity: base.is_identity(),
             tool_is_identity: tool.is_identity(),
@@ -263,11 +251,7 @@ impl Robot {
             base,
             tool,
             scale,
-            geometry,
-            spherical,
-            parallel,
             limited,
-            general,
         })
     }
 
@@ -322,27 +306,16 @@ impl Robot {
     pub fn limited(&self) -> &[bool; 6] {
         &self.limited
     }
-    /// What is special about this arm's geometry.
-    pub fn geometry(&self) -> &Geometry {
-        &self.geometry
-    }
-    /// Precomputed constants of the general 6R solver (always applies).
-    pub fn general_arm(&self) -> &GeneralArm {
-        &self.general
-    }
     /// A copy of this robot with its internal modified-DH chain perturbed (twists and
-    /// joint offsets by `dangle` rad, lengths by `dlen`), same scale, base and tool.
-    /// For the general solver's perturb-and-track fallback only: the copy's geometry
-    /// class is not recomputed, its closed-form data is dropped and its general-solver
-    /// data skips the regularity check. With `solver_data = false` the copy is for FK
-    /// (Newton tracking) only and keeps this robot's general-solver data unchanged.
+    /// joint offsets by `dalpha`, `doff` rad, lengths by `da`, `dd`), with the same
+    /// scale, limits, base and tool: the perturbed arms of the general solver's
+    /// perturb-and-track fallback.
     pub(crate) fn perturbed(
         &self,
         dalpha: &Joints,
         da: &Joints,
         dd: &Joints,
         doff: &Joints,
-        solver_data: bool,
     ) -> Robot {
         let mut r = self.clone();
         for i in 0..6 {
@@ -355,39 +328,7 @@ impl Robot {
             l.d += dd[i];
             l.offset += doff[i];
         }
-        r.spherical = None;
-        r.parallel = None;
-        if solver_data {
-            r.general = GeneralArm::unchecked(&r.links, r.scale);
-        }
         r
-    }
-    /// Precomputed constants of the spherical-wrist solver, when it applies.
-    pub fn spherical_arm(&self) -> Option<&SphericalArm> {
-        self.spherical.as_ref()
-    }
-    /// Precomputed constants of the three-parallel-axes solver, when it applies.
-    pub fn parallel_arm(&self) -> Option<&ParallelArm> {
-        self.parallel.as_ref()
-    }
-    /// The exact solver families that apply to this arm, fastest first.
-    pub fn solvers(&self) -> Vec<SolverKind> {
-        let mut v = Vec::with_capacity(3);
-        if self.geometry.spherical.is_some() {
-            v.push(SolverKind::Spherical);
-        }
-        if self.geometry.parallel {
-            v.push(SolverKind::Parallel);
-        }
-        v.push(SolverKind::General);
-        v
-    }
-    /// The solver `solver="auto"` uses: the fastest exact one that applies.
-    pub fn auto_solver(&self) -> SolverKind {
-        self.solvers()
-            .first()
-            .copied()
-            .unwrap_or(SolverKind::General)
     }
 }
 

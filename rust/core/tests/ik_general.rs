@@ -10,6 +10,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sixr_core::ik::general::{joint_distance, sigma_ratio, Path, Prepared};
 use sixr_core::ik::polish::residual;
+use sixr_core::ik::IkModel;
 use sixr_core::ik::Solutions;
 use sixr_core::nalgebra::Vector3;
 use sixr_core::{fk, Convention, Frame, Joints, Robot, RobotSpec};
@@ -171,7 +172,8 @@ fn random_general_arms_round_trip_and_completeness() {
             Convention::Modified
         };
         let robot = random_arm(&mut rng, unit, conv);
-        let prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let prep = Prepared::new(&model);
         for _ in 0..5 {
             let q = random_q(&mut rng);
             let t = fk::forward(&robot, &q);
@@ -207,7 +209,8 @@ fn random_arms_agree_with_independent_multistart_solver() {
     for k in 0..n {
         let unit = if k % 2 == 0 { 1.0 } else { 500.0 };
         let robot = random_arm(&mut rng, unit, Convention::Modified);
-        let prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let prep = Prepared::new(&model);
         let q = random_q(&mut rng);
         let t = fk::forward(&robot, &q);
         let sol = prep.solve(&t);
@@ -359,14 +362,15 @@ fn special_arms(seeds: bool, n: usize, seed: u64) {
     let (mut lost, mut total_sing, mut lost_rand, mut total_rand) = (0, 0, 0, 0);
     for name in ["seed", "puma560", "irb2400", "ur5"] {
         let robot = builtin(name);
-        let mut prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let mut prep = Prepared::new(&model);
         if !seeds {
             prep = prep.without_closed_form_seeds();
         }
         assert!(prep.is_special(), "{name}: rho {:e}", prep.rho());
-        let kind = robot.solvers()[0];
+        let kind = model.solvers()[0];
         assert_ne!(kind, SolverKind::General, "{name}: no closed form");
-        let cf = Solver::new(&robot, kind).unwrap();
+        let cf = Solver::new(&model, kind).unwrap();
         let mut qs: Vec<(Joints, bool)> = (0..n).map(|_| (random_q(&mut rng), false)).collect();
         qs.extend(
             near_singular_configs(&robot, &mut rng, (n / 4).max(3))
@@ -381,7 +385,7 @@ fn special_arms(seeds: bool, n: usize, seed: u64) {
             let what = format!("{name} pose {i} (near-singular {near}, seeds {seeds}) q {q:?}");
             check_sound(&robot, &t, &sol, &what);
             let got = valid_q(&sol);
-            let reference = valid_q(&cf.solve(&robot, &t, None, &IkOptions::default()));
+            let reference = valid_q(&cf.solve(&t, None, &IkOptions::default()));
             if seeds {
                 assert!(
                     got.iter().any(|g| same(&robot, &t, g, q)),
@@ -424,7 +428,8 @@ fn special_arms(seeds: bool, n: usize, seed: u64) {
 fn special_arm_ur5_matches_multistart() {
     let mut rng = ChaCha8Rng::seed_from_u64(12);
     let robot = builtin("ur5");
-    let prep = Prepared::new(&robot);
+    let model = IkModel::new(&robot);
+    let prep = Prepared::new(&model);
     assert!(prep.is_special(), "ur5: rho {:e}", prep.rho());
     let n = knob(8);
     let mut qs: Vec<Joints> = (0..n).map(|_| random_q(&mut rng)).collect();
@@ -476,8 +481,9 @@ fn calibrated_arms_keep_every_solution() {
                 spec.d[i] += rng.random_range(-eps..eps) * l;
             }
             let robot = Robot::new(spec).unwrap();
-            assert_eq!(robot.auto_solver(), SolverKind::General, "{name} {eps}");
-            let prep = Prepared::new(&robot);
+            let model = IkModel::new(&robot);
+            assert_eq!(model.auto_solver(), SolverKind::General, "{name} {eps}");
+            let prep = Prepared::new(&model);
             let lr = robot.scale();
             for j in 0..n + 2 {
                 let mut q = random_q(&mut rng);
@@ -505,8 +511,9 @@ fn calibrated_arms_keep_every_solution() {
                 );
                 let mut reference: Vec<Joints> = Vec::new();
                 if name != "ur5" {
-                    let cf = Solver::new(&nominal, SolverKind::Spherical).unwrap();
-                    for (_, q0) in cf.solve(&nominal, &t, None, &IkOptions::default()).valid() {
+                    let nominal_model = IkModel::new(&nominal);
+                    let cf = Solver::new(&nominal_model, SolverKind::Spherical).unwrap();
+                    for (_, q0) in cf.solve(&t, None, &IkOptions::default()).valid() {
                         let mut x = *q0;
                         let r = sixr_core::ik::polish::newton(&robot, &t, &mut x, 30, 1e-15 * lr);
                         if r < 1e-12 * lr {
@@ -531,7 +538,8 @@ fn theta3_near_pi() {
             if k % 2 == 0 { 1.0 } else { 1000.0 },
             Convention::Modified,
         );
-        let prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let prep = Prepared::new(&model);
         for dev in [0.0, 1e-9, 1e-5, 1e-2] {
             let mut q = random_q(&mut rng);
             q[2] = PI - robot.links()[2].offset + dev;
@@ -553,7 +561,8 @@ fn near_singular_poses() {
     let mut checked = 0;
     for k in 0..knob(6) {
         let robot = random_arm(&mut rng, 1.0, Convention::Modified);
-        let prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let prep = Prepared::new(&model);
         let q0 = random_q(&mut rng);
         // Find a singular configuration: Newton on det J along a random direction.
         let dir: Joints = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
@@ -627,14 +636,15 @@ fn approximate_slots_are_stationary_points_of_the_pose_error() {
     };
     let (mut slots, mut worst) = (0usize, 0.0f64);
     for robot in &robots {
-        let solver = Solver::new(robot, robot.auto_solver()).unwrap();
+        let model = IkModel::new(robot);
+        let solver = Solver::new(&model, model.auto_solver()).unwrap();
         let l = robot.scale();
         for i in 0..40 {
             let x = f64::from(i) * 0.37;
             let q = [0.2 + x, 0.5 - x, -0.3 + 0.5 * x, 1.0, 0.4 + x, -0.8];
             let mut t = fk::forward(robot, &q);
             t.pos *= (1.3 + 0.05 * f64::from(i)) * l / t.pos.norm();
-            let sol = solver.solve(robot, &t, None, &opts);
+            let sol = solver.solve(&t, None, &opts);
             for k in 0..16 {
                 if sol.flags[k] & flags::APPROXIMATE == 0 {
                     continue;

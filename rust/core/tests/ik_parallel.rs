@@ -11,6 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sixr_core::batch::{ik_batch, IkBuffers};
 use sixr_core::fk::{forward, jacobian};
+use sixr_core::ik::IkModel;
 use sixr_core::ik::{flags, polish, wrap, IkOptions, Solutions, Solver, SolverKind, Status};
 use sixr_core::{models, Convention, Frame, Joints, Robot, RobotSpec};
 use std::f64::consts::PI;
@@ -81,8 +82,9 @@ fn sample(rng: &mut ChaCha8Rng) -> Joints {
 }
 
 fn solve(robot: &Robot, target: &Frame, q_ref: Option<&Joints>) -> Solutions {
-    let solver = Solver::new(robot, SolverKind::Parallel).unwrap();
-    solver.solve(robot, target, q_ref, &IkOptions::default())
+    let model = IkModel::new(robot);
+    let solver = Solver::new(&model, SolverKind::Parallel).unwrap();
+    solver.solve(target, q_ref, &IkOptions::default())
 }
 
 /// Soundness of every slot; returns the worst residual / L.
@@ -114,7 +116,7 @@ fn assert_sound(robot: &Robot, target: &Frame, sol: &Solutions, what: &str) -> f
 fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
     let robot = Robot::new(spec).unwrap();
     assert!(
-        robot.geometry().parallel,
+        IkModel::new(&robot).geometry().parallel,
         "{} not classified parallel",
         robot.name()
     );
@@ -249,7 +251,7 @@ fn random_parallel_arms_round_trip() {
     for trial in 0..48 {
         let spec = random_parallel_arm(&mut rng, trial);
         let robot = Robot::new(spec.clone()).unwrap();
-        match robot.parallel_arm().map(|p| p.is_quartic()) {
+        match IkModel::new(&robot).parallel_arm().map(|p| p.is_quartic()) {
             Some(true) => quartic += 1,
             Some(false) => quadratic += 1,
             None => panic!("{} not parallel", robot.name()),
@@ -331,8 +333,12 @@ fn agrees_with_the_spherical_solver_where_both_apply() {
             }
         }
         let robot = Robot::new(spec).unwrap();
-        assert!(robot.geometry().parallel && robot.geometry().spherical.is_some());
-        let sph = Solver::new(&robot, SolverKind::Spherical).unwrap();
+        assert!(
+            IkModel::new(&robot).geometry().parallel
+                && IkModel::new(&robot).geometry().spherical.is_some()
+        );
+        let model = IkModel::new(&robot);
+        let sph = Solver::new(&model, SolverKind::Spherical).unwrap();
         let mut compared = 0;
         for _ in 0..200 {
             let q = sample(&mut rng);
@@ -341,7 +347,7 @@ fn agrees_with_the_spherical_solver_where_both_apply() {
             }
             let target = forward(&robot, &q);
             let a = solve(&robot, &target, None);
-            let b = sph.solve(&robot, &target, None, &IkOptions::default());
+            let b = sph.solve(&target, None, &IkOptions::default());
             assert_eq!(a.count(), b.count(), "counts differ for {q:?}");
             for (_, qa) in a.valid() {
                 let best = b
@@ -526,10 +532,11 @@ fn shoulder_continuum_takes_the_reference() {
 #[test]
 fn unreachable_and_approximate() {
     let robot = Robot::new(models::ur5()).unwrap();
-    let solver = Solver::new(&robot, SolverKind::Parallel).unwrap();
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Parallel).unwrap();
     let mut target = forward(&robot, &[0.2, -0.9, 0.8, 0.3, 0.5, 0.1]);
     target.pos *= 4.0; // far out of reach
-    let sol = solver.solve(&robot, &target, None, &IkOptions::default());
+    let sol = solver.solve(&target, None, &IkOptions::default());
     assert_eq!(sol.status, Status::Unreachable);
     assert_eq!(sol.count(), 0);
     assert!(sol.q.iter().flatten().all(|x| x.is_nan()));
@@ -538,7 +545,7 @@ fn unreachable_and_approximate() {
         approximate: true,
         ..IkOptions::default()
     };
-    let sol = solver.solve(&robot, &target, None, &opts);
+    let sol = solver.solve(&target, None, &opts);
     assert_eq!(sol.status, Status::Approximate);
     assert!(sol.count() > 0);
     // The best deviation is at least the distance beyond the reach sphere about the
@@ -563,20 +570,24 @@ fn unreachable_and_approximate() {
         max_deviation: gap * 0.5,
         ..IkOptions::default()
     };
-    assert_eq!(solver.solve(&robot, &target, None, &strict).count(), 0);
+    assert_eq!(solver.solve(&target, None, &strict).count(), 0);
 }
 
 #[test]
 fn forcing_parallel_on_other_arms_is_an_error_naming_it() {
     for spec in [models::puma560(), models::seed(), models::irb2400()] {
         let robot = Robot::new(spec).unwrap();
-        let e = Solver::new(&robot, SolverKind::Parallel).unwrap_err();
+        let model = IkModel::new(&robot);
+        let e = Solver::new(&model, SolverKind::Parallel).unwrap_err();
         assert!(e.to_string().contains("'parallel'"), "{e}");
     }
     let ur5 = Robot::new(models::ur5()).unwrap();
-    assert_eq!(ur5.auto_solver(), SolverKind::Parallel);
+    let ur5_model = IkModel::new(&ur5);
+    assert_eq!(ur5_model.auto_solver(), SolverKind::Parallel);
     assert_eq!(
-        Solver::new(&ur5, SolverKind::Parallel).unwrap().kind(),
+        Solver::new(&ur5_model, SolverKind::Parallel)
+            .unwrap()
+            .kind(),
         SolverKind::Parallel
     );
 }
@@ -605,7 +616,7 @@ fn batch_equals_single_and_marks_bad_rows() {
         status: &mut st,
     };
     ik_batch(
-        &robot,
+        &IkModel::new(&robot),
         SolverKind::Parallel,
         &poses,
         None,
@@ -620,9 +631,10 @@ fn batch_equals_single_and_marks_bad_rows() {
             continue;
         }
         let row: [f64; 16] = poses[i * 16..i * 16 + 16].try_into().unwrap();
-        let sol = Solver::new(&robot, SolverKind::Parallel)
+        let model = IkModel::new(&robot);
+        let sol = Solver::new(&model, SolverKind::Parallel)
             .unwrap()
-            .solve_row(&robot, &row, None, &IkOptions::default());
+            .solve_row(&row, None, &IkOptions::default());
         assert_sound(&robot, &targets[i], &sol, "batch row");
         assert_eq!(st[i], sol.status as u8);
         for s in 0..k {
@@ -649,10 +661,11 @@ fn approximate_mode_through_every_clamped_equation() {
     let mut target = forward(&robot, &[0.3, -1.2, 1.0, 0.4, 0.9, 0.2]);
     let z6 = target.rot.column(2).into_owned();
     target.pos = nalgebra::Vector3::new(0.02, 0.0, 0.4) + z6 * 0.0823;
-    let solver = Solver::new(&robot, SolverKind::Parallel).unwrap();
-    let sol = solver.solve(&robot, &target, None, &IkOptions::default());
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Parallel).unwrap();
+    let sol = solver.solve(&target, None, &IkOptions::default());
     assert_eq!(sol.status, Status::Unreachable);
-    let sol = solver.solve(&robot, &target, None, &approx);
+    let sol = solver.solve(&target, None, &approx);
     assert_eq!(sol.status, Status::Approximate);
     let dev = sol
         .valid()
@@ -664,13 +677,14 @@ fn approximate_mode_through_every_clamped_equation() {
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let spec = random_parallel_arm(&mut rng, 0);
     let robot = Robot::new(spec).unwrap();
-    assert!(robot.parallel_arm().unwrap().is_quartic());
-    let solver = Solver::new(&robot, SolverKind::Parallel).unwrap();
+    assert!(IkModel::new(&robot).parallel_arm().unwrap().is_quartic());
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Parallel).unwrap();
     let mut target = forward(&robot, &[0.3, -1.2, 1.0, 0.4, 0.9, 0.2]);
     target.pos *= 10.0;
-    let sol = solver.solve(&robot, &target, None, &IkOptions::default());
+    let sol = solver.solve(&target, None, &IkOptions::default());
     assert_eq!(sol.status, Status::Unreachable);
-    let sol = solver.solve(&robot, &target, None, &approx);
+    let sol = solver.solve(&target, None, &approx);
     assert_eq!(sol.status, Status::Approximate);
     assert!(sol.count() > 0);
     let best = sol
@@ -692,7 +706,8 @@ fn agrees_with_the_general_solver_on_ur_arms() {
     let mut rng = ChaCha8Rng::seed_from_u64(12);
     for spec in [models::ur5(), ur10()] {
         let robot = Robot::new(spec).unwrap();
-        let general = Solver::new(&robot, SolverKind::General).unwrap();
+        let model = IkModel::new(&robot);
+        let general = Solver::new(&model, SolverKind::General).unwrap();
         let (mut compared, mut total) = (0, 0usize);
         for _ in 0..n_poses(20_000) / 100 {
             let q = sample(&mut rng);
@@ -701,7 +716,7 @@ fn agrees_with_the_general_solver_on_ur_arms() {
             }
             let target = forward(&robot, &q);
             let a = solve(&robot, &target, None);
-            let b = general.solve(&robot, &target, None, &IkOptions::default());
+            let b = general.solve(&target, None, &IkOptions::default());
             let close = |x: &Joints, sol: &Solutions| {
                 sol.valid()
                     .map(|(_, y)| angle_dist(x, y))

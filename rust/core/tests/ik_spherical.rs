@@ -8,6 +8,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sixr_core::fk::{forward, jacobian};
+use sixr_core::ik::IkModel;
 use sixr_core::ik::{flags, polish, wrap, IkOptions, Solver, SolverKind, Status};
 use sixr_core::{models, Frame, Joints, Robot, RobotSpec};
 use std::f64::consts::PI;
@@ -53,7 +54,8 @@ fn sample(rng: &mut ChaCha8Rng, robot: &Robot) -> Joints {
 
 fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
     let robot = Robot::new(spec).unwrap();
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
     let opts = IkOptions::default();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let l = robot.scale();
@@ -61,7 +63,7 @@ fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
     for _ in 0..n {
         let q = sample(&mut rng, &robot);
         let target = forward(&robot, &q);
-        let sol = solver.solve(&robot, &target, None, &opts);
+        let sol = solver.solve(&target, None, &opts);
         assert_ne!(sol.status, Status::Invalid);
         // Soundness: every valid slot reproduces the pose.
         for (k, qs) in sol.valid() {
@@ -171,7 +173,10 @@ fn random_spherical_arms() {
             spec.offset[i] = rng.random_range(-1.0..1.0);
         }
         let robot = Robot::new(spec.clone()).unwrap();
-        let case = robot.geometry().spherical.expect("spherical");
+        let case = IkModel::new(&robot)
+            .geometry()
+            .spherical
+            .expect("spherical");
         *cases.entry(case.name()).or_insert(0) += 1;
         round_trip(spec, n_poses(20_000) / 50, 100 + trial);
     }
@@ -184,8 +189,9 @@ fn paper_experiment_is_recovered_exactly() {
     let d = PI / 180.0;
     let q = [0.0, 0.0, 30.0 * d, 30.0 * d, 30.0 * d, 0.0];
     let target = forward(&robot, &q);
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
-    let sol = solver.solve(&robot, &target, None, &IkOptions::default());
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+    let sol = solver.solve(&target, None, &IkOptions::default());
     let (k, best) = sol
         .valid()
         .map(|(k, s)| (k, angle_dist(s, &q)))
@@ -211,8 +217,9 @@ fn wrist_singular_pose_gives_representatives_not_nan() {
     let robot = Robot::new(models::puma560()).unwrap();
     let q = [0.3, -0.5, 0.4, 0.7, 0.0, -0.2]; // θ5 = 0: only θ4 + θ6 is determined
     let target = forward(&robot, &q);
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
-    let sol = solver.solve(&robot, &target, None, &IkOptions::default());
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+    let sol = solver.solve(&target, None, &IkOptions::default());
     assert_eq!(sol.status, Status::Singular);
     assert!(sol.count() >= 2);
     for (k, qs) in sol.valid() {
@@ -232,10 +239,11 @@ fn wrist_singular_pose_gives_representatives_not_nan() {
 #[test]
 fn unreachable_and_approximate() {
     let robot = Robot::new(models::seed()).unwrap();
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
     let mut target = forward(&robot, &[0.2, 0.3, 0.1, 0.0, 0.5, 0.0]);
     target.pos *= 3.0; // far outside the reach
-    let sol = solver.solve(&robot, &target, None, &IkOptions::default());
+    let sol = solver.solve(&target, None, &IkOptions::default());
     assert_eq!(sol.status, Status::Unreachable);
     assert_eq!(sol.count(), 0);
     assert!(sol.q.iter().flatten().all(|x| x.is_nan()));
@@ -243,7 +251,7 @@ fn unreachable_and_approximate() {
         approximate: true,
         ..IkOptions::default()
     };
-    let sol = solver.solve(&robot, &target, None, &opts);
+    let sol = solver.solve(&target, None, &opts);
     assert_eq!(sol.status, Status::Approximate);
     assert!(sol.count() > 0);
     // The deviation is the distance beyond reach, not zero and not absurd.
@@ -264,15 +272,16 @@ fn unreachable_and_approximate() {
 #[test]
 fn reference_sets_only_the_free_joints() {
     let robot = Robot::new(models::puma560()).unwrap();
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
     let opts = IkOptions::default();
     let r = [0.25, -0.35, 0.45, -0.55, 0.65, -0.75];
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..500 {
         let q = sample(&mut rng, &robot);
         let target = forward(&robot, &q);
-        let a = solver.solve(&robot, &target, None, &opts);
-        let b = solver.solve(&robot, &target, Some(&r), &opts);
+        let a = solver.solve(&target, None, &opts);
+        let b = solver.solve(&target, Some(&r), &opts);
         assert_eq!(a.flags, b.flags);
         for k in (0..8).filter(|&k| a.flags[k] & flags::SINGULAR == 0) {
             for j in 0..6 {
@@ -287,7 +296,7 @@ fn reference_sets_only_the_free_joints() {
     // θ5 = 0: θ4 from the reference in every singular slot, θ4 + θ6 as generated.
     let q = [0.3, -0.5, 0.4, 0.7, 0.0, -0.2];
     let target = forward(&robot, &q);
-    let sol = solver.solve(&robot, &target, Some(&r), &opts);
+    let sol = solver.solve(&target, Some(&r), &opts);
     let mut hits = 0;
     for (k, s) in sol.valid() {
         assert!(polish::residual(&robot, &target, s) <= 1e-10 * robot.scale());

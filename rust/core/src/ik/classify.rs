@@ -1,5 +1,6 @@
-//! Classification of an arm's geometry, done once when a [`Robot`](crate::Robot) is built: which
-//! exact solvers apply, and which one `solver="auto"` uses.
+//! Classification of an arm's geometry, done once when its
+//! [`IkModel`](super::IkModel) is built: which solver families apply, and which one
+//! `solver="auto"` uses.
 //!
 //! Tolerances are tight on purpose ([`LENGTH_TOL`]·L for lengths, [`ANGLE_TOL`] rad
 //! for twists): a calibrated arm whose axes are only nearly intersecting or nearly
@@ -58,6 +59,71 @@ pub struct Geometry {
     pub parallel: bool,
 }
 
+impl Geometry {
+    /// The exact solver families that apply, fastest first (the general solver
+    /// always applies).
+    pub fn solvers(&self) -> Vec<SolverKind> {
+        let mut v = Vec::with_capacity(3);
+        if self.spherical.is_some() {
+            v.push(SolverKind::Spherical);
+        }
+        if self.parallel {
+            v.push(SolverKind::Parallel);
+        }
+        v.push(SolverKind::General);
+        v
+    }
+
+    /// The solver `solver="auto"` uses: the fastest exact one that applies.
+    pub fn auto_solver(&self) -> SolverKind {
+        if self.spherical.is_some() {
+            SolverKind::Spherical
+        } else if self.parallel {
+            SolverKind::Parallel
+        } else {
+            SolverKind::General
+        }
+    }
+}
+
+/// Solver families.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SolverKind {
+    /// Closed form for arms whose last three axes meet in a point (Pieper).
+    Spherical,
+    /// Closed form for arms with three consecutive parallel axes (UR type).
+    Parallel,
+    /// Eigenvalue solver for any 6R arm.
+    General,
+}
+
+impl SolverKind {
+    /// Slots this family fills.
+    pub fn max_solutions(self) -> usize {
+        match self {
+            SolverKind::Spherical | SolverKind::Parallel => 8,
+            SolverKind::General => 16,
+        }
+    }
+    /// Lower-case name used in the Python API.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Spherical => "spherical",
+            SolverKind::Parallel => "parallel",
+            SolverKind::General => "general",
+        }
+    }
+    /// Parses a name of [`SolverKind::name`].
+    pub fn from_name(s: &str) -> Option<Self> {
+        match s {
+            "spherical" => Some(SolverKind::Spherical),
+            "parallel" => Some(SolverKind::Parallel),
+            "general" => Some(SolverKind::General),
+            _ => None,
+        }
+    }
+}
+
 fn zero_len(x: f64, scale: f64) -> bool {
     x.abs() <= LENGTH_TOL * scale
 }
@@ -105,6 +171,20 @@ pub fn classify(links: &[Link; 6], scale: f64) -> Geometry {
 mod tests {
     use super::*;
     use crate::{models, Robot};
+
+    #[test]
+    fn auto_solver_is_the_first_that_applies() {
+        for spec in [
+            models::seed(),
+            models::puma560(),
+            models::ur5(),
+            models::irb2400(),
+        ] {
+            let g = geometry(spec);
+            assert_eq!(g.solvers()[0], g.auto_solver());
+            assert_eq!(g.solvers().last(), Some(&SolverKind::General));
+        }
+    }
 
     fn geometry(spec: crate::RobotSpec) -> Geometry {
         let r = Robot::new(spec).unwrap();

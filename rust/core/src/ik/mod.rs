@@ -17,12 +17,17 @@
 
 mod angles;
 pub mod classify;
+pub mod closed;
 pub mod general;
 mod lanes;
+pub mod model;
 pub mod parallel;
 pub mod polish;
 pub mod spherical;
 pub(crate) mod x4;
+
+pub use classify::SolverKind;
+pub use model::IkModel;
 
 use crate::error::{Error, Result};
 use crate::frame::{rigid_error, Frame};
@@ -31,6 +36,7 @@ use angles::PoseIn;
 use nalgebra::Matrix3;
 use parallel::ParallelArm;
 use spherical::SphericalArm;
+
 use std::f64::consts::PI;
 
 /// Capacity of a [`Solutions`] record: the general solver's 16.
@@ -48,44 +54,6 @@ pub const SINGULAR_DET: f64 = 1e-7;
 
 /// Tolerance on input poses: the rotation block must be orthonormal within this.
 pub const POSE_TOLERANCE: f64 = 1e-6;
-
-/// Solver families.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum SolverKind {
-    /// Closed form for arms whose last three axes meet in a point (Pieper).
-    Spherical,
-    /// Closed form for arms with three consecutive parallel axes (UR type).
-    Parallel,
-    /// Eigenvalue solver for any 6R arm.
-    General,
-}
-
-impl SolverKind {
-    /// Slots this family fills.
-    pub fn max_solutions(self) -> usize {
-        match self {
-            SolverKind::Spherical | SolverKind::Parallel => 8,
-            SolverKind::General => 16,
-        }
-    }
-    /// Lower-case name used in the Python API.
-    pub fn name(self) -> &'static str {
-        match self {
-            SolverKind::Spherical => "spherical",
-            SolverKind::Parallel => "parallel",
-            SolverKind::General => "general",
-        }
-    }
-    /// Parses a name of [`SolverKind::name`].
-    pub fn from_name(s: &str) -> Option<Self> {
-        match s {
-            "spherical" => Some(SolverKind::Spherical),
-            "parallel" => Some(SolverKind::Parallel),
-            "general" => Some(SolverKind::General),
-            _ => None,
-        }
-    }
-}
 
 /// Per-pose outcome.
 #[repr(u8)]
@@ -634,9 +602,16 @@ fn refine(
     (res, det)
 }
 
-/// A solver resolved for one robot (checked once per batch).
+/// A solver family resolved for one [`IkModel`] (checked once per batch).
 #[derive(Debug, Clone, Copy)]
-pub enum Solver<'a> {
+pub struct Solver<'a> {
+    model: &'a IkModel,
+    family: Family<'a>,
+}
+
+/// The prepared data of a resolved solver family.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Family<'a> {
     /// Pieper closed form.
     Spherical(&'a SphericalArm),
     /// Closed form for three parallel axes 2, 3, 4 (UR type).
@@ -646,62 +621,77 @@ pub enum Solver<'a> {
 }
 
 impl<'a> Solver<'a> {
-    /// Resolves `kind` for `robot`; errors when that solver does not apply.
-    pub fn new(robot: &'a Robot, kind: SolverKind) -> Result<Self> {
-        match kind {
+    /// Resolves `kind` for `model`; errors when that solver does not apply.
+    pub fn new(model: &'a IkModel, kind: SolverKind) -> Result<Self> {
+        let robot = model.robot();
+        let family = match kind {
             SolverKind::Spherical => {
-                robot
+                model
                     .spherical_arm()
-                    .map(Solver::Spherical)
+                    .map(Family::Spherical)
                     .ok_or_else(|| Error::InvalidArgument {
                         param: "solver",
                         reason: format!(
                             "'spherical' needs the last three joint axes to meet in one point \
                          (a4 = a5 = d5 = 0); robot {:?} has no spherical wrist. Use one of: {}",
                             robot.name(),
-                            names(&robot.solvers())
+                            names(&model.solvers())
                         ),
-                    })
+                    })?
             }
             SolverKind::Parallel => {
-                robot
-                    .parallel_arm()
-                    .map(Solver::Parallel)
-                    .ok_or_else(|| Error::InvalidArgument {
+                model.parallel_arm().map(Family::Parallel).ok_or_else(|| {
+                    Error::InvalidArgument {
                         param: "solver",
                         reason: format!(
                             "'parallel' needs joint axes 2, 3 and 4 parallel, with a2, a3 != 0 \
                          and axes 1, 5, 6 not parallel to their neighbours; robot {:?} is not \
                          of that type. Use one of: {}",
                             robot.name(),
-                            names(&robot.solvers())
+                            names(&model.solvers())
                         ),
-                    })
+                    }
+                })?
             }
-            SolverKind::General => Ok(Solver::General(robot.general_arm())),
-        }
+            SolverKind::General => Family::General(model.general_arm()),
+        };
+        Ok(Self { model, family })
     }
 
     /// The family of this solver.
     pub fn kind(&self) -> SolverKind {
-        match self {
-            Solver::Spherical(_) => SolverKind::Spherical,
-            Solver::Parallel(_) => SolverKind::Parallel,
-            Solver::General(_) => SolverKind::General,
+        match self.family {
+            Family::Spherical(_) => SolverKind::Spherical,
+            Family::Parallel(_) => SolverKind::Parallel,
+            Family::General(_) => SolverKind::General,
         }
+    }
+
+    /// The model this solver belongs to.
+    pub fn model(&self) -> &'a IkModel {
+        self.model
+    }
+
+    /// The robot this solver solves.
+    pub fn robot(&self) -> &'a Robot {
+        self.model.robot()
+    }
+
+    /// The prepared data of the family.
+    pub(crate) fn family(&self) -> Family<'a> {
+        self.family
     }
 
     /// All solutions of one input row (a row-major 4×4 world pose of the tool).
     /// `q_ref` gives representatives on continua of singular poses.
     pub fn solve_row(
         &self,
-        robot: &Robot,
         row: &[f64; 16],
         q_ref: Option<&Joints>,
         opts: &IkOptions,
     ) -> Solutions {
         let mut sol = Solutions::empty(Status::Unreachable);
-        sol.status = self.solve_row_into(robot, row, q_ref, opts, sol.slots_mut());
+        sol.status = self.solve_row_into(row, q_ref, opts, sol.slots_mut());
         sol
     }
 
@@ -709,33 +699,27 @@ impl<'a> Solver<'a> {
     /// returns the pose's status.
     pub fn solve_row_into(
         &self,
-        robot: &Robot,
         row: &[f64; 16],
         q_ref: Option<&Joints>,
         opts: &IkOptions,
         mut out: SlotsMut<'_>,
     ) -> Status {
+        let robot = self.robot();
         let pose = PoseIn::Row(row);
-        match self {
-            Solver::Spherical(arm) => angles::solve_dispatch(*arm, robot, pose, q_ref, opts, out),
-            Solver::Parallel(arm) => angles::solve_dispatch(*arm, robot, pose, q_ref, opts, out),
-            Solver::General(_) => match read_row(row, &mut out) {
-                Some(target) => self.solve_into(robot, &target, q_ref, opts, out),
+        match self.family {
+            Family::Spherical(arm) => angles::solve_dispatch(arm, robot, pose, q_ref, opts, out),
+            Family::Parallel(arm) => angles::solve_dispatch(arm, robot, pose, q_ref, opts, out),
+            Family::General(_) => match read_row(row, &mut out) {
+                Some(target) => self.solve_into(&target, q_ref, opts, out),
                 None => Status::Invalid,
             },
         }
     }
 
     /// All solutions of one world pose of the tool.
-    pub fn solve(
-        &self,
-        robot: &Robot,
-        target: &Frame,
-        q_ref: Option<&Joints>,
-        opts: &IkOptions,
-    ) -> Solutions {
+    pub fn solve(&self, target: &Frame, q_ref: Option<&Joints>, opts: &IkOptions) -> Solutions {
         let mut sol = Solutions::empty(Status::Unreachable);
-        sol.status = self.solve_into(robot, target, q_ref, opts, sol.slots_mut());
+        sol.status = self.solve_into(target, q_ref, opts, sol.slots_mut());
         sol
     }
 
@@ -743,18 +727,24 @@ impl<'a> Solver<'a> {
     /// the pose's status.
     pub fn solve_into(
         &self,
-        robot: &Robot,
         target: &Frame,
         q_ref: Option<&Joints>,
         opts: &IkOptions,
         mut out: SlotsMut<'_>,
     ) -> Status {
+        let robot = self.robot();
         let pose = PoseIn::Frame(target);
-        match self {
-            Solver::Spherical(arm) => angles::solve_dispatch(*arm, robot, pose, q_ref, opts, out),
-            Solver::Parallel(arm) => angles::solve_dispatch(*arm, robot, pose, q_ref, opts, out),
-            Solver::General(_) => {
-                let sol = general::solve(robot, target, opts);
+        match self.family {
+            Family::Spherical(arm) => angles::solve_dispatch(arm, robot, pose, q_ref, opts, out),
+            Family::Parallel(arm) => angles::solve_dispatch(arm, robot, pose, q_ref, opts, out),
+            Family::General(g) => {
+                let prepared = general::Prepared::from_parts(
+                    robot,
+                    g,
+                    Some(self.model.closed_forms()),
+                    general::Method::Auto,
+                );
+                let sol = prepared.solve_opts(target, opts);
                 out.copy_from(&sol);
                 sol.status
             }

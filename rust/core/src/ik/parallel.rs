@@ -516,7 +516,8 @@ mod tests {
         for spec in specs {
             let robot = Robot::new(spec).unwrap();
             let links = *robot.links();
-            let arm = robot.parallel_arm().unwrap();
+            let model = crate::ik::IkModel::new(&robot);
+            let arm = model.parallel_arm().unwrap();
             for _ in 0..50 {
                 let mut cth = [[0.0; 8]; 6];
                 let mut sth = [[0.0; 8]; 6];

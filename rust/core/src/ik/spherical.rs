@@ -663,7 +663,8 @@ mod tests {
         let mut checked = 0;
         for spec in specs {
             let robot = Robot::new(spec).unwrap();
-            let arm = robot.spherical_arm().expect("a spherical arm");
+            let model = crate::ik::IkModel::new(&robot);
+            let arm = model.spherical_arm().expect("a spherical arm");
             let offsets = robot.links().map(|l| l.offset);
             for _ in 0..100 {
                 let q: Joints = std::array::from_fn(|_| 3.0 * next());

@@ -20,17 +20,23 @@ use super::angles::{solve_dispatch, trig_roots_of, ClosedForm, Cs, PoseIn, FREE_
 use super::lanes::{small_residual_by, Frames};
 use super::parallel::ParallelArm;
 use super::spherical::SphericalArm;
-use super::Solver;
 use super::{
     flags, flange_target, lanes_within_range, read_pose, wrap, wrap_fast, wrap_fix, IkOptions,
     SlotsMut, Status, POLISH_ABOVE, SINGULAR_DET, WRAP_FAST_BELOW,
 };
+use super::{Family, Solver};
 use crate::frame::Frame;
 use crate::robot::{Joints, Link, Robot};
 
 /// The four-pose kernel of a batch's solver, where it has one.
 #[derive(Debug, Clone, Copy)]
-pub(crate) enum Kernel<'a> {
+pub(crate) struct Kernel<'a> {
+    robot: &'a Robot,
+    arm: KernelArm<'a>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum KernelArm<'a> {
     Spherical(&'a SphericalArm),
     Parallel(&'a ParallelArm),
 }
@@ -39,26 +45,29 @@ impl<'a> Kernel<'a> {
     /// `solver`'s kernel for a batch with `opts`: none in approximate mode, for the
     /// general solver and for the closed forms' cases without one.
     pub(crate) fn of(solver: &Solver<'a>, opts: &IkOptions) -> Option<Self> {
-        match *solver {
+        let arm = match solver.family() {
             _ if opts.approximate => None,
-            Solver::Spherical(arm) if arm.has_solve4() => Some(Kernel::Spherical(arm)),
-            Solver::Parallel(arm) if arm.has_solve4() => Some(Kernel::Parallel(arm)),
+            Family::Spherical(arm) if arm.has_solve4() => Some(KernelArm::Spherical(arm)),
+            Family::Parallel(arm) if arm.has_solve4() => Some(KernelArm::Parallel(arm)),
             _ => None,
-        }
+        }?;
+        Some(Self {
+            robot: solver.robot(),
+            arm,
+        })
     }
 
     /// [`solve_rows`] with this kernel.
     pub(crate) fn solve_rows(
         self,
-        robot: &Robot,
         rows: &[f64],
         refs: Refs<'_>,
         opts: &IkOptions,
         out: RowsOut<'_>,
     ) {
-        match self {
-            Kernel::Spherical(arm) => solve_rows(arm, robot, rows, refs, opts, out),
-            Kernel::Parallel(arm) => solve_rows(arm, robot, rows, refs, opts, out),
+        match self.arm {
+            KernelArm::Spherical(arm) => solve_rows(arm, self.robot, rows, refs, opts, out),
+            KernelArm::Parallel(arm) => solve_rows(arm, self.robot, rows, refs, opts, out),
         }
     }
 }
@@ -581,7 +590,7 @@ pub(crate) mod testing {
             for i in 0..n {
                 let mut m = [0.0; 16];
                 m.copy_from_slice(&rows[16 * i..16 * i + 16]);
-                let one = solver.solve_row(robot, &m, refs.of(i).as_ref(), &opts);
+                let one = solver.solve_row(&m, refs.of(i).as_ref(), &opts);
                 let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
                 assert_eq!(st[i], one.status as u8, "{name} row {i} {refs:?}");
                 assert_eq!(&fl[8 * i..8 * i + 8], &one.flags[..8], "{name} row {i}");

@@ -21,7 +21,7 @@
 //! real pairs complex or makes Newton jump (GENERAL6R.md §8).
 
 use super::newton::newton_ls;
-use super::{Candidates, Method, Prepared};
+use super::{Candidates, GeneralArm, Method, Prepared};
 use crate::frame::Frame;
 use crate::robot::{Joints, Robot};
 
@@ -70,18 +70,21 @@ pub fn candidates_with(
         let mut rng = SplitMix(seed);
         let mut draw = |unit: f64| -> Joints { std::array::from_fn(|_| rng.next() * eps * unit) };
         let delta = [draw(1.0), draw(l), draw(l), draw(1.0)];
-        let arm = |t: f64, solver_data: bool| {
+        let arm = |t: f64| {
             let d = scaled(&delta, t);
-            robot.perturbed(&d[0], &d[1], &d[2], &d[3], solver_data)
+            robot.perturbed(&d[0], &d[1], &d[2], &d[3])
         };
-        let r1 = arm(1.0, true);
+        let r1 = arm(1.0);
+        // The perturbed arm is general: its own eigenvalue data, without the
+        // regularity check (its ρ is about ε², below the special-arm threshold).
+        let g1 = GeneralArm::unchecked(r1.links(), r1.scale());
         // The perturbed pencil is nearly singular (ρ ≈ ε²): QZ unless told otherwise.
         let m1 = if method == Method::Auto {
             Method::Qz
         } else {
             method
         };
-        let p1 = Prepared::with_method(&r1, m1);
+        let p1 = Prepared::from_parts(&r1, &g1, None, m1);
         let mut c = Candidates::default();
         if p1
             .direct_candidates_mu(target, MU_FALLBACK, &mut c)
@@ -94,7 +97,7 @@ pub fn candidates_with(
             newton_ls(&r1, target, q, 6, tol);
         }
         for &t in steps {
-            let rt = arm(t, false);
+            let rt = arm(t);
             for q in c.q[..c.n].iter_mut() {
                 newton_ls(&rt, target, q, iters, tol);
             }

@@ -76,7 +76,10 @@ pub mod qz;
 pub mod recover;
 
 use super::angles::Cs;
+use super::classify::classify;
+use super::closed::ClosedForms;
 use super::polish::{self, pose_error};
+use super::IkModel;
 use super::{
     flags, within_limits, wrap, IkOptions, Solutions, Status, ACCEPT, MAX_SOLUTIONS, POLISH_ABOVE,
     SINGULAR_DET,
@@ -139,8 +142,8 @@ pub enum Path {
     Fallback,
 }
 
-/// The arm-only data of the general solver, computed once per robot
-/// ([`Robot::general_arm`]).
+/// The arm-only data of the general solver, computed once per robot (on first use,
+/// [`IkModel::general_arm`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneralArm {
     arm: Arm,
@@ -149,7 +152,15 @@ pub struct GeneralArm {
     defl: Option<deflate::Deflation>,
     /// For a nearly special arm without a closed form: the snapped special arm that
     /// has one (see [`Prepared::snapped_seeds`]).
-    snapped: Option<Box<Robot>>,
+    snapped: Option<Box<Snapped>>,
+}
+
+/// The special arm next to a nearly special one: its geometry and its closed forms
+/// (see [`Prepared::snapped_seeds`]).
+#[derive(Debug, Clone, PartialEq)]
+struct Snapped {
+    robot: Robot,
+    closed: ClosedForms,
 }
 
 impl GeneralArm {
@@ -159,7 +170,7 @@ impl GeneralArm {
         let mut g = Self::unchecked(links, l);
         g.rho = g.regularity();
         if g.rho < RHO_MIN {
-            g.snapped = snapped_robot(links, l);
+            g.snapped = snapped_arm(links, l);
         }
         g
     }
@@ -417,6 +428,8 @@ pub fn joint_distance(a: &Joints, b: &Joints) -> f64 {
 pub struct Prepared<'r> {
     robot: &'r Robot,
     g: &'r GeneralArm,
+    /// The arm's own closed forms (seeds for a special arm), where it has a model.
+    closed: Option<&'r ClosedForms>,
     method: Method,
     cf_seeds: bool,
     deflate: bool,
@@ -424,16 +437,33 @@ pub struct Prepared<'r> {
 }
 
 impl<'r> Prepared<'r> {
-    /// Binds the robot's precomputed general-solver data.
-    pub fn new(robot: &'r Robot) -> Self {
-        Self::with_method(robot, Method::Auto)
+    /// Binds the model's general-solver data (built on first use).
+    pub fn new(model: &'r IkModel) -> Self {
+        Self::with_method(model, Method::Auto)
     }
 
     /// As [`Prepared::new`] with a given eigenvalue method.
-    pub fn with_method(robot: &'r Robot, method: Method) -> Self {
+    pub fn with_method(model: &'r IkModel, method: Method) -> Self {
+        Self::from_parts(
+            model.robot(),
+            model.general_arm(),
+            Some(model.closed_forms()),
+            method,
+        )
+    }
+
+    /// The solver for `robot` with its general-solver data `g` and closed forms (the
+    /// perturbed arms of the fallback have none).
+    pub(crate) fn from_parts(
+        robot: &'r Robot,
+        g: &'r GeneralArm,
+        closed: Option<&'r ClosedForms>,
+        method: Method,
+    ) -> Self {
         Self {
             robot,
-            g: robot.general_arm(),
+            g,
+            closed,
             method,
             cf_seeds: true,
             deflate: true,
@@ -469,7 +499,9 @@ impl<'r> Prepared<'r> {
     pub fn snapped_seeds(&self, target: &Frame, out: &mut Candidates) {
         if let Some(snapped) = &self.g.snapped {
             let flange = super::flange_target(self.robot, target);
-            Prepared::new(snapped).closed_form_seeds(&flange, out);
+            snapped
+                .closed
+                .for_each_solution(&snapped.robot, &flange, |q| out.push(*q));
         }
     }
 
@@ -479,16 +511,8 @@ impl<'r> Prepared<'r> {
     /// special arms that have a closed form also start from its solutions; the
     /// fallback's candidates are kept as well, and all go through the same polish.
     fn closed_form_seeds(&self, target: &Frame, out: &mut Candidates) {
-        for kind in self.robot.solvers() {
-            if kind == super::SolverKind::General {
-                continue;
-            }
-            if let Ok(s) = super::Solver::new(self.robot, kind) {
-                let sol = s.solve(self.robot, target, None, &IkOptions::default());
-                for (_, q) in sol.valid() {
-                    out.push(*q);
-                }
-            }
+        if let Some(closed) = self.closed {
+            closed.for_each_solution(self.robot, target, |q| out.push(*q));
         }
     }
 
@@ -838,7 +862,7 @@ impl<'r> Prepared<'r> {
                 cands = Candidates::default();
             }
             if self.cf_seeds && self.is_special() {
-                if self.robot.solvers().len() > 1 {
+                if self.closed.is_some_and(ClosedForms::any) {
                     self.closed_form_seeds(target, &mut cands);
                 } else {
                     self.snapped_seeds(target, &mut cands);
@@ -875,7 +899,7 @@ impl<'r> Prepared<'r> {
 /// The special arm next to `links` (lengths below [`SNAP`]·L zeroed, twists within
 /// [`SNAP`] of 0 or π snapped), when snapping changes something and the result has
 /// a closed form; identity base and tool, the same joint offsets.
-fn snapped_robot(links: &[Link; 6], l: f64) -> Option<Box<Robot>> {
+fn snapped_arm(links: &[Link; 6], l: f64) -> Option<Box<Snapped>> {
     use std::f64::consts::PI;
     let snap_len = |x: f64| if x.abs() < SNAP * l { 0.0 } else { x };
     let snap_ang = |x: f64| {
@@ -896,10 +920,9 @@ fn snapped_robot(links: &[Link; 6], l: f64) -> Option<Box<Robot>> {
     }
     let mut spec = crate::robot::RobotSpec::new(crate::robot::Convention::Modified, alpha, a, d);
     spec.offset = links.map(|k| k.offset);
-    Robot::new(spec)
-        .ok()
-        .filter(|r| r.solvers().len() > 1)
-        .map(Box::new)
+    let robot = Robot::new(spec).ok()?;
+    let closed = ClosedForms::new(&robot, &classify(robot.links(), robot.scale()));
+    closed.any().then(|| Box::new(Snapped { robot, closed }))
 }
 
 fn fro<const N: usize>(m: &Square<N>) -> f64 {
@@ -1041,11 +1064,6 @@ fn roots_eig(red: &Reduced, defl: Option<&deflate::Deflation>, mu_max: f64) -> O
         }
     }
     Some(roots)
-}
-
-/// All solutions of `target` (a world pose of the tool) for `robot`.
-pub fn solve(robot: &Robot, target: &Frame, opts: &IkOptions) -> Solutions {
-    Prepared::new(robot).solve_opts(target, opts)
 }
 
 impl Found {

@@ -1,7 +1,7 @@
 //! Unit tests of the general solver on published and random arms.
 
 use super::*;
-use crate::ik::IkOptions;
+use crate::ik::{IkModel, IkOptions};
 use crate::robot::{Convention, RobotSpec};
 use std::f64::consts::PI;
 
@@ -29,7 +29,8 @@ fn manocha_canny_pose_has_sixteen_solutions() {
     ]
     .map(|x| x * DEG);
     let t = fk::forward(&robot, &q0);
-    let prep = Prepared::new(&robot);
+    let model = IkModel::new(&robot);
+    let prep = Prepared::new(&model);
     assert!(!prep.is_special(), "rho {}", prep.rho());
     assert_eq!(prep.solve_set(&t).path, Path::Direct);
     let sol = prep.solve(&t);
@@ -80,8 +81,9 @@ fn general_arm(k: u64) -> Robot {
 fn deflation_removes_exactly_the_spurious_roots() {
     for k in 0..6 {
         let robot = general_arm(k);
-        let prep = Prepared::new(&robot);
-        let df = robot
+        let model = IkModel::new(&robot);
+        let prep = Prepared::new(&model);
+        let df = model
             .general_arm()
             .deflation()
             .expect("general arm deflates");
@@ -159,7 +161,8 @@ fn deflation_removes_exactly_the_spurious_roots() {
 #[test]
 fn unpolished_candidates_are_raw_and_complete() {
     let robot = general_arm(3);
-    let prep = Prepared::new(&robot);
+    let model = IkModel::new(&robot);
+    let prep = Prepared::new(&model);
     let opts = IkOptions {
         polish: false,
         ..IkOptions::default()
@@ -186,7 +189,8 @@ fn unpolished_candidates_are_raw_and_complete() {
 #[test]
 fn approximate_mode_returns_nearest_configurations() {
     let robot = general_arm(1);
-    let prep = Prepared::new(&robot);
+    let model = IkModel::new(&robot);
+    let prep = Prepared::new(&model);
     let l = robot.scale();
     let mut t = fk::forward(&robot, &[0.2, 0.5, -0.3, 1.0, 0.4, -0.8]);
     t.pos *= 3.0 * l / t.pos.norm(); // three times the scale away: out of reach
@@ -314,8 +318,9 @@ fn fold_pairs_sharing_theta3_are_both_found() {
     for k in 0..6 {
         let robot = general_arm(k);
         let l = robot.scale();
-        let prep = Prepared::new(&robot);
-        let bare = Prepared::new(&robot).without_twin_search();
+        let model = IkModel::new(&robot);
+        let prep = Prepared::new(&model);
+        let bare = Prepared::new(&model).without_twin_search();
         for (start, tilt) in [(0, 0.0), (1, 0.0), (2, 0.1), (3, 0.1)] {
             let f = |i: u64| (((k * 6 + i) * 7 + start) as f64 * 0.913).sin();
             let q0: Joints = std::array::from_fn(|i| 3.0 * f(i as u64));

@@ -336,7 +336,7 @@ impl FourPoses for ParallelArm {
 #[cfg(test)]
 mod tests {
     use super::super::super::x4::testing::{agrees_bit_for_bit, mounted};
-    use crate::ik::{Solver, SolverKind};
+    use crate::ik::{IkModel, Solver, SolverKind};
     use crate::{models, Convention, Frame, Robot, RobotSpec};
 
     /// The UR5, a UR10, both with base, tool and offsets, and random arms with axes
@@ -385,11 +385,15 @@ mod tests {
         let mut next = crate::ik::test_uniform(0x94D0_49BB_1331_11EB);
         let mut total_regular = 0;
         for robot in arms() {
-            let Ok(Solver::Parallel(arm)) = Solver::new(&robot, SolverKind::Parallel) else {
+            let model = IkModel::new(&robot);
+            let Ok(solver) = Solver::new(&model, SolverKind::Parallel) else {
                 panic!("{}: not a parallel-axes arm", robot.name());
             };
+            let Some(arm) = model.parallel_arm() else {
+                panic!("{}: no parallel arm", robot.name());
+            };
             assert!(arm.has_solve4(), "{}", robot.name());
-            let regular = agrees_bit_for_bit(&robot, arm, Solver::Parallel(arm), 2003, &mut next);
+            let regular = agrees_bit_for_bit(&robot, arm, solver, 2003, &mut next);
             let builtin = robot.name() != "custom";
             assert!(
                 !builtin || regular > 2003 / 2,

@@ -286,7 +286,7 @@ impl FourPoses for SphericalArm {
 #[cfg(test)]
 mod tests {
     use super::super::super::x4::testing::{agrees_bit_for_bit, mounted};
-    use crate::ik::{Solver, SolverKind};
+    use crate::ik::{IkModel, Solver, SolverKind};
     use crate::{models, Convention, Frame, Robot, RobotSpec};
 
     /// Arms of both cases: the built-ins (with and without base/tool, and with joint
@@ -321,11 +321,15 @@ mod tests {
         let mut next = crate::ik::test_uniform(0xA076_1D64_78BD_642F);
         let mut total_regular = 0;
         for robot in arms() {
-            let Ok(Solver::Spherical(arm)) = Solver::new(&robot, SolverKind::Spherical) else {
+            let model = IkModel::new(&robot);
+            let Ok(solver) = Solver::new(&model, SolverKind::Spherical) else {
                 panic!("{}: not spherical", robot.name());
             };
+            let Some(arm) = model.spherical_arm() else {
+                panic!("{}: no spherical arm", robot.name());
+            };
             assert!(arm.has_solve4(), "{}: {:?}", robot.name(), arm.case());
-            let regular = agrees_bit_for_bit(&robot, arm, Solver::Spherical(arm), 403, &mut next);
+            let regular = agrees_bit_for_bit(&robot, arm, solver, 403, &mut next);
             // Random arms often have several solutions at a singular configuration or
             // an orientation their wrist reaches only approximately (irregular).
             let builtin = robot.name() != "custom";
