@@ -82,7 +82,7 @@ fn bench_general(c: &mut Criterion) {
         let preps: Vec<(Prepared<'_>, &Vec<Frame>)> = data
             .iter()
             .map(|(model, p)| {
-                let pr = Prepared::with_method(model, method);
+                let pr = model.general_solver_with(method);
                 (if deflate { pr } else { pr.without_deflation() }, p)
             })
             .collect();
@@ -149,14 +149,14 @@ fn bench_general(c: &mut Criterion) {
     }
     if let Some((r, t)) = manocha_canny() {
         let model = IkModel::new(&r);
-        let p = Prepared::new(&model);
+        let p = model.general_solver();
         grp.bench_function("manocha_canny_solve", |b| {
             b.iter(|| p.solve(black_box(&t)).count())
         });
     }
     if let Ok(seed) = Robot::new(sixr_core::models::seed()) {
         let seed_model = IkModel::new(&seed);
-        let p = Prepared::new(&seed_model).without_closed_form_seeds();
+        let p = seed_model.general_solver().without_closed_form_seeds();
         let t = fk::forward(&seed, &[0.3, -0.5, 0.9, 1.1, -0.7, 0.2]);
         grp.sample_size(10);
         grp.bench_function("seed_fallback_solve", |b| {

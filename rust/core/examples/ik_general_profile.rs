@@ -94,7 +94,7 @@ fn main() {
         // Raw candidate residuals (÷ L) of the Manocha–Canny pose.
         if let Some((r, t)) = manocha_canny() {
             let model = IkModel::new(&r);
-            let p = Prepared::new(&model);
+            let p = model.general_solver();
             let (tp, red) = p.reduce(&t);
             if let Some(roots) = p.roots(&red) {
                 let mut c = Candidates::default();
@@ -110,7 +110,7 @@ fn main() {
     if mode == "mc" {
         if let Some((r, t)) = manocha_canny() {
             let model = IkModel::new(&r);
-            let p = Prepared::new(&model);
+            let p = model.general_solver();
             let reps: usize = std::env::var("SIXR_MC_REPS")
                 .ok()
                 .and_then(|s| s.parse().ok())
@@ -141,7 +141,7 @@ fn main() {
             let mut slow = Vec::with_capacity(npose);
             for (a, (r, ts)) in data.iter().enumerate() {
                 let model = IkModel::new(r);
-                let p = Prepared::new(&model);
+                let p = model.general_solver();
                 for (k, t) in ts.iter().enumerate() {
                     let mut best = f64::INFINITY;
                     for _ in 0..7 {
@@ -174,7 +174,7 @@ fn main() {
         }
         if let Some((r, t)) = manocha_canny() {
             let model = IkModel::new(&r);
-            let p = Prepared::new(&model);
+            let p = model.general_solver();
             let mut best = f64::INFINITY;
             for _ in 0..20 {
                 let t0 = Instant::now();
@@ -204,7 +204,7 @@ fn main() {
         let mut worst: f64 = 0.0;
         for (r, ts) in &data {
             let model = IkModel::new(r);
-            let p = Prepared::new(&model);
+            let p = model.general_solver();
             for (k, t) in ts.iter().enumerate() {
                 let sol = p.solve(t);
                 for (_, q) in sol.valid() {
@@ -224,7 +224,7 @@ fn main() {
     let mut count = 0;
     for (r, ts) in &data {
         let model = IkModel::new(r);
-        let p = Prepared::new(&model);
+        let p = model.general_solver();
         for t in ts {
             if stage > 0 {
                 count += run(&p, black_box(t), stage);

@@ -7,7 +7,8 @@
 
 use crate::error::{Error, Result};
 use crate::fk;
-use crate::ik::x4::{Kernel, Refs, RowsOut};
+use crate::ik::closed::rows::Refs;
+pub use crate::ik::solutions::IkBuffers;
 use crate::ik::{IkModel, IkOptions, SlotsMut, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
@@ -106,19 +107,6 @@ pub fn jacobian_batch(robot: &Robot, q: &[f64], out: &mut [f64]) -> Result<()> {
     })
 }
 
-/// Output buffers of [`ik_batch`] for N poses and a solver with K slots.
-#[derive(Debug)]
-pub struct IkBuffers<'a> {
-    /// N·K·6 joint values (NaN in empty slots).
-    pub q: &'a mut [f64],
-    /// N·K residuals (length unit; NaN in empty slots).
-    pub residual: &'a mut [f64],
-    /// N·K flag bytes (`ik::flags`).
-    pub flags: &'a mut [u8],
-    /// N status bytes (`ik::Status as u8`).
-    pub status: &'a mut [u8],
-}
-
 /// Poses per parallel IK task.
 const IK_CHUNK: usize = 64;
 
@@ -166,7 +154,7 @@ pub fn ik_batch(
     }
     let solver = Solver::new(model, kind)?;
     // The closed forms' common cases solve four poses at a time (same results).
-    let kernel = Kernel::of(&solver, opts);
+    let kernel = solver.kernel(opts);
     let run =
         |first: usize, p: &[f64], q: &mut [f64], res: &mut [f64], fl: &mut [u8], st: &mut [u8]| {
             let refs = match (q_ref, per_row_ref) {
@@ -175,7 +163,7 @@ pub fn ik_batch(
                 _ => Refs::None,
             };
             if let Some(kernel) = kernel {
-                let out = RowsOut {
+                let out = IkBuffers {
                     q,
                     residual: res,
                     flags: fl,

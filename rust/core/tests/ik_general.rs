@@ -8,7 +8,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sixr_core::ik::general::{joint_distance, sigma_ratio, Path, Prepared};
+use sixr_core::ik::general::{joint_distance, sigma_ratio, Path};
 use sixr_core::ik::polish::residual;
 use sixr_core::ik::IkModel;
 use sixr_core::ik::Solutions;
@@ -173,7 +173,7 @@ fn random_general_arms_round_trip_and_completeness() {
         };
         let robot = random_arm(&mut rng, unit, conv);
         let model = IkModel::new(&robot);
-        let prep = Prepared::new(&model);
+        let prep = model.general_solver();
         for _ in 0..5 {
             let q = random_q(&mut rng);
             let t = fk::forward(&robot, &q);
@@ -210,7 +210,7 @@ fn random_arms_agree_with_independent_multistart_solver() {
         let unit = if k % 2 == 0 { 1.0 } else { 500.0 };
         let robot = random_arm(&mut rng, unit, Convention::Modified);
         let model = IkModel::new(&robot);
-        let prep = Prepared::new(&model);
+        let prep = model.general_solver();
         let q = random_q(&mut rng);
         let t = fk::forward(&robot, &q);
         let sol = prep.solve(&t);
@@ -363,7 +363,7 @@ fn special_arms(seeds: bool, n: usize, seed: u64) {
     for name in ["seed", "puma560", "irb2400", "ur5"] {
         let robot = builtin(name);
         let model = IkModel::new(&robot);
-        let mut prep = Prepared::new(&model);
+        let mut prep = model.general_solver();
         if !seeds {
             prep = prep.without_closed_form_seeds();
         }
@@ -429,7 +429,7 @@ fn special_arm_ur5_matches_multistart() {
     let mut rng = ChaCha8Rng::seed_from_u64(12);
     let robot = builtin("ur5");
     let model = IkModel::new(&robot);
-    let prep = Prepared::new(&model);
+    let prep = model.general_solver();
     assert!(prep.is_special(), "ur5: rho {:e}", prep.rho());
     let n = knob(8);
     let mut qs: Vec<Joints> = (0..n).map(|_| random_q(&mut rng)).collect();
@@ -483,7 +483,7 @@ fn calibrated_arms_keep_every_solution() {
             let robot = Robot::new(spec).unwrap();
             let model = IkModel::new(&robot);
             assert_eq!(model.auto_solver(), SolverKind::General, "{name} {eps}");
-            let prep = Prepared::new(&model);
+            let prep = model.general_solver();
             let lr = robot.scale();
             for j in 0..n + 2 {
                 let mut q = random_q(&mut rng);
@@ -539,7 +539,7 @@ fn theta3_near_pi() {
             Convention::Modified,
         );
         let model = IkModel::new(&robot);
-        let prep = Prepared::new(&model);
+        let prep = model.general_solver();
         for dev in [0.0, 1e-9, 1e-5, 1e-2] {
             let mut q = random_q(&mut rng);
             q[2] = PI - robot.links()[2].offset + dev;
@@ -562,7 +562,7 @@ fn near_singular_poses() {
     for k in 0..knob(6) {
         let robot = random_arm(&mut rng, 1.0, Convention::Modified);
         let model = IkModel::new(&robot);
-        let prep = Prepared::new(&model);
+        let prep = model.general_solver();
         let q0 = random_q(&mut rng);
         // Find a singular configuration: Newton on det J along a random direction.
         let dir: Joints = std::array::from_fn(|_| rng.random_range(-1.0..1.0));

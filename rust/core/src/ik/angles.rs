@@ -1,5 +1,4 @@
-//! Angles as (cos, sin) pairs, the trigonometric equations of the closed-form
-//! solvers, and the dispatch that runs a closed form compiled for AVX2.
+//! Angles as (cos, sin) pairs and the trigonometric equations of the closed forms.
 //!
 //! The closed forms carry every angle as the (cos, sin) pair of the equation that
 //! fixes it (for a root of `A cos θ + B sin θ = C`: `cos(φ ± h)`, `sin(φ ± h)` from
@@ -7,9 +6,8 @@
 //! their dot and cross products), so they call no trigonometric function and take
 //! every angle with one lane-wise atan2 at the end.
 
-use super::{finish_lanes, flange_target, read_row, IkOptions, LaneCandidates, SlotsMut, Status};
-use crate::frame::Frame;
-use crate::robot::{Joints, Robot};
+use crate::ik::wrap::wrap;
+use crate::robot::Joints;
 use crate::trig;
 use nalgebra::{Complex, Matrix4};
 
@@ -136,7 +134,7 @@ pub(crate) fn representatives(
 
 /// Roots of `A cos θ + B sin θ = C`.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Roots {
+pub(crate) struct TrigRoots {
     /// `[φ + h, φ − h]` with `(cos φ, sin φ) = (A, B)/R`, `cos h = C/R`, `h ∈ [0, π]`:
     /// branch bit 0 is the `+` root.
     pub roots: [Cs; 2],
@@ -157,13 +155,13 @@ pub(crate) fn trig_solve(
     mag: f64,
     fallback: Cs,
     approx: bool,
-) -> Option<Roots> {
+) -> Option<TrigRoots> {
     let r = (a * a + b * b).sqrt();
     if r <= FREE_EQUATION * mag {
         // (≈ 0)·cos + (≈ 0)·sin = C: every θ (up to an error ≤ 2R that the polish
         // removes) or none. In approximate mode any θ is as near as any other.
         let holds = c.abs() <= r * (1.0 + REACH_TOL) + 1e-9 * mag;
-        return (holds || approx).then_some(Roots {
+        return (holds || approx).then_some(TrigRoots {
             roots: [fallback, fallback],
             free: true,
             clamped: !holds,
@@ -173,7 +171,7 @@ pub(crate) fn trig_solve(
     if clamped && !approx {
         return None;
     }
-    Some(Roots {
+    Some(TrigRoots {
         roots,
         free: false,
         clamped,
@@ -199,113 +197,6 @@ pub(crate) fn trig_roots_of(a: f64, b: f64, c: f64, r: f64) -> ([Cs; 2], bool) {
         s: ((1.0 - x) * (1.0 + x)).sqrt(),
     };
     ([phi.add(half), phi.sub(half)], clamped)
-}
-
-/// A closed-form solver whose per-pose solve can be compiled for AVX2: `solve_impl`
-/// must be `#[inline(always)]` so that [`solve_dispatch`] compiles it twice.
-pub(crate) trait ClosedForm {
-    /// All candidates for the world pose `target` (`flange` = base and tool removed),
-    /// lane = slot, each with its FK residual and Jacobian determinant, into `out`
-    /// (which starts as [`LaneCandidates::none`]; filled in place, as returning the
-    /// 536-byte record by value cost a copy per pose).
-    fn solve_impl(
-        &self,
-        robot: &Robot,
-        target: &Frame,
-        flange: &Frame,
-        q_ref: Option<&Joints>,
-        approx: bool,
-        out: &mut LaneCandidates,
-    );
-}
-
-/// One pose as the closed forms take it: a world pose of the tool, or an input row
-/// (row-major 4×4) still to be read and validated.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum PoseIn<'a> {
-    /// A validated world pose of the tool.
-    Frame(&'a Frame),
-    /// A batch input row; an invalid one empties `out` with [`Status::Invalid`].
-    Row(&'a [f64; 16]),
-}
-
-/// Solves one pose with `solver` and finishes it into `out` ([`finish_lanes`]),
-/// compiled for AVX2 on x86-64 CPUs that have it (the lane-wise checks, atan2, wrap
-/// and limit tests vectorise 4-wide, and so do a row's 16-entry checks; no FMA
-/// contraction, so results are the same on every CPU), else the portable build.
-/// Returns the pose's status.
-#[inline]
-pub(crate) fn solve_dispatch<S: ClosedForm>(
-    solver: &S,
-    robot: &Robot,
-    pose: PoseIn<'_>,
-    q_ref: Option<&Joints>,
-    opts: &IkOptions,
-    out: SlotsMut<'_>,
-) -> Status {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
-        // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { solve_avx2(solver, robot, pose, q_ref, opts, out) };
-    }
-    solve_pose(solver, robot, pose, q_ref, opts, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn solve_avx2<S: ClosedForm>(
-    solver: &S,
-    robot: &Robot,
-    pose: PoseIn<'_>,
-    q_ref: Option<&Joints>,
-    opts: &IkOptions,
-    out: SlotsMut<'_>,
-) -> Status {
-    solve_pose(solver, robot, pose, q_ref, opts, out)
-}
-
-#[inline(always)]
-fn solve_pose<S: ClosedForm>(
-    solver: &S,
-    robot: &Robot,
-    pose: PoseIn<'_>,
-    q_ref: Option<&Joints>,
-    opts: &IkOptions,
-    mut out: SlotsMut<'_>,
-) -> Status {
-    let target = match pose {
-        PoseIn::Frame(t) => *t,
-        PoseIn::Row(row) => match read_row(row, &mut out) {
-            Some(t) => t,
-            None => return Status::Invalid,
-        },
-    };
-    let flange = flange_target(robot, &target);
-    solve_and_finish(solver, robot, &target, &flange, q_ref, opts, out)
-}
-
-#[inline(always)]
-fn solve_and_finish<S: ClosedForm>(
-    solver: &S,
-    robot: &Robot,
-    target: &Frame,
-    flange: &Frame,
-    q_ref: Option<&Joints>,
-    opts: &IkOptions,
-    out: SlotsMut<'_>,
-) -> Status {
-    // Representatives matter only where a joint is free (every use of them sets
-    // `free`): solve with the joint zeros, and again with the reference's values
-    // only when some slot is free (their sin/cos cost ~6% of a solve otherwise).
-    let mut c = LaneCandidates::none();
-    solver.solve_impl(robot, target, flange, None, opts.approximate, &mut c);
-    if q_ref.is_some() && c.free.iter().any(|f| *f) {
-        c = LaneCandidates::none();
-        solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
-    }
-    finish_lanes(robot, target, &c, opts, out)
 }
 
 /// Evaluates `F(θ) = p0 + p1 cos θ + q1 sin θ + p2 cos 2θ + q2 sin 2θ` and `F'(θ)`.
@@ -392,12 +283,9 @@ pub(crate) fn trig_quadratic_roots(p: &[f64; 5], mag: f64) -> [Option<(f64, bool
             continue;
         }
         let double = dv.abs() < 1e-7 * norm;
-        let t = crate::ik::wrap(t);
+        let t = wrap(t);
         // Merge roots that converged to the same point.
-        if roots[..n]
-            .iter()
-            .any(|(u, _)| (crate::ik::wrap(u - t)).abs() < 1e-9)
-        {
+        if roots[..n].iter().any(|(u, _)| (wrap(u - t)).abs() < 1e-9) {
             continue;
         }
         if n < 4 {

@@ -19,7 +19,7 @@ pub const ANGLE_TOL: f64 = 1e-10;
 const MIN_TWIST: f64 = 1e-6;
 
 /// How the position part (θ1, θ2, θ3) of a spherical-wrist arm is solved; also fixes
-/// the meaning of the two arm branch bits of a slot (see [`super::spherical`]).
+/// the meaning of the two arm branch bits of a slot (see [`super::closed::spherical`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ArmCase {
     /// Axes 2 and 3 parallel: θ1 from the lateral offset (2 roots), then a planar
@@ -54,7 +54,7 @@ pub struct Geometry {
     /// Axes 4, 5, 6 meet in one point; how the arm part is solved.
     pub spherical: Option<ArmCase>,
     /// Axes 2, 3, 4 are parallel (UR type) and the closed form of
-    /// [`super::parallel`] applies: a2, a3 ≠ 0 and axes 1, 5, 6 not parallel to their
+    /// [`super::closed::parallel`] applies: a2, a3 ≠ 0 and axes 1, 5, 6 not parallel to their
     /// neighbours.
     pub parallel: bool,
 }

@@ -6,11 +6,11 @@
 //! are built on first use (their set-up, with the pencil-regularity check of four
 //! complex 12×12 SVDs, is what a closed-form user never needs).
 
-use super::classify::{classify, Geometry, SolverKind};
-use super::closed::ClosedForms;
-use super::general::GeneralArm;
-use super::parallel::ParallelArm;
-use super::spherical::SphericalArm;
+use crate::ik::classify::{classify, Geometry, SolverKind};
+use crate::ik::closed::parallel::ParallelArm;
+use crate::ik::closed::spherical::SphericalArm;
+use crate::ik::closed::ClosedForms;
+use crate::ik::general::{GeneralArm, Method, Prepared};
 use crate::robot::Robot;
 use std::sync::OnceLock;
 
@@ -76,5 +76,17 @@ impl IkModel {
     pub fn general_arm(&self) -> &GeneralArm {
         self.general
             .get_or_init(|| GeneralArm::new(self.robot.links(), self.robot.scale()))
+    }
+
+    /// The general solver bound to this model (its data built on first use), with
+    /// the default eigenvalue method ([`Method::Auto`]); stage by stage, for benches
+    /// and cross-checks ([`Solver`](crate::ik::Solver) is the per-pose interface).
+    pub fn general_solver(&self) -> Prepared<'_> {
+        self.general_solver_with(Method::Auto)
+    }
+
+    /// [`IkModel::general_solver`] with a given eigenvalue method.
+    pub fn general_solver_with(&self, method: Method) -> Prepared<'_> {
+        Prepared::from_parts(&self.robot, self.general_arm(), Some(&self.closed), method)
     }
 }

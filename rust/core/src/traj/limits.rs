@@ -12,7 +12,8 @@
 //! joint is exactly at one of its limits.
 
 use super::invalid;
-use super::pp::{deriv, eval, max_abs_on, Pp};
+use super::piece::{deriv, eval, max_abs_on};
+use super::pp::Pp;
 use crate::error::{Error, Result};
 
 /// Names of the derivative orders 1, 2, 3.

@@ -25,6 +25,7 @@ pub mod bspline;
 pub mod hybrid;
 pub mod limits;
 pub mod lspb;
+mod piece;
 pub mod poly;
 mod pp;
 pub mod via;

@@ -20,9 +20,12 @@
 //! shifted-eig route, which needs `cond(A) ≈ 1/ε²` small. A larger ε turns close
 //! real pairs complex or makes Newton jump (GENERAL6R.md §8).
 
-use super::newton::newton_ls;
-use super::{Candidates, GeneralArm, Method, Prepared};
 use crate::frame::Frame;
+use crate::ik::general::arm::GeneralArm;
+use crate::ik::general::direct::Direct;
+use crate::ik::general::found::Candidates;
+use crate::ik::general::newton::newton_ls;
+use crate::ik::general::roots::Method;
 use crate::robot::{Joints, Robot};
 
 /// Continuation parameters from the perturbed arm (t = 1) back to the true one.
@@ -84,12 +87,9 @@ pub fn candidates_with(
         } else {
             method
         };
-        let p1 = Prepared::from_parts(&r1, &g1, None, m1);
+        let p1 = Direct::new(&r1, &g1, m1);
         let mut c = Candidates::default();
-        if p1
-            .direct_candidates_mu(target, MU_FALLBACK, &mut c)
-            .is_none()
-        {
+        if p1.candidates_mu(target, MU_FALLBACK, &mut c).is_none() {
             continue;
         }
         let tol = 1e-15 * l;

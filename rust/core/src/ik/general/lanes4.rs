@@ -14,7 +14,7 @@
 //! when the per-item code was replaced.
 
 use super::linalg::avx2_dispatch;
-use super::recover::BLOCK_COND_MAX;
+use crate::ik::general::params::BLOCK_COND_MAX;
 
 /// Four lanes.
 pub type X4 = [f64; 4];

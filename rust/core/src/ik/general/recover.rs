@@ -184,12 +184,6 @@ fn sigma_stack(red: &Reduced, cs3: Cs) -> Square<12> {
     m
 }
 
-/// `‖S‖₁ ‖U⁻¹‖₁` above which the structured null vector (`null_vectors4`)
-/// declines: solving for the eliminated block amplifies the rounding error of the
-/// reduced null vector by about this. Measured over 11,549 roots of 60 random arms:
-/// 99.6% below 1e3, 0.03% above 1e4; Manocha–Canny ≤ 190.
-pub const BLOCK_COND_MAX: f64 = 1e4;
-
 /// The null vectors of the stacked `Σ(θ3)` of four roots θ3 (given by their (cos,
 /// sin) pairs; pad a short group by repeating a root), from its block structure, in
 /// AVX2 lanes ([`lanes4`]). With `S = [Sa Sb Sc]` (6×3 blocks) and `y = (Y0, Y1, Y2,
@@ -200,7 +194,7 @@ pub const BLOCK_COND_MAX: f64 = 1e4;
 /// `Y0 = −Ua⁻¹ Ca Z`, `Y3 = −Uc⁻¹ Cc Z` from the pivot rows — two 3-column
 /// eliminations and a 6×6 null vector in place of the 12×12 one. `None` (use the full
 /// null vector) when `Sa` or `Sc` is far from full rank (`‖S‖₁ ‖U⁻¹‖₁` above
-/// [`BLOCK_COND_MAX`]).
+/// [`BLOCK_COND_MAX`](crate::ik::general::BLOCK_COND_MAX)).
 pub(crate) fn null_vectors4(red: &Reduced, cs: &[Cs; 4]) -> [Option<[f64; 12]>; 4] {
     let (c3, s3): ([f64; 4], [f64; 4]) = (cs.map(|t| t.c), cs.map(|t| t.s));
     let [s0, sc, ss] = &red.sigma;

@@ -1,8 +1,12 @@
 //! Unit tests of the general solver on published and random arms.
 
 use super::*;
-use crate::ik::{IkModel, IkOptions};
-use crate::robot::{Convention, RobotSpec};
+use crate::fk;
+use crate::ik::general::linalg::{Lu, Square};
+use crate::ik::general::twins::{normalised_jacobian, smallest_singular};
+use crate::ik::polish::{self, pose_error};
+use crate::ik::{flags, wrap, IkModel, IkOptions, Solutions, Status, ACCEPT};
+use crate::robot::{Convention, Joints, Robot, RobotSpec};
 use std::f64::consts::PI;
 
 const DEG: f64 = PI / 180.0;
@@ -30,7 +34,7 @@ fn manocha_canny_pose_has_sixteen_solutions() {
     .map(|x| x * DEG);
     let t = fk::forward(&robot, &q0);
     let model = IkModel::new(&robot);
-    let prep = Prepared::new(&model);
+    let prep = model.general_solver();
     assert!(!prep.is_special(), "rho {}", prep.rho());
     assert_eq!(prep.solve_set(&t).path, Path::Direct);
     let sol = prep.solve(&t);
@@ -82,7 +86,7 @@ fn deflation_removes_exactly_the_spurious_roots() {
     for k in 0..6 {
         let robot = general_arm(k);
         let model = IkModel::new(&robot);
-        let prep = Prepared::new(&model);
+        let prep = model.general_solver();
         let df = model
             .general_arm()
             .deflation()
@@ -162,7 +166,7 @@ fn deflation_removes_exactly_the_spurious_roots() {
 fn unpolished_candidates_are_raw_and_complete() {
     let robot = general_arm(3);
     let model = IkModel::new(&robot);
-    let prep = Prepared::new(&model);
+    let prep = model.general_solver();
     let opts = IkOptions {
         polish: false,
         ..IkOptions::default()
@@ -190,7 +194,7 @@ fn unpolished_candidates_are_raw_and_complete() {
 fn approximate_mode_returns_nearest_configurations() {
     let robot = general_arm(1);
     let model = IkModel::new(&robot);
-    let prep = Prepared::new(&model);
+    let prep = model.general_solver();
     let l = robot.scale();
     let mut t = fk::forward(&robot, &[0.2, 0.5, -0.3, 1.0, 0.4, -0.8]);
     t.pos *= 3.0 * l / t.pos.norm(); // three times the scale away: out of reach
@@ -319,8 +323,8 @@ fn fold_pairs_sharing_theta3_are_both_found() {
         let robot = general_arm(k);
         let l = robot.scale();
         let model = IkModel::new(&robot);
-        let prep = Prepared::new(&model);
-        let bare = Prepared::new(&model).without_twin_search();
+        let prep = model.general_solver();
+        let bare = model.general_solver().without_twin_search();
         for (start, tilt) in [(0, 0.0), (1, 0.0), (2, 0.1), (3, 0.1)] {
             let f = |i: u64| (((k * 6 + i) * 7 + start) as f64 * 0.913).sin();
             let q0: Joints = std::array::from_fn(|i| 3.0 * f(i as u64));

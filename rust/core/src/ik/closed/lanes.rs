@@ -2,9 +2,9 @@
 //! lane by lane (lane = slot), shared by the closed-form solvers. The loops run over
 //! lanes and vectorise; the solvers dispatch their whole solve to an AVX2 build.
 
-use super::polish::{error_residual, pose_error};
 use crate::fk::link_row;
 use crate::frame::Frame;
+use crate::ik::polish::{error_residual, pose_error};
 use crate::robot::{Link, Robot};
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,32 +1,15 @@
-//! Closed-form IK four poses at a time (lane = pose), for batches: what the
-//! four-pose kernels of the closed forms ([`FourPoses`]) share, and the batch driver.
-//!
-//! The per-pose solvers (`ClosedForm::solve_impl`) run their slot work 4 or 8 lanes
-//! wide, but the arm equations, the set-up and the packing around them are scalar and
-//! about a quarter of their instructions. A four-pose kernel makes every quantity a
-//! vector over four poses and every slot a separate vector, so that work vectorises
-//! too.
-//!
-//! Only the regular case is computed this way: no free joint (no continuum), no
-//! candidate that needs a polish (residual above `POLISH_ABOVE·L`) or has a large
-//! rotation error. Equations out of range (fewer than 8 solutions, or none) are
-//! regular: their slots are empty. Any other pose of a group — references only matter
-//! there, and approximate mode is not taken here at all — goes through the per-pose
-//! solver. The kernels perform the per-pose solver's operations in its order (no FMA
-//! contraction), so a regular pose's result is the same bit for bit either way
-//! (tested for every kernel).
+//! The closed forms' batch driver: groups of four valid rows through a four-pose
+//! kernel ([`FourPoses::solve4`]), every other row through the per-pose solver, and
+//! the group's results transposed into the batch's slot-major outputs.
 
-use super::angles::{solve_dispatch, trig_roots_of, ClosedForm, Cs, PoseIn, FREE_EQUATION};
-use super::lanes::{small_residual_by, Frames};
-use super::parallel::ParallelArm;
-use super::spherical::SphericalArm;
-use super::{
-    flags, flange_target, lanes_within_range, read_pose, wrap, wrap_fast, wrap_fix, IkOptions,
-    SlotsMut, Status, POLISH_ABOVE, SINGULAR_DET, WRAP_FAST_BELOW,
-};
-use super::{Family, Solver};
 use crate::frame::Frame;
-use crate::robot::{Joints, Link, Robot};
+use crate::ik::closed::dispatch::{solve_dispatch, PoseIn};
+use crate::ik::closed::four::{FourPoses, Group};
+use crate::ik::closed::parallel::ParallelArm;
+use crate::ik::closed::spherical::SphericalArm;
+use crate::ik::pose::{flange_target, read_pose};
+use crate::ik::solutions::{IkBuffers, IkOptions, SlotsMut, Status};
+use crate::robot::{Joints, Robot};
 
 /// The four-pose kernel of a batch's solver, where it has one.
 #[derive(Debug, Clone, Copy)]
@@ -42,18 +25,19 @@ enum KernelArm<'a> {
 }
 
 impl<'a> Kernel<'a> {
-    /// `solver`'s kernel for a batch with `opts`: none in approximate mode, for the
-    /// general solver and for the closed forms' cases without one.
-    pub(crate) fn of(solver: &Solver<'a>, opts: &IkOptions) -> Option<Self> {
-        let arm = match solver.family() {
-            _ if opts.approximate => None,
-            Family::Spherical(arm) if arm.has_solve4() => Some(KernelArm::Spherical(arm)),
-            Family::Parallel(arm) if arm.has_solve4() => Some(KernelArm::Parallel(arm)),
-            _ => None,
-        }?;
-        Some(Self {
-            robot: solver.robot(),
-            arm,
+    /// The spherical-wrist kernel for `robot`, where its arm case has one.
+    pub(crate) fn spherical(robot: &'a Robot, arm: &'a SphericalArm) -> Option<Self> {
+        arm.has_solve4().then_some(Self {
+            robot,
+            arm: KernelArm::Spherical(arm),
+        })
+    }
+
+    /// The three-parallel-axes kernel for `robot`, where the arm has one (a5 = 0).
+    pub(crate) fn parallel(robot: &'a Robot, arm: &'a ParallelArm) -> Option<Self> {
+        arm.has_solve4().then_some(Self {
+            robot,
+            arm: KernelArm::Parallel(arm),
         })
     }
 
@@ -63,215 +47,13 @@ impl<'a> Kernel<'a> {
         rows: &[f64],
         refs: Refs<'_>,
         opts: &IkOptions,
-        out: RowsOut<'_>,
+        out: IkBuffers<'_>,
     ) {
         match self.arm {
             KernelArm::Spherical(arm) => solve_rows(arm, self.robot, rows, refs, opts, out),
             KernelArm::Parallel(arm) => solve_rows(arm, self.robot, rows, refs, opts, out),
         }
     }
-}
-
-/// A closed form with a four-pose kernel.
-pub(crate) trait FourPoses: ClosedForm {
-    /// Solves four validated world poses (`targets`, with their flange poses
-    /// `flanges`) into `out`, marking the poses that are not regular.
-    fn solve4(&self, robot: &Robot, targets: &[Frame; 4], flanges: &[Frame; 4], out: &mut Group);
-}
-
-/// One value per pose of the group.
-pub(crate) type P = [f64; 4];
-
-/// Angles as (cos, sin) per pose.
-#[derive(Clone, Copy)]
-pub(crate) struct Cs4 {
-    pub c: P,
-    pub s: P,
-}
-
-/// The results of a group of four poses: `q[joint][4·slot + pose]` (wrapped, offsets
-/// removed), residuals, flags and statuses, and which poses are not regular (their
-/// results here are meaningless: solve them one by one).
-pub(crate) struct Group {
-    pub q: [[f64; 32]; 6],
-    pub residual: [P; 8],
-    pub flags: [[u8; 4]; 8],
-    pub status: [Status; 4],
-    pub irregular: [bool; 4],
-}
-
-/// A mask per pose.
-pub(crate) type M = [bool; 4];
-
-/// The world poses of a group, entry by entry across the poses (`rot[i][k][pose]`,
-/// `pos[i][pose]`), so that the check's residuals run lane = pose.
-pub(crate) struct Targets4 {
-    rot: [[P; 3]; 3],
-    pos: [P; 3],
-}
-
-impl Targets4 {
-    #[inline(always)]
-    pub(crate) fn of(targets: &[Frame; 4]) -> Self {
-        let mut t = Targets4 {
-            rot: [[[0.0; 4]; 3]; 3],
-            pos: [[0.0; 4]; 3],
-        };
-        for p in 0..4 {
-            for i in 0..3 {
-                for k in 0..3 {
-                    t.rot[i][k][p] = targets[p].rot[(i, k)];
-                }
-                t.pos[i][p] = targets[p].pos[i];
-            }
-        }
-        t
-    }
-
-    /// `lanes::small_residual` of the tool frames `f` (lane = pose): the residuals, and
-    /// which poses' rotation errors are small (the others need the exact logarithm).
-    #[inline(always)]
-    pub(crate) fn residuals(&self, scale: f64, f: &Frames<4>) -> (P, M) {
-        let (cols, pos) = f;
-        let (tr, tp) = (&self.rot, &self.pos);
-        let (mut res, mut small) = ([0.0; 4], [false; 4]);
-        for l in 0..4 {
-            let at = [tp[0][l], tp[1][l], tp[2][l]];
-            (res[l], small[l]) = small_residual_by(scale, |i, k| tr[i][k][l], at, cols, pos, l);
-        }
-        (res, small)
-    }
-}
-
-/// Roots `[φ + h, φ − h]` of `A cos θ + B sin θ = C` per pose, as `trig_solve` computes
-/// them, and which poses have them (`live` and `|C/R| ≤ 1`, as `trig_solve` clamps);
-/// a `live` pose whose equation fixes no θ is marked irregular.
-#[inline(always)]
-pub(crate) fn trig_roots(
-    a: &P,
-    b: &P,
-    c: &P,
-    mag: f64,
-    live: &M,
-    irregular: &mut M,
-) -> ([Cs4; 2], M) {
-    let mut ok = [false; 4];
-    let mut roots = [Cs4 {
-        c: [0.0; 4],
-        s: [0.0; 4],
-    }; 2];
-    for p in 0..4 {
-        let r = (a[p] * a[p] + b[p] * b[p]).sqrt();
-        let free = r <= FREE_EQUATION * mag;
-        let (t, clamped) = trig_roots_of(a[p], b[p], c[p], r);
-        // NaN (r = 0) is irregular through `free`.
-        irregular[p] |= live[p] & free;
-        ok[p] = live[p] & !clamped;
-        for (root, tk) in roots.iter_mut().zip(t) {
-            (root.c[p], root.s[p]) = (tk.c, tk.s);
-        }
-    }
-    (roots, ok)
-}
-
-/// The angle turning `(ax, ay)` into `(bx, by)` per pose (`Cs::between`); a `live`
-/// pose where one of them is shorter than `tol` is marked irregular.
-#[inline(always)]
-pub(crate) fn between(
-    ax: &P,
-    ay: &P,
-    bx: &P,
-    by: &P,
-    tol: f64,
-    live: &M,
-    irregular: &mut M,
-) -> Cs4 {
-    let mut t = Cs4 {
-        c: [0.0; 4],
-        s: [0.0; 4],
-    };
-    for p in 0..4 {
-        let (tp, ok) = Cs::between_lane(ax[p], ay[p], bx[p], by[p], tol);
-        irregular[p] |= live[p] & !ok;
-        (t.c[p], t.s[p]) = (tp.c, tp.s);
-    }
-    t
-}
-
-/// Offsets removed, angles wrapped, limits tested and flags set, as `finish_lanes`
-/// does for a pose without a polish (which makes it irregular); `irregular` (with the
-/// poses found so here) becomes `out.irregular`. `theta[j][4·slot +
-/// pose]`; a slot is present where its pair (`slot / 2`) is.
-#[inline(always)]
-pub(crate) fn finish4(
-    robot: &Robot,
-    links: &[Link; 6],
-    theta: &[[f64; 32]; 6],
-    det: &[P; 8],
-    pair_present: &[M; 4],
-    mut irregular: M,
-    out: &mut Group,
-) {
-    // Slot present per lane 4·slot + pose.
-    let mut present = [false; 32];
-    for l in 0..32 {
-        present[l] = pair_present[l / 8][l % 4];
-    }
-    let scale = robot.scale();
-    let polish_above = POLISH_ABOVE * scale;
-    let (limited, lower, upper) = (robot.limited(), robot.lower(), robot.upper());
-    let mut in_limits = [true; 32];
-    let mut finite = [true; 32];
-    for j in 0..6 {
-        let off = links[j].offset;
-        let fast = off.abs() < 0.5 * WRAP_FAST_BELOW;
-        let (t, q) = (&theta[j], &mut out.q[j]);
-        if off == 0.0 {
-            for l in 0..32 {
-                q[l] = wrap_fix(t[l]);
-            }
-        } else if fast {
-            for l in 0..32 {
-                q[l] = wrap_fast(t[l] - off);
-            }
-        } else {
-            for l in 0..32 {
-                q[l] = wrap(t[l] - off);
-            }
-        }
-        for l in 0..32 {
-            finite[l] &= q[l].is_finite();
-            // An empty slot holds NaN joints (as `SlotsMut::clear_slot`).
-            q[l] = if present[l] { q[l] } else { f64::NAN };
-        }
-        if limited[j] {
-            lanes_within_range(q, lower[j], upper[j], &mut in_limits);
-        }
-    }
-    for slot in 0..8 {
-        for p in 0..4 {
-            let l = 4 * slot + p;
-            let res = out.residual[slot][p];
-            // An empty slot's residual is NaN (as `SlotsMut::clear_slot`).
-            out.residual[slot][p] = if present[l] { res } else { f64::NAN };
-            // Above `polish_above` the per-pose solver polishes (above ACCEPT·L
-            // it also drops the slot): irregular.
-            irregular[p] |= present[l] & (!finite[l] | (res > polish_above));
-            let singular = det[slot][p].abs() < SINGULAR_DET;
-            let f = flags::VALID
-                | (u8::from(singular) * flags::SINGULAR)
-                | (u8::from(in_limits[l]) * flags::IN_LIMITS);
-            out.flags[slot][p] = u8::from(present[l]) * f;
-        }
-    }
-    for p in 0..4 {
-        let mut f = [0u8; 8];
-        for slot in 0..8 {
-            f[slot] = out.flags[slot][p];
-        }
-        out.status[p] = Status::of_slots(&f);
-    }
-    out.irregular = irregular;
 }
 
 /// Batch IK of `rows` (N row-major 4×4 world poses) by a closed form, not in
@@ -287,7 +69,7 @@ pub(crate) fn solve_rows<S: FourPoses>(
     rows: &[f64],
     refs: Refs<'_>,
     opts: &IkOptions,
-    out: RowsOut<'_>,
+    out: IkBuffers<'_>,
 ) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
@@ -324,14 +106,6 @@ impl Refs<'_> {
     }
 }
 
-/// The output buffers of [`solve_rows`] (8 slots per pose).
-pub(crate) struct RowsOut<'a> {
-    pub q: &'a mut [f64],
-    pub residual: &'a mut [f64],
-    pub flags: &'a mut [u8],
-    pub status: &'a mut [u8],
-}
-
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn solve_rows_avx2<S: FourPoses>(
@@ -340,7 +114,7 @@ fn solve_rows_avx2<S: FourPoses>(
     rows: &[f64],
     refs: Refs<'_>,
     opts: &IkOptions,
-    out: RowsOut<'_>,
+    out: IkBuffers<'_>,
 ) {
     solve_rows_impl::<S, true>(arm, robot, rows, refs, opts, out)
 }
@@ -354,7 +128,7 @@ fn solve_rows_impl<S: FourPoses, const AVX: bool>(
     rows: &[f64],
     refs: Refs<'_>,
     opts: &IkOptions,
-    out: RowsOut<'_>,
+    out: IkBuffers<'_>,
 ) {
     let n = rows.len() / 16;
     let row = |i: usize| -> [f64; 16] {
@@ -362,7 +136,7 @@ fn solve_rows_impl<S: FourPoses, const AVX: bool>(
         m.copy_from_slice(&rows[16 * i..16 * i + 16]);
         m
     };
-    let RowsOut {
+    let IkBuffers {
         q,
         residual,
         flags,
@@ -580,7 +354,7 @@ pub(crate) mod testing {
         for refs in [Refs::None, Refs::Same(same), Refs::PerRow(&per_row)] {
             let (mut q, mut res) = (vec![0.0; 48 * n], vec![0.0; 8 * n]);
             let (mut fl, mut st) = (vec![0u8; 8 * n], vec![0u8; n]);
-            let out = RowsOut {
+            let out = IkBuffers {
                 q: &mut q,
                 residual: &mut res,
                 flags: &mut fl,

@@ -2,11 +2,14 @@
 //! the shoulder-intersecting and parallel-23 arm cases (the seed robot, Puma 560,
 //! IRB 2400 and most industrial arms); the other cases take the per-pose solver.
 
-use super::super::angles::REACH_TOL;
-use super::super::lanes::{self, cross3, sub3, triple, Frames};
-use super::super::x4::{between, finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P};
-use super::{ArmCase, SphericalArm, FREE_TOL};
+use super::SphericalArm;
 use crate::frame::Frame;
+use crate::ik::angles::{FREE_TOL, REACH_TOL};
+use crate::ik::classify::ArmCase;
+use crate::ik::closed::four::{
+    between, finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P,
+};
+use crate::ik::closed::lanes::{self, cross3, sub3, triple, Frames};
 use crate::robot::Robot;
 use nalgebra::Matrix3;
 
@@ -285,7 +288,7 @@ impl FourPoses for SphericalArm {
 
 #[cfg(test)]
 mod tests {
-    use super::super::super::x4::testing::{agrees_bit_for_bit, mounted};
+    use crate::ik::closed::rows::testing::{agrees_bit_for_bit, mounted};
     use crate::ik::{IkModel, Solver, SolverKind};
     use crate::{models, Convention, Frame, Robot, RobotSpec};
 

@@ -2,11 +2,11 @@
 //! for arms with a5 = 0 (every UR arm); the quartic case (a5 ≠ 0) takes the per-pose
 //! solver.
 
-use super::super::angles::{Cs, FREE_TOL, REACH_TOL};
-use super::super::lanes::{self, sub3, triple, Frames};
-use super::super::x4::{finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P};
 use super::ParallelArm;
 use crate::frame::Frame;
+use crate::ik::angles::{Cs, FREE_TOL, REACH_TOL};
+use crate::ik::closed::four::{finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P};
+use crate::ik::closed::lanes::{self, sub3, triple, Frames};
 use crate::robot::Robot;
 
 /// `Cs::unit(x, y, tol)` per pose: the direction of `(x, y)`, and whether it is longer
@@ -335,7 +335,7 @@ impl FourPoses for ParallelArm {
 
 #[cfg(test)]
 mod tests {
-    use super::super::super::x4::testing::{agrees_bit_for_bit, mounted};
+    use crate::ik::closed::rows::testing::{agrees_bit_for_bit, mounted};
     use crate::ik::{IkModel, Solver, SolverKind};
     use crate::{models, Convention, Frame, Robot, RobotSpec};
 

@@ -39,7 +39,7 @@
 //!   **elbow**, `θ3 = ±acos`), `θ2 = atan2(y, x) − atan2(a3 sin(c2 θ3), a2 + a3 cos θ3)`
 //!   and `θ4 = c23 (φ − θ2 − c2 θ3)`.
 //!
-//! Applies when (see [`super::classify`]) `|sin α2|, |sin α3| ≤ 1e-10`; axis 1 is not
+//! Applies when (see [`classify`](crate::ik::classify)) `|sin α2|, |sin α3| ≤ 1e-10`; axis 1 is not
 //! parallel to axis 2, nor axis 5 to axis 4, nor axis 6 to axis 5
 //! (`|sin α1|, |sin α4|, |sin α5| > 1e-6`: else θ1, θ5 or θ6 leaves the equations and
 //! the arm has a continuum at every pose); and `a2, a3 ≠ 0` (else two of the parallel
@@ -76,17 +76,18 @@
 //! the `a5 ≠ 0` quartic without real roots, the θ1 where `|X² + Y² − 1|` is locally
 //! smallest stand in for the roots (θ5 from the direction of `(X, Y)`).
 
-use super::angles::{
-    representatives, trig_quadratic_roots, trig_solve, ClosedForm, Cs, FREE_TOL, REACH_TOL,
-};
-use super::lanes::{self, sub3, triple, L8};
-use super::LaneCandidates;
 use crate::frame::Frame;
+use crate::ik::angles::{
+    representatives, trig_quadratic_roots, trig_solve, Cs, FREE_TOL, REACH_TOL,
+};
+use crate::ik::closed::dispatch::ClosedForm;
+use crate::ik::closed::finish::LaneCandidates;
+use crate::ik::closed::lanes::{self, sub3, triple, L8};
 use crate::robot::{Joints, Link, Robot};
 use crate::trig;
 use nalgebra::{Matrix3, Vector3};
 
-pub(crate) mod x4;
+pub(crate) mod four;
 
 /// a5 below this times L counts as zero (the UR case).
 const A5_ZERO: f64 = 1e-10;

@@ -1,15 +1,28 @@
-//! The closed forms prepared for one arm: the spherical-wrist and the
-//! three-parallel-axes solvers' constants, where the arm's geometry class admits
-//! them. Part of an [`IkModel`](super::IkModel), and of the general solver's snapped
-//! arm (whose closed-form solutions seed a nearly special arm).
+//! The closed-form solvers: the spherical-wrist ([`spherical`]) and the
+//! three-parallel-axes ([`parallel`]) families, and [`ClosedForms`], the set of them
+//! prepared for one arm (part of an [`IkModel`](super::IkModel), and of the general
+//! solver's snapped arm, whose closed-form solutions seed a nearly special arm).
+//!
+//! One pose goes down this path: `dispatch` reads it and runs the family's
+//! `solve_impl` (eight candidates in lanes, checked by `lanes`), then `finish`
+//! turns the candidates into slots. Batches take `rows`, which runs the
+//! families' four-pose kernels (`four`) on regular groups of poses.
 
-use super::angles::{solve_dispatch, PoseIn};
-use super::classify::Geometry;
-use super::parallel::ParallelArm;
-use super::spherical::SphericalArm;
-use super::{IkOptions, Solutions, Status};
+pub(crate) mod dispatch;
+pub(crate) mod finish;
+pub(crate) mod four;
+pub(crate) mod lanes;
+pub mod parallel;
+pub(crate) mod rows;
+pub mod spherical;
+
 use crate::frame::Frame;
+use crate::ik::classify::Geometry;
+use crate::ik::solutions::{IkOptions, Solutions, Status};
 use crate::robot::{Joints, Robot};
+use dispatch::{solve_dispatch, PoseIn};
+use parallel::ParallelArm;
+use spherical::SphericalArm;
 
 /// The prepared closed-form solvers of one arm (none, one or both).
 #[derive(Debug, Clone, Copy, PartialEq)]

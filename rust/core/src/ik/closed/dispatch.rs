@@ -1,0 +1,116 @@
+//! The per-pose closed-form solve: the [`ClosedForm`] trait every closed form
+//! implements, and [`solve_dispatch`], which reads the pose, runs the solver (compiled
+//! for AVX2 where the CPU has it) and finishes its candidates into slots.
+
+use crate::frame::Frame;
+use crate::ik::closed::finish::{finish_lanes, LaneCandidates};
+use crate::ik::pose::{flange_target, read_row};
+use crate::ik::solutions::{IkOptions, SlotsMut, Status};
+use crate::robot::{Joints, Robot};
+
+/// A closed-form solver whose per-pose solve can be compiled for AVX2: `solve_impl`
+/// must be `#[inline(always)]` so that [`solve_dispatch`] compiles it twice.
+pub(crate) trait ClosedForm {
+    /// All candidates for the world pose `target` (`flange` = base and tool removed),
+    /// lane = slot, each with its FK residual and Jacobian determinant, into `out`
+    /// (which starts as [`LaneCandidates::none`]; filled in place, as returning the
+    /// 536-byte record by value cost a copy per pose).
+    fn solve_impl(
+        &self,
+        robot: &Robot,
+        target: &Frame,
+        flange: &Frame,
+        q_ref: Option<&Joints>,
+        approx: bool,
+        out: &mut LaneCandidates,
+    );
+}
+
+/// One pose as the closed forms take it: a world pose of the tool, or an input row
+/// (row-major 4×4) still to be read and validated.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum PoseIn<'a> {
+    /// A validated world pose of the tool.
+    Frame(&'a Frame),
+    /// A batch input row; an invalid one empties `out` with [`Status::Invalid`].
+    Row(&'a [f64; 16]),
+}
+
+/// Solves one pose with `solver` and finishes it into `out` ([`finish_lanes`]),
+/// compiled for AVX2 on x86-64 CPUs that have it (the lane-wise checks, atan2, wrap
+/// and limit tests vectorise 4-wide, and so do a row's 16-entry checks; no FMA
+/// contraction, so results are the same on every CPU), else the portable build.
+/// Returns the pose's status.
+#[inline]
+pub(crate) fn solve_dispatch<S: ClosedForm>(
+    solver: &S,
+    robot: &Robot,
+    pose: PoseIn<'_>,
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    out: SlotsMut<'_>,
+) -> Status {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        #[allow(unsafe_code)]
+        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
+        // exactly when the CPU supports AVX2, which the line above just checked.
+        return unsafe { solve_avx2(solver, robot, pose, q_ref, opts, out) };
+    }
+    solve_pose(solver, robot, pose, q_ref, opts, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn solve_avx2<S: ClosedForm>(
+    solver: &S,
+    robot: &Robot,
+    pose: PoseIn<'_>,
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    out: SlotsMut<'_>,
+) -> Status {
+    solve_pose(solver, robot, pose, q_ref, opts, out)
+}
+
+#[inline(always)]
+fn solve_pose<S: ClosedForm>(
+    solver: &S,
+    robot: &Robot,
+    pose: PoseIn<'_>,
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    mut out: SlotsMut<'_>,
+) -> Status {
+    let target = match pose {
+        PoseIn::Frame(t) => *t,
+        PoseIn::Row(row) => match read_row(row, &mut out) {
+            Some(t) => t,
+            None => return Status::Invalid,
+        },
+    };
+    let flange = flange_target(robot, &target);
+    solve_and_finish(solver, robot, &target, &flange, q_ref, opts, out)
+}
+
+#[inline(always)]
+fn solve_and_finish<S: ClosedForm>(
+    solver: &S,
+    robot: &Robot,
+    target: &Frame,
+    flange: &Frame,
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    out: SlotsMut<'_>,
+) -> Status {
+    // Representatives matter only where a joint is free (every use of them sets
+    // `free`): solve with the joint zeros, and again with the reference's values
+    // only when some slot is free (their sin/cos cost ~6% of a solve otherwise).
+    let mut c = LaneCandidates::none();
+    solver.solve_impl(robot, target, flange, None, opts.approximate, &mut c);
+    if q_ref.is_some() && c.free.iter().any(|f| *f) {
+        c = LaneCandidates::none();
+        solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
+    }
+    finish_lanes(robot, target, &c, opts, out)
+}

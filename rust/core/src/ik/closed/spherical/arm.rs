@@ -1,0 +1,258 @@
+//! The position part of the spherical-wrist solver: θ1, θ2, θ3 from the wrist
+//! centre, for each [`ArmCase`] (see the derivation in the [parent module](super)).
+
+use super::SphericalArm;
+use crate::ik::angles::{trig_quadratic_roots, trig_solve, Cs, FREE_TOL};
+use crate::ik::classify::ArmCase;
+use nalgebra::Vector3;
+
+/// The (up to 4) solutions of the position part by lane (= arm slot `2·b1 + b2`):
+/// θ1–θ3 as cos/sin per lane; absent lanes keep θ = 0.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ArmLanes {
+    pub(super) tc: [[f64; 4]; 3],
+    pub(super) ts: [[f64; 4]; 3],
+    pub(super) ok: [bool; 4],
+    pub(super) free: [bool; 4],
+    pub(super) clamped: [bool; 4],
+}
+
+impl ArmLanes {
+    pub(super) fn none() -> Self {
+        Self {
+            tc: [[1.0; 4]; 3],
+            ts: [[0.0; 4]; 3],
+            ok: [false; 4],
+            free: [false; 4],
+            clamped: [false; 4],
+        }
+    }
+    #[inline(always)]
+    fn set(&mut self, k: usize, th: [Cs; 3], free: bool, clamped: bool) {
+        for i in 0..3 {
+            (self.tc[i][k], self.ts[i][k]) = (th[i].c, th[i].s);
+        }
+        self.ok[k] = true;
+        self.free[k] = free;
+        self.clamped[k] = clamped;
+    }
+}
+
+impl SphericalArm {
+    /// f(θ3) = T23 u in frame 2.
+    #[inline(always)]
+    pub(super) fn f_of(&self, t3: Cs) -> Vector3<f64> {
+        let u = &self.up;
+        let x = self.a[2] + t3.c * u.x - t3.s * u.y;
+        let y = t3.s * u.x + t3.c * u.y;
+        Vector3::new(
+            x,
+            self.ca[2] * y - self.sa[2] * u.z,
+            self.sa[2] * y + self.ca[2] * u.z,
+        )
+    }
+
+    /// g(θ2, θ3) = T12 f in frame 1.
+    #[inline(always)]
+    fn g_of(&self, t2: Cs, f: &Vector3<f64>) -> Vector3<f64> {
+        let x = self.a[1] + t2.c * f.x - t2.s * f.y;
+        let y = t2.s * f.x + t2.c * f.y;
+        let z = f.z + self.d[1];
+        Vector3::new(
+            x,
+            self.ca[1] * y - self.sa[1] * z,
+            self.sa[1] * y + self.ca[1] * z,
+        )
+    }
+
+    /// θ1 from `r − d1 e_z = RotZ(θ1) g`; free when g (and r) lie on axis 1.
+    #[inline(always)]
+    fn theta1_from(&self, r: &Vector3<f64>, g: &Vector3<f64>, fallback: Cs) -> (Cs, bool) {
+        match Cs::between(g.x, g.y, r.x, r.y, FREE_TOL * self.scale) {
+            Some(t) => (t, false),
+            None => (fallback, true),
+        }
+    }
+
+    /// All (up to 4) solutions of the position part, by arm slot `2·b1 + b2`.
+    #[inline(always)]
+    pub(super) fn arm(&self, r: &Vector3<f64>, fb: &[Cs; 6], approx: bool, out: &mut ArmLanes) {
+        let l = self.scale;
+        let (ca, sa, a, d, up) = (&self.ca, &self.sa, &self.a, &self.d, &self.up);
+        let z = r.z - d[0];
+        let rho2 = r.x * r.x + r.y * r.y + z * z;
+        match self.case {
+            ArmCase::Parallel23 => {
+                // Axis 2 in frame 1 is RotX(α1) e_z; the wrist centre's coordinate along
+                // it is h = f3 + d2 for every θ2, θ3 (α2 = 0 mod π).
+                let h = ca[2] * up.z + d[1];
+                let Some(t1) =
+                    trig_solve(-sa[1] * r.y, sa[1] * r.x, h - ca[1] * z, l, fb[0], approx)
+                else {
+                    return;
+                };
+                for (b1, th1) in t1.roots.iter().enumerate() {
+                    // w = RotZ(−θ1)(r − d1 e_z) = g; (gx, gy) = planar part of RotX(−α1) g.
+                    let wx = th1.c * r.x + th1.s * r.y;
+                    let wy = -th1.s * r.x + th1.c * r.y;
+                    let gx = wx - a[1];
+                    let gy = ca[1] * wy + sa[1] * z;
+                    let dd = gx * gx + gy * gy;
+                    let Some(t3) = trig_solve(
+                        2.0 * a[2] * up.x,
+                        -2.0 * a[2] * up.y,
+                        dd - a[2] * a[2] - up.x * up.x - up.y * up.y,
+                        l * l,
+                        fb[2],
+                        approx,
+                    ) else {
+                        continue;
+                    };
+                    for (b2, th3) in t3.roots.iter().enumerate() {
+                        let f = self.f_of(*th3);
+                        // θ2 turns f's planar part onto (gx, gy).
+                        let (th2, free2) = match Cs::between(f.x, f.y, gx, gy, FREE_TOL * l) {
+                            Some(t) => (t, false),
+                            None => (fb[1], true),
+                        };
+                        out.set(
+                            2 * b1 + b2,
+                            [*th1, th2, *th3],
+                            t1.free || t3.free || free2,
+                            t1.clamped || t3.clamped,
+                        );
+                    }
+                }
+            }
+            ArmCase::ShoulderIntersecting | ArmCase::ShoulderParallel => {
+                // θ3 first (2 roots), then θ2 (2 roots), then θ1 from the plane angle; the
+                // two cases differ only in which equation fixes θ3 and which θ2.
+                let intersecting = self.case == ArmCase::ShoulderIntersecting;
+                let t3 = if intersecting {
+                    // a1 = 0: ρ² = k3(θ3), the wrist centre's distance.
+                    let k3c =
+                        up.norm_squared() + a[2] * a[2] + d[1] * d[1] + 2.0 * d[1] * ca[2] * up.z;
+                    trig_solve(
+                        2.0 * a[2] * up.x + 2.0 * d[1] * sa[2] * up.y,
+                        2.0 * d[1] * sa[2] * up.x - 2.0 * a[2] * up.y,
+                        rho2 - k3c,
+                        l * l,
+                        fb[2],
+                        approx,
+                    )
+                } else {
+                    // α1 = 0 or π: g_z = cos α1 (f3 + d2) = z, the height.
+                    trig_solve(
+                        sa[2] * up.y,
+                        sa[2] * up.x,
+                        ca[1] * z - d[1] - ca[2] * up.z,
+                        l,
+                        fb[2],
+                        approx,
+                    )
+                };
+                let Some(t3) = t3 else {
+                    return;
+                };
+                for (b2, th3) in t3.roots.iter().enumerate() {
+                    let f = self.f_of(*th3);
+                    let t2 = if intersecting {
+                        // The height: z = sin α1 (f1 s2 + f2 c2) + cos α1 (f3 + d2).
+                        trig_solve(
+                            sa[1] * f.y,
+                            sa[1] * f.x,
+                            z - ca[1] * (f.z + d[1]),
+                            l,
+                            fb[1],
+                            approx,
+                        )
+                    } else {
+                        // The distance: ρ² = 2 a1 (f1 c2 − f2 s2) + k3.
+                        let k3 = f.norm_squared() + a[1] * a[1] + d[1] * d[1] + 2.0 * d[1] * f.z;
+                        trig_solve(
+                            2.0 * a[1] * f.x,
+                            -2.0 * a[1] * f.y,
+                            rho2 - k3,
+                            l * l,
+                            fb[1],
+                            approx,
+                        )
+                    };
+                    let Some(t2) = t2 else {
+                        continue;
+                    };
+                    for (b1, th2) in t2.roots.iter().enumerate() {
+                        let g = self.g_of(*th2, &f);
+                        let (th1, free1) = self.theta1_from(r, &g, fb[0]);
+                        out.set(
+                            2 * b1 + b2,
+                            [th1, *th2, *th3],
+                            t3.free || t2.free || free1,
+                            t3.clamped || t2.clamped,
+                        );
+                    }
+                }
+            }
+            ArmCase::Quartic => {
+                let roots = self.quartic_theta3(rho2, z);
+                for (slot, (t3, _double)) in roots.iter().flatten().enumerate() {
+                    let th3 = Cs::of(*t3);
+                    let f = self.f_of(th3);
+                    let k3 = f.norm_squared() + a[1] * a[1] + d[1] * d[1] + 2.0 * d[1] * f.z;
+                    let x = (rho2 - k3) / (2.0 * a[1]);
+                    let y = (z - ca[1] * (f.z + d[1])) / sa[1];
+                    // (f1 c2 − f2 s2, f1 s2 + f2 c2) = (x, y): θ2 turns f_xy onto (x, y).
+                    let (th2, free2) = match Cs::between(f.x, f.y, x, y, FREE_TOL * l) {
+                        Some(t) => (t, false),
+                        None => (fb[1], true),
+                    };
+                    let g = self.g_of(th2, &f);
+                    let (th1, free1) = self.theta1_from(r, &g, fb[0]);
+                    out.set(slot, [th1, th2, th3], free1 || free2, false);
+                }
+            }
+        }
+    }
+
+    /// Real roots θ3 of `F(θ3) = X² + Y² − f1² − f2²` (general Pieper arm), sorted, with
+    /// a double-root flag. X = (ρ² − k3)/(2 a1), Y = (z − k4)/sin α1.
+    fn quartic_theta3(&self, rho2: f64, z: f64) -> [Option<(f64, bool)>; 4] {
+        let (ca, sa, a, d, up) = (&self.ca, &self.sa, &self.a, &self.d, &self.up);
+        // Linear trigonometric forms α + β cos θ3 + γ sin θ3, as [α, β, γ].
+        let f1 = [a[2], up.x, -up.y];
+        let f2 = [-sa[2] * up.z, ca[2] * up.y, ca[2] * up.x];
+        let f3 = [ca[2] * up.z, sa[2] * up.y, sa[2] * up.x];
+        // |f|² = |u'|² + a2² + 2 a2 (c3 u'x − s3 u'y).
+        let ff = [
+            up.norm_squared() + a[2] * a[2],
+            2.0 * a[2] * up.x,
+            -2.0 * a[2] * up.y,
+        ];
+        let k3 = [
+            ff[0] + a[1] * a[1] + d[1] * d[1] + 2.0 * d[1] * f3[0],
+            ff[1] + 2.0 * d[1] * f3[1],
+            ff[2] + 2.0 * d[1] * f3[2],
+        ];
+        let x = [
+            (rho2 - k3[0]) / (2.0 * a[1]),
+            -k3[1] / (2.0 * a[1]),
+            -k3[2] / (2.0 * a[1]),
+        ];
+        let y = [
+            (z - ca[1] * (f3[0] + d[1])) / sa[1],
+            -ca[1] * f3[1] / sa[1],
+            -ca[1] * f3[2] / sa[1],
+        ];
+        // F = p0 + p1 cos + q1 sin + p2 cos 2θ + q2 sin 2θ.
+        let mut p = [0.0; 5];
+        for (form, sign) in [(&x, 1.0), (&y, 1.0), (&f1, -1.0), (&f2, -1.0)] {
+            let [al, be, ga] = *form;
+            p[0] += sign * (al * al + 0.5 * (be * be + ga * ga));
+            p[1] += sign * 2.0 * al * be;
+            p[2] += sign * 2.0 * al * ga;
+            p[3] += sign * 0.5 * (be * be - ga * ga);
+            p[4] += sign * be * ga;
+        }
+        trig_quadratic_roots(&p, self.scale * self.scale)
+    }
+}

@@ -1,0 +1,299 @@
+//! Stage 4 of the general solver, candidates to solutions: polish each candidate
+//! (one Newton step where that suffices, else Newton with line search), accept
+//! residual ≤ 1e-10·L, de-duplicate, search the twins of near-singular solutions,
+//! merge near-singular blobs; and approximate mode for poses out of reach.
+
+use crate::fk;
+use crate::frame::Frame;
+use crate::ik::general::found::{joint_distance, within, Candidates, Eval, Found, Path};
+use crate::ik::general::newton;
+use crate::ik::general::params::{
+    APPROX_SEEDS, MAX_CANDIDATES, MAX_STALLED, POLISH_TOL, SAME, TWIN_FAR,
+};
+use crate::ik::general::twins::twin_seeds;
+use crate::ik::polish::{self, pose_error};
+use crate::ik::solutions::{ACCEPT, POLISH_ABOVE};
+use crate::ik::wrap::wrap;
+use crate::robot::{Joints, Robot};
+use nalgebra::Matrix6;
+
+/// Candidates closer than this (residual ÷ L) try one plain Newton step with the LU
+/// their evaluation already made before the full Newton with line search.
+const ONE_STEP_BELOW: f64 = 1e-8;
+
+/// One Newton step `J̃ Δq = ẽ` from `q` (pose error `e` there, `solve` by the
+/// factors of `J̃`), checked by FK: the new point and its residual when that is at most
+/// [`POLISH_ABOVE`]·L (as good as a candidate that needs no polish), else `None`.
+fn one_newton_step(
+    robot: &Robot,
+    target: &Frame,
+    q: &Joints,
+    e: &nalgebra::Vector6<f64>,
+    solve: impl Fn(&mut [f64; 6]),
+) -> Option<(Joints, f64)> {
+    let l = robot.scale();
+    let inv_l = 1.0 / l;
+    let mut dq: [f64; 6] = std::array::from_fn(|i| if i < 3 { e[i] * inv_l } else { e[i] });
+    solve(&mut dq);
+    if !dq.iter().all(|x| x.abs() < 1e-3) {
+        // Also NaN; a far step is the full Newton's (it caps and searches).
+        return None;
+    }
+    let next: Joints = std::array::from_fn(|i| q[i] + dq[i]);
+    let r = polish::error_residual(&pose_error(target, &fk::forward(robot, &next)), l);
+    (r <= POLISH_ABOVE * l).then_some((next, r))
+}
+
+/// Candidates Newton left at a small but unaccepted residual: near a fold whose two
+/// roots share θ3 (the singular direction has no θ3 component) the eigenproblem sees
+/// one semisimple double root and back-substitution returns one point between the
+/// two roots, where Newton stalls. The twin search starts from them too.
+#[derive(Debug, Default)]
+struct Stalled {
+    q: [Joints; MAX_STALLED],
+    n: usize,
+}
+
+impl Stalled {
+    /// Keeps `q` (ignored when full).
+    fn push(&mut self, q: Joints) {
+        if self.n < MAX_STALLED {
+            self.q[self.n] = q;
+            self.n += 1;
+        }
+    }
+}
+
+/// True when the twin predicted for solution `k` (`from`) needs no search: farther
+/// than [`TWIN_FAR`] (the quadratic model does not hold, and the eigenproblem resolves
+/// such pairs), or already a solution (the eigenproblem resolved the pair).
+fn twin_known(acc: &Found, k: usize, from: &Joints, twin: &Joints) -> bool {
+    let sep = joint_distance(from, twin);
+    if sep > TWIN_FAR {
+        return true;
+    }
+    let near = (0.25 * sep).max(SAME);
+    (0..acc.n).any(|j| j != k && within(&acc.q[j], twin, near))
+}
+
+/// Stage 4 for one robot (see [`Prepared::polish`](super::Prepared::polish)).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Accept<'r> {
+    pub(crate) robot: &'r Robot,
+    /// Search the twins of near-singular solutions.
+    pub(crate) twins: bool,
+}
+
+impl Accept<'_> {
+    /// Polishes every candidate (Newton, only where the residual is above
+    /// [`POLISH_ABOVE`]·L, as the closed forms do; not at all without `polish`),
+    /// accepts residual ≤ 1e-10·L, de-duplicates, searches twins of near-singular
+    /// solutions (with `polish`), merges near-singular blobs.
+    pub(crate) fn accept(
+        &self,
+        target: &Frame,
+        cands: &Candidates,
+        path: Path,
+        polish: bool,
+    ) -> Found {
+        let mut acc = Found::empty(path);
+        let mut stalled = Stalled::default();
+        for group in cands.q[..cands.n].chunks(4) {
+            self.accept_group(target, group, polish, &mut acc, &mut stalled);
+        }
+        if polish && self.twins {
+            self.search_twins(target, &mut acc, &stalled);
+        }
+        acc.merge_blobs(self.robot, target);
+        acc
+    }
+
+    /// Polishes (where needed) and accepts up to four candidates. One FK pass per
+    /// point: Newton starts from it and hands back the Jacobian at its result, from
+    /// which det J̃ and the conditioning follow. The start points' evaluations (used
+    /// unless Newton moves the point far) run four at a time in lanes (missing lanes
+    /// repeat the last point).
+    fn accept_group(
+        &self,
+        target: &Frame,
+        group: &[Joints],
+        polish: bool,
+        acc: &mut Found,
+        stalled: &mut Stalled,
+    ) {
+        let robot = self.robot;
+        let l = robot.scale();
+        let mut starts = [(Frame::IDENTITY, Matrix6::zeros()); 4];
+        for g in 0..4 {
+            starts[g] = match group.get(g) {
+                Some(q) => fk::forward_with_jacobian(robot, q),
+                None => starts[group.len() - 1],
+            };
+        }
+        let ev4 = Eval::four(robot, &starts);
+        for (g, q0) in group.iter().enumerate() {
+            let err = pose_error(target, &starts[g].0);
+            let start = Eval {
+                res: polish::error_residual(&err, l),
+                det: ev4.det[g],
+                weak: ev4.weak[g],
+            };
+            let solve = |b: &mut [f64; 6]| ev4.lu.solve_lane(g, b);
+            let polished = if polish && start.res > POLISH_ABOVE * l {
+                self.polish_one(target, q0, starts[g], &err, start, solve, stalled)
+            } else {
+                Some((*q0, start))
+            };
+            if let Some((q, e)) = polished {
+                if e.res <= ACCEPT * l {
+                    acc.insert(q.map(wrap), &e);
+                }
+            }
+        }
+    }
+
+    /// Polishes the candidate `q0` (its FK pose and Jacobian `start`, pose error `err`
+    /// and evaluation `eval`, `solve` by the LU factors of its J̃): one plain Newton
+    /// step near a well-conditioned root (the error squares; the flags are the
+    /// start's, 1e-8·L away at most), else Newton with line search (30 more
+    /// iterations for the slow convergence near singular roots). Returns the point and
+    /// its evaluation, or `None` when it is not accepted (a point stalled below
+    /// 1e-4·L is kept in `stalled` for the twin search).
+    #[allow(clippy::too_many_arguments)]
+    fn polish_one(
+        &self,
+        target: &Frame,
+        q0: &Joints,
+        start: (Frame, Matrix6<f64>),
+        err: &nalgebra::Vector6<f64>,
+        eval: Eval,
+        solve: impl Fn(&mut [f64; 6]),
+        stalled: &mut Stalled,
+    ) -> Option<(Joints, Eval)> {
+        let robot = self.robot;
+        let l = robot.scale();
+        if eval.res < ONE_STEP_BELOW * l && !eval.weak {
+            if let Some((next, r)) = one_newton_step(robot, target, q0, err, solve) {
+                return Some((next, Eval { res: r, ..eval }));
+            }
+        }
+        let tol = POLISH_TOL * l;
+        let mut q = *q0;
+        let (mut r, at, mut jac) = newton::newton_ls_state(robot, target, &mut q, start, 6, tol);
+        if r > ACCEPT * l && r < 1e-4 * l {
+            // Near-singular roots converge slowly.
+            (r, _, jac) = newton::newton_ls_state(robot, target, &mut q, (at, jac), 30, tol);
+        }
+        if r > ACCEPT * l {
+            if r < 1e-4 * l {
+                stalled.push(q);
+            }
+            return None;
+        }
+        Some((q, Eval::from_jacobian(robot, r, jac)))
+    }
+
+    /// The twin search: from every weakly conditioned solution not yet paired, and
+    /// from every stalled point, Newton from the [`twin_seeds`]; new solutions join
+    /// `acc`.
+    fn search_twins(&self, target: &Frame, acc: &mut Found, stalled: &Stalled) {
+        let n0 = acc.n;
+        // Entries another entry's twin search converged to: the fold pair is
+        // complete, so their own search would only re-find its partner.
+        let mut paired = [false; MAX_CANDIDATES];
+        for k in 0..n0 + stalled.n {
+            let from = if k < n0 {
+                if !acc.weak[k] || paired[k] {
+                    continue;
+                }
+                acc.q[k]
+            } else {
+                stalled.q[k - n0]
+            };
+            let Some(seeds) = twin_seeds(self.robot, target, &from) else {
+                continue;
+            };
+            if k < n0 && twin_known(acc, k, &from, &seeds[0]) {
+                continue;
+            }
+            self.follow_seeds(target, acc, &mut paired, (k, n0), &from, &seeds);
+        }
+    }
+
+    /// Newton from each seed of the twin search from `from` (entry `k` of the first
+    /// `n0` solutions, or a stalled point for `k ≥ n0`); marks the entries reached as
+    /// `paired`. Done once one seed reaches a solution other than the source (a
+    /// stalled source: once two distinct solutions are reached).
+    fn follow_seeds(
+        &self,
+        target: &Frame,
+        acc: &mut Found,
+        paired: &mut [bool; MAX_CANDIDATES],
+        (k, n0): (usize, usize),
+        from: &Joints,
+        seeds: &[Joints; 4],
+    ) {
+        let robot = self.robot;
+        let l = robot.scale();
+        let tol = POLISH_TOL * l;
+        let need = if k < n0 { 1 } else { 2 };
+        let mut got = [[0.0; 6]; 2];
+        let mut n_got = 0;
+        for s in seeds {
+            let mut qs = *s;
+            let start = fk::forward_with_jacobian(robot, &qs);
+            let (r, jac) = newton::newton_ls_from(robot, target, &mut qs, start, 30, tol);
+            if r > ACCEPT * l {
+                continue;
+            }
+            let qw = qs.map(wrap);
+            for (j, p) in paired[..n0].iter_mut().enumerate() {
+                if j != k && within(&acc.q[j], &qw, SAME) {
+                    *p = true;
+                }
+            }
+            // Newton's residual and Jacobian are those at `qs`.
+            acc.insert(qw, &Eval::from_jacobian(robot, r, jac));
+            let new = (k >= n0 || !within(from, &qw, SAME))
+                && got[..n_got].iter().all(|g| !within(g, &qw, SAME));
+            if new {
+                got[n_got] = qw;
+                n_got += 1;
+                if n_got >= need {
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Approximate mode for a pose with no exact solution: Levenberg–Marquardt
+    /// ([`polish::least_squares`]) from the best [`APPROX_SEEDS`] candidates; the
+    /// distinct local minima with deviation ≤ `max_deviation` (length units), best
+    /// first, flagged approximate.
+    pub(crate) fn approximate(
+        &self,
+        target: &Frame,
+        cands: &Candidates,
+        max_deviation: f64,
+    ) -> Found {
+        let robot = self.robot;
+        let mut ranked: [(f64, usize); MAX_CANDIDATES] = [(f64::INFINITY, 0); MAX_CANDIDATES];
+        for (k, q) in cands.q[..cands.n].iter().enumerate() {
+            ranked[k] = (polish::residual(robot, target, q), k);
+        }
+        let ranked = &mut ranked[..cands.n];
+        ranked.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let mut acc = Found::empty(Path::Direct);
+        acc.approx = true;
+        for &(_, k) in ranked.iter().take(APPROX_SEEDS) {
+            let mut q = cands.q[k];
+            polish::least_squares(robot, target, &mut q, 300);
+            let q = q.map(wrap);
+            let e = Eval::at(robot, target, &q);
+            if e.res <= max_deviation && !acc.q[..acc.n].iter().any(|x| within(x, &q, 1e-4)) {
+                acc.insert(q, &e);
+            }
+        }
+        acc
+    }
+}

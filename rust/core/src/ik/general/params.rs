@@ -1,0 +1,49 @@
+//! The general solver's tolerances and limits (all of them, in one place).
+
+/// Candidates: direct roots, closed-form seeds, twins and two fallback runs.
+pub const MAX_CANDIDATES: usize = 96;
+/// Two solutions closer than this (rad, max over joints, modulo 2π) are one.
+pub const SAME: f64 = 1e-6;
+/// Eigenvalues with `μ = 2|Im x|/(|x|² + 1)` below this are candidates (μ = 0 for
+/// real roots, exactly 1 for the spurious ±i). Loose on purpose: near-double real
+/// roots come out as complex pairs with a small imaginary part; the residual after
+/// Newton decides.
+pub const MU_MAX: f64 = 1e-3;
+/// `cond₁(A)` at or above this for every shift: the pencil is treated as singular.
+pub const COND_MAX: f64 = 1e10;
+/// Pencil regularity below which [`Method::Auto`](super::Method::Auto) uses QZ instead of the shifted-eig
+/// route (whose `A⁻¹` loses accuracy as the pencil approaches a singular one).
+pub const RHO_QZ: f64 = 1e-4;
+/// Pencil regularity below this: the arm is special (singular pencil).
+pub const RHO_MIN: f64 = 1e-6;
+/// Pencil regularity below this: exactly special (1e-18…4e-17 measured); between this
+/// and [`RHO_MIN`] the direct candidates are kept alongside the fallback's.
+pub const RHO_EXACT: f64 = 1e-13;
+/// σ_min/σ_max of the (normalised) Jacobian below which a solution is near-singular
+/// and its twin is searched.
+pub const TWIN_SIGMA: f64 = 1e-3;
+/// Predicted twin farther than this (rad, max over joints) from a solution: no twin
+/// search. The quadratic model (fitted over ±1e-3) is not valid there, and a pair
+/// that far apart is resolved by the eigenproblem: measured on 60 random arms and
+/// Manocha–Canny, fold pairs 1e-2 apart (every class, including singular
+/// directions without a θ3 component) were always complete without the search.
+pub const TWIN_FAR: f64 = 0.05;
+/// Nearly special arms: lengths (÷ L) and twist deviations (rad) below this are
+/// snapped to the special geometry for closed-form seeds.
+pub const SNAP: f64 = 1e-3;
+/// Candidates (by residual) from which approximate mode starts Levenberg–Marquardt.
+pub const APPROX_SEEDS: usize = 8;
+/// θ3 shifts γ tried, in order (radians).
+pub const SHIFTS: [f64; 6] = [0.0, 1.1, -2.3, 2.9, -0.7, 1.9];
+/// Stop trying shifts once `cond₁(A)` is below this.
+pub const COND_GOOD: f64 = 1e3;
+/// Stalled candidates (residual between 1e-10·L and 1e-4·L after Newton) from which
+/// the twin search starts.
+pub(crate) const MAX_STALLED: usize = 8;
+/// Newton stops below this relative residual (÷ L).
+pub(crate) const POLISH_TOL: f64 = 2e-15;
+/// `‖S‖₁ ‖U⁻¹‖₁` above which the structured null vector (`recover::null_vectors4`)
+/// declines: solving for the eliminated block amplifies the rounding error of the
+/// reduced null vector by about this. Measured over 11,549 roots of 60 random arms:
+/// 99.6% below 1e3, 0.03% above 1e4; Manocha–Canny ≤ 190.
+pub const BLOCK_COND_MAX: f64 = 1e4;

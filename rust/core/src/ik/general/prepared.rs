@@ -1,0 +1,292 @@
+//! The general solver bound to one arm ([`Prepared`]): its options, and the pipeline
+//! of the [module docs](super) stage by stage — assembly, eigenproblem,
+//! back-substitution, then `accept` — with the fallback for
+//! special arms and singular pencils, and the solution set written into slots.
+
+use crate::frame::Frame;
+use crate::ik::closed::ClosedForms;
+use crate::ik::general::accept::Accept;
+use crate::ik::general::arm::GeneralArm;
+use crate::ik::general::assembly::Reduced;
+use crate::ik::general::direct::Direct;
+use crate::ik::general::fallback;
+use crate::ik::general::found::{Candidates, Found, Path};
+use crate::ik::general::params::{MAX_CANDIDATES, MU_MAX, RHO_EXACT};
+use crate::ik::general::roots::{Method, PencilRoots};
+use crate::ik::pose::flange_target;
+use crate::ik::solutions::{
+    flags, IkOptions, Solutions, Status, ACCEPT, MAX_SOLUTIONS, SINGULAR_DET,
+};
+use crate::ik::wrap::within_limits;
+use crate::robot::Robot;
+
+/// The general solver bound to one robot.
+#[derive(Debug, Clone, Copy)]
+pub struct Prepared<'r> {
+    robot: &'r Robot,
+    g: &'r GeneralArm,
+    /// Stages 1–3.
+    direct: Direct<'r>,
+    /// The arm's own closed forms (seeds for a special arm), where it has a model.
+    closed: Option<&'r ClosedForms>,
+    method: Method,
+    cf_seeds: bool,
+    twins: bool,
+}
+
+impl<'r> Prepared<'r> {
+    /// The solver for `robot` with its general-solver data `g`, its closed forms
+    /// (seeds for a special arm) and the eigenvalue method; what
+    /// [`IkModel::general_solver`](crate::ik::IkModel::general_solver) binds.
+    pub(crate) fn from_parts(
+        robot: &'r Robot,
+        g: &'r GeneralArm,
+        closed: Option<&'r ClosedForms>,
+        method: Method,
+    ) -> Self {
+        Self {
+            robot,
+            g,
+            direct: Direct::new(robot, g, method),
+            closed,
+            method,
+            cf_seeds: true,
+            twins: true,
+        }
+    }
+
+    /// Without the deflation of the spurious roots (the full 24×24 pencil).
+    pub fn without_deflation(mut self) -> Self {
+        self.direct.deflate = false;
+        self
+    }
+
+    /// Without the twin search of near-singular solutions (for cross-checks).
+    pub fn without_twin_search(mut self) -> Self {
+        self.twins = false;
+        self
+    }
+
+    /// Special arms without the closed-form seeds: the perturb-and-track fallback
+    /// alone (for cross-checks of the fallback against the closed forms).
+    pub fn without_closed_form_seeds(mut self) -> Self {
+        self.cf_seeds = false;
+        self
+    }
+
+    /// Seeds for a nearly special arm (calibrated industrial arm) that has no closed
+    /// form itself: the closed-form solutions of its "snapped" arm (lengths below
+    /// [`SNAP`](super::SNAP)·L set to zero, twists within [`SNAP`](super::SNAP) of 0 or π set to it; built once
+    /// with the robot) for the same flange pose. Each nonsingular solution of the
+    /// snapped arm continues to one of the true arm, and the polish (Newton with line
+    /// search) follows it, also near singular poses where perturb-and-track cannot.
+    pub fn snapped_seeds(&self, target: &Frame, out: &mut Candidates) {
+        if let Some(snapped) = &self.g.snapped {
+            let flange = flange_target(self.robot, target);
+            snapped
+                .closed
+                .for_each_solution(&snapped.robot, &flange, |q| out.push(*q));
+        }
+    }
+
+    /// Seeds from the closed-form solvers that apply to a special arm. Perturb-and-
+    /// track cannot follow solutions through a near-singular pose (the perturbed
+    /// arm's close real pairs turn complex, and every solution moves by ~ε/σ_min), so
+    /// special arms that have a closed form also start from its solutions; the
+    /// fallback's candidates are kept as well, and all go through the same polish.
+    fn closed_form_seeds(&self, target: &Frame, out: &mut Candidates) {
+        if let Some(closed) = self.closed {
+            closed.for_each_solution(self.robot, target, |q| out.push(*q));
+        }
+    }
+
+    /// The eigenvalue method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        self.robot
+    }
+
+    /// Pencil regularity of the arm.
+    pub fn rho(&self) -> f64 {
+        self.g.rho
+    }
+
+    /// True when the arm is special (singular pencil).
+    pub fn is_special(&self) -> bool {
+        self.g.is_special()
+    }
+
+    /// `T' = base⁻¹ T tool⁻¹` with the translation divided by L.
+    pub fn normalised_target(&self, target: &Frame) -> Frame {
+        self.direct.normalised_target(target)
+    }
+
+    /// Stage 1, assembly: the normalised target and the eliminated equations.
+    pub fn reduce(&self, target: &Frame) -> (Frame, Reduced) {
+        self.direct.reduce(target)
+    }
+
+    /// Stage 2, eigenproblem: the near-real roots θ3 of the pencil, or `None` when
+    /// the eigenvalue iteration fails (or, shifted-eig route, no shift gives
+    /// `cond₁(A) < 1e10`: singular pencil).
+    pub fn roots(&self, red: &Reduced) -> Option<PencilRoots> {
+        self.direct.roots_mu(red, MU_MAX)
+    }
+
+    /// [`Prepared::roots`] keeping eigenvalues with `μ < mu_max`.
+    pub fn roots_mu(&self, red: &Reduced, mu_max: f64) -> Option<PencilRoots> {
+        self.direct.roots_mu(red, mu_max)
+    }
+
+    /// Stage 3, back-substitution: the joint vector of each candidate root.
+    pub fn candidates(&self, red: &Reduced, roots: &PencilRoots, tp: &Frame, out: &mut Candidates) {
+        self.direct.candidates(red, roots, tp, out)
+    }
+
+    /// Stages 1–3 on the arm itself, or `None` when the pencil is singular at this
+    /// pose (rank of `Q` below 8, or no well-conditioned `A`).
+    pub fn direct_candidates(&self, target: &Frame, out: &mut Candidates) -> Option<()> {
+        self.direct.candidates_mu(target, MU_MAX, out)
+    }
+
+    /// [`Prepared::direct_candidates`] with candidates from every eigenvalue with
+    /// `μ < mu_max`.
+    pub fn direct_candidates_mu(
+        &self,
+        target: &Frame,
+        mu_max: f64,
+        out: &mut Candidates,
+    ) -> Option<()> {
+        self.direct.candidates_mu(target, mu_max, out)
+    }
+
+    /// Stage 4: polish every candidate (Newton, only where the residual is above
+    /// [`POLISH_ABOVE`](crate::ik::POLISH_ABOVE)·L, as the closed forms do), accept
+    /// residual ≤ 1e-10·L, de-duplicate, search twins of near-singular solutions,
+    /// merge near-singular blobs (`accept`).
+    pub fn polish(&self, target: &Frame, cands: &Candidates, path: Path) -> Found {
+        self.stage4().accept(target, cands, path, true)
+    }
+
+    /// [`Prepared::polish`], or with `polish = false` the raw candidates only (no
+    /// Newton, no twin search): a candidate is kept when its raw residual is at most
+    /// 1e-10·L.
+    pub fn accept(&self, target: &Frame, cands: &Candidates, path: Path, polish: bool) -> Found {
+        self.stage4().accept(target, cands, path, polish)
+    }
+
+    /// Approximate mode for a pose with no exact solution: Levenberg–Marquardt
+    /// ([`polish::least_squares`](crate::ik::polish::least_squares)) from the best
+    /// [`APPROX_SEEDS`](super::APPROX_SEEDS) candidates; the distinct local minima
+    /// with deviation ≤ `max_deviation` (length units), best first, flagged
+    /// approximate.
+    pub fn approximate(&self, target: &Frame, cands: &Candidates, max_deviation: f64) -> Found {
+        self.stage4().approximate(target, cands, max_deviation)
+    }
+
+    fn stage4(&self) -> Accept<'r> {
+        Accept {
+            robot: self.robot,
+            twins: self.twins,
+        }
+    }
+
+    /// Writes a solution set into slots, with flags and status. Exact solutions:
+    /// sorted by q1, then q2, …; approximations: by deviation, smallest first.
+    pub fn write(&self, found: &Found) -> Solutions {
+        let robot = self.robot;
+        let mut out = Solutions::empty(Status::Unreachable);
+        let mut idx: [usize; MAX_CANDIDATES] = std::array::from_fn(|i| i);
+        let idx = &mut idx[..found.n];
+        if found.approx {
+            idx.sort_unstable_by(|&a, &b| found.r[a].total_cmp(&found.r[b]));
+        } else {
+            idx.sort_unstable_by(|&a, &b| {
+                found.q[a]
+                    .iter()
+                    .zip(&found.q[b])
+                    .map(|(x, y)| x.total_cmp(y))
+                    .find(|o| o.is_ne())
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
+        }
+        let accept = ACCEPT * robot.scale();
+        for (slot, &k) in idx.iter().take(MAX_SOLUTIONS).enumerate() {
+            let q = found.q[k];
+            let mut f = flags::VALID;
+            if found.det[k].abs() < SINGULAR_DET {
+                f |= flags::SINGULAR;
+            }
+            if found.r[k] > accept {
+                f |= flags::APPROXIMATE;
+            }
+            if within_limits(robot, &q) {
+                f |= flags::IN_LIMITS;
+            }
+            out.q[slot] = q;
+            out.residual[slot] = found.r[k];
+            out.flags[slot] = f;
+        }
+        out.status = Status::of_slots(&out.flags);
+        out
+    }
+
+    /// The solution set of one pose (direct path, or the fallback for special arms
+    /// and singular pencils), polished.
+    pub fn solve_set(&self, target: &Frame) -> Found {
+        self.solve_set_opts(target, &IkOptions::default())
+    }
+
+    /// [`Prepared::solve_set`] with the options of an IK call: `polish = false`
+    /// keeps the raw candidates (direct path; the fallback's candidates are made by
+    /// Newton tracking and are always polished on the true arm), `approximate` turns
+    /// an empty set into the nearest reachable configurations.
+    pub fn solve_set_opts(&self, target: &Frame, opts: &IkOptions) -> Found {
+        let mut cands = Candidates::default();
+        // Nearly special arms (RHO_EXACT ≤ ρ < RHO_MIN) get the direct candidates too.
+        let direct =
+            self.g.rho >= RHO_EXACT && self.direct_candidates(target, &mut cands).is_some();
+        let found = if direct && !self.is_special() {
+            self.accept(target, &cands, Path::Direct, opts.polish)
+        } else {
+            if !direct {
+                cands = Candidates::default();
+            }
+            if self.cf_seeds && self.is_special() {
+                if self.closed.is_some_and(ClosedForms::any) {
+                    self.closed_form_seeds(target, &mut cands);
+                } else {
+                    self.snapped_seeds(target, &mut cands);
+                }
+            }
+            fallback::candidates(self.robot, target, self.method, &mut cands);
+            self.accept(target, &cands, Path::Fallback, true)
+        };
+        if found.n > 0 || !opts.approximate {
+            return found;
+        }
+        // Out of reach: seeds from every eigenvalue but the spurious ±i.
+        let mut seeds = Candidates::default();
+        if self.g.rho >= RHO_EXACT {
+            let _ = self.direct_candidates_mu(target, fallback::MU_FALLBACK, &mut seeds);
+        }
+        if seeds.n == 0 || self.is_special() {
+            fallback::candidates(self.robot, target, self.method, &mut seeds);
+        }
+        self.approximate(target, &seeds, opts.max_deviation)
+    }
+
+    /// All solutions of one world pose of the tool, in slots.
+    pub fn solve(&self, target: &Frame) -> Solutions {
+        self.write(&self.solve_set(target))
+    }
+
+    /// [`Prepared::solve`] with the options of an IK call.
+    pub fn solve_opts(&self, target: &Frame, opts: &IkOptions) -> Solutions {
+        self.write(&self.solve_set_opts(target, opts))
+    }
+}

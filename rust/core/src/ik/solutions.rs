@@ -1,0 +1,199 @@
+//! The result record of one pose: every slot's joints, residual and [`flags`], and
+//! the pose's [`Status`] (the contract of the [module docs](super)), with the
+//! tolerances that decide them and the options of a call.
+
+use crate::robot::Joints;
+
+/// Capacity of a [`Solutions`] record: the general solver's 16.
+pub const MAX_SOLUTIONS: usize = 16;
+
+/// A slot is valid when its residual is at most `ACCEPT · L` (L = `robot.scale()`).
+pub const ACCEPT: f64 = 1e-10;
+
+/// Residual (relative to L) above which a closed-form solution is Newton-polished.
+pub const POLISH_ABOVE: f64 = 1e-13;
+
+/// A solution is flagged singular when `|det J̃| < SINGULAR_DET`, J̃ being the
+/// Jacobian with position rows divided by L (see [`polish::residual_and_det`](super::polish::residual_and_det)).
+pub const SINGULAR_DET: f64 = 1e-7;
+
+/// Per-pose outcome.
+#[repr(u8)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Status {
+    /// At least one solution inside the joint limits; none singular.
+    Ok = 0,
+    /// Solutions found and at least one is at or near a singular configuration
+    /// (`|det J̃| < SINGULAR_DET`, or a representative of a continuum).
+    Singular = 1,
+    /// Solutions exist, but none inside the joint limits.
+    OutsideLimits = 2,
+    /// No solution: the pose is out of reach.
+    Unreachable = 3,
+    /// Out of reach; slots hold the nearest reachable configurations (approximate mode).
+    Approximate = 4,
+    /// The input row is not a finite rigid homogeneous transform.
+    Invalid = 5,
+}
+
+impl Status {
+    /// The status of a pose from the flags of its slots (empty slots have flags 0):
+    /// unreachable without a valid slot, else approximate if any slot is, else
+    /// outside the limits if no slot is inside, else singular if any slot is.
+    pub fn of_slots(slot_flags: &[u8]) -> Self {
+        let all = slot_flags.iter().fold(0u8, |acc, f| acc | f);
+        if all & flags::VALID == 0 {
+            Status::Unreachable
+        } else if all & flags::APPROXIMATE != 0 {
+            Status::Approximate
+        } else if all & flags::IN_LIMITS == 0 {
+            Status::OutsideLimits
+        } else if all & flags::SINGULAR != 0 {
+            Status::Singular
+        } else {
+            Status::Ok
+        }
+    }
+}
+
+/// Bits of the per-slot flag byte.
+pub mod flags {
+    /// The slot holds a solution (residual ≤ ACCEPT·L, or an accepted approximation).
+    pub const VALID: u8 = 1;
+    /// The solution is at or near a singular configuration: `|det J̃| <
+    /// SINGULAR_DET`, or a representative of a continuum of solutions.
+    pub const SINGULAR: u8 = 2;
+    /// Some 2π-equivalent of the solution is inside the joint limits.
+    pub const IN_LIMITS: u8 = 4;
+    /// The slot is an approximation of an unreachable pose.
+    pub const APPROXIMATE: u8 = 8;
+}
+
+/// All solutions of one pose (fixed capacity, see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Solutions {
+    /// Joint vectors (radians, wrapped to (−π, π]); NaN in empty slots.
+    pub q: [Joints; MAX_SOLUTIONS],
+    /// Residual of each slot in the robot's length unit; NaN in empty slots.
+    pub residual: [f64; MAX_SOLUTIONS],
+    /// [`flags`] of each slot.
+    pub flags: [u8; MAX_SOLUTIONS],
+    /// Per-pose outcome.
+    pub status: Status,
+}
+
+impl Default for Solutions {
+    fn default() -> Self {
+        Self::empty(Status::Unreachable)
+    }
+}
+
+impl Solutions {
+    /// All slots empty, with the given status.
+    pub fn empty(status: Status) -> Self {
+        Self {
+            q: [[f64::NAN; 6]; MAX_SOLUTIONS],
+            residual: [f64::NAN; MAX_SOLUTIONS],
+            flags: [0; MAX_SOLUTIONS],
+            status,
+        }
+    }
+    /// All slots as a [`SlotsMut`] view.
+    pub fn slots_mut(&mut self) -> SlotsMut<'_> {
+        SlotsMut {
+            q: self.q.as_flattened_mut(),
+            residual: &mut self.residual,
+            flags: &mut self.flags,
+        }
+    }
+    /// Number of valid slots.
+    pub fn count(&self) -> usize {
+        self.flags.iter().filter(|f| *f & flags::VALID != 0).count()
+    }
+    /// Iterator over `(slot, q)` of the valid slots.
+    pub fn valid(&self) -> impl Iterator<Item = (usize, &Joints)> {
+        self.q
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| self.flags[*k] & flags::VALID != 0)
+    }
+}
+
+/// Options of one IK call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkOptions {
+    /// Newton-polish solutions whose residual is above `POLISH_ABOVE · L`.
+    pub polish: bool,
+    /// For unreachable poses, return the nearest reachable configurations.
+    pub approximate: bool,
+    /// Largest accepted deviation (length units) of an approximate solution.
+    pub max_deviation: f64,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        Self {
+            polish: true,
+            approximate: false,
+            max_deviation: f64::INFINITY,
+        }
+    }
+}
+
+/// The output slots of one pose: `k` joint vectors (slot-major, `k·6` values), `k`
+/// residuals and `k` flag bytes; views into a batch's arrays or into a [`Solutions`].
+#[derive(Debug)]
+pub struct SlotsMut<'a> {
+    /// `k·6` joint values, slot-major.
+    pub q: &'a mut [f64],
+    /// `k` residuals.
+    pub residual: &'a mut [f64],
+    /// `k` [`flags`] bytes.
+    pub flags: &'a mut [u8],
+}
+
+impl SlotsMut<'_> {
+    /// Number of slots.
+    pub fn len(&self) -> usize {
+        self.residual.len()
+    }
+    /// True when there are no slots.
+    pub fn is_empty(&self) -> bool {
+        self.residual.is_empty()
+    }
+    /// Marks slot `s` empty: NaN joints and residual, flags 0.
+    #[inline(always)]
+    pub(crate) fn clear_slot(&mut self, s: usize) {
+        self.q[6 * s..6 * s + 6].fill(f64::NAN);
+        self.residual[s] = f64::NAN;
+        self.flags[s] = 0;
+    }
+    /// Marks every slot empty.
+    pub fn clear(&mut self) {
+        self.q.fill(f64::NAN);
+        self.residual.fill(f64::NAN);
+        self.flags.fill(0);
+    }
+    /// Copies the first `len()` slots of `sol`.
+    pub fn copy_from(&mut self, sol: &Solutions) {
+        let k = self.len();
+        self.q.copy_from_slice(&sol.q.as_flattened()[..6 * k]);
+        self.residual.copy_from_slice(&sol.residual[..k]);
+        self.flags.copy_from_slice(&sol.flags[..k]);
+    }
+}
+
+/// The output arrays of a batch of N poses for a solver with K slots: every slot's
+/// joints, residual and flags, slot-major, and every pose's status (what
+/// [`batch::ik_batch`](crate::batch::ik_batch) fills).
+#[derive(Debug)]
+pub struct IkBuffers<'a> {
+    /// N·K·6 joint values (NaN in empty slots).
+    pub q: &'a mut [f64],
+    /// N·K residuals (length unit; NaN in empty slots).
+    pub residual: &'a mut [f64],
+    /// N·K flag bytes ([`flags`]).
+    pub flags: &'a mut [u8],
+    /// N status bytes (`Status as u8`).
+    pub status: &'a mut [u8],
+}
