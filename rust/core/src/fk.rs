@@ -2,6 +2,7 @@
 
 use crate::frame::Frame;
 use crate::robot::{Joints, Link, Robot};
+use crate::simd::{avx2_dispatch, Lanes, Vec3Lanes};
 use crate::trig::sin_cos_lanes;
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
@@ -94,7 +95,6 @@ pub fn forward(robot: &Robot, q: &Joints) -> Frame {
 /// Poses per block of the lane-wise batch kernel [`forward_rows`] (8 measured best
 /// on SSE2 and AVX2: fewer lanes spill less but amortise less).
 pub const LANES: usize = 8;
-type Lanes = [f64; LANES];
 
 /// FK of [`LANES`] joint vectors at once, structure-of-arrays, writing row-major 4×4
 /// poses. The same operations in the same order as [`forward`], so results are
@@ -103,8 +103,8 @@ type Lanes = [f64; LANES];
 fn forward_lanes(robot: &Robot, q: &[f64], out: &mut [f64]) {
     let b = robot.base();
     // c[k][r][l]: row r of rotation column k, lane l.
-    let mut c = [[[0.0; LANES]; 3]; 3];
-    let mut p = [[0.0; LANES]; 3];
+    let mut c: [Vec3Lanes<LANES>; 3] = [[[0.0; LANES]; 3]; 3];
+    let mut p: Vec3Lanes<LANES> = [[0.0; LANES]; 3];
     for r in 0..3 {
         for k in 0..3 {
             c[k][r] = [b.rot[(r, k)]; LANES];
@@ -112,7 +112,7 @@ fn forward_lanes(robot: &Robot, q: &[f64], out: &mut [f64]) {
         p[r] = [b.pos[r]; LANES];
     }
     for (j, link) in robot.links().iter().enumerate() {
-        let mut th: Lanes = [0.0; LANES];
+        let mut th: Lanes<LANES> = [0.0; LANES];
         for (l, t) in th.iter_mut().enumerate() {
             *t = q[6 * l + j] + link.offset;
         }
@@ -155,30 +155,15 @@ fn forward_lanes(robot: &Robot, q: &[f64], out: &mut [f64]) {
     }
 }
 
-/// FK of consecutive rows: `q` holds N×6 joint values, `out` N×16 row-major poses
-/// (lengths are the caller's contract). Blocks of [`LANES`] rows run lane-wise.
-///
-/// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (wider vectors, no
-/// FMA contraction), so results are bit-identical on every CPU.
-pub fn forward_rows(robot: &Robot, q: &[f64], out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
-        // exactly when the CPU supports AVX2, which the line above just checked.
-        unsafe {
-            forward_rows_avx2(robot, q, out)
-        };
-        return;
-    }
-    forward_rows_generic(robot, q, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn forward_rows_avx2(robot: &Robot, q: &[f64], out: &mut [f64]) {
-    forward_rows_generic(robot, q, out)
-}
+avx2_dispatch!(
+    /// FK of consecutive rows: `q` holds N×6 joint values, `out` N×16 row-major
+    /// poses (lengths are the caller's contract). Blocks of [`LANES`] rows run
+    /// lane-wise.
+    ///
+    /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (wider vectors,
+    /// no FMA contraction), so results are bit-identical on every CPU.
+    pub fn forward_rows[](robot: &Robot, q: &[f64], out: &mut [f64]) = forward_rows_generic
+);
 
 #[inline(always)]
 fn forward_rows_generic(robot: &Robot, q: &[f64], out: &mut [f64]) {

@@ -169,6 +169,44 @@ pub fn rigid_error(m: &[f64; 16], tol: f64) -> Result<f64, &'static str> {
     Ok(err)
 }
 
+/// How a polar Newton step forms `R⁻ᵀ` (see [`polar_orthonormalize`]); the two differ
+/// in their arithmetic, so each caller keeps its own for bit identity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum InverseTranspose {
+    /// nalgebra's `try_inverse`, transposed; a step fails where it finds no inverse.
+    TryInverse,
+    /// `cof(R) / det R`, the cofactor columns being cross products of the columns; a
+    /// step fails where `|det R| < 0.5` (far from a rotation).
+    Cofactor,
+}
+
+/// The nearest rotation to a nearly orthonormal `r`, by `steps` Newton steps of the
+/// polar decomposition `R ← (R + R⁻ᵀ) / 2` (quadratic convergence: an error e becomes
+/// about e²/2), `R⁻ᵀ` formed as `how` says; `None` when a step fails.
+#[inline(always)]
+pub(crate) fn polar_orthonormalize(
+    r: &Matrix3<f64>,
+    steps: usize,
+    how: InverseTranspose,
+) -> Option<Matrix3<f64>> {
+    let mut m = *r;
+    for _ in 0..steps {
+        let inv_t = match how {
+            InverseTranspose::TryInverse => m.try_inverse()?.transpose(),
+            InverseTranspose::Cofactor => {
+                let (c0, c1, c2) = (m.column(0), m.column(1), m.column(2));
+                let det = c0.dot(&c1.cross(&c2));
+                if det.abs() < 0.5 {
+                    return None;
+                }
+                Matrix3::from_columns(&[c1.cross(&c2), c2.cross(&c0), c0.cross(&c1)]) / det
+            }
+        };
+        m = (m + inv_t) * 0.5;
+    }
+    Some(m)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,8 +11,9 @@
 //! Each module uses only modules of the layers below it (`grep -rn "^use crate"`
 //! shows it):
 //!
-//! 1. [`error`], [`frame`], [`trig`]: the vocabulary (errors, rigid transforms,
-//!    bit-exact sin/cos/atan2).
+//! 1. [`error`], [`frame`], [`trig`] and `simd`: the vocabulary (errors, rigid
+//!    transforms and their orthonormalisation, bit-exact sin/cos/atan2 and rounding,
+//!    the lane types of the SIMD kernels and their one AVX2 dispatch).
 //! 2. [`robot`]: the validated DH chain, its limits, base and tool — geometry only;
 //!    [`models`]: the built-in robots.
 //! 3. [`fk`]: forward kinematics and the Jacobian.
@@ -22,6 +23,11 @@
 //!    binding calls).
 //!
 //! [`traj`] (joint trajectories) is independent of all of them but [`error`].
+//!
+//! Within a module directory, a file that implements part of its parent's type (the
+//! wrist of [`SphericalArm`](ik::closed::spherical::SphericalArm), say) names that
+//! type with `use super::…`; every other import names its module from the crate
+//! root, so the `grep` above shows the whole graph.
 
 pub mod batch;
 pub mod error;
@@ -31,7 +37,6 @@ pub mod ik;
 pub mod models;
 pub mod robot;
 pub mod select;
-#[cfg(target_arch = "x86_64")]
 mod simd;
 pub mod traj;
 pub mod trig;

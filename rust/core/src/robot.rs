@@ -10,8 +10,7 @@
 //! i = 1..5, and the last factor `TransX(a_6) · RotX(α_6)` moves into the tool.
 
 use crate::error::{Error, Result};
-use crate::frame::{check_homogeneous, Frame};
-use nalgebra::Matrix3;
+use crate::frame::{check_homogeneous, polar_orthonormalize, Frame, InverseTranspose};
 
 /// Six joint values (radians).
 pub type Joints = [f64; 6];
@@ -141,20 +140,10 @@ fn check_frame(param: &'static str, f: &Frame) -> Result<Frame> {
             reason: format!("not a rigid transform: {why}"),
         });
     }
-    Ok(Frame::new(orthonormalize(&f.rot), f.pos))
-}
-
-/// Nearest rotation to a nearly orthonormal matrix (two Newton steps of the polar
-/// decomposition `R ← (R + R⁻ᵀ) / 2`; quadratic convergence from 1e-6 off).
-fn orthonormalize(r: &Matrix3<f64>) -> Matrix3<f64> {
-    let mut m = *r;
-    for _ in 0..3 {
-        match m.try_inverse() {
-            Some(inv) => m = (m + inv.transpose()) * 0.5,
-            None => return *r,
-        }
-    }
-    m
+    // Three polar Newton steps (quadratic convergence from 1e-6 off); a matrix
+    // without inverse is kept as it is.
+    let rot = polar_orthonormalize(&f.rot, 3, InverseTranspose::TryInverse).unwrap_or(f.rot);
+    Ok(Frame::new(rot, f.pos))
 }
 
 impl Robot {

@@ -64,11 +64,11 @@ impl Criterion {
 }
 
 /// Joint limits for selection; `None` means unlimited (any 2π-equivalent).
-pub type Limits<'a> = Option<(&'a Joints, &'a Joints)>;
+pub type JointLimits<'a> = Option<(&'a Joints, &'a Joints)>;
 
 /// The 2π-equivalent of `q` per joint nearest to `r` (inside the limits if given).
 #[inline]
-pub fn equivalent_near(q: &Joints, r: &Joints, limits: Limits<'_>) -> Option<Joints> {
+pub fn equivalent_near(q: &Joints, r: &Joints, limits: JointLimits<'_>) -> Option<Joints> {
     let mut out = [0.0; 6];
     for i in 0..6 {
         out[i] = match limits {
@@ -86,7 +86,7 @@ pub fn best(
     flag: &[u8],
     reference: &Joints,
     crit: &Criterion,
-    limits: Limits<'_>,
+    limits: JointLimits<'_>,
 ) -> Option<(Joints, usize, f64)> {
     let mut best: Option<(Joints, usize, f64)> = None;
     for (slot, (qs, f)) in q.chunks_exact(6).zip(flag).enumerate() {
@@ -129,7 +129,7 @@ pub fn select_batch(
     reference: &[f64],
     sequential: bool,
     crit: &Criterion,
-    limits: Limits<'_>,
+    limits: JointLimits<'_>,
     out: Selection<'_>,
 ) -> Result<()> {
     crit.check()?;

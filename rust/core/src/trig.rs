@@ -18,8 +18,16 @@ const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
 const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
 const PIO2_3T: f64 = 8.478_427_660_368_899_569_97e-32;
 const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
-/// 1.5·2^52: adding and subtracting it rounds a |y| < 2^51 to the nearest integer.
+/// 1.5·2^52: adding and subtracting it rounds a |y| < 2^51 to the nearest integer
+/// (ties to even), without the libm call of `f64::round` on baseline x86-64.
 const ROUNDER: f64 = 6_755_399_441_055_744.0;
+
+/// `y` rounded to the nearest integer (ties to even) for `|y| < 2^51`, by
+/// `(y + 1.5·2^52) − 1.5·2^52`: branch free, so it vectorises; NaN stays NaN.
+#[inline(always)]
+pub(crate) fn round_small(y: f64) -> f64 {
+    (y + ROUNDER) - ROUNDER
+}
 
 const S1: f64 = -1.666_666_666_666_663_243_48e-01;
 const S2: f64 = 8.333_333_333_322_489_461_24e-03;

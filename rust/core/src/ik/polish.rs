@@ -75,16 +75,37 @@ pub fn error_residual(e: &Vector6<f64>, scale: f64) -> f64 {
     p.max(scale * w)
 }
 
-/// `J` with its position rows divided by L: dimensionless, like [`scaled_error`].
+/// How the position rows of a Jacobian are made dimensionless (see
+/// [`normalised_jacobian`]): divided by L, or multiplied by a precomputed 1/L. The two
+/// round differently, so each solver keeps the one its results were made with.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum PerLength {
+    /// `x / L`, with L given.
+    DivideBy(f64),
+    /// `x · (1/L)`, with 1/L given.
+    MultiplyBy(f64),
+}
+
+/// `J̃`: the Jacobian `jac` with its position rows (0–2) divided by L, as `by`
+/// says; dimensionless, like [`scaled_error`].
 #[inline]
-fn scaled_jacobian(jac: &Matrix6<f64>, scale: f64) -> Matrix6<f64> {
+pub(crate) fn normalised_jacobian(jac: &Matrix6<f64>, by: PerLength) -> Matrix6<f64> {
     let mut j = *jac;
     for r in 0..3 {
         for c in 0..6 {
-            j[(r, c)] /= scale;
+            match by {
+                PerLength::DivideBy(l) => j[(r, c)] /= l,
+                PerLength::MultiplyBy(inv_l) => j[(r, c)] *= inv_l,
+            }
         }
     }
     j
+}
+
+/// [`normalised_jacobian`] divided by `scale`: the Newton polish's J̃.
+#[inline]
+fn scaled_jacobian(jac: &Matrix6<f64>, scale: f64) -> Matrix6<f64> {
+    normalised_jacobian(jac, PerLength::DivideBy(scale))
 }
 
 /// A pose error with its position rows divided by L.

@@ -1,10 +1,9 @@
 //! Reading input poses: validation of a row-major 4×4 row, re-orthonormalisation of
 //! its rotation, and the flange pose (base and tool removed) that the solvers work on.
 
-use crate::frame::{rigid_error, Frame};
+use crate::frame::{polar_orthonormalize, rigid_error, Frame, InverseTranspose};
 use crate::ik::solutions::SlotsMut;
 use crate::robot::Robot;
-use nalgebra::Matrix3;
 
 /// Tolerance on input poses: the rotation block must be orthonormal within this.
 pub const POSE_TOLERANCE: f64 = 1e-6;
@@ -38,17 +37,7 @@ pub fn read_pose(row: &[f64; 16]) -> Option<Frame> {
     } else {
         2
     };
-    let mut r = f.rot;
-    for _ in 0..steps {
-        // R⁻ᵀ = cof(R) / det R, the cofactor columns being cross products of columns.
-        let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
-        let det = c0.dot(&c1.cross(&c2));
-        if det.abs() < 0.5 {
-            return None;
-        }
-        let inv_t = Matrix3::from_columns(&[c1.cross(&c2), c2.cross(&c0), c0.cross(&c1)]) / det;
-        r = (r + inv_t) * 0.5;
-    }
+    let r = polar_orthonormalize(&f.rot, steps, InverseTranspose::Cofactor)?;
     Some(Frame::new(r, f.pos))
 }
 
@@ -66,6 +55,7 @@ pub(crate) fn read_row(row: &[f64; 16], out: &mut SlotsMut<'_>) -> Option<Frame>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Matrix3;
 
     #[test]
     fn read_pose_rejects_bad_rows_and_orthonormalises_good_ones() {

@@ -3,6 +3,7 @@
 //! for the closed forms' eight slots.
 
 use crate::robot::{Joints, Robot};
+use crate::trig::round_small;
 use std::f64::consts::PI;
 
 /// `x` wrapped to (−π, π].
@@ -28,8 +29,7 @@ pub(crate) const WRAP_FAST_BELOW: f64 = 1e15;
 pub(crate) fn wrap_fast(x: f64) -> f64 {
     // Round x/2π to an integer with the 1.5·2^52 trick (f64::round is a libm call on
     // baseline x86-64); exact for |x| < 2^50. k = 0 on (−π, π), so w = x there.
-    const ROUNDER: f64 = 6_755_399_441_055_744.0;
-    let k = (x * (0.5 / PI) + ROUNDER) - ROUNDER;
+    let k = round_small(x * (0.5 / PI));
     wrap_fix(x - (2.0 * PI) * k)
 }
 
@@ -59,8 +59,7 @@ pub fn reachable_within(q: f64, lo: f64, hi: f64) -> bool {
 fn reachable_within_range(q: f64, lo: f64, hi: f64) -> bool {
     // The smallest equivalent ≥ lo is lo + ((q − lo) mod 2π).
     let x = (q - lo) * (0.5 / PI);
-    const ROUNDER: f64 = 6_755_399_441_055_744.0;
-    let mut fl = (x + ROUNDER) - ROUNDER; // nearest integer (|x| < 2^50 here)
+    let mut fl = round_small(x); // nearest integer (|x| < 2^50 here)
     if fl > x {
         fl -= 1.0;
     }
@@ -146,9 +145,8 @@ pub fn nearest_in_limits(q: f64, lo: f64, hi: f64, near: f64) -> Option<f64> {
 /// the libm call of `f64::round` on baseline x86-64; infinities and NaN pass through.
 #[inline(always)]
 fn round_fast(x: f64) -> f64 {
-    const ROUNDER: f64 = 6_755_399_441_055_744.0; // 1.5 · 2^52
     if x.abs() < 2_251_799_813_685_248.0 {
-        (x + ROUNDER) - ROUNDER
+        round_small(x)
     } else {
         x.round()
     }

@@ -7,9 +7,11 @@ use crate::ik::closed::finish::{finish_lanes, LaneCandidates};
 use crate::ik::pose::{flange_target, read_row};
 use crate::ik::solutions::{IkOptions, SlotsMut, Status};
 use crate::robot::{Joints, Robot};
+use crate::simd::avx2_dispatch;
 
 /// A closed-form solver whose per-pose solve can be compiled for AVX2: `solve_impl`
-/// must be `#[inline(always)]` so that [`solve_dispatch`] compiles it twice.
+/// must be `#[inline(always)]` so that [`solve_dispatch`] compiles it twice (portable
+/// and AVX2).
 pub(crate) trait ClosedForm {
     /// All candidates for the world pose `target` (`flange` = base and tool removed),
     /// lane = slot, each with its FK residual and Jacobian determinant, into `out`
@@ -36,42 +38,22 @@ pub(crate) enum PoseIn<'a> {
     Row(&'a [f64; 16]),
 }
 
-/// Solves one pose with `solver` and finishes it into `out` ([`finish_lanes`]),
-/// compiled for AVX2 on x86-64 CPUs that have it (the lane-wise checks, atan2, wrap
-/// and limit tests vectorise 4-wide, and so do a row's 16-entry checks; no FMA
-/// contraction, so results are the same on every CPU), else the portable build.
-/// Returns the pose's status.
-#[inline]
-pub(crate) fn solve_dispatch<S: ClosedForm>(
-    solver: &S,
-    robot: &Robot,
-    pose: PoseIn<'_>,
-    q_ref: Option<&Joints>,
-    opts: &IkOptions,
-    out: SlotsMut<'_>,
-) -> Status {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
-        // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { solve_avx2(solver, robot, pose, q_ref, opts, out) };
-    }
-    solve_pose(solver, robot, pose, q_ref, opts, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn solve_avx2<S: ClosedForm>(
-    solver: &S,
-    robot: &Robot,
-    pose: PoseIn<'_>,
-    q_ref: Option<&Joints>,
-    opts: &IkOptions,
-    out: SlotsMut<'_>,
-) -> Status {
-    solve_pose(solver, robot, pose, q_ref, opts, out)
-}
+avx2_dispatch!(
+    /// Solves one pose with `solver` and finishes it into `out` ([`finish_lanes`]),
+    /// compiled for AVX2 on x86-64 CPUs that have it (the lane-wise checks, atan2,
+    /// wrap and limit tests vectorise 4-wide, and so do a row's 16-entry checks; no
+    /// FMA contraction, so results are the same on every CPU), else the portable
+    /// build. Returns the pose's status.
+    #[inline]
+    pub(crate) fn solve_dispatch[S: ClosedForm](
+        solver: &S,
+        robot: &Robot,
+        pose: PoseIn<'_>,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+        out: SlotsMut<'_>,
+    ) -> Status = solve_pose
+);
 
 #[inline(always)]
 fn solve_pose<S: ClosedForm>(

@@ -24,6 +24,7 @@ use crate::ik::closed::lanes::{small_residual_by, Frames};
 use crate::ik::solutions::{flags, Status, POLISH_ABOVE, SINGULAR_DET};
 use crate::ik::wrap::{lanes_within_range, wrap, wrap_fast, wrap_fix, WRAP_FAST_BELOW};
 use crate::robot::{Link, Robot};
+use crate::simd::{Mask, L4};
 
 /// A closed form with a four-pose kernel.
 pub(crate) trait FourPoses: ClosedForm {
@@ -32,14 +33,11 @@ pub(crate) trait FourPoses: ClosedForm {
     fn solve4(&self, robot: &Robot, targets: &[Frame; 4], flanges: &[Frame; 4], out: &mut Group);
 }
 
-/// One value per pose of the group.
-pub(crate) type P = [f64; 4];
-
 /// Angles as (cos, sin) per pose.
 #[derive(Clone, Copy)]
 pub(crate) struct Cs4 {
-    pub c: P,
-    pub s: P,
+    pub c: L4,
+    pub s: L4,
 }
 
 /// The results of a group of four poses: `q[joint][4·slot + pose]` (wrapped, offsets
@@ -47,20 +45,17 @@ pub(crate) struct Cs4 {
 /// results here are meaningless: solve them one by one).
 pub(crate) struct Group {
     pub q: [[f64; 32]; 6],
-    pub residual: [P; 8],
+    pub residual: [L4; 8],
     pub flags: [[u8; 4]; 8],
     pub status: [Status; 4],
     pub irregular: [bool; 4],
 }
 
-/// A mask per pose.
-pub(crate) type M = [bool; 4];
-
 /// The world poses of a group, entry by entry across the poses (`rot[i][k][pose]`,
 /// `pos[i][pose]`), so that the check's residuals run lane = pose.
 pub(crate) struct Targets4 {
-    rot: [[P; 3]; 3],
-    pos: [P; 3],
+    rot: [[L4; 3]; 3],
+    pos: [L4; 3],
 }
 
 impl Targets4 {
@@ -84,7 +79,7 @@ impl Targets4 {
     /// `lanes::small_residual` of the tool frames `f` (lane = pose): the residuals, and
     /// which poses' rotation errors are small (the others need the exact logarithm).
     #[inline(always)]
-    pub(crate) fn residuals(&self, scale: f64, f: &Frames<4>) -> (P, M) {
+    pub(crate) fn residuals(&self, scale: f64, f: &Frames<4>) -> (L4, Mask<4>) {
         let (cols, pos) = f;
         let (tr, tp) = (&self.rot, &self.pos);
         let (mut res, mut small) = ([0.0; 4], [false; 4]);
@@ -101,13 +96,13 @@ impl Targets4 {
 /// a `live` pose whose equation fixes no θ is marked irregular.
 #[inline(always)]
 pub(crate) fn trig_roots(
-    a: &P,
-    b: &P,
-    c: &P,
+    a: &L4,
+    b: &L4,
+    c: &L4,
     mag: f64,
-    live: &M,
-    irregular: &mut M,
-) -> ([Cs4; 2], M) {
+    live: &Mask<4>,
+    irregular: &mut Mask<4>,
+) -> ([Cs4; 2], Mask<4>) {
     let mut ok = [false; 4];
     let mut roots = [Cs4 {
         c: [0.0; 4],
@@ -131,13 +126,13 @@ pub(crate) fn trig_roots(
 /// pose where one of them is shorter than `tol` is marked irregular.
 #[inline(always)]
 pub(crate) fn between(
-    ax: &P,
-    ay: &P,
-    bx: &P,
-    by: &P,
+    ax: &L4,
+    ay: &L4,
+    bx: &L4,
+    by: &L4,
     tol: f64,
-    live: &M,
-    irregular: &mut M,
+    live: &Mask<4>,
+    irregular: &mut Mask<4>,
 ) -> Cs4 {
     let mut t = Cs4 {
         c: [0.0; 4],
@@ -160,9 +155,9 @@ pub(crate) fn finish4(
     robot: &Robot,
     links: &[Link; 6],
     theta: &[[f64; 32]; 6],
-    det: &[P; 8],
-    pair_present: &[M; 4],
-    mut irregular: M,
+    det: &[L4; 8],
+    pair_present: &[Mask<4>; 4],
+    mut irregular: Mask<4>,
     out: &mut Group,
 ) {
     // Slot present per lane 4·slot + pose.

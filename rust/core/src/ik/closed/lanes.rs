@@ -6,22 +6,18 @@ use crate::fk::link_row;
 use crate::frame::Frame;
 use crate::ik::polish::{error_residual, pose_error};
 use crate::robot::{Link, Robot};
+use crate::simd::{Vec3Lanes, L8};
 use nalgebra::{Matrix3, Vector3};
-
-/// One value per lane.
-pub(crate) type L8 = [f64; 8];
-/// A 3-vector per lane: `v[component][lane]`.
-pub(crate) type V8 = [L8; 3];
 
 /// World frames of 8 candidates: the tool frame (`cols[k]` = rotation column k, `p`
 /// origin), and each joint's axis `z[j]` and a point `o[j]` on it (the origin of
 /// frame j+1).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct LaneChain<'a> {
-    pub cols: [V8; 3],
-    pub p: V8,
-    pub z: &'a [V8; 6],
-    pub o: &'a [V8; 6],
+    pub cols: [Vec3Lanes<8>; 3],
+    pub p: Vec3Lanes<8>,
+    pub z: &'a [Vec3Lanes<8>; 6],
+    pub o: &'a [Vec3Lanes<8>; 6],
 }
 
 impl LaneChain<'_> {
@@ -102,8 +98,8 @@ pub(crate) fn chain<'a>(
     links: &[Link; 6],
     cth: &[L8; 6],
     sth: &[L8; 6],
-    z: &'a mut [V8; 6],
-    o: &'a mut [V8; 6],
+    z: &'a mut [Vec3Lanes<8>; 6],
+    o: &'a mut [Vec3Lanes<8>; 6],
 ) -> LaneChain<'a> {
     chain_from(robot, links, 0, base_frames(robot), cth, sth, z, o)
 }
@@ -119,8 +115,8 @@ pub(crate) fn chain_from<'a>(
     mut f: Frames<8>,
     cth: &[L8; 6],
     sth: &[L8; 6],
-    z: &'a mut [V8; 6],
-    o: &'a mut [V8; 6],
+    z: &'a mut [Vec3Lanes<8>; 6],
+    o: &'a mut [Vec3Lanes<8>; 6],
 ) -> LaneChain<'a> {
     for j in first..6 {
         step(&mut f, &links[j], &cth[j], &sth[j]);
@@ -183,8 +179,8 @@ pub(crate) fn with_tool<const N: usize>(robot: &Robot, f: &mut Frames<N>) {
 #[inline(always)]
 pub(crate) fn residuals(
     robot: &Robot,
-    cols: &[V8; 3],
-    p: &V8,
+    cols: &[Vec3Lanes<8>; 3],
+    p: &Vec3Lanes<8>,
     target: &Frame,
     present: &[bool; 8],
 ) -> L8 {

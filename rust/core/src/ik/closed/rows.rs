@@ -10,6 +10,7 @@ use crate::ik::closed::spherical::SphericalArm;
 use crate::ik::pose::{flange_target, read_pose};
 use crate::ik::solutions::{IkBuffers, IkOptions, SlotsMut, Status};
 use crate::robot::{Joints, Robot};
+use crate::simd::avx2_dispatch;
 
 /// The four-pose kernel of a batch's solver, where it has one.
 #[derive(Debug, Clone, Copy)]
@@ -56,30 +57,23 @@ impl<'a> Kernel<'a> {
     }
 }
 
-/// Batch IK of `rows` (N row-major 4×4 world poses) by a closed form, not in
-/// approximate mode, into slot-major outputs of 8 slots per pose (`q`: N·48,
-/// `residual`, `flags`: N·8, `status`: N): groups of four valid rows through
-/// [`FourPoses::solve4`], every other row (invalid, irregular, the last
-/// `N mod 4`) through the per-pose solver with its reference. A reference changes
-/// only the representatives of free joints, and a regular pose has none, so the
-/// four-pose path ignores it. Compiled for AVX2 where the CPU has it.
-pub(crate) fn solve_rows<S: FourPoses>(
-    arm: &S,
-    robot: &Robot,
-    rows: &[f64],
-    refs: Refs<'_>,
-    opts: &IkOptions,
-    out: IkBuffers<'_>,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
-        // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { solve_rows_avx2(arm, robot, rows, refs, opts, out) };
-    }
-    solve_rows_impl::<S, false>(arm, robot, rows, refs, opts, out)
-}
+avx2_dispatch!(
+    /// Batch IK of `rows` (N row-major 4×4 world poses) by a closed form, not in
+    /// approximate mode, into slot-major outputs of 8 slots per pose (`q`: N·48,
+    /// `residual`, `flags`: N·8, `status`: N): groups of four valid rows through
+    /// [`FourPoses::solve4`], every other row (invalid, irregular, the last
+    /// `N mod 4`) through the per-pose solver with its reference. A reference changes
+    /// only the representatives of free joints, and a regular pose has none, so the
+    /// four-pose path ignores it. Compiled for AVX2 where the CPU has it.
+    pub(crate) fn solve_rows[S: FourPoses](
+        arm: &S,
+        robot: &Robot,
+        rows: &[f64],
+        refs: Refs<'_>,
+        opts: &IkOptions,
+        out: IkBuffers<'_>,
+    ) = solve_rows_impl::<S, true>, else solve_rows_impl::<S, false>
+);
 
 /// References of the rows of [`solve_rows`] (for representatives at singular poses,
 /// which only the per-pose solver meets): none, one for every row, or one per row
@@ -106,21 +100,8 @@ impl Refs<'_> {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn solve_rows_avx2<S: FourPoses>(
-    arm: &S,
-    robot: &Robot,
-    rows: &[f64],
-    refs: Refs<'_>,
-    opts: &IkOptions,
-    out: IkBuffers<'_>,
-) {
-    solve_rows_impl::<S, true>(arm, robot, rows, refs, opts, out)
-}
-
-/// With `AVX` (only in [`solve_rows_avx2`]) a group's results are transposed to the
-/// outputs by [`simd::write_group`].
+/// With `AVX` (only in the AVX2 build of [`solve_rows`]) a group's results are
+/// transposed to the outputs by [`simd::write_group`].
 #[inline(always)]
 fn solve_rows_impl<S: FourPoses, const AVX: bool>(
     arm: &S,
@@ -182,8 +163,8 @@ fn solve_rows_impl<S: FourPoses, const AVX: bool>(
             let rs = &mut residual[8 * i..8 * i + 32];
             if let (Ok(qs), Ok(rs)) = (qs.try_into(), rs.try_into()) {
                 #[allow(unsafe_code)]
-                // SAFETY: `AVX` is true only in the instantiation called by
-                // `solve_rows_avx2`, which runs only after the CPU was found to have AVX2.
+                // SAFETY: `AVX` is true only in the instantiation that `solve_rows`
+                // calls in its AVX2 build, after the CPU was found to have AVX2.
                 unsafe {
                     simd::write_group(&group, qs, rs)
                 };

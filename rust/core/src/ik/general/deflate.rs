@@ -17,7 +17,8 @@
 //! 16×16 matrix is `Z2ᵀ L1⁻¹ L0 Z2` (`L1⁻¹ L0 Z1 = Z1 Λ`, so `Z2ᵀ L1⁻¹ L0 Z1 = 0`).
 
 use super::assembly::{Lhs, HALF};
-use super::linalg::{avx2_dispatch, Lu, Square};
+use crate::ik::general::linalg::{Lu, Square};
+use crate::simd::avx2_dispatch;
 use nalgebra::{Complex, SMatrix};
 
 /// The arm-only deflating subspace of the spurious roots.
@@ -35,7 +36,7 @@ pub struct Deflation {
 }
 
 avx2_dispatch!(
-    fn matrix_avx2<>(d: &Deflation, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> =
+    fn matrix_avx2[](d: &Deflation, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> =
         Deflation::matrix_impl
 );
 

@@ -7,7 +7,7 @@ use crate::frame::Frame;
 use crate::ik::general::lanes4;
 use crate::ik::general::linalg::{cond2_bound, Lu, Square};
 use crate::ik::general::params::{MAX_CANDIDATES, SAME, TWIN_SIGMA};
-use crate::ik::polish::{self, pose_error};
+use crate::ik::polish::{self, normalised_jacobian, pose_error, PerLength};
 use crate::ik::solutions::ACCEPT;
 use crate::ik::wrap::wrap;
 use crate::robot::{Joints, Robot};
@@ -95,11 +95,8 @@ impl Eval {
 
     /// `J̃`: the Jacobian with its position rows ÷ L, row-major.
     fn normalised(robot: &Robot, j: &nalgebra::Matrix6<f64>) -> Square<6> {
-        let inv_l = 1.0 / robot.scale();
-        std::array::from_fn(|i| {
-            let f = if i < 3 { inv_l } else { 1.0 };
-            std::array::from_fn(|k| j[(i, k)] * f)
-        })
+        let j = normalised_jacobian(j, PerLength::MultiplyBy(1.0 / robot.scale()));
+        std::array::from_fn(|i| std::array::from_fn(|k| j[(i, k)]))
     }
 
     /// [`Eval::from_jacobian`]'s determinant and flag (bit-identical) of four points

@@ -13,26 +13,23 @@
 //! and the general solver's solutions on 60 arms × 200 poses did not change by a bit
 //! when the per-item code was replaced.
 
-use super::linalg::avx2_dispatch;
 use crate::ik::general::params::BLOCK_COND_MAX;
-
-/// Four lanes.
-pub type X4 = [f64; 4];
+use crate::simd::{avx2_dispatch, Mask, L4};
 
 #[inline(always)]
-fn lanes(f: impl Fn(usize) -> f64) -> X4 {
+fn lanes(f: impl Fn(usize) -> f64) -> L4 {
     std::array::from_fn(f)
 }
 
 /// Lane-wise `if m { a } else { b }`.
 #[inline(always)]
-fn select(m: [bool; 4], a: X4, b: X4) -> X4 {
+fn select(m: Mask<4>, a: L4, b: L4) -> L4 {
     std::array::from_fn(|l| if m[l] { a[l] } else { b[l] })
 }
 
 /// Swaps `a` and `b` in the lanes where `m` holds.
 #[inline(always)]
-fn swap_where(m: [bool; 4], a: &mut X4, b: &mut X4) {
+fn swap_where(m: Mask<4>, a: &mut L4, b: &mut L4) {
     let (x, y) = (*a, *b);
     *a = select(m, y, x);
     *b = select(m, x, y);
@@ -41,7 +38,7 @@ fn swap_where(m: [bool; 4], a: &mut X4, b: &mut X4) {
 /// 1-norm per lane: column sums accumulated row by row, then their maximum (the
 /// operations of [`super::linalg::norm1`]).
 #[inline(always)]
-fn norm1<const C: usize, const R: usize>(m: &[[X4; C]; R]) -> X4 {
+fn norm1<const C: usize, const R: usize>(m: &[[L4; C]; R]) -> L4 {
     let mut col = [[0.0; 4]; C];
     for row in m {
         for (c, x) in col.iter_mut().zip(row) {
@@ -57,7 +54,7 @@ fn norm1<const C: usize, const R: usize>(m: &[[X4; C]; R]) -> X4 {
 /// largest |entry| (the scalar `if |a[i][k]| > |a[piv][k]|` scan), swapped into row
 /// `k`. Returns the chosen row index per lane (as f64).
 #[inline(always)]
-fn pivot<const C: usize, const R: usize>(rows: &mut [[X4; C]; R], k: usize) -> X4 {
+fn pivot<const C: usize, const R: usize>(rows: &mut [[L4; C]; R], k: usize) -> L4 {
     let mut best = lanes(|l| rows[k][k][l].abs());
     let mut piv = [k as f64; 4];
     for i in k + 1..R {
@@ -71,7 +68,7 @@ fn pivot<const C: usize, const R: usize>(rows: &mut [[X4; C]; R], k: usize) -> X
     }
     // At most one i matches per lane, so row k takes that row's old contents.
     for i in k + 1..R {
-        let m: [bool; 4] = std::array::from_fn(|l| piv[l] == i as f64);
+        let m: Mask<4> = std::array::from_fn(|l| piv[l] == i as f64);
         if m.iter().any(|&b| b) {
             let (top, rest) = rows.split_at_mut(i);
             for (a, b) in top[k].iter_mut().zip(rest[0].iter_mut()) {
@@ -86,17 +83,17 @@ fn pivot<const C: usize, const R: usize>(rows: &mut [[X4; C]; R], k: usize) -> X
 struct Eliminated {
     /// Inverse of the 3×3 upper triangular pivot block `U` (NaN or ∞ entries when
     /// singular).
-    u_inv: [[X4; 3]; 3],
+    u_inv: [[L4; 3]; 3],
     /// The pivot rows' last six columns `C`: the three unknowns are `−U⁻¹ C z`.
-    pivot_tail: [[X4; 6]; 3],
+    pivot_tail: [[L4; 6]; 3],
     /// The three reduced equations on the last six unknowns `z`.
-    reduced: [[X4; 6]; 3],
+    reduced: [[L4; 6]; 3],
 }
 
 /// The first three unknowns eliminated from six equations (rows `[b | c]`, `b` their
 /// first three columns) by Gaussian elimination with partial pivoting.
 #[inline(always)]
-fn eliminate3(mut rows: [[X4; 9]; 6]) -> Eliminated {
+fn eliminate3(mut rows: [[L4; 9]; 6]) -> Eliminated {
     for k in 0..3 {
         pivot(&mut rows, k);
         let inv = lanes(|l| 1.0 / rows[k][k][l]);
@@ -111,7 +108,7 @@ fn eliminate3(mut rows: [[X4; 9]; 6]) -> Eliminated {
         }
     }
     let u = |i: usize, j: usize| rows[i][j];
-    let d: [X4; 3] = std::array::from_fn(|k| lanes(|l| 1.0 / u(k, k)[l]));
+    let d: [L4; 3] = std::array::from_fn(|k| lanes(|l| 1.0 / u(k, k)[l]));
     let (u01, u02, u12, u11) = (u(0, 1), u(0, 2), u(1, 2), u(1, 1));
     let z = [0.0; 4];
     let u_inv = [
@@ -123,7 +120,7 @@ fn eliminate3(mut rows: [[X4; 9]; 6]) -> Eliminated {
         [z, d[1], lanes(|l| -u12[l] * d[1][l] * d[2][l])],
         [z, z, d[2]],
     ];
-    let tail = |i: usize| -> [X4; 6] { std::array::from_fn(|j| rows[i][3 + j]) };
+    let tail = |i: usize| -> [L4; 6] { std::array::from_fn(|j| rows[i][3 + j]) };
     Eliminated {
         u_inv,
         pivot_tail: [tail(0), tail(1), tail(2)],
@@ -137,17 +134,17 @@ fn eliminate3(mut rows: [[X4; 9]; 6]) -> Eliminated {
 #[derive(Debug, Clone, Copy)]
 pub struct Lu4<const N: usize> {
     /// `L` (unit lower, below the diagonal) and `U` (on and above it).
-    lu: [[X4; N]; N],
+    lu: [[L4; N]; N],
     /// Row `i` of `P A` is row `perm[i]` of `A` (as f64).
-    perm: [X4; N],
+    perm: [L4; N],
     /// Sign of the permutation.
-    sign: X4,
+    sign: L4,
 }
 
 #[inline(always)]
-fn factor<const N: usize>(a: [[X4; N]; N]) -> Lu4<N> {
+fn factor<const N: usize>(a: [[L4; N]; N]) -> Lu4<N> {
     let mut lu = a;
-    let mut perm: [X4; N] = std::array::from_fn(|i| [i as f64; 4]);
+    let mut perm: [L4; N] = std::array::from_fn(|i| [i as f64; 4]);
     let mut sign = [1.0; 4];
     for k in 0..N {
         let piv = pivot(&mut lu, k);
@@ -158,7 +155,7 @@ fn factor<const N: usize>(a: [[X4; N]; N]) -> Lu4<N> {
         }
         // The permutation follows the row swaps (the scalar `perm.swap(piv, k)`).
         for i in k + 1..N {
-            let m: [bool; 4] = std::array::from_fn(|l| piv[l] == i as f64);
+            let m: Mask<4> = std::array::from_fn(|l| piv[l] == i as f64);
             let (top, rest) = perm.split_at_mut(i);
             swap_where(m, &mut top[k], &mut rest[0]);
         }
@@ -185,14 +182,14 @@ fn factor<const N: usize>(a: [[X4; N]; N]) -> Lu4<N> {
 impl<const N: usize> Lu4<N> {
     /// `1 / U[k][k]` per lane.
     #[inline(always)]
-    fn inv_diag(&self) -> [X4; N] {
+    fn inv_diag(&self) -> [L4; N] {
         std::array::from_fn(|k| lanes(|l| 1.0 / self.lu[k][k][l]))
     }
 
     /// Pivots smaller than `tiny` (per lane, in absolute value) become ±`tiny`
     /// ([`super::linalg::Lu::regularise`]).
     #[inline(always)]
-    fn regularise(&mut self, tiny: X4) {
+    fn regularise(&mut self, tiny: L4) {
         for k in 0..N {
             for l in 0..4 {
                 let u = self.lu[k][k][l];
@@ -206,7 +203,7 @@ impl<const N: usize> Lu4<N> {
     /// `U x = b` in place, every lane (`inv_diag` from [`Lu4::inv_diag`]; the
     /// operations of `Lu::back_substitute`).
     #[inline(always)]
-    fn back_substitute(&self, x: &mut [X4; N], inv_diag: &[X4; N]) {
+    fn back_substitute(&self, x: &mut [L4; N], inv_diag: &[L4; N]) {
         for i in (0..N).rev() {
             let mut s = x[i];
             for j in (i + 1..N).rev() {
@@ -220,7 +217,7 @@ impl<const N: usize> Lu4<N> {
 
     /// `A x = b` in place, every lane (the operations of `Lu::solve`).
     #[inline(always)]
-    fn solve(&self, x: &mut [X4; N], inv_diag: &[X4; N]) {
+    fn solve(&self, x: &mut [L4; N], inv_diag: &[L4; N]) {
         // Pᵀ: row i of P A is row perm[i] of A.
         let mut t = [[0.0; 4]; N];
         for (i, ti) in t.iter_mut().enumerate() {
@@ -268,13 +265,13 @@ impl<const N: usize> Lu4<N> {
 /// factorisation's small-matrix path): LU with partial pivoting, the pivots
 /// regularised, `U x = x0`, normalise, a full solve, normalise.
 #[inline(always)]
-fn null_vector<const N: usize>(a: &[[X4; N]; N]) -> [X4; N] {
+fn null_vector<const N: usize>(a: &[[L4; N]; N]) -> [L4; N] {
     let n1 = norm1(a);
     let scale = lanes(|l| n1[l].max(f64::MIN_POSITIVE));
     let mut lu = factor(*a);
     lu.regularise(lanes(|l| scale[l] * 1e-300_f64.max(f64::EPSILON * 1e-3)));
     let inv_diag = lu.inv_diag();
-    let mut x: [X4; N] = std::array::from_fn(|i| [1.0 + 0.3 * ((i * 7 % 11) as f64) / 11.0; 4]);
+    let mut x: [L4; N] = std::array::from_fn(|i| [1.0 + 0.3 * ((i * 7 % 11) as f64) / 11.0; 4]);
     // Lanes whose normalisation failed keep their vector and stop (the scalar break).
     let mut live = [true; 4];
     for step in 0..2 {
@@ -309,10 +306,10 @@ fn null_vector<const N: usize>(a: &[[X4; N]; N]) -> [X4; N] {
 #[derive(Debug, Clone, Copy)]
 pub struct Eval4 {
     /// `det A` per lane.
-    pub det: X4,
+    pub det: L4,
     /// `1 / √(κ₁ κ∞) < TWIN_SIGMA` per lane (the bound of
     /// [`super::linalg::cond2_bound`]).
-    pub weak: [bool; 4],
+    pub weak: Mask<4>,
     /// The factors, for a Newton step ([`Lu4::solve_lane`]).
     pub lu: Lu4<6>,
 }
@@ -322,17 +319,17 @@ avx2_dispatch!(
     /// `det J̃` and whether `σ_min/σ_max` may be below `twin_sigma`, by
     /// [`super::linalg::Lu`], `Lu::inverse` and `cond2_bound`'s operations in their
     /// order (so bit-identical per lane). Compiled for AVX2 where available.
-    pub fn evaluate4<>(a: &[[X4; 6]; 6], twin_sigma: f64) -> Eval4 = evaluate4_impl
+    pub fn evaluate4[](a: &[[L4; 6]; 6], twin_sigma: f64) -> Eval4 = evaluate4_impl
 );
 
 #[inline(always)]
-fn evaluate4_impl(a: &[[X4; 6]; 6], twin_sigma: f64) -> Eval4 {
+fn evaluate4_impl(a: &[[L4; 6]; 6], twin_sigma: f64) -> Eval4 {
     const N: usize = 6;
     let lu = factor(*a);
     let det = lanes(|l| (0..N).fold(lu.sign[l], |d, k| d * lu.lu[k][k][l]));
     let inv_diag = lu.inv_diag();
     // A⁻¹: the permuted identity through the substitutions (rows of N, lanes).
-    let mut y: [[X4; N]; N] = std::array::from_fn(|i| {
+    let mut y: [[L4; N]; N] = std::array::from_fn(|i| {
         std::array::from_fn(|j| lanes(|l| f64::from(lu.perm[i][l] == j as f64)))
     });
     for i in 0..N {
@@ -392,11 +389,11 @@ avx2_dispatch!(
     /// The structured null vectors of four stacked `Σ(θ3)` (rows of the 6×9 blocks
     /// `S`, lane l = root l); `None` in a lane whose block `Sa` or `Sc` is far from
     /// full rank. Compiled for AVX2 where available.
-    pub fn structured_null_vectors<>(s: &[[X4; 9]; 6]) -> [Option<[f64; 12]>; 4] = structured_impl
+    pub fn structured_null_vectors[](s: &[[L4; 9]; 6]) -> [Option<[f64; 12]>; 4] = structured_impl
 );
 
 #[inline(always)]
-fn structured_impl(s: &[[X4; 9]; 6]) -> [Option<[f64; 12]>; 4] {
+fn structured_impl(s: &[[L4; 9]; 6]) -> [Option<[f64; 12]>; 4] {
     let norm_s = norm1(s);
     let ea = eliminate3(*s);
     // Second block row: columns (Sc | Sa Sb) for unknowns (Y3 | Y1 Y2).
@@ -420,7 +417,7 @@ fn structured_impl(s: &[[X4; 9]; 6]) -> [Option<[f64; 12]>; 4] {
     });
     let [a0, a1, a2] = ea.reduced;
     let [c0, c1, c2] = ec.reduced;
-    let k: [[X4; 6]; 6] = [a0, a1, a2, c0, c1, c2];
+    let k: [[L4; 6]; 6] = [a0, a1, a2, c0, c1, c2];
     let z = null_vector(&k);
     // −U⁻¹ (C z).
     let solve = |e: &Eliminated, l: usize| -> [f64; 3] {
@@ -456,7 +453,7 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     /// Lane `l` of four matrices.
-    fn lane<const N: usize>(a: &[[X4; N]; N], l: usize) -> Square<N> {
+    fn lane<const N: usize>(a: &[[L4; N]; N], l: usize) -> Square<N> {
         std::array::from_fn(|i| std::array::from_fn(|j| a[i][j][l]))
     }
 
@@ -516,7 +513,7 @@ mod tests {
     fn portable_and_dispatched_kernels_agree_bit_for_bit() {
         let mut rng = ChaCha8Rng::seed_from_u64(12);
         for case in 0..200 {
-            let s: [[X4; 9]; 6] = std::array::from_fn(|_| {
+            let s: [[L4; 9]; 6] = std::array::from_fn(|_| {
                 std::array::from_fn(|_| std::array::from_fn(|_| rng.random_range(-1.0..1.0)))
             });
             let (a, b) = (structured_impl(&s), structured_null_vectors(&s));

@@ -1,39 +1,16 @@
 //! Small dense kernels on stack arrays: LU with partial pivoting, solves, a 1-norm
 //! condition number, and the null vector of a nearly singular matrix. The
 //! factorisation, the condition estimates and the null vector run compiled for AVX2
-//! on CPUs that have it (`avx2_dispatch!`; bit-identical results).
+//! on CPUs that have it (`crate::simd::avx2_dispatch!`; bit-identical results).
 
 /// `N×N` matrix, row-major array of rows.
 pub type Square<const N: usize> = [[f64; N]; N];
 
-/// `fn $name(args) -> R` that runs `$body(args)` (an `#[inline(always)]` kernel)
-/// compiled for AVX2 on x86-64 CPUs that have it, else the portable build. Wider
-/// vectors only: no FMA contraction and no reordering, so the results are
-/// bit-identical on every CPU.
-macro_rules! avx2_dispatch {
-    ($(#[$m:meta])* $vis:vis fn $name:ident<$(const $c:ident: usize),*>($($arg:ident: $ty:ty),*) -> $ret:ty = $body:path) => {
-        $(#[$m])*
-        $vis fn $name<$(const $c: usize),*>($($arg: $ty),*) -> $ret {
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                #[target_feature(enable = "avx2")]
-                fn with_avx2<$(const $c: usize),*>($($arg: $ty),*) -> $ret {
-                    $body($($arg),*)
-                }
-                #[allow(unsafe_code)]
-                // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is
-                // sound exactly when the CPU supports AVX2, which was just checked.
-                return unsafe { with_avx2($($arg),*) };
-            }
-            $body($($arg),*)
-        }
-    };
-}
-pub(crate) use avx2_dispatch;
+use crate::simd::avx2_dispatch;
 
 avx2_dispatch!(
     /// [`Lu::new`], compiled for AVX2 where available.
-    fn lu_factor<const N: usize>(a: Square<N>) -> Lu<N> = Lu::factor
+    fn lu_factor[const N: usize](a: Square<N>) -> Lu<N> = Lu::factor
 );
 
 /// An LU factorisation `P A = L U` with partial pivoting, in place.
@@ -283,7 +260,7 @@ avx2_dispatch!(
     /// Upper bound `√(κ₁ κ∞) ≥ κ₂` of the 2-norm condition number from a factorisation
     /// (N solves; `‖X‖₂ ≤ √(‖X‖₁ ‖X‖∞)` for `A` and `A⁻¹`); infinite for a singular or
     /// non-finite matrix. At least as tight as `N·κ₁` (since `κ∞ ≤ N² κ₁`).
-    pub fn cond2_bound<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 = cond2_bound_impl
+    pub fn cond2_bound[const N: usize](a: &Square<N>, lu: &Lu<N>) -> f64 = cond2_bound_impl
 );
 
 #[inline(always)]
@@ -318,7 +295,7 @@ avx2_dispatch!(
     /// `dlacon`) estimator of `‖A⁻¹‖₁`, a lower bound that is usually within a factor
     /// of ~3, with 4–10 solves instead of N; infinite for a singular or non-finite
     /// matrix.
-    pub fn cond1_est<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 = cond1_est_impl
+    pub fn cond1_est[const N: usize](a: &Square<N>, lu: &Lu<N>) -> f64 = cond1_est_impl
 );
 
 #[inline(always)]
@@ -363,7 +340,7 @@ fn cond1_est_impl<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
 avx2_dispatch!(
     /// A unit null vector of a nearly singular `a` by two steps of inverse iteration
     /// (the factorisation is regularised, so an exactly singular `a` works too).
-    pub fn null_vector<const N: usize>(a: &Square<N>) -> [f64; N] = null_vector_impl
+    pub fn null_vector[const N: usize](a: &Square<N>) -> [f64; N] = null_vector_impl
 );
 
 #[inline(always)]

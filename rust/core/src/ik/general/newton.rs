@@ -10,7 +10,7 @@
 
 use crate::fk::forward_with_jacobian;
 use crate::frame::Frame;
-use crate::ik::polish::{error_residual, pose_error};
+use crate::ik::polish::{error_residual, normalised_jacobian, pose_error, PerLength};
 use crate::robot::{Joints, Robot};
 use nalgebra::{Matrix6, Vector6};
 
@@ -33,12 +33,7 @@ fn scaled(e: &Vector6<f64>, inv_l: f64) -> (Vector6<f64>, f64) {
 /// singular, capped at [`MAX_STEP`].
 #[inline]
 fn step(jac: &Matrix6<f64>, e: &Vector6<f64>, inv_l: f64) -> Option<Vector6<f64>> {
-    let mut j = *jac;
-    for r in 0..3 {
-        for c in 0..6 {
-            j[(r, c)] *= inv_l;
-        }
-    }
+    let j = normalised_jacobian(jac, PerLength::MultiplyBy(inv_l));
     let mut s = match j.lu().solve(e) {
         Some(s) if s.iter().all(|x| x.is_finite()) && s.amax() < 1e6 => s,
         _ => {

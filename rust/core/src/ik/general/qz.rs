@@ -18,8 +18,7 @@
 //! Only the active window is updated in each step (no Schur form, no Q, Z), which
 //! is all that eigenvalues need.
 
-/// `N×N` matrix, row-major array of rows.
-pub type Square<const N: usize> = [[f64; N]; N];
+use crate::ik::general::linalg::Square;
 
 const EPS: f64 = f64::EPSILON;
 

@@ -7,19 +7,13 @@ use crate::fk;
 use crate::frame::Frame;
 use crate::ik::general::linalg::{cond2_bound, Lu, Square};
 use crate::ik::general::params::{SAME, TWIN_SIGMA};
-use crate::ik::polish::pose_error;
+use crate::ik::polish::{self, pose_error, PerLength};
 use crate::robot::{Joints, Robot};
 
 /// Jacobian with the position rows divided by L (dimensionless).
 pub(crate) fn normalised_jacobian(robot: &Robot, q: &Joints) -> nalgebra::Matrix6<f64> {
-    let (_, mut j) = fk::forward_with_jacobian(robot, q);
-    let l = robot.scale();
-    for i in 0..3 {
-        for k in 0..6 {
-            j[(i, k)] /= l;
-        }
-    }
-    j
+    let (_, j) = fk::forward_with_jacobian(robot, q);
+    polish::normalised_jacobian(&j, PerLength::DivideBy(robot.scale()))
 }
 
 /// σ_min/σ_max of the normalised Jacobian.

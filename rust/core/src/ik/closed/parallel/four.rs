@@ -5,15 +5,16 @@
 use super::ParallelArm;
 use crate::frame::Frame;
 use crate::ik::angles::{Cs, FREE_TOL, REACH_TOL};
-use crate::ik::closed::four::{finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P};
+use crate::ik::closed::four::{finish4, trig_roots, Cs4, FourPoses, Group, Targets4};
 use crate::ik::closed::lanes::{self, sub3, triple, Frames};
 use crate::robot::Robot;
+use crate::simd::{Mask, L4};
 
 /// `Cs::unit(x, y, tol)` per pose: the direction of `(x, y)`, and whether it is longer
 /// than `tol` (where it is not, the per-pose solver takes a fallback or a
 /// representative).
 #[inline(always)]
-fn unit(x: &P, y: &P, tol: f64) -> (Cs4, M) {
+fn unit(x: &L4, y: &L4, tol: f64) -> (Cs4, Mask<4>) {
     let mut t = Cs4 {
         c: [0.0; 4],
         s: [0.0; 4],
@@ -42,7 +43,7 @@ fn sub(a: &Cs4, b: &Cs4) -> Cs4 {
 
 /// `rᵀ v` per pose as nalgebra's `tr_mul` computes it (each entry `(a + b) + c`).
 #[inline(always)]
-fn tr_mul(r: &[[P; 3]; 3], v: &[P; 3]) -> [P; 3] {
+fn tr_mul(r: &[[L4; 3]; 3], v: &[L4; 3]) -> [L4; 3] {
     let mut out = [[0.0; 4]; 3];
     for i in 0..3 {
         for p in 0..4 {
@@ -54,7 +55,7 @@ fn tr_mul(r: &[[P; 3]; 3], v: &[P; 3]) -> [P; 3] {
 
 /// `u · v` per pose, as the per-pose solver's `dot`.
 #[inline(always)]
-fn dot(u: &[P; 3], v: &[P; 3]) -> P {
+fn dot(u: &[L4; 3], v: &[L4; 3]) -> L4 {
     let mut out = [0.0; 4];
     for p in 0..4 {
         out[p] = u[0][p] * v[0][p] + u[1][p] * v[1][p] + u[2][p] * v[2][p];
@@ -159,7 +160,7 @@ impl FourPoses for ParallelArm {
         }
         let mut ys = [0.0; 128];
         let mut xs = [1.0; 128];
-        let put = |v: &mut [f64; 128], i: usize, x: &P| v[4 * i..4 * i + 4].copy_from_slice(x);
+        let put = |v: &mut [f64; 128], i: usize, x: &L4| v[4 * i..4 * i + 4].copy_from_slice(x);
         let mut det = [[0.0; 4]; 8];
         // Per pair: θ6 free, and the pair's presence before the elbow equation.
         let (mut live6, mut free6s) = ([[false; 4]; 4], [[false; 4]; 4]);
@@ -310,7 +311,7 @@ impl FourPoses for ParallelArm {
         }
 
         let ang = crate::trig::atan2_lanes(&ys, &xs);
-        let at = |i: usize| -> P { [ang[4 * i], ang[4 * i + 1], ang[4 * i + 2], ang[4 * i + 3]] };
+        let at = |i: usize| -> L4 { [ang[4 * i], ang[4 * i + 1], ang[4 * i + 2], ang[4 * i + 3]] };
         // θ[joint][4·slot + pose].
         let mut theta = [[0.0; 32]; 6];
         for slot in 0..8 {

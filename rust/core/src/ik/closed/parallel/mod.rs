@@ -82,8 +82,9 @@ use crate::ik::angles::{
 };
 use crate::ik::closed::dispatch::ClosedForm;
 use crate::ik::closed::finish::LaneCandidates;
-use crate::ik::closed::lanes::{self, sub3, triple, L8};
+use crate::ik::closed::lanes::{self, sub3, triple};
 use crate::robot::{Joints, Link, Robot};
+use crate::simd::L8;
 use crate::trig;
 use nalgebra::{Matrix3, Vector3};
 

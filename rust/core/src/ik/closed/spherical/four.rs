@@ -6,11 +6,10 @@ use super::SphericalArm;
 use crate::frame::Frame;
 use crate::ik::angles::{FREE_TOL, REACH_TOL};
 use crate::ik::classify::ArmCase;
-use crate::ik::closed::four::{
-    between, finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P,
-};
+use crate::ik::closed::four::{between, finish4, trig_roots, Cs4, FourPoses, Group, Targets4};
 use crate::ik::closed::lanes::{self, cross3, sub3, triple, Frames};
 use crate::robot::Robot;
+use crate::simd::{Mask, L4};
 use nalgebra::Matrix3;
 
 impl SphericalArm {
@@ -24,7 +23,7 @@ impl SphericalArm {
 
     /// f(θ3) per pose ([`SphericalArm::f_of`]).
     #[inline(always)]
-    fn f4(&self, t3: &Cs4) -> [P; 3] {
+    fn f4(&self, t3: &Cs4) -> [L4; 3] {
         let u = &self.up;
         let mut f = [[0.0; 4]; 3];
         for p in 0..4 {
@@ -41,7 +40,13 @@ impl SphericalArm {
     /// positions `r` (see `SphericalArm::arm`), for the two cases of
     /// [`SphericalArm::has_solve4`], and which poses have each.
     #[inline(always)]
-    fn arm4(&self, r: &[P; 3], th: &mut [[Cs4; 3]; 4], present: &mut [M; 4], irregular: &mut M) {
+    fn arm4(
+        &self,
+        r: &[L4; 3],
+        th: &mut [[Cs4; 3]; 4],
+        present: &mut [Mask<4>; 4],
+        irregular: &mut Mask<4>,
+    ) {
         let all = [true; 4];
         let l = self.scale;
         let (ca, sa, a, d, up) = (&self.ca, &self.sa, &self.a, &self.d, &self.up);
@@ -157,7 +162,7 @@ impl FourPoses for SphericalArm {
         // `solve_impl`'s 32-lane call).
         let mut ys = [0.0; 128];
         let mut xs = [1.0; 128];
-        let put = |v: &mut [f64; 128], i: usize, x: &P| v[4 * i..4 * i + 4].copy_from_slice(x);
+        let put = |v: &mut [f64; 128], i: usize, x: &L4| v[4 * i..4 * i + 4].copy_from_slice(x);
         let mut det = [[0.0; 4]; 8];
         let mut bads = [[false; 4]; 4];
         for (k, thk) in th.iter().enumerate() {

@@ -51,12 +51,13 @@ use crate::ik::angles::{representatives, Cs};
 use crate::ik::classify::ArmCase;
 use crate::ik::closed::dispatch::ClosedForm;
 use crate::ik::closed::finish::LaneCandidates;
-use crate::ik::closed::lanes::{self, cross3, sub3, triple, L8};
+use crate::ik::closed::lanes::{self, cross3, sub3, triple};
 use crate::robot::{Joints, Link, Robot};
+use crate::simd::{Mat3Lanes, L8};
 use crate::trig;
 use arm::ArmLanes;
 use nalgebra::Vector3;
-use wrist::{Slots8, M4};
+use wrist::Slots8;
 
 mod arm;
 pub(crate) mod four;
@@ -224,7 +225,7 @@ impl ClosedForm for SphericalArm {
         lanes::step(&mut frame4, &self.links[3], &[1.0; 4], &[0.0; 4]);
         let r3 = &frame4.0;
         let rw = robot.base().rot * flange.rot;
-        let mut m: M4 = [[[0.0; 4]; 3]; 3];
+        let mut m: Mat3Lanes<4> = [[[0.0; 4]; 3]; 3];
         for i in 0..3 {
             for j in 0..3 {
                 for l in 0..4 {

@@ -3,11 +3,8 @@
 
 use super::SphericalArm;
 use crate::ik::angles::{Cs, FREE_TOL, REACH_TOL};
-use crate::ik::closed::lanes::L8;
+use crate::simd::{Mat3Lanes, L8};
 use nalgebra::Matrix3;
-
-/// The rotations of the four arm solutions, `m[i][j][lane]`.
-pub(super) type M4 = [[[f64; 4]; 3]; 3];
 
 /// Per-slot (cos, sin) of every joint and the slot flags, while a pose is solved.
 pub(super) struct Slots8 {
@@ -27,7 +24,7 @@ impl SphericalArm {
     #[inline(always)]
     pub(super) fn wrists(
         &self,
-        m: &M4,
+        m: &Mat3Lanes<4>,
         arm_ok: &[bool; 4],
         fb: &[Cs; 6],
         approx: bool,

@@ -7,8 +7,8 @@
 //! has no QZ and its Schur decomposition always forms the orthogonal factor and
 //! unwraps on non-convergence.
 
-/// Square matrix stored row-major as an array of rows.
-pub type Square<const N: usize> = [[f64; N]; N];
+use crate::ik::general::linalg::Square;
+use crate::simd::avx2_dispatch;
 
 /// Balances `a` in place (Parlett–Reinsch, radix 2, so exact): row and column norms
 /// become comparable, which improves the accuracy of the computed eigenvalues of
@@ -201,29 +201,28 @@ fn sign(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Eigenvalues `(re, im)` of the upper Hessenberg leading `n×n` block of `a` by the
-/// Francis double-shift QR iteration with exceptional shifts (the EISPACK `hqr`
-/// scheme). Complex pairs come out as consecutive conjugates.
-/// Returns `false` if some eigenvalue did not converge within `30·n` sweeps in total,
-/// and for `n > 32`.
-///
-/// The iteration runs on a padded copy (`hqr_padded`), so that its row and column
-/// updates work in whole chunks of four; on x86-64 CPUs with AVX2 they run as AVX2
-/// kernels (`simd::reflect3`) with the portable code's operations in its order, so
-/// the results are bit-identical on every CPU.
-pub fn hqr<const N: usize>(a: &Square<N>, n: usize, wr: &mut [f64; N], wi: &mut [f64; N]) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
-        // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { hqr_avx2(a, n, wr, wi) };
-    }
-    hqr_with::<N, false>(a, n, wr, wi)
-}
+avx2_dispatch!(
+    /// Eigenvalues `(re, im)` of the upper Hessenberg leading `n×n` block of `a` by the
+    /// Francis double-shift QR iteration with exceptional shifts (the EISPACK `hqr`
+    /// scheme). Complex pairs come out as consecutive conjugates.
+    /// Returns `false` if some eigenvalue did not converge within `30·n` sweeps in total,
+    /// and for `n > 32`.
+    ///
+    /// The iteration runs on a padded copy (`hqr_padded`), so that its row and column
+    /// updates work in whole chunks of four; on x86-64 CPUs with AVX2 they run as AVX2
+    /// kernels (`simd::reflect3`) with the portable code's operations in its order, so
+    /// the results are bit-identical on every CPU.
+    pub fn hqr[const N: usize](
+        a: &Square<N>,
+        n: usize,
+        wr: &mut [f64; N],
+        wi: &mut [f64; N],
+    ) -> bool = hqr_with::<N, true>, else hqr_with::<N, false>
+);
 
 /// [`hqr`]; `AVX` selects the AVX2 kernels ([`simd`]) and may be true only in code
-/// that runs after a check that the CPU has AVX2 ([`hqr_avx2`]).
+/// that runs after a check that the CPU has AVX2 (the AVX2 builds of [`hqr`] and
+/// [`eigenvalues`]).
 #[inline(always)]
 fn hqr_with<const N: usize, const AVX: bool>(
     a: &Square<N>,
@@ -442,8 +441,9 @@ fn reflect3<const R: usize, const P: usize, const AVX: bool>(
     #[cfg(target_arch = "x86_64")]
     if AVX {
         #[allow(unsafe_code)]
-        // SAFETY: `AVX` is true only in the instantiation called by `hqr_avx2`
-        // (see `hqr_with`), which runs only after the CPU was found to have AVX2.
+        // SAFETY: `AVX` is true only in the instantiation of `hqr_with` that the
+        // AVX2 builds of `hqr` and `eigenvalues` call, after the dispatch found that
+        // the CPU has AVX2.
         unsafe {
             simd::reflect3(a, l, k, nu, u, v)
         };
@@ -498,25 +498,18 @@ fn reflect2<const R: usize, const P: usize>(
         }
     }
 }
-/// Eigenvalues of the leading `n×n` block of `a` (destroyed): balance, reduce, iterate.
-///
-/// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (4-wide vectors, no
-/// FMA contraction), so the results are bit-identical on every CPU.
-pub fn eigenvalues<const N: usize>(
-    a: &mut Square<N>,
-    n: usize,
-    wr: &mut [f64; N],
-    wi: &mut [f64; N],
-) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
-        // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { eigenvalues_avx2(a, n, wr, wi) };
-    }
-    eigenvalues_portable(a, n, wr, wi)
-}
+avx2_dispatch!(
+    /// Eigenvalues of the leading `n×n` block of `a` (destroyed): balance, reduce, iterate.
+    ///
+    /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (4-wide vectors, no
+    /// FMA contraction), so the results are bit-identical on every CPU.
+    pub fn eigenvalues[const N: usize](
+        a: &mut Square<N>,
+        n: usize,
+        wr: &mut [f64; N],
+        wi: &mut [f64; N],
+    ) -> bool = eigenvalues_avx2, else eigenvalues_portable
+);
 
 #[inline(never)]
 fn eigenvalues_portable<const N: usize>(
@@ -530,6 +523,8 @@ fn eigenvalues_portable<const N: usize>(
     hqr_with::<N, false>(a, n, wr, wi)
 }
 
+/// The AVX2 build of [`eigenvalues`]: each stage its own AVX2 function, never
+/// inlined (so each compiles and profiles on its own, as measured).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn eigenvalues_avx2<const N: usize>(
