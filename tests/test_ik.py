@@ -304,3 +304,42 @@ def test_for_pose_compacts_valid_solutions(rng: np.random.Generator) -> None:
     assert single.q.shape == (8, 6) and single.for_pose().shape == (single.count, 6)
     with pytest.raises(ValueError):
         sol.for_pose()
+
+
+def test_status_flags_and_model_names_come_from_the_core() -> None:
+    # The documented codes (README, SPEC): Status 0..5, flag bits 1, 2, 4, 8; the
+    # Python names are exactly the core's, with its values.
+    from sixr import _core, ik
+
+    documented = {
+        "OK": 0,
+        "SINGULAR": 1,
+        "OUTSIDE_LIMITS": 2,
+        "UNREACHABLE": 3,
+        "APPROXIMATE": 4,
+        "INVALID": 5,
+    }
+    assert {s.name: int(s) for s in Status} == documented == _core.STATUS_CODES
+    bits = (ik.FLAG_VALID, ik.FLAG_SINGULAR, ik.FLAG_IN_LIMITS, ik.FLAG_APPROXIMATE)
+    assert bits == (1, 2, 4, 8)
+    names = ("VALID", "SINGULAR", "IN_LIMITS", "APPROXIMATE")
+    assert dict(zip(names, bits, strict=True)) == _core.FLAG_BITS
+    assert sixr.BUILTIN_MODELS == _core.BUILTIN_MODELS == ("seed", "puma560", "ur5", "irb2400")
+    for name in sixr.BUILTIN_MODELS:
+        assert sixr.Robot.builtin(name).name == name
+
+
+def test_single_pose_result_equals_the_batch_row(rng: np.random.Generator) -> None:
+    # One pose goes through the binding's one-pose path; the batch path must agree.
+    robot = sixr.Robot.puma560()
+    q = sample_joints(rng, robot, 20)
+    T = robot.fk(q)
+    for solver in ("auto", "general"):
+        batch = robot.ik(T, solver, q_ref=q)
+        for i in range(3):
+            one = robot.ik(T[i], solver, q_ref=q[i])
+            assert isinstance(one.status, int) and isinstance(one.count, int)
+            assert one.status == batch.status[i] and one.count == batch.count[i]
+            assert one.solver == batch.solver
+            for f in ("q", "residual", "flags", "valid", "singular", "within_limits"):
+                np.testing.assert_array_equal(getattr(one, f), getattr(batch, f)[i])

@@ -4,12 +4,46 @@ Called directly, these functions accept only float64 C-contiguous numpy arrays o
 the exact shape; :mod:`sixr` converts other inputs first.
 """
 
-from typing import Any, final
+from typing import TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+#: ``sixr.Status`` codes by member name (the core's ``ik::Status``).
+STATUS_CODES: dict[str, int]
+#: Bits of the per-slot flag byte by name (the core's ``ik::flags``).
+FLAG_BITS: dict[str, int]
+#: Names of the built-in robot models (the core's ``models::NAMES``).
+BUILTIN_MODELS: tuple[str, ...]
+
+class _IkArrays(TypedDict):
+    """What ``Robot.ik`` returns for N poses of K slots (keys of ``sixr.IKSolutions``)."""
+
+    q: npt.NDArray[np.float64]
+    valid: npt.NDArray[np.bool_]
+    count: npt.NDArray[np.intp]
+    residual: npt.NDArray[np.float64]
+    status: npt.NDArray[np.uint8]
+    singular: npt.NDArray[np.bool_]
+    within_limits: npt.NDArray[np.bool_]
+    approximate: npt.NDArray[np.bool_]
+    solver: str
+    flags: npt.NDArray[np.uint8]
+
+class _IkPoseArrays(TypedDict):
+    """What ``Robot.ik_pose`` returns for one pose: the leading axis dropped."""
+
+    q: npt.NDArray[np.float64]
+    valid: npt.NDArray[np.bool_]
+    count: int
+    residual: npt.NDArray[np.float64]
+    status: int
+    singular: npt.NDArray[np.bool_]
+    within_limits: npt.NDArray[np.bool_]
+    approximate: npt.NDArray[np.bool_]
+    solver: str
+    flags: npt.NDArray[np.uint8]
 
 class KinematicsError(ValueError): ...
 class InvalidRobotError(KinematicsError): ...
@@ -76,8 +110,16 @@ class Robot:
         approximate: bool = False,
         max_deviation: float = ...,
         polish: bool = True,
-        single: bool = False,
-    ) -> tuple[Any, ...]: ...
+    ) -> _IkArrays: ...
+    def ik_pose(
+        self,
+        t: npt.NDArray[np.float64],
+        solver: str,
+        q_ref: npt.NDArray[np.float64] | None = None,
+        approximate: bool = False,
+        max_deviation: float = ...,
+        polish: bool = True,
+    ) -> _IkPoseArrays: ...
     def jacobian(self, q: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
 
 def select(

@@ -3,36 +3,40 @@
 from __future__ import annotations
 
 import enum
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple, cast
 
 import numpy as np
 import numpy.typing as npt
 
+from . import _core
 from ._validate import FloatArray
 
-#: Bits of the per-slot flag byte returned by the core.
-FLAG_VALID = 1
-FLAG_SINGULAR = 2
-FLAG_IN_LIMITS = 4
-FLAG_APPROXIMATE = 8
+if TYPE_CHECKING:
+    from ._core import _IkArrays, _IkPoseArrays
+
+#: Bits of the per-slot flag byte returned by the core (values defined by the core).
+FLAG_VALID: int = _core.FLAG_BITS["VALID"]
+FLAG_SINGULAR: int = _core.FLAG_BITS["SINGULAR"]
+FLAG_IN_LIMITS: int = _core.FLAG_BITS["IN_LIMITS"]
+FLAG_APPROXIMATE: int = _core.FLAG_BITS["APPROXIMATE"]
 
 
 class Status(enum.IntEnum):
-    """Outcome of one pose (``IKSolutions.status``)."""
+    """Outcome of one pose (``IKSolutions.status``); the codes are the core's."""
 
-    OK = 0
+    OK = _core.STATUS_CODES["OK"]
     """At least one solution inside the joint limits; none singular."""
-    SINGULAR = 1
+    SINGULAR = _core.STATUS_CODES["SINGULAR"]
     """Solutions found; at least one is at (or within 1e-7 of) a singular configuration:
     a representative of a continuum of solutions or of a double root."""
-    OUTSIDE_LIMITS = 2
+    OUTSIDE_LIMITS = _core.STATUS_CODES["OUTSIDE_LIMITS"]
     """Solutions exist, but none inside the joint limits."""
-    UNREACHABLE = 3
+    UNREACHABLE = _core.STATUS_CODES["UNREACHABLE"]
     """No solution: the pose is out of reach (``count == 0``)."""
-    APPROXIMATE = 4
+    APPROXIMATE = _core.STATUS_CODES["APPROXIMATE"]
     """Out of reach; the slots hold the nearest reachable configurations
     (``approximate=True``), their residual is the deviation."""
-    INVALID = 5
+    INVALID = _core.STATUS_CODES["INVALID"]
     """The input pose is not a finite rigid transform (within 1e-6)."""
 
 
@@ -109,11 +113,16 @@ class Selection(NamedTuple):
     cost: FloatArray
 
 
-def from_core(out: tuple[Any, ...], solver: str) -> IKSolutions:
-    """Assemble :class:`IKSolutions` from the tuple ``_core.Robot.ik`` returns:
-    ``(q, residual, flags, status, valid, singular, within_limits, approximate, count)``."""
-    q, residual, flags, status, valid, singular, within, approx, count = out
-    return IKSolutions(q, valid, count, residual, status, singular, within, approx, solver, flags)
+def from_core(out: _IkArrays) -> IKSolutions:
+    """:class:`IKSolutions` from the arrays ``_core.Robot.ik`` returns (a dict keyed by
+    the field names)."""
+    return IKSolutions(**out)
+
+
+def from_core_pose(out: _IkPoseArrays) -> IKSolutions:
+    """:class:`IKSolutions` of one pose from ``_core.Robot.ik_pose`` (the leading axis
+    dropped: ``status`` and ``count`` are ints, as for every single-pose result)."""
+    return IKSolutions(**cast(Any, out))
 
 
 def make_solutions(

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -11,7 +11,10 @@ from . import _core
 from ._core import Robot as _CoreRobot
 from ._progress import Progress, chunks
 from ._validate import FloatArray, as_joints, as_poses, as_six, as_transform
-from .ik import IKSolutions, Selection, from_core
+from .ik import IKSolutions, Selection, from_core, from_core_pose
+
+if TYPE_CHECKING:
+    from ._core import _IkArrays
 
 Convention = Literal["modified", "standard"]
 Criterion = Literal["distance", "time"]
@@ -20,7 +23,8 @@ Criterion = Literal["distance", "time"]
 NEAREST_CHUNK = 1 << 16
 SolverName = Literal["auto", "spherical", "parallel", "general"]
 
-BUILTIN_MODELS = ("seed", "puma560", "ur5", "irb2400")
+#: Names of the built-in models (:meth:`Robot.builtin`), as the core defines them.
+BUILTIN_MODELS: tuple[str, ...] = _core.BUILTIN_MODELS
 
 
 class Robot:
@@ -374,15 +378,23 @@ class Robot:
                     f"q_ref: expected shape (6,) or ({poses.shape[0]}, 6), got {ref.shape}"
                 )
         dev = np.inf if max_deviation is None else float(max_deviation)
-        name = self._core.auto_solver if solver == "auto" else solver
-        if not progress or single:
-            out = self._core.ik(poses, solver, ref, approximate, dev, polish, single)
-            return from_core(out, name)
-        parts = []
+        if single:
+            r0 = None if ref is None else ref[0]
+            return from_core_pose(
+                self._core.ik_pose(poses[0], solver, r0, approximate, dev, polish)
+            )
+        if not progress:
+            return from_core(self._core.ik(poses, solver, ref, approximate, dev, polish))
+        parts: list[dict[str, Any]] = []
         for sl in chunks(poses.shape[0], progress, "sixr ik"):
             r = None if ref is None else (ref if ref.shape[0] == 1 else ref[sl])
-            parts.append(self._core.ik(poses[sl], solver, r, approximate, dev, polish, False))
-        return from_core(tuple(np.concatenate(a) for a in zip(*parts, strict=True)), name)
+            parts.append(dict(self._core.ik(poses[sl], solver, r, approximate, dev, polish)))
+        # One dict of arrays per chunk (`chunks` yields at least one): joined per key.
+        joined = {
+            k: v if k == "solver" else np.concatenate([p[k] for p in parts])
+            for k, v in parts[0].items()
+        }
+        return from_core(cast("_IkArrays", joined))
 
     def select(
         self,

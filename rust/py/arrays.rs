@@ -105,6 +105,25 @@ pub fn borrow_nd<'py, T: Element>(
     Ok((ro, shape))
 }
 
+/// The `M` values of a float64 C-contiguous array of exactly `shape` (`expected` is
+/// how the shape reads in messages, e.g. "(4, 4)"), copied out.
+pub fn fixed<const M: usize, const D: usize>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    shape: [usize; D],
+    expected: &str,
+) -> PyResult<[f64; M]> {
+    let (arr, got) = borrow_nd::<f64>(obj, name, D, shape.last().copied(), expected, "float64")?;
+    if got != shape {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected shape {expected}, got {got:?}"
+        )));
+    }
+    slice(&arr, name)?.try_into().map_err(|_| {
+        PyValueError::new_err(format!("{name}: expected {M} values of shape {expected}"))
+    })
+}
+
 /// The contiguous data of a borrowed array (always succeeds after [`borrow`]).
 pub fn slice<'a, T: Element>(arr: &'a PyReadonlyArrayDyn<'_, T>, name: &str) -> PyResult<&'a [T]> {
     arr.as_slice()

@@ -32,7 +32,24 @@ mod _core {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        use pyo3::types::PyDict;
+        use sixr_core as core;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        // The core's names and codes, so that Python declares none of them again.
+        let status = PyDict::new(m.py());
+        for s in core::ik::Status::ALL {
+            status.set_item(s.name(), s as u8)?;
+        }
+        m.add("STATUS_CODES", status)?;
+        let flags = PyDict::new(m.py());
+        for (name, bit) in core::ik::flags::ALL {
+            flags.set_item(name, bit)?;
+        }
+        m.add("FLAG_BITS", flags)?;
+        m.add(
+            "BUILTIN_MODELS",
+            pyo3::types::PyTuple::new(m.py(), core::models::NAMES)?,
+        )?;
         Ok(())
     }
 }

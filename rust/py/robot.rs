@@ -1,17 +1,18 @@
 //! `sixr._core.Robot`: a frozen wrapper of `sixr_core::Robot` (for FK) and its
 //! `sixr_core::ik::IkModel` (built on the first IK call) with the batch kernels.
 
-use crate::arrays::{borrow_f64, fresh_mut, fresh_rw, slice, writable_out, zeros};
+use crate::arrays::{borrow_f64, fixed, fresh_mut, fresh_rw, slice, to_numpy, writable_out, zeros};
 use crate::errors::PyCoreError;
 use numpy::{PyArray3, PyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::PyDict;
 use sixr_core as core;
 use std::sync::OnceLock;
 
-/// The nine numpy arrays one IK call returns, allocated by numpy (huge pages for
-/// large batches) and filled while detached (see `arrays::fresh_mut`).
+/// The arrays of one batch IK call (the keys of `sixr.IKSolutions` but `solver`),
+/// allocated by numpy (huge pages for large batches) and filled while detached (see
+/// `arrays::fresh_mut`).
 struct IkArrays<'py> {
     q: Bound<'py, PyArrayDyn<f64>>,
     residual: Bound<'py, PyArrayDyn<f64>>,
@@ -25,11 +26,10 @@ struct IkArrays<'py> {
 }
 
 impl<'py> IkArrays<'py> {
-    /// Arrays for n poses of k slots; `single` drops the leading axis.
-    fn new(py: Python<'py>, n: usize, k: usize, single: bool) -> Self {
-        let lead: Vec<usize> = if single { vec![] } else { vec![n] };
+    /// Arrays for n poses of k slots.
+    fn new(py: Python<'py>, n: usize, k: usize) -> Self {
         let shape = |tail: &[usize]| {
-            let mut s = lead.clone();
+            let mut s = vec![n];
             s.extend_from_slice(tail);
             numpy::ndarray::IxDyn(&s)
         };
@@ -37,27 +37,12 @@ impl<'py> IkArrays<'py> {
             q: zeros(py, shape(&[k, 6])),
             residual: zeros(py, shape(&[k])),
             flags: zeros(py, shape(&[k])),
-            // Single: status and count are read back as ints, from a (1,) array.
-            status: zeros(
-                py,
-                if single {
-                    numpy::ndarray::IxDyn(&[1])
-                } else {
-                    shape(&[])
-                },
-            ),
+            status: zeros(py, shape(&[])),
             valid: zeros(py, shape(&[k])),
             singular: zeros(py, shape(&[k])),
             in_limits: zeros(py, shape(&[k])),
             approximate: zeros(py, shape(&[k])),
-            count: zeros(
-                py,
-                if single {
-                    numpy::ndarray::IxDyn(&[1])
-                } else {
-                    shape(&[])
-                },
-            ),
+            count: zeros(py, shape(&[])),
         }
     }
 
@@ -129,40 +114,67 @@ impl<'py> IkArrays<'py> {
         Ok(())
     }
 
-    fn into_tuple(self, py: Python<'py>, single: bool) -> PyResult<Bound<'py, PyTuple>> {
-        let (status, count) = if single {
-            let s: u8 = self
-                .status
-                .get_item(0_usize)
-                .and_then(|x| x.extract())
-                .unwrap_or(0);
-            let c: isize = self
-                .count
-                .get_item(0_usize)
-                .and_then(|x| x.extract())
-                .unwrap_or(0);
-            (
-                s.into_pyobject(py)?.into_any(),
-                c.into_pyobject(py)?.into_any(),
-            )
-        } else {
-            (self.status.into_any(), self.count.into_any())
-        };
-        PyTuple::new(
-            py,
-            [
-                self.q.into_any(),
-                self.residual.into_any(),
-                self.flags.into_any(),
-                status,
-                self.valid.into_any(),
-                self.singular.into_any(),
-                self.in_limits.into_any(),
-                self.approximate.into_any(),
-                count,
-            ],
-        )
+    /// The result as a dict with the field names of `sixr.IKSolutions`.
+    fn into_dict(self, py: Python<'py>, solver: &str) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("q", self.q)?;
+        d.set_item("valid", self.valid)?;
+        d.set_item("count", self.count)?;
+        d.set_item("residual", self.residual)?;
+        d.set_item("status", self.status)?;
+        d.set_item("singular", self.singular)?;
+        d.set_item("within_limits", self.in_limits)?;
+        d.set_item("approximate", self.approximate)?;
+        d.set_item("solver", solver)?;
+        d.set_item("flags", self.flags)?;
+        Ok(d)
     }
+}
+
+/// The solutions of one pose as a dict with the field names of `sixr.IKSolutions`:
+/// the first `k` slots' arrays, `status` and `count` as ints.
+fn pose_dict<'py>(
+    py: Python<'py>,
+    sol: &core::ik::Solutions,
+    k: usize,
+    solver: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (q, residual, flags) = (
+        sol.q.get(..k).unwrap_or_default(),
+        sol.residual.get(..k).unwrap_or_default(),
+        sol.flags.get(..k).unwrap_or_default(),
+    );
+    let (mut va, mut si, mut li, mut ap, mut co) = (
+        vec![false; k],
+        vec![false; k],
+        vec![false; k],
+        vec![false; k],
+        [0isize],
+    );
+    core::batch::flag_masks(
+        flags,
+        k.max(1),
+        core::batch::FlagMasks {
+            valid: &mut va,
+            singular: &mut si,
+            in_limits: &mut li,
+            approximate: &mut ap,
+            count: &mut co,
+        },
+    )
+    .map_err(PyCoreError)?;
+    let d = PyDict::new(py);
+    d.set_item("q", to_numpy(py, q.as_flattened().to_vec(), (k, 6))?)?;
+    d.set_item("valid", to_numpy(py, va, k)?)?;
+    d.set_item("count", co[0])?;
+    d.set_item("residual", to_numpy(py, residual.to_vec(), k)?)?;
+    d.set_item("status", sol.status as u8)?;
+    d.set_item("singular", to_numpy(py, si, k)?)?;
+    d.set_item("within_limits", to_numpy(py, li, k)?)?;
+    d.set_item("approximate", to_numpy(py, ap, k)?)?;
+    d.set_item("solver", solver)?;
+    d.set_item("flags", to_numpy(py, flags.to_vec(), k)?)?;
+    Ok(d)
 }
 
 #[pyclass(name = "Robot", module = "sixr._core", frozen)]
@@ -174,6 +186,12 @@ pub struct PyRobot {
 }
 
 impl PyRobot {
+    /// The family `solver` ("auto" or a family name) means for this robot.
+    fn kind(&self, solver: &str) -> PyResult<core::ik::SolverKind> {
+        let choice: core::ik::SolverChoice = solver.parse().map_err(PyCoreError)?;
+        Ok(choice.resolve(self.model().geometry()))
+    }
+
     fn of(robot: core::Robot) -> Self {
         Self {
             inner: robot,
@@ -185,6 +203,20 @@ impl PyRobot {
         self.model
             .get_or_init(|| core::ik::IkModel::new(&self.inner))
     }
+}
+
+/// The options of an IK call; `max_deviation` must be a length ≥ 0.
+fn options(approximate: bool, max_deviation: f64, polish: bool) -> PyResult<core::ik::IkOptions> {
+    if max_deviation.is_nan() || max_deviation < 0.0 {
+        return Err(PyValueError::new_err(format!(
+            "max_deviation: expected a length >= 0, got {max_deviation}"
+        )));
+    }
+    Ok(core::ik::IkOptions {
+        polish,
+        approximate,
+        max_deviation,
+    })
 }
 
 fn frame(m: [f64; 16]) -> core::Frame {
@@ -215,15 +247,7 @@ impl PyRobot {
         tool: [f64; 16],
         name: String,
     ) -> PyResult<Self> {
-        let convention = match convention {
-            "modified" => core::Convention::Modified,
-            "standard" => core::Convention::Standard,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "convention: expected 'modified' or 'standard', got {other:?}"
-                )))
-            }
-        };
+        let convention: core::Convention = convention.parse().map_err(PyCoreError)?;
         let spec = core::RobotSpec {
             name,
             convention,
@@ -368,11 +392,11 @@ impl PyRobot {
         self.model().geometry().spherical.map(|c| c.name())
     }
 
-    /// Batch IK: `T` (N, 4, 4) → a tuple of arrays (q (N, K, 6), residual (N, K),
-    /// flags (N, K) uint8, status (N,) uint8, valid, singular, within_limits,
-    /// approximate (N, K) bool, count (N,) intp). `q_ref` is (1, 6) or (N, 6). With
-    /// `single` (N must be 1) the leading axis is dropped and status/count are ints.
-    #[pyo3(signature = (t, solver, q_ref=None, approximate=false, max_deviation=f64::INFINITY, polish=true, single=false))]
+    /// Batch IK: `T` (N, 4, 4) → a dict of arrays keyed like `sixr.IKSolutions`
+    /// (q (N, K, 6), residual (N, K), flags (N, K) uint8, status (N,) uint8, valid,
+    /// singular, within_limits, approximate (N, K) bool, count (N,) intp, solver).
+    /// `q_ref` is (1, 6) or (N, 6).
+    #[pyo3(signature = (t, solver, q_ref=None, approximate=false, max_deviation=f64::INFINITY, polish=true))]
     #[allow(clippy::too_many_arguments)]
     fn ik<'py>(
         &self,
@@ -383,27 +407,11 @@ impl PyRobot {
         approximate: bool,
         max_deviation: f64,
         polish: bool,
-        single: bool,
-    ) -> PyResult<Bound<'py, PyTuple>> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let model = self.model();
-        let kind = if solver == "auto" {
-            model.auto_solver()
-        } else {
-            core::ik::SolverKind::from_name(solver).ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "solver: expected 'auto', 'spherical', 'parallel' or 'general', got {solver:?}"
-                ))
-            })?
-        };
-        if max_deviation.is_nan() || max_deviation < 0.0 {
-            return Err(PyValueError::new_err(format!(
-                "max_deviation: expected a length >= 0, got {max_deviation}"
-            )));
-        }
+        let kind = self.kind(solver)?;
+        let opts = options(approximate, max_deviation, polish)?;
         let (arr, n) = borrow_f64(t, "T", &[4, 4], "(N, 4, 4)")?;
-        if single && n != 1 {
-            return Err(PyValueError::new_err("single=True needs exactly one pose"));
-        }
         let poses = slice(&arr, "T")?;
         let refs = match q_ref {
             Some(obj) => Some(borrow_f64(obj, "q_ref", &[6], "(N, 6)")?),
@@ -413,14 +421,38 @@ impl PyRobot {
             Some((r, _)) => Some(slice(r, "q_ref")?),
             None => None,
         };
-        let out = IkArrays::new(py, n, kind.max_solutions(), single);
-        let opts = core::ik::IkOptions {
-            polish,
-            approximate,
-            max_deviation,
-        };
+        let out = IkArrays::new(py, n, kind.max_solutions());
         out.fill(py, model, kind, poses, ref_slice, &opts)?;
-        out.into_tuple(py, single)
+        out.into_dict(py, kind.name())
+    }
+
+    /// IK of one pose: `T` (4, 4) → a dict keyed like `sixr.IKSolutions` with the
+    /// leading axis dropped (q (K, 6), residual, flags, valid, … (K,)) and `status`,
+    /// `count` ints. `q_ref` is (6,).
+    #[pyo3(signature = (t, solver, q_ref=None, approximate=false, max_deviation=f64::INFINITY, polish=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn ik_pose<'py>(
+        &self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        solver: &str,
+        q_ref: Option<&Bound<'py, PyAny>>,
+        approximate: bool,
+        max_deviation: f64,
+        polish: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let model = self.model();
+        let kind = self.kind(solver)?;
+        let opts = options(approximate, max_deviation, polish)?;
+        let row: [f64; 16] = fixed(t, "T", [4, 4], "(4, 4)")?;
+        let reference: Option<[f64; 6]> = match q_ref {
+            Some(obj) => Some(fixed(obj, "q_ref", [6], "(6,)")?),
+            None => None,
+        };
+        let sol = py
+            .detach(|| core::batch::ik_one(model, kind, &row, reference.as_ref(), &opts))
+            .map_err(PyCoreError)?;
+        pose_dict(py, &sol, kind.max_solutions(), kind.name())
     }
 
     fn __repr__(&self) -> String {

@@ -27,15 +27,7 @@ pub fn select_py<'py>(
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<f64>>,
 )> {
-    let crit = match criterion {
-        "distance" => core::select::Criterion::Distance(params),
-        "time" => core::select::Criterion::Time(params),
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "criterion: expected 'distance' or 'time', got {other:?}"
-            )))
-        }
-    };
+    let crit = core::select::Criterion::named(criterion, params).map_err(PyCoreError)?;
     let (qa, qshape) = borrow_nd::<f64>(q, "q", 3, Some(6), "(N, K, 6)", "float64")?;
     let (fa, fshape) = borrow_nd::<u8>(flags, "flags", 2, None, "(N, K)", "uint8")?;
     if fshape.get(..2) != qshape.get(..2) {

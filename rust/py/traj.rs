@@ -348,24 +348,7 @@ pub fn via_cubic_py(
         Some(a) => Some(slice(a, "velocities")?),
         None => None,
     };
-    let vel = match (mode, given_slice) {
-        ("given", Some(v)) => core::ViaVelocities::Given(v),
-        ("heuristic", _) => core::ViaVelocities::Heuristic,
-        ("continuous", _) => core::ViaVelocities::Continuous(match bc {
-            "clamped" => core::EndCondition::Clamped,
-            "natural" => core::EndCondition::Natural,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "bc: expected 'clamped' or 'natural', got {other:?}"
-                )))
-            }
-        }),
-        _ => {
-            return Err(PyValueError::new_err(format!(
-                "velocities: expected an array of shape (K, n), 'heuristic' or 'continuous', got mode {mode:?}"
-            )))
-        }
-    };
+    let vel = core::ViaVelocities::named(mode, given_slice, bc).map_err(PyCoreError)?;
     wrap(core::via_cubic(p, n, &t, vel, &v0, &vf))
 }
 

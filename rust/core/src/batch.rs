@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::fk;
 use crate::ik::closed::rows::Refs;
 pub use crate::ik::solutions::IkBuffers;
-use crate::ik::{IkModel, IkOptions, SlotsMut, Solver, SolverKind};
+use crate::ik::{IkModel, IkOptions, SlotsMut, Solutions, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
 
@@ -199,6 +199,26 @@ pub fn ik_batch(
     Ok(())
 }
 
+/// IK of one pose: the row-major 4×4 world pose of the tool `row` by the solver
+/// `kind` of `model`, with an optional reference `q_ref` (as one row of
+/// [`ik_batch`], and with its checks: an error when `kind` does not apply or `q_ref`
+/// is not finite; an invalid row is a status, not an error).
+pub fn ik_one(
+    model: &IkModel,
+    kind: SolverKind,
+    row: &[f64; 16],
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+) -> Result<Solutions> {
+    if q_ref.is_some_and(|r| r.iter().any(|x| !x.is_finite())) {
+        return Err(Error::NonFinite {
+            what: "q_ref",
+            index: 0,
+        });
+    }
+    Ok(Solver::new(model, kind)?.solve_row(row, q_ref, opts))
+}
+
 /// Boolean views of batch IK flags (`ik::flags` bits), one per slot, and the number
 /// of valid slots per pose; `flags` holds N·K bytes (K = `k`). Runs in parallel.
 #[derive(Debug)]
@@ -232,7 +252,35 @@ pub fn flag_masks(flags: &[u8], k: usize, out: FlagMasks<'_>) -> Result<()> {
             found: format!("{} flags, masks {lens:?}", flags.len()),
         });
     }
+    let split = |fl: &[u8],
+                 va: &mut [bool],
+                 si: &mut [bool],
+                 li: &mut [bool],
+                 ap: &mut [bool],
+                 co: &mut [isize]| {
+        for (i, x) in fl.iter().enumerate() {
+            va[i] = x & f::VALID != 0;
+            si[i] = x & f::SINGULAR != 0;
+            li[i] = x & f::IN_LIMITS != 0;
+            ap[i] = x & f::APPROXIMATE != 0;
+        }
+        for (c, row) in co.iter_mut().zip(fl.chunks_exact(k)) {
+            *c = row.iter().map(|x| isize::from(x & f::VALID)).sum();
+        }
+    };
     let rows = IK_CHUNK * 16;
+    if n <= rows {
+        // One chunk: on the calling thread (no task for the pool).
+        split(
+            flags,
+            out.valid,
+            out.singular,
+            out.in_limits,
+            out.approximate,
+            out.count,
+        );
+        return Ok(());
+    }
     flags
         .par_chunks(k * rows)
         .zip(out.valid.par_chunks_mut(k * rows))
@@ -240,17 +288,7 @@ pub fn flag_masks(flags: &[u8], k: usize, out: FlagMasks<'_>) -> Result<()> {
         .zip(out.in_limits.par_chunks_mut(k * rows))
         .zip(out.approximate.par_chunks_mut(k * rows))
         .zip(out.count.par_chunks_mut(rows))
-        .for_each(|(((((fl, va), si), li), ap), co)| {
-            for (i, x) in fl.iter().enumerate() {
-                va[i] = x & f::VALID != 0;
-                si[i] = x & f::SINGULAR != 0;
-                li[i] = x & f::IN_LIMITS != 0;
-                ap[i] = x & f::APPROXIMATE != 0;
-            }
-            for (c, row) in co.iter_mut().zip(fl.chunks_exact(k)) {
-                *c = row.iter().map(|x| isize::from(x & f::VALID)).sum();
-            }
-        });
+        .for_each(|(((((fl, va), si), li), ap), co)| split(fl, va, si, li, ap, co));
     Ok(())
 }
 

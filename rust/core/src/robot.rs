@@ -34,6 +34,21 @@ impl Convention {
     }
 }
 
+impl std::str::FromStr for Convention {
+    type Err = Error;
+    /// Parses a [`Convention::name`]; the error names the argument `convention`.
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "modified" => Ok(Convention::Modified),
+            "standard" => Ok(Convention::Standard),
+            other => Err(Error::InvalidArgument {
+                param: "convention",
+                reason: format!("expected 'modified' or 'standard', got {other:?}"),
+            }),
+        }
+    }
+}
+
 /// Everything a user specifies about an arm. Validated by [`Robot::new`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotSpec {

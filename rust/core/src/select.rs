@@ -26,6 +26,19 @@ pub enum Criterion {
 }
 
 impl Criterion {
+    /// The criterion called `name` (`"distance"`: weights, `"time"`: joint speed
+    /// limits, six `params` either way); the error names the argument `criterion`.
+    pub fn named(name: &str, params: Joints) -> Result<Self> {
+        match name {
+            "distance" => Ok(Criterion::Distance(params)),
+            "time" => Ok(Criterion::Time(params)),
+            other => Err(Error::InvalidArgument {
+                param: "criterion",
+                reason: format!("expected 'distance' or 'time', got {other:?}"),
+            }),
+        }
+    }
+
     /// Validates the weights / speed limits.
     pub fn check(&self) -> Result<()> {
         match self {

@@ -124,6 +124,43 @@ impl SolverKind {
     }
 }
 
+/// The solver a call asks for: `"auto"` (the fastest exact one that applies, see
+/// [`Geometry::auto_solver`]) or one family.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SolverChoice {
+    /// The fastest exact family that applies to the arm.
+    Auto,
+    /// This family (an error later if it does not apply).
+    Family(SolverKind),
+}
+
+impl SolverChoice {
+    /// The family this choice means for an arm of `geometry`.
+    pub fn resolve(self, geometry: &Geometry) -> SolverKind {
+        match self {
+            SolverChoice::Auto => geometry.auto_solver(),
+            SolverChoice::Family(kind) => kind,
+        }
+    }
+}
+
+impl std::str::FromStr for SolverChoice {
+    type Err = crate::error::Error;
+    /// Parses `"auto"` or a [`SolverKind::name`]; the error names the argument
+    /// `solver` and the names allowed.
+    fn from_str(s: &str) -> crate::error::Result<Self> {
+        if s == "auto" {
+            return Ok(SolverChoice::Auto);
+        }
+        SolverKind::from_name(s)
+            .map(SolverChoice::Family)
+            .ok_or_else(|| crate::error::Error::InvalidArgument {
+                param: "solver",
+                reason: format!("expected 'auto', 'spherical', 'parallel' or 'general', got {s:?}"),
+            })
+    }
+}
+
 fn zero_len(x: f64, scale: f64) -> bool {
     x.abs() <= LENGTH_TOL * scale
 }
@@ -171,6 +208,23 @@ pub fn classify(links: &[Link; 6], scale: f64) -> Geometry {
 mod tests {
     use super::*;
     use crate::{models, Robot};
+
+    #[test]
+    fn solver_names_parse_back() {
+        for kind in [
+            SolverKind::Spherical,
+            SolverKind::Parallel,
+            SolverKind::General,
+        ] {
+            let choice: SolverChoice = kind.name().parse().unwrap();
+            assert_eq!(choice, SolverChoice::Family(kind));
+        }
+        assert_eq!("auto".parse::<SolverChoice>(), Ok(SolverChoice::Auto));
+        let e = "fast".parse::<SolverChoice>().unwrap_err();
+        assert!(e.to_string().contains("solver") && e.to_string().contains("\"fast\""));
+        let ur5 = geometry(models::ur5());
+        assert_eq!(SolverChoice::Auto.resolve(&ur5), SolverKind::Parallel);
+    }
 
     #[test]
     fn auto_solver_is_the_first_that_applies() {

@@ -39,7 +39,7 @@ pub mod solutions;
 pub mod solver;
 pub mod wrap;
 
-pub use classify::SolverKind;
+pub use classify::{SolverChoice, SolverKind};
 pub use model::IkModel;
 pub use pose::{flange_target, read_pose, POSE_TOLERANCE};
 pub use solutions::{

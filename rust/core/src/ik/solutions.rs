@@ -37,6 +37,28 @@ pub enum Status {
 }
 
 impl Status {
+    /// Every status, in code order.
+    pub const ALL: [Status; 6] = [
+        Status::Ok,
+        Status::Singular,
+        Status::OutsideLimits,
+        Status::Unreachable,
+        Status::Approximate,
+        Status::Invalid,
+    ];
+
+    /// The upper-case name used in the Python API (`sixr.Status`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "OK",
+            Status::Singular => "SINGULAR",
+            Status::OutsideLimits => "OUTSIDE_LIMITS",
+            Status::Unreachable => "UNREACHABLE",
+            Status::Approximate => "APPROXIMATE",
+            Status::Invalid => "INVALID",
+        }
+    }
+
     /// The status of a pose from the flags of its slots (empty slots have flags 0):
     /// unreachable without a valid slot, else approximate if any slot is, else
     /// outside the limits if no slot is inside, else singular if any slot is.
@@ -67,6 +89,13 @@ pub mod flags {
     pub const IN_LIMITS: u8 = 4;
     /// The slot is an approximation of an unreachable pose.
     pub const APPROXIMATE: u8 = 8;
+    /// Every bit with its upper-case name, as the Python API names it (`FLAG_…`).
+    pub const ALL: [(&str, u8); 4] = [
+        ("VALID", VALID),
+        ("SINGULAR", SINGULAR),
+        ("IN_LIMITS", IN_LIMITS),
+        ("APPROXIMATE", APPROXIMATE),
+    ];
 }
 
 /// All solutions of one pose (fixed capacity, see the module docs).

@@ -30,6 +30,21 @@ pub enum EndCondition {
     Natural,
 }
 
+impl std::str::FromStr for EndCondition {
+    type Err = crate::error::Error;
+    /// Parses `"clamped"` or `"natural"`; the error names the argument `bc`.
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "clamped" => Ok(EndCondition::Clamped),
+            "natural" => Ok(EndCondition::Natural),
+            other => Err(invalid(
+                "bc",
+                format!("expected 'clamped' or 'natural', got {other:?}"),
+            )),
+        }
+    }
+}
+
 /// How the velocities at the via points are chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ViaVelocities<'a> {
@@ -40,6 +55,25 @@ pub enum ViaVelocities<'a> {
     Heuristic,
     /// Continuous acceleration (cubic spline) with the given end condition.
     Continuous(EndCondition),
+}
+
+impl<'a> ViaVelocities<'a> {
+    /// The rule called `mode`: `"given"` (with `given` velocities), `"heuristic"`, or
+    /// `"continuous"` with the end condition called `bc` (see [`EndCondition`]'s
+    /// `FromStr`); the error names the argument `velocities` (or `bc`).
+    pub fn named(mode: &str, given: Option<&'a [f64]>, bc: &str) -> Result<Self> {
+        match (mode, given) {
+            ("given", Some(v)) => Ok(ViaVelocities::Given(v)),
+            ("heuristic", _) => Ok(ViaVelocities::Heuristic),
+            ("continuous", _) => Ok(ViaVelocities::Continuous(bc.parse()?)),
+            _ => Err(invalid(
+                "velocities",
+                format!(
+                    "expected an array of shape (K, n), 'heuristic' or 'continuous', got mode {mode:?}"
+                ),
+            )),
+        }
+    }
 }
 
 /// Cubic segments through `points` (K × n, row-major) at `times` (K values from 0,
