@@ -27,7 +27,7 @@ fn describe(obj: &Bound<'_, PyAny>) -> String {
 /// A borrowed float64 C-contiguous array whose trailing axes are `tail`, with any
 /// leading batch axis; returns it with the batch length N. `expected` is how the
 /// shape reads in messages, e.g. "(N, 6)".
-pub fn borrow_f64<'py>(
+pub(crate) fn borrow_f64<'py>(
     obj: &Bound<'py, PyAny>,
     name: &str,
     tail: &[usize],
@@ -37,7 +37,7 @@ pub fn borrow_f64<'py>(
 }
 
 /// [`borrow_f64`] for any element type (`dtype` names it in messages).
-pub fn borrow<'py, T: Element>(
+pub(crate) fn borrow<'py, T: Element>(
     obj: &Bound<'py, PyAny>,
     name: &str,
     tail: &[usize],
@@ -74,7 +74,7 @@ pub fn borrow<'py, T: Element>(
 
 /// A borrowed C-contiguous array of exactly `ndim` axes whose last axis is `last`
 /// (`None`: any); returns it with its shape.
-pub fn borrow_nd<'py, T: Element>(
+pub(crate) fn borrow_nd<'py, T: Element>(
     obj: &Bound<'py, PyAny>,
     name: &str,
     ndim: usize,
@@ -107,7 +107,7 @@ pub fn borrow_nd<'py, T: Element>(
 
 /// The `M` values of a float64 C-contiguous array of exactly `shape` (`expected` is
 /// how the shape reads in messages, e.g. "(4, 4)"), copied out.
-pub fn fixed<const M: usize, const D: usize>(
+pub(crate) fn fixed<const M: usize, const D: usize>(
     obj: &Bound<'_, PyAny>,
     name: &str,
     shape: [usize; D],
@@ -125,13 +125,16 @@ pub fn fixed<const M: usize, const D: usize>(
 }
 
 /// The contiguous data of a borrowed array (always succeeds after [`borrow`]).
-pub fn slice<'a, T: Element>(arr: &'a PyReadonlyArrayDyn<'_, T>, name: &str) -> PyResult<&'a [T]> {
+pub(crate) fn slice<'a, T: Element>(
+    arr: &'a PyReadonlyArrayDyn<'_, T>,
+    name: &str,
+) -> PyResult<&'a [T]> {
     arr.as_slice()
         .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))
 }
 
 /// Moves `data` into a new numpy array of `shape` without copying.
-pub fn to_numpy<'py, T, D>(
+pub(crate) fn to_numpy<'py, T, D>(
     py: Python<'py>,
     data: Vec<T>,
     shape: D,
@@ -148,7 +151,7 @@ where
 
 /// A new zero-filled array allocated by numpy (which asks the kernel for huge pages
 /// on large arrays: far fewer page faults than a fresh `Vec`), for a kernel to fill.
-pub fn zeros<'py, T: Element, D: IntoDimension>(
+pub(crate) fn zeros<'py, T: Element, D: IntoDimension>(
     py: Python<'py>,
     dims: D,
 ) -> Bound<'py, PyArray<T, D::Dim>>
@@ -160,7 +163,7 @@ where
 
 /// The writable contiguous data of an array this call created. Filling it with the
 /// GIL released is sound: no other reference to the array exists until it is returned.
-pub fn fresh_mut<'a, 'py, T: Element, D: Dimension>(
+pub(crate) fn fresh_mut<'a, 'py, T: Element, D: Dimension>(
     rw: &'a mut numpy::PyReadwriteArray<'py, T, D>,
 ) -> PyResult<&'a mut [T]> {
     rw.as_slice_mut()
@@ -168,7 +171,7 @@ pub fn fresh_mut<'a, 'py, T: Element, D: Dimension>(
 }
 
 /// A writable borrow of an array this call created.
-pub fn fresh_rw<'py, T: Element, D: Dimension>(
+pub(crate) fn fresh_rw<'py, T: Element, D: Dimension>(
     a: &Bound<'py, PyArray<T, D>>,
 ) -> PyResult<numpy::PyReadwriteArray<'py, T, D>> {
     a.try_readwrite()
@@ -176,7 +179,7 @@ pub fn fresh_rw<'py, T: Element, D: Dimension>(
 }
 
 /// A caller-given output array: float64, C-contiguous, exactly of shape `dims`.
-pub fn writable_out<'py, const N: usize>(
+pub(crate) fn writable_out<'py, const N: usize>(
     obj: &Bound<'py, PyAny>,
     name: &str,
     dims: [usize; N],

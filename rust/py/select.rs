@@ -12,7 +12,7 @@ use sixr_core as core;
 #[pyfunction(name = "select")]
 #[pyo3(signature = (q, flags, q_ref, sequential, criterion, params, lower=None, upper=None))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-pub fn select_py<'py>(
+pub(crate) fn select_py<'py>(
     py: Python<'py>,
     q: &Bound<'py, PyAny>,
     flags: &Bound<'py, PyAny>,

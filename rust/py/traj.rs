@@ -292,7 +292,7 @@ impl PyTrajectory {
 
 /// Cubic with end velocities (eqs. (31)–(33) when they are zero).
 #[pyfunction(name = "traj_cubic")]
-pub fn cubic_py(
+pub(crate) fn cubic_py(
     q0: &Bound<'_, PyAny>,
     qf: &Bound<'_, PyAny>,
     duration: f64,
@@ -307,7 +307,7 @@ pub fn cubic_py(
 /// Quintic with end velocities and accelerations.
 #[pyfunction(name = "traj_quintic")]
 #[allow(clippy::too_many_arguments)]
-pub fn quintic_py(
+pub(crate) fn quintic_py(
     q0: &Bound<'_, PyAny>,
     qf: &Bound<'_, PyAny>,
     duration: f64,
@@ -327,7 +327,7 @@ pub fn quintic_py(
 #[pyfunction(name = "traj_via_cubic")]
 #[pyo3(signature = (points, times, mode, velocities, bc, v0, vf))]
 #[allow(clippy::too_many_arguments)]
-pub fn via_cubic_py(
+pub(crate) fn via_cubic_py(
     points: &Bound<'_, PyAny>,
     times: &Bound<'_, PyAny>,
     mode: &str,
@@ -354,7 +354,7 @@ pub fn via_cubic_py(
 
 /// Point-to-point linear segments with parabolic blends.
 #[pyfunction(name = "traj_lspb")]
-pub fn lspb_py(
+pub(crate) fn lspb_py(
     q0: &Bound<'_, PyAny>,
     qf: &Bound<'_, PyAny>,
     duration: f64,
@@ -366,7 +366,7 @@ pub fn lspb_py(
 
 /// Linear segments with parabolic blends through via points.
 #[pyfunction(name = "traj_via_lspb")]
-pub fn via_lspb_py(
+pub(crate) fn via_lspb_py(
     points: &Bound<'_, PyAny>,
     times: &Bound<'_, PyAny>,
     blend: f64,
@@ -380,7 +380,7 @@ pub fn via_lspb_py(
 /// Interpolating B-spline (degree 3 or 5) with end derivatives.
 #[pyfunction(name = "traj_bspline_interp")]
 #[allow(clippy::too_many_arguments)]
-pub fn bspline_interp_py(
+pub(crate) fn bspline_interp_py(
     points: &Bound<'_, PyAny>,
     times: &Bound<'_, PyAny>,
     degree: usize,
@@ -399,7 +399,7 @@ pub fn bspline_interp_py(
 
 /// B-spline with the points as control points on clamped knots over `breaks`.
 #[pyfunction(name = "traj_bspline_control")]
-pub fn bspline_control_py(
+pub(crate) fn bspline_control_py(
     points: &Bound<'_, PyAny>,
     breaks: &Bound<'_, PyAny>,
     degree: usize,
@@ -412,7 +412,7 @@ pub fn bspline_control_py(
 
 /// The hybrid (improved) method.
 #[pyfunction(name = "traj_hybrid")]
-pub fn hybrid_py(
+pub(crate) fn hybrid_py(
     q0: &Bound<'_, PyAny>,
     qf: &Bound<'_, PyAny>,
     duration: f64,
@@ -431,7 +431,11 @@ pub fn hybrid_py(
 /// Timing of a hybrid move per unit distance: `(switch_time, ramp_time,
 /// cruise_speed, peak_acceleration)`.
 #[pyfunction(name = "traj_hybrid_timing")]
-pub fn hybrid_timing_py(duration: f64, switch: f64, blend: f64) -> PyResult<(f64, f64, f64, f64)> {
+pub(crate) fn hybrid_timing_py(
+    duration: f64,
+    switch: f64,
+    blend: f64,
+) -> PyResult<(f64, f64, f64, f64)> {
     let tm: CoreResult<_> = core::HybridParams { switch, blend }
         .timing(duration)
         .map_err(PyCoreError);

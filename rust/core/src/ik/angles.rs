@@ -31,27 +31,27 @@ pub(crate) struct Cs {
 impl Cs {
     /// The pair of angle `t`.
     #[inline(always)]
-    pub fn of(t: f64) -> Self {
+    pub(crate) fn of(t: f64) -> Self {
         let (s, c) = trig::sin_cos(t);
         Self { c, s }
     }
     /// The direction of `(x, y)`, or `None` when `|(x, y)| ≤ tol`.
     #[inline(always)]
-    pub fn unit(x: f64, y: f64, tol: f64) -> Option<Self> {
+    pub(crate) fn unit(x: f64, y: f64, tol: f64) -> Option<Self> {
         let (t, ok) = Self::unit_lane(x, y, tol);
         ok.then_some(t)
     }
     /// [`Cs::unit`] without the branch: the direction (meaningless when not ok) and
     /// whether `|(x, y)| > tol`.
     #[inline(always)]
-    pub fn unit_lane(x: f64, y: f64, tol: f64) -> (Self, bool) {
+    pub(crate) fn unit_lane(x: f64, y: f64, tol: f64) -> (Self, bool) {
         let m = (x * x + y * y).sqrt();
         (Self { c: x / m, s: y / m }, m > tol)
     }
     /// The angle `atan2(y, x)` of `(x, y)` and its pair, without a trigonometric call
     /// for the pair; `(0, (1, 0))` for the zero vector (as `atan2(0, 0) = 0`).
     #[inline(always)]
-    pub fn polar(x: f64, y: f64) -> (f64, Self) {
+    pub(crate) fn polar(x: f64, y: f64) -> (f64, Self) {
         let (t, ok) = Self::unit_lane(x, y, 0.0);
         (
             trig::atan2(y, x),
@@ -61,7 +61,7 @@ impl Cs {
     /// The angle that turns direction `(ax, ay)` into `(bx, by)`, or `None` when one of
     /// them is (numerically) zero relative to `tol`.
     #[inline(always)]
-    pub fn between(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> Option<Self> {
+    pub(crate) fn between(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> Option<Self> {
         let (t, na2, nb2) = Self::between_parts(ax, ay, bx, by);
         let tol2 = tol * tol;
         if na2 <= tol2 || nb2 <= tol2 {
@@ -73,7 +73,7 @@ impl Cs {
     /// pair (meaningless when not ok) and whether both directions are longer than
     /// `tol` (false for NaN lengths).
     #[inline(always)]
-    pub fn between_lane(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> (Self, bool) {
+    pub(crate) fn between_lane(ax: f64, ay: f64, bx: f64, by: f64, tol: f64) -> (Self, bool) {
         let (t, na2, nb2) = Self::between_parts(ax, ay, bx, by);
         let tol2 = tol * tol;
         (t, (na2 > tol2) & (nb2 > tol2))
@@ -93,7 +93,7 @@ impl Cs {
     }
     /// The angle sum `self + o`.
     #[inline(always)]
-    pub fn add(self, o: Self) -> Self {
+    pub(crate) fn add(self, o: Self) -> Self {
         Self {
             c: self.c * o.c - self.s * o.s,
             s: self.s * o.c + self.c * o.s,
@@ -101,7 +101,7 @@ impl Cs {
     }
     /// The angle difference `self − o`.
     #[inline(always)]
-    pub fn sub(self, o: Self) -> Self {
+    pub(crate) fn sub(self, o: Self) -> Self {
         Self {
             c: self.c * o.c + self.s * o.s,
             s: self.s * o.c - self.c * o.s,
@@ -109,7 +109,7 @@ impl Cs {
     }
     /// `±self` for `sign = ±1`.
     #[inline(always)]
-    pub fn times(self, sign: f64) -> Self {
+    pub(crate) fn times(self, sign: f64) -> Self {
         Self {
             c: self.c,
             s: sign * self.s,

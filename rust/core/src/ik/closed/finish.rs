@@ -33,7 +33,7 @@ pub(crate) struct LaneCandidates {
 
 impl LaneCandidates {
     /// No candidate in any slot.
-    pub fn none() -> Self {
+    pub(crate) fn none() -> Self {
         Self {
             theta: [[0.0; 8]; 6],
             present: [false; 8],

@@ -23,12 +23,12 @@ pub(crate) struct LaneChain<'a> {
 impl LaneChain<'_> {
     /// Joint `j`'s axis in lane `l`.
     #[inline(always)]
-    pub fn axis(&self, j: usize, l: usize) -> [f64; 3] {
+    pub(crate) fn axis(&self, j: usize, l: usize) -> [f64; 3] {
         [self.z[j][0][l], self.z[j][1][l], self.z[j][2][l]]
     }
     /// The point of joint `j` in lane `l`.
     #[inline(always)]
-    pub fn point(&self, j: usize, l: usize) -> [f64; 3] {
+    pub(crate) fn point(&self, j: usize, l: usize) -> [f64; 3] {
         [self.o[j][0][l], self.o[j][1][l], self.o[j][2][l]]
     }
 }

@@ -60,7 +60,8 @@ impl GeneralArm {
 
     /// The arm-only deflating subspace of the spurious roots ±i (`None`: the solver
     /// works on the full 24×24 pencil).
-    pub fn deflation(&self) -> Option<&deflate::Deflation> {
+    #[cfg(test)]
+    pub(crate) fn deflation(&self) -> Option<&deflate::Deflation> {
         self.defl.as_ref()
     }
 

@@ -23,7 +23,7 @@ use nalgebra::{Complex, SMatrix};
 
 /// The arm-only deflating subspace of the spurious roots.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Deflation {
+pub(crate) struct Deflation {
     /// Orthonormal basis of the spurious subspace: `z1[k]` is column k (24 entries).
     pub z1: [[f64; 24]; 8],
     /// Orthonormal basis of its complement: `z2[k]` is column k.
@@ -55,7 +55,7 @@ fn mul_acc(m: &Square<12>, x: &[f64], y: &mut [f64], sg: f64) {
 impl Deflation {
     /// The deflating subspace of an arm, or `None` when `M(i)` does not have a
     /// clean four-dimensional null space (then the solver uses the 24×24 pencil).
-    pub fn new(lhs: &Lhs) -> Option<Self> {
+    pub(crate) fn new(lhs: &Lhs) -> Option<Self> {
         // F = (Pc + i Ps)(HALF ⊗ HALF), 14×9 complex.
         let mut f = SMatrix::<Complex<f64>, 14, 9>::zeros();
         for r in 0..14 {
@@ -133,7 +133,7 @@ impl Deflation {
     /// The deflated 16×16 pencil `(Q2ᵀ L0 Z2, Q2ᵀ L1 Z2)` of the companion pencil
     /// `L0 = [[0, I], [−C, −B]]`, `L1 = [[I, 0], [0, A]]` of `A x² + B x + C`.
     #[inline(never)]
-    pub fn pencil(
+    pub(crate) fn pencil(
         &self,
         a: &Square<12>,
         b: &Square<12>,
@@ -205,7 +205,7 @@ impl Deflation {
     /// `Ztᵀ Zb + Zbᵀ A⁻¹ R`, `R = −C Zt − B Zb`; `Ztᵀ Zb` is arm-only (precomputed).
     /// Every product runs along contiguous rows of 16 (compiled for AVX2 where
     /// available).
-    pub fn matrix(&self, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> {
+    pub(crate) fn matrix(&self, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> {
         matrix_avx2(self, lu, b, c)
     }
 

@@ -54,12 +54,12 @@ fn scaled(d: &[Joints; 4], t: f64) -> [Joints; 4] {
 }
 
 /// Candidates (unpolished on the true arm) for a pose of a special arm.
-pub fn candidates(robot: &Robot, target: &Frame, method: Method, out: &mut Candidates) {
+pub(crate) fn candidates(robot: &Robot, target: &Frame, method: Method, out: &mut Candidates) {
     candidates_with(robot, target, method, method.fallback_eps(), &STEPS, 3, out);
 }
 
 /// [`candidates`] with a given perturbation size and continuation steps.
-pub fn candidates_with(
+pub(crate) fn candidates_with(
     robot: &Robot,
     target: &Frame,
     method: Method,

@@ -132,7 +132,7 @@ fn eliminate3(mut rows: [[L4; 9]; 6]) -> Eliminated {
 /// [`super::linalg::Lu`]'s factorisation for `N < 10` (rows with a zero multiplier
 /// are updated by `x − 0·p = x` instead of skipped: the same for finite `p`).
 #[derive(Debug, Clone, Copy)]
-pub struct Lu4<const N: usize> {
+pub(crate) struct Lu4<const N: usize> {
     /// `L` (unit lower, below the diagonal) and `U` (on and above it).
     lu: [[L4; N]; N],
     /// Row `i` of `P A` is row `perm[i]` of `A` (as f64).
@@ -240,7 +240,7 @@ impl<const N: usize> Lu4<N> {
 
     /// Solves `A x = b` in place for lane `l` ([`super::linalg::Lu::solve`]'s
     /// operations in their order).
-    pub fn solve_lane(&self, l: usize, b: &mut [f64; N]) {
+    pub(crate) fn solve_lane(&self, l: usize, b: &mut [f64; N]) {
         let lu = |i: usize, j: usize| self.lu[i][j][l];
         let mut x: [f64; N] = std::array::from_fn(|i| b[self.perm[i][l] as usize]);
         for i in 0..N {
@@ -304,7 +304,7 @@ fn null_vector<const N: usize>(a: &[[L4; N]; N]) -> [L4; N] {
 
 /// Determinant, conditioning flag and LU factors of four 6×6 matrices (lanes).
 #[derive(Debug, Clone, Copy)]
-pub struct Eval4 {
+pub(crate) struct Eval4 {
     /// `det A` per lane.
     pub det: L4,
     /// `1 / √(κ₁ κ∞) < TWIN_SIGMA` per lane (the bound of
@@ -319,7 +319,7 @@ avx2_dispatch!(
     /// `det J̃` and whether `σ_min/σ_max` may be below `twin_sigma`, by
     /// [`super::linalg::Lu`], `Lu::inverse` and `cond2_bound`'s operations in their
     /// order (so bit-identical per lane). Compiled for AVX2 where available.
-    pub fn evaluate4[](a: &[[L4; 6]; 6], twin_sigma: f64) -> Eval4 = evaluate4_impl
+    pub(crate) fn evaluate4[](a: &[[L4; 6]; 6], twin_sigma: f64) -> Eval4 = evaluate4_impl
 );
 
 #[inline(always)]
@@ -389,7 +389,7 @@ avx2_dispatch!(
     /// The structured null vectors of four stacked `Σ(θ3)` (rows of the 6×9 blocks
     /// `S`, lane l = root l); `None` in a lane whose block `Sa` or `Sc` is far from
     /// full rank. Compiled for AVX2 where available.
-    pub fn structured_null_vectors[](s: &[[L4; 9]; 6]) -> [Option<[f64; 12]>; 4] = structured_impl
+    pub(crate) fn structured_null_vectors[](s: &[[L4; 9]; 6]) -> [Option<[f64; 12]>; 4] = structured_impl
 );
 
 #[inline(always)]

@@ -4,7 +4,7 @@
 //! on CPUs that have it (`crate::simd::avx2_dispatch!`; bit-identical results).
 
 /// `N×N` matrix, row-major array of rows.
-pub type Square<const N: usize> = [[f64; N]; N];
+pub(crate) type Square<const N: usize> = [[f64; N]; N];
 
 use crate::simd::avx2_dispatch;
 
@@ -15,13 +15,11 @@ avx2_dispatch!(
 
 /// An LU factorisation `P A = L U` with partial pivoting, in place.
 #[derive(Debug, Clone)]
-pub struct Lu<const N: usize> {
+pub(crate) struct Lu<const N: usize> {
     /// `L` (unit lower, below the diagonal) and `U` (on and above it).
     pub lu: Square<N>,
     /// Row `i` of `P A` is row `perm[i]` of `A`.
     pub perm: [usize; N],
-    /// Smallest and largest |pivot|.
-    pub pivot_range: (f64, f64),
     /// Sign of the permutation.
     pub sign: f64,
     /// `1 / U[k][k]` (±∞ for a zero pivot): the substitutions multiply, so no
@@ -33,14 +31,13 @@ impl<const N: usize> Lu<N> {
     /// Factorises `a`. Zero pivots are kept (solves then produce inf/NaN, which
     /// callers test); use [`Lu::regularise`] for inverse iteration. Compiled for
     /// AVX2 where available (`avx2_dispatch!`).
-    pub fn new(a: Square<N>) -> Self {
+    pub(crate) fn new(a: Square<N>) -> Self {
         lu_factor(a)
     }
 
     #[inline(always)]
     fn factor(mut a: Square<N>) -> Self {
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
-        let (mut pmin, mut pmax) = (f64::INFINITY, 0.0f64);
         let mut sign = 1.0;
         for k in 0..N {
             let mut piv = k;
@@ -56,8 +53,6 @@ impl<const N: usize> Lu<N> {
                 perm.swap(piv, k);
                 sign = -sign;
             }
-            pmin = pmin.min(best);
-            pmax = pmax.max(best);
             let d = a[k][k];
             if d != 0.0 && N < 10 {
                 // Small matrices: rows k+1..N only.
@@ -95,7 +90,6 @@ impl<const N: usize> Lu<N> {
         Self {
             lu: a,
             perm,
-            pivot_range: (pmin, pmax),
             sign,
             inv_diag,
         }
@@ -104,7 +98,7 @@ impl<const N: usize> Lu<N> {
     /// Replaces pivots smaller than `tiny` (in absolute value) by `tiny`, so that a
     /// solve with an exactly singular matrix still returns a (huge) null-vector
     /// direction.
-    pub fn regularise(&mut self, tiny: f64) {
+    pub(crate) fn regularise(&mut self, tiny: f64) {
         for k in 0..N {
             if self.lu[k][k].abs() < tiny {
                 self.lu[k][k] = if self.lu[k][k] < 0.0 { -tiny } else { tiny };
@@ -114,13 +108,13 @@ impl<const N: usize> Lu<N> {
     }
 
     /// `det A`.
-    pub fn determinant(&self) -> f64 {
+    pub(crate) fn determinant(&self) -> f64 {
         (0..N).fold(self.sign, |d, k| d * self.lu[k][k])
     }
 
     /// Solves `A x = b` in place.
     #[inline(always)]
-    pub fn solve(&self, b: &mut [f64; N]) {
+    pub(crate) fn solve(&self, b: &mut [f64; N]) {
         let mut x = [0.0; N];
         for i in 0..N {
             x[i] = b[self.perm[i]];
@@ -141,7 +135,7 @@ impl<const N: usize> Lu<N> {
     /// for the unknown just computed: the chain of dependent operations is two per
     /// row, not N − i.
     #[inline(always)]
-    pub fn back_substitute(&self, x: &mut [f64; N]) {
+    pub(crate) fn back_substitute(&self, x: &mut [f64; N]) {
         for i in (0..N).rev() {
             let mut s = x[i];
             for j in (i + 1..N).rev() {
@@ -154,14 +148,14 @@ impl<const N: usize> Lu<N> {
     /// Solves `A X = B` in place for the `M` columns of `x` (`N` rows of `M`): the
     /// substitutions run along rows of `M`, so they vectorise.
     #[inline(always)]
-    pub fn solve_rows<const M: usize>(&self, x: &mut [[f64; M]; N]) {
+    pub(crate) fn solve_rows<const M: usize>(&self, x: &mut [[f64; M]; N]) {
         *x = self.substitute_rows(std::array::from_fn(|i| x[self.perm[i]]));
     }
 
     /// `A⁻¹` (by [`Lu::solve_rows`] of the identity, whose permuted rows are made
     /// directly).
     #[inline(always)]
-    pub fn inverse(&self) -> Square<N> {
+    pub(crate) fn inverse(&self) -> Square<N> {
         self.substitute_rows(std::array::from_fn(|i| {
             std::array::from_fn(|j| f64::from(self.perm[i] == j))
         }))
@@ -199,7 +193,7 @@ impl<const N: usize> Lu<N> {
 
     /// Solves `Uᵀ Lᵀ P x = b`, i.e. `Aᵀ x = b`, in place.
     #[inline(always)]
-    pub fn solve_transpose(&self, b: &mut [f64; N]) {
+    pub(crate) fn solve_transpose(&self, b: &mut [f64; N]) {
         let mut x = *b;
         for i in 0..N {
             let mut s = x[i];
@@ -223,7 +217,7 @@ impl<const N: usize> Lu<N> {
 }
 
 /// 1-norm of a matrix.
-pub fn norm1<const N: usize>(a: &Square<N>) -> f64 {
+pub(crate) fn norm1<const N: usize>(a: &Square<N>) -> f64 {
     // Column sums accumulated row by row (contiguous, vectorised).
     let mut col = [0.0; N];
     for row in a {
@@ -236,7 +230,8 @@ pub fn norm1<const N: usize>(a: &Square<N>) -> f64 {
 
 /// Exact 1-norm condition number `‖A‖₁ ‖A⁻¹‖₁` from a factorisation (N solves);
 /// infinite for a singular or non-finite matrix.
-pub fn cond1<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
+#[cfg(test)]
+pub(crate) fn cond1<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
     let mut inv_norm: f64 = 0.0;
     for j in 0..N {
         let mut e = [0.0; N];
@@ -260,7 +255,7 @@ avx2_dispatch!(
     /// Upper bound `√(κ₁ κ∞) ≥ κ₂` of the 2-norm condition number from a factorisation
     /// (N solves; `‖X‖₂ ≤ √(‖X‖₁ ‖X‖∞)` for `A` and `A⁻¹`); infinite for a singular or
     /// non-finite matrix. At least as tight as `N·κ₁` (since `κ∞ ≤ N² κ₁`).
-    pub fn cond2_bound[const N: usize](a: &Square<N>, lu: &Lu<N>) -> f64 = cond2_bound_impl
+    pub(crate) fn cond2_bound[const N: usize](a: &Square<N>, lu: &Lu<N>) -> f64 = cond2_bound_impl
 );
 
 #[inline(always)]
@@ -295,7 +290,7 @@ avx2_dispatch!(
     /// `dlacon`) estimator of `‖A⁻¹‖₁`, a lower bound that is usually within a factor
     /// of ~3, with 4–10 solves instead of N; infinite for a singular or non-finite
     /// matrix.
-    pub fn cond1_est[const N: usize](a: &Square<N>, lu: &Lu<N>) -> f64 = cond1_est_impl
+    pub(crate) fn cond1_est[const N: usize](a: &Square<N>, lu: &Lu<N>) -> f64 = cond1_est_impl
 );
 
 #[inline(always)]
@@ -340,7 +335,7 @@ fn cond1_est_impl<const N: usize>(a: &Square<N>, lu: &Lu<N>) -> f64 {
 avx2_dispatch!(
     /// A unit null vector of a nearly singular `a` by two steps of inverse iteration
     /// (the factorisation is regularised, so an exactly singular `a` works too).
-    pub fn null_vector[const N: usize](a: &Square<N>) -> [f64; N] = null_vector_impl
+    pub(crate) fn null_vector[const N: usize](a: &Square<N>) -> [f64; N] = null_vector_impl
 );
 
 #[inline(always)]

@@ -11,10 +11,10 @@
 //!    `M(x) = A x² + B x + C` (12×12, `det M` of degree 24).
 //! 2. **Eigenproblem** ([`Prepared::roots`]): the 8 spurious roots `x = ±i` span an
 //!    arm-only deflating subspace of the 24×24 companion pencil, removed once per
-//!    arm ([`deflate`]); the remaining 16 eigenvalues come from either
+//!    arm (`deflate`); the remaining 16 eigenvalues come from either
 //!    * [`Method::ShiftedEig`]: θ3 origin shifted by γ (best-conditioned `A`, Hager
 //!      estimate), eigenvalues of the deflated 16×16 `Z2ᵀ [[0, I], [−A⁻¹C, −A⁻¹B]] Z2`
-//!      by balanced Hessenberg QR ([`eigen`]); or
+//!      by balanced Hessenberg QR (`eigen`); or
 //!    * [`Method::Qz`]: real QZ ([`qz`]) on the deflated 16×16 pencil, no inverse,
 //!      θ3 = π is β = 0, backward stable near singular pencils.
 //!
@@ -24,13 +24,13 @@
 //!    (`μ = 2|Im x| / (|x|² + 1) < 1e-3`) are candidates.
 //! 3. **Back-substitution** ([`Prepared::candidates`]): per candidate θ3, the null
 //!    vector of `Σ(θ3)` (stacked 12×12; computed from its block structure as a 6×6
-//!    null vector, four roots at a time in AVX2 lanes, [`lanes4`]) gives θ4, θ5
+//!    null vector, four roots at a time in AVX2 lanes, `lanes4`) gives θ4, θ5
 //!    (homogeneous, exact at π; the rank-one pair of a two-dimensional null space at
 //!    double roots), least squares on the 14 equations gives θ1, θ2, and θ6 follows
-//!    from the pose ([`recover`]).
+//!    from the pose (`recover`).
 //! 4. **Polish and finalize** ([`Prepared::polish`]): where the residual is above
 //!    1e-13·L (as the closed forms), one plain Newton step for a candidate within
-//!    1e-8·L of a well-conditioned root, else Newton with line search ([`newton`]);
+//!    1e-8·L of a well-conditioned root, else Newton with line search (`newton`);
 //!    the start points are evaluated (det J̃, conditioning) four at a time; accept
 //!    residual ≤ 1e-10·L, wrap to (−π, π], de-duplicate at 1e-6 rad, search for the
 //!    lost twin of near-singular roots, merge near-singular "blobs". The twin search
@@ -45,7 +45,7 @@
 //!
 //! Special arms (spherical wrist, three parallel axes: the pencil `M(x)` is singular
 //! for every pose) are detected when the arm is prepared (pencil regularity ρ) and
-//! solved by perturb-and-track ([`fallback`], QZ with ε = 1e-5, two perturbations,
+//! solved by perturb-and-track (`fallback`, QZ with ε = 1e-5, two perturbations,
 //! steps along t, all candidates carried), seeded in addition with the solutions of
 //! a closed form that applies to the arm (the fallback alone cannot follow solutions
 //! through near-singular poses). Nearly special arms (1e-13 ≤ ρ < 1e-6, e.g. an
@@ -67,32 +67,36 @@
 
 //!
 //! # Files
-//! [`arm`]: the arm-only data ([`GeneralArm`]: matrices, deflation, regularity, the
-//! snapped arm); [`prepared`]: the pipeline bound to one arm ([`Prepared`]), stage by
-//! stage; [`roots`]: stage 2 ([`Method`], [`PencilRoots`]); [`found`]: candidates
-//! and the solution set ([`Candidates`], [`Found`]); `accept`: stage 4 and
-//! approximate mode; [`twins`]: the twin search of near-singular solutions;
-//! [`assembly`], [`deflate`], [`eigen`], [`qz`], [`linalg`], [`lanes4`],
-//! [`recover`], [`newton`], [`fallback`]: the numerical pieces; [`params`]: the
-//! tolerances and limits.
+//! `arm`: the arm-only data ([`GeneralArm`]: matrices, deflation, regularity, the
+//! snapped arm); `prepared`: the pipeline bound to one arm ([`Prepared`]), stage by
+//! stage; `direct`: stages 1–3; `roots`: stage 2 ([`Method`], [`PencilRoots`]);
+//! `found`: candidates and the solution set ([`Candidates`], [`Found`]); `accept`:
+//! stage 4 and approximate mode; `twins`: the twin search of near-singular
+//! solutions; [`assembly`], `deflate`, `eigen`, [`qz`], `linalg`, `lanes4`,
+//! `recover`, `newton`, `fallback`: the numerical pieces; `params`: the tolerances
+//! and limits (re-exported here).
 
 pub(crate) mod accept;
-pub mod arm;
+pub(crate) mod arm;
+// The reduced equations appear in the stage-by-stage API of `Prepared` (benches).
+#[doc(hidden)]
 pub mod assembly;
-pub mod deflate;
+pub(crate) mod deflate;
 pub(crate) mod direct;
-pub mod eigen;
-pub mod fallback;
-pub mod found;
-pub mod lanes4;
-pub mod linalg;
-pub mod newton;
-pub mod params;
-pub mod prepared;
+pub(crate) mod eigen;
+pub(crate) mod fallback;
+pub(crate) mod found;
+pub(crate) mod lanes4;
+pub(crate) mod linalg;
+pub(crate) mod newton;
+pub(crate) mod params;
+pub(crate) mod prepared;
+// Public for the cross-check against SciPy's QZ (tests/qz_scipy.rs) only.
+#[doc(hidden)]
 pub mod qz;
-pub mod recover;
-pub mod roots;
-pub mod twins;
+pub(crate) mod recover;
+pub(crate) mod roots;
+pub(crate) mod twins;
 
 pub use arm::GeneralArm;
 pub use found::{joint_distance, same_solution, Candidates, Found, Path};
@@ -100,6 +104,7 @@ pub use prepared::Prepared;
 pub use roots::{Method, PencilRoots};
 pub use twins::{sigma_ratio, twin_seeds};
 
+pub use fallback::{MU_FALLBACK, STEPS, TRIALS};
 pub use params::*;
 
 #[cfg(test)]

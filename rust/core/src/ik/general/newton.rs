@@ -55,14 +55,20 @@ fn step(jac: &Matrix6<f64>, e: &Vector6<f64>, inv_l: f64) -> Option<Vector6<f64>
 /// Stops after `max_iter` Jacobian evaluations, below `tol` (residual in length
 /// units, see [`crate::ik::polish::residual`]), or when no step length lowers the
 /// error. Returns the residual at `q`.
-pub fn newton_ls(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: usize, tol: f64) -> f64 {
+pub(crate) fn newton_ls(
+    robot: &Robot,
+    target: &Frame,
+    q: &mut Joints,
+    max_iter: usize,
+    tol: f64,
+) -> f64 {
     let start = forward_with_jacobian(robot, q);
     newton_ls_from(robot, target, q, start, max_iter, tol).0
 }
 
 /// [`newton_ls`] from a known `(pose, Jacobian)` at `q`; also returns the Jacobian at
 /// the returned `q` (so a caller needs no further FK pass).
-pub fn newton_ls_from(
+pub(crate) fn newton_ls_from(
     robot: &Robot,
     target: &Frame,
     q: &mut Joints,

@@ -24,17 +24,6 @@ fn half_angle_of_powers(u: &[f64]) -> (f64, Cs) {
     Cs::polar(n22 - n11, -2.0 * n12)
 }
 
-/// `M(x) = A x² + B x + C` as a 12×12 matrix.
-pub fn eval_pencil(pen: &[Square<12>; 3], x: f64) -> Square<12> {
-    let mut m = [[0.0; 12]; 12];
-    for i in 0..12 {
-        for j in 0..12 {
-            m[i][j] = (pen[0][i][j] * x + pen[1][i][j]) * x + pen[2][i][j];
-        }
-    }
-    m
-}
-
 /// θ4, θ5 and their (cos, sin) pairs from the null vector `y[3p+q] ∝ x4^p x5^q` (a
 /// rank-one 4×3 array).
 pub(crate) fn theta45(y: &[f64; 12]) -> [(f64, Cs); 2] {
@@ -51,7 +40,7 @@ pub(crate) fn theta45(y: &[f64; 12]) -> [(f64, Cs); 2] {
 }
 
 /// Link transform `RotX(α) TransX(a) RotZ(θ) TransZ(d)` of the normalised arm.
-pub fn link(arm: &Arm, i: usize, theta: f64) -> Frame {
+pub(crate) fn link(arm: &Arm, i: usize, theta: f64) -> Frame {
     Frame::rot_x(arm.alpha[i])
         * Frame::translation(arm.a[i], 0.0, 0.0)
         * Frame::rot_z(theta)

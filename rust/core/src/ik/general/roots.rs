@@ -12,7 +12,7 @@ pub enum Method {
     /// Real QZ on the companion pencil ([`qz`]), the default: no inverse of `A`, a
     /// root at θ3 = π is simply β = 0, backward stable also near singular pencils.
     Qz,
-    /// θ3 shift + standard eigenvalues of `[[0, I], [−A⁻¹C, −A⁻¹B]]` ([`eigen`]),
+    /// θ3 shift + standard eigenvalues of `[[0, I], [−A⁻¹C, −A⁻¹B]]` (`eigen`),
     /// with the `cond₁(A)` check: faster on regular pencils, but its `A⁻¹` degrades
     /// near singular pencils (special and calibrated arms).
     ShiftedEig,
@@ -48,7 +48,7 @@ fn fro<const N: usize>(m: &Square<N>) -> f64 {
     m.iter().flatten().map(|x| x * x).sum::<f64>().sqrt()
 }
 
-/// QZ route. With the deflation ([`deflate`]): the 16×16 pencil of the companion
+/// QZ route. With the deflation (`deflate`): the 16×16 pencil of the companion
 /// pencil `[[0, I], [−C, −B]] − x [[I, 0], [0, A]]` of `M(x) = A x² + B x + C`
 /// (unshifted; coefficients divided by a common norm, a row scaling that keeps the
 /// deflating subspace). Without: the 24×24 companion pencil with `x = s·w`,

@@ -14,7 +14,7 @@ use crate::simd::avx2_dispatch;
 /// become comparable, which improves the accuracy of the computed eigenvalues of
 /// badly scaled matrices such as companion matrices.
 #[inline(always)]
-pub fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
+pub(crate) fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
     const RADIX: f64 = 2.0;
     let sqrdx = RADIX * RADIX;
     let mut done = false;
@@ -112,7 +112,7 @@ fn reflect_whole<const N: usize>(a: &mut Square<N>, v: &[f64; N], tau: f64, k: u
 /// Reduces the leading `n×n` block of `a` to upper Hessenberg form by Householder
 /// similarity transforms (entries below the subdiagonal are set to zero).
 #[inline(always)]
-pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
+pub(crate) fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
     let mut v = [0.0; N];
     for k in 0..n.saturating_sub(2) {
         // v is zero in 0..=k (the whole-row path relies on it): v[k] is left over
@@ -212,7 +212,9 @@ avx2_dispatch!(
     /// updates work in whole chunks of four; on x86-64 CPUs with AVX2 they run as AVX2
     /// kernels (`simd::reflect3`) with the portable code's operations in its order, so
     /// the results are bit-identical on every CPU.
-    pub fn hqr[const N: usize](
+    // Tests call it; the solver calls the stages through `eigenvalues`.
+    #[cfg(test)]
+    pub(crate) fn hqr[const N: usize](
         a: &Square<N>,
         n: usize,
         wr: &mut [f64; N],
@@ -503,7 +505,7 @@ avx2_dispatch!(
     ///
     /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (4-wide vectors, no
     /// FMA contraction), so the results are bit-identical on every CPU.
-    pub fn eigenvalues[const N: usize](
+    pub(crate) fn eigenvalues[const N: usize](
         a: &mut Square<N>,
         n: usize,
         wr: &mut [f64; N],
