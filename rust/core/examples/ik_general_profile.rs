@@ -14,53 +14,16 @@
 //! Under callgrind the instruction count of stage k minus that of stage k − 1, divided
 //! by the number of poses, is the cost of stage k per pose.
 
+#[path = "../benches/common/arms.rs"]
+mod arms;
+
+use arms::{manocha_canny, random_arm, Lcg};
 use sixr_core::ik::general::{Candidates, Path, Prepared};
 use sixr_core::ik::IkModel;
-use sixr_core::{fk, Convention, Frame, Robot, RobotSpec};
+use sixr_core::{fk, Frame};
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
-
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
-
-fn random_arm(g: &mut Lcg) -> Option<Robot> {
-    let mut nz = |lo: f64, hi: f64| {
-        let x = g.next();
-        x.signum() * (lo + (hi - lo) * x.abs())
-    };
-    let alpha = std::array::from_fn(|_| nz(0.2, PI - 0.2));
-    let a = std::array::from_fn(|_| nz(0.05, 1.0));
-    let d = std::array::from_fn(|_| nz(0.05, 1.0));
-    let mut s = RobotSpec::new(Convention::Modified, alpha, a, d);
-    s.tool = Frame::rot_x(0.4) * Frame::translation(0.05, -0.02, 0.1);
-    Robot::new(s).ok()
-}
-
-fn manocha_canny() -> Option<(Robot, Frame)> {
-    let deg = PI / 180.0;
-    let r = Robot::new(RobotSpec::new(
-        Convention::Standard,
-        [90.0, 1.0, 90.0, 1.0, 90.0, 1.0].map(|x| x * deg),
-        [0.3, 1.0, 0.0, 1.5, 0.0, 0.0],
-        [0.0, 0.0, 0.2, 0.0, 0.0, 0.0],
-    ))
-    .ok()?;
-    let q = [
-        -96.282174, -6.271594, 179.968920, 38.482593, 52.552947, -39.403227,
-    ]
-    .map(|x| x * deg);
-    let t = fk::forward(&r, &q);
-    Some((r, t))
-}
 
 /// Runs stages 1..=stage on one pose; returns the solution count (stage 4).
 fn run(p: &Prepared<'_>, t: &Frame, stage: u32) -> usize {

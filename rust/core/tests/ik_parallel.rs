@@ -7,111 +7,18 @@
 //! random starts (an independent method) is among them too. `SIXR_TEST_N` sets the
 //! poses per robot.
 
+mod common;
+use common::parallel::{random_parallel_arm, solve, ur10, ur3, ur5e};
+use common::{angle_dist, assert_sound, conditioning, n_poses, sample};
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sixr_core::batch::{ik_batch, IkBuffers};
-use sixr_core::fk::{forward, jacobian};
+use sixr_core::fk::forward;
 use sixr_core::ik::IkModel;
 use sixr_core::ik::{flags, polish, wrap, IkOptions, Solutions, Solver, SolverKind, Status};
 use sixr_core::{models, Convention, Frame, Joints, Robot, RobotSpec};
 use std::f64::consts::PI;
-
-fn n_poses(default: usize) -> usize {
-    std::env::var("SIXR_TEST_N")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
-
-fn angle_dist(a: &Joints, b: &Joints) -> f64 {
-    (0..6).map(|i| wrap(a[i] - b[i]).abs()).fold(0.0, f64::max)
-}
-
-/// Universal Robots arm, standard DH, metres, from Universal Robots' table
-/// "DH parameters for calculations of kinematics and dynamics"
-/// (universal-robots.com, FAQ 45257: CB3 and e-Series): α = (π/2, 0, 0, π/2, −π/2, 0),
-/// a = (0, a2, a3, 0, 0, 0), d = (d1, 0, 0, d4, d5, d6).
-fn ur(name: &str, d1: f64, a2: f64, a3: f64, d4: f64, d5: f64, d6: f64) -> RobotSpec {
-    let h = PI / 2.0;
-    let mut s = RobotSpec::new(
-        Convention::Standard,
-        [h, 0.0, 0.0, h, -h, 0.0],
-        [0.0, a2, a3, 0.0, 0.0, 0.0],
-        [d1, 0.0, 0.0, d4, d5, d6],
-    );
-    s.name = name.into();
-    s.lower = [-2.0 * PI; 6];
-    s.upper = [2.0 * PI; 6];
-    s
-}
-
-fn ur3() -> RobotSpec {
-    ur("ur3", 0.1519, -0.24365, -0.21325, 0.11235, 0.08535, 0.0819)
-}
-fn ur10() -> RobotSpec {
-    ur("ur10", 0.1273, -0.612, -0.5723, 0.163941, 0.1157, 0.0922)
-}
-fn ur5e() -> RobotSpec {
-    ur("ur5e", 0.1625, -0.425, -0.3922, 0.1333, 0.0997, 0.0996)
-}
-
-/// σ_min / σ_max of the Jacobian with position rows divided by L.
-fn conditioning(robot: &Robot, q: &Joints) -> f64 {
-    let mut j = jacobian(robot, q);
-    for r in 0..3 {
-        for c in 0..6 {
-            j[(r, c)] /= robot.scale();
-        }
-    }
-    let sv = j.singular_values();
-    sv.min() / sv.max()
-}
-
-/// Random joints with special angles (0, ±π/2, π) mixed in, to hit the
-/// divide-by-zero paths of the closed form.
-fn sample(rng: &mut ChaCha8Rng) -> Joints {
-    let mut q = [0.0; 6];
-    for x in q.iter_mut() {
-        *x = if rng.random_bool(0.1) {
-            [0.0, PI / 2.0, -PI / 2.0, PI][rng.random_range(0..4)]
-        } else {
-            rng.random_range(-PI..PI)
-        };
-    }
-    q
-}
-
-fn solve(robot: &Robot, target: &Frame, q_ref: Option<&Joints>) -> Solutions {
-    let model = IkModel::new(robot);
-    let solver = Solver::new(&model, SolverKind::Parallel).unwrap();
-    solver.solve(target, q_ref, &IkOptions::default())
-}
-
-/// Soundness of every slot; returns the worst residual / L.
-fn assert_sound(robot: &Robot, target: &Frame, sol: &Solutions, what: &str) -> f64 {
-    let l = robot.scale();
-    let mut worst = 0.0f64;
-    assert_ne!(sol.status, Status::Invalid);
-    for k in 8..16 {
-        assert_eq!(sol.flags[k], 0, "slot {k} beyond the solver's 8");
-    }
-    for k in 0..8 {
-        if sol.flags[k] & flags::VALID == 0 {
-            assert!(
-                sol.q[k].iter().all(|x| x.is_nan()),
-                "{what}: empty slot {k} not NaN"
-            );
-            continue;
-        }
-        let qs = &sol.q[k];
-        let r = polish::residual(robot, target, qs);
-        assert!(r <= 1e-10 * l, "{what}: slot {k} residual {r:e}·L");
-        assert!((r - sol.residual[k]).abs() <= 1e-12 * l);
-        assert!(qs.iter().all(|x| *x > -PI && *x <= PI));
-        worst = worst.max(r / l);
-    }
-    worst
-}
 
 fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
     let robot = Robot::new(spec).unwrap();
@@ -123,11 +30,11 @@ fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut checked, mut skipped, mut worst, mut total) = (0usize, 0usize, 0.0f64, 0usize);
     for _ in 0..n {
-        let q = sample(&mut rng);
+        let q = sample(&mut rng, &robot);
         let target = forward(&robot, &q);
         let sol = solve(&robot, &target, None);
         let what = format!("{} q {q:?}", robot.name());
-        worst = worst.max(assert_sound(&robot, &target, &sol, &what));
+        worst = worst.max(assert_sound(&robot, &target, &sol, 8, &what));
         total += sol.count();
         let cond = conditioning(&robot, &q);
         if cond < 1e-6 {
@@ -178,72 +85,6 @@ fn ur5_in_millimetres_with_base_and_tool() {
     round_trip(spec, n_poses(20_000) / 2, 5);
 }
 
-/// A random arm with parallel axes 2, 3, 4: random twists α0 (modified), α1, α4, α5
-/// (kept 0.05 rad away from parallel), α2, α3 ∈ {0, π}, random lengths and offsets
-/// (|a2|, |a3| ≥ 0.1), a5 = 0 (UR-like, quadratic θ1) or not (quartic θ1), either
-/// convention, mm or m, random base and tool.
-fn random_parallel_arm(rng: &mut ChaCha8Rng, trial: u64) -> RobotSpec {
-    let scale: f64 = if trial % 2 == 0 { 1.0 } else { 1000.0 };
-    let twist = |rng: &mut ChaCha8Rng| loop {
-        let a: f64 = rng.random_range(-PI..PI);
-        if a.sin().abs() > 0.05 {
-            return a;
-        }
-    };
-    let flip = |rng: &mut ChaCha8Rng| if rng.random_bool(0.5) { 0.0 } else { PI };
-    let mut alpha = [0.0f64; 6];
-    let mut a = [0.0f64; 6];
-    let mut d = [0.0; 6];
-    for i in 0..6 {
-        a[i] = rng.random_range(-1.0..1.0) * scale;
-        d[i] = rng.random_range(-1.0..1.0) * scale;
-    }
-    let standard = trial % 4 >= 2;
-    let a5_zero = trial % 3 != 0;
-    // Internal (modified) indices: α2, α3 ∈ {0, π}; a2, a3 ≠ 0; a5 optional.
-    let mut al_int = [
-        twist(rng),
-        twist(rng),
-        flip(rng),
-        flip(rng),
-        twist(rng),
-        twist(rng),
-    ];
-    for k in [2, 3] {
-        if a[k].abs() < 0.1 * scale {
-            a[k] = if a[k] < 0.0 { -0.1 } else { 0.1 } * scale;
-        }
-    }
-    if a5_zero {
-        a[5] = 0.0;
-    }
-    let mut spec = if standard {
-        // Standard table: α_std[i] = α_int[i + 1], a_std[i] = a_int[i + 1] (i < 5).
-        al_int[0] = 0.0;
-        alpha[..5].copy_from_slice(&al_int[1..]);
-        alpha[5] = rng.random_range(-PI..PI);
-        let mut a_std = [0.0; 6];
-        a_std[..5].copy_from_slice(&a[1..]);
-        a_std[5] = rng.random_range(-1.0..1.0) * scale;
-        RobotSpec::new(Convention::Standard, alpha, a_std, d)
-    } else {
-        RobotSpec::new(Convention::Modified, al_int, a, d)
-    };
-    for i in 0..6 {
-        spec.offset[i] = rng.random_range(-1.0..1.0);
-    }
-    if trial % 5 != 0 {
-        spec.base = Frame::rot_z(rng.random_range(-PI..PI))
-            * Frame::translation(0.3 * scale, -0.1 * scale, 0.2 * scale)
-            * Frame::rot_x(rng.random_range(-PI..PI));
-        spec.tool = Frame::translation(0.05 * scale, 0.0, 0.1 * scale)
-            * Frame::rot_x(rng.random_range(-PI..PI))
-            * Frame::rot_z(rng.random_range(-PI..PI));
-    }
-    spec.name = format!("random{trial}{}", if a5_zero { "" } else { "-quartic" });
-    spec
-}
-
 #[test]
 fn random_parallel_arms_round_trip() {
     let mut rng = ChaCha8Rng::seed_from_u64(6);
@@ -278,14 +119,14 @@ fn newton_from_random_starts_finds_nothing_new() {
         let robot = Robot::new(spec).unwrap();
         let l = robot.scale();
         for _ in 0..n_poses(20_000) / 500 {
-            let q = sample(&mut rng);
+            let q = sample(&mut rng, &robot);
             if conditioning(&robot, &q) < 1e-6 {
                 continue;
             }
             let target = forward(&robot, &q);
             let sol = solve(&robot, &target, None);
             for _ in 0..40 {
-                let mut qn = sample(&mut rng);
+                let mut qn = sample(&mut rng, &robot);
                 let r = polish::newton(&robot, &target, &mut qn, 40, 1e-13 * l);
                 if r > 1e-11 * l || conditioning(&robot, &qn) < 1e-6 {
                     continue;
@@ -341,7 +182,7 @@ fn agrees_with_the_spherical_solver_where_both_apply() {
         let sph = Solver::new(&model, SolverKind::Spherical).unwrap();
         let mut compared = 0;
         for _ in 0..200 {
-            let q = sample(&mut rng);
+            let q = sample(&mut rng, &robot);
             if conditioning(&robot, &q) < 1e-5 {
                 continue;
             }
@@ -373,7 +214,7 @@ fn ur5_slots_are_branches() {
     let robot = Robot::new(models::ur5()).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     for _ in 0..2000 {
-        let q = sample(&mut rng);
+        let q = sample(&mut rng, &robot);
         let sol = solve(&robot, &forward(&robot, &q), None);
         for (k, s) in sol.valid() {
             if sol.flags[k] & flags::SINGULAR != 0 {
@@ -414,7 +255,7 @@ fn wrist_singular_pose_gives_representatives() {
     let sol = solve(&robot, &target, None);
     assert_eq!(sol.status, Status::Singular);
     assert!(sol.count() >= 2);
-    assert_sound(&robot, &target, &sol, "wrist singular");
+    assert_sound(&robot, &target, &sol, 8, "wrist singular");
     let mut reps = 0;
     for (k, s) in sol.valid() {
         if s[4].abs() < 1e-9 {
@@ -426,7 +267,7 @@ fn wrist_singular_pose_gives_representatives() {
     assert!(reps >= 2);
     // With the generating q as reference, it is returned exactly.
     let sol = solve(&robot, &target, Some(&q));
-    assert_sound(&robot, &target, &sol, "wrist singular with q_ref");
+    assert_sound(&robot, &target, &sol, 8, "wrist singular with q_ref");
     let best = sol
         .valid()
         .map(|(_, s)| angle_dist(s, &q))
@@ -439,7 +280,13 @@ fn wrist_singular_pose_gives_representatives() {
     let mut r = q;
     r[5] = 1.0;
     let sol = solve(&robot, &target, Some(&r));
-    assert_sound(&robot, &target, &sol, "wrist singular with another q_ref");
+    assert_sound(
+        &robot,
+        &target,
+        &sol,
+        8,
+        "wrist singular with another q_ref",
+    );
     assert!(sol
         .valid()
         .any(|(_, s)| (s[5] - 1.0).abs() < 1e-12 && s[4].abs() < 1e-9));
@@ -454,7 +301,7 @@ fn elbow_and_shoulder_singular_poses() {
     let target = forward(&robot, &q);
     let sol = solve(&robot, &target, None);
     assert_eq!(sol.status, Status::Singular);
-    assert_sound(&robot, &target, &sol, "elbow");
+    assert_sound(&robot, &target, &sol, 8, "elbow");
     assert!(sol
         .valid()
         .any(|(k, s)| sol.flags[k] & flags::SINGULAR != 0 && angle_dist(s, &q) < 1e-6));
@@ -481,7 +328,7 @@ fn elbow_and_shoulder_singular_poses() {
     let q = [q1, -PI / 2.0, 0.5 * (lo + hi), 0.5, 0.7, 0.1];
     let target = forward(&robot, &q);
     let sol = solve(&robot, &target, None);
-    assert_sound(&robot, &target, &sol, "shoulder");
+    assert_sound(&robot, &target, &sol, 8, "shoulder");
     assert_eq!(sol.status, Status::Singular);
     let best = sol
         .valid()
@@ -519,7 +366,7 @@ fn shoulder_continuum_takes_the_reference() {
     let mut r = q;
     r[0] = 0.75;
     let sol = solve(&robot, &target, Some(&r));
-    assert_sound(&robot, &target, &sol, "shoulder continuum");
+    assert_sound(&robot, &target, &sol, 8, "shoulder continuum");
     assert_eq!(sol.status, Status::Singular);
     assert!(
         sol.valid()
@@ -600,7 +447,7 @@ fn batch_equals_single_and_marks_bad_rows() {
     let mut poses = vec![0.0; n * 16];
     let mut targets = Vec::new();
     for i in 0..n {
-        let t = forward(&robot, &sample(&mut rng));
+        let t = forward(&robot, &sample(&mut rng, &robot));
         poses[i * 16..i * 16 + 16].copy_from_slice(&t.to_row_major());
         targets.push(t);
     }
@@ -635,7 +482,7 @@ fn batch_equals_single_and_marks_bad_rows() {
         let sol = Solver::new(&model, SolverKind::Parallel)
             .unwrap()
             .solve_row(&row, None, &IkOptions::default());
-        assert_sound(&robot, &targets[i], &sol, "batch row");
+        assert_sound(&robot, &targets[i], &sol, 8, "batch row");
         assert_eq!(st[i], sol.status as u8);
         for s in 0..k {
             assert_eq!(fl[i * k + s], sol.flags[s]);
@@ -710,7 +557,7 @@ fn agrees_with_the_general_solver_on_ur_arms() {
         let general = Solver::new(&model, SolverKind::General).unwrap();
         let (mut compared, mut total) = (0, 0usize);
         for _ in 0..n_poses(20_000) / 100 {
-            let q = sample(&mut rng);
+            let q = sample(&mut rng, &robot);
             if conditioning(&robot, &q) < 1e-5 {
                 continue;
             }

@@ -5,52 +5,16 @@
 //! here). Completeness: the generating q is among the valid slots (modulo 2π) for
 //! every pose away from singular sets. `SIXR_TEST_N` sets the poses per robot.
 
+mod common;
+use common::{angle_dist, assert_sound, conditioning, n_poses, sample};
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sixr_core::fk::{forward, jacobian};
+use sixr_core::fk::forward;
 use sixr_core::ik::IkModel;
 use sixr_core::ik::{flags, polish, wrap, IkOptions, Solver, SolverKind, Status};
-use sixr_core::{models, Frame, Joints, Robot, RobotSpec};
+use sixr_core::{models, Frame, Robot, RobotSpec};
 use std::f64::consts::PI;
-
-fn n_poses(default: usize) -> usize {
-    std::env::var("SIXR_TEST_N")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
-
-fn angle_dist(a: &Joints, b: &Joints) -> f64 {
-    (0..6).map(|i| wrap(a[i] - b[i]).abs()).fold(0.0, f64::max)
-}
-
-/// σ_min / σ_max of the Jacobian with position rows divided by L.
-fn conditioning(robot: &Robot, q: &Joints) -> f64 {
-    let mut j = jacobian(robot, q);
-    for r in 0..3 {
-        for c in 0..6 {
-            j[(r, c)] /= robot.scale();
-        }
-    }
-    let sv = j.singular_values();
-    sv.min() / sv.max()
-}
-
-/// Special angles (0, ±π/2, π) mixed into random samples, to hit the divide-by-zero
-/// paths of the closed form.
-fn sample(rng: &mut ChaCha8Rng, robot: &Robot) -> Joints {
-    let mut q = [0.0; 6];
-    for i in 0..6 {
-        let lo = robot.lower()[i].max(-PI);
-        let hi = robot.upper()[i].min(PI);
-        q[i] = if rng.random_bool(0.1) {
-            [0.0, PI / 2.0, -PI / 2.0, PI][rng.random_range(0..4)]
-        } else {
-            rng.random_range(lo..hi)
-        };
-    }
-    q
-}
 
 fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
     let robot = Robot::new(spec).unwrap();
@@ -58,7 +22,6 @@ fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
     let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
     let opts = IkOptions::default();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let l = robot.scale();
     let (mut checked, mut skipped_singular, mut worst) = (0usize, 0usize, 0.0f64);
     for _ in 0..n {
         let q = sample(&mut rng, &robot);
@@ -66,15 +29,9 @@ fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
         let sol = solver.solve(&target, None, &opts);
         assert_ne!(sol.status, Status::Invalid);
         // Soundness: every valid slot reproduces the pose.
+        let what = format!("{} q {q:?}", robot.name());
+        worst = worst.max(assert_sound(&robot, &target, &sol, 8, &what));
         for (k, qs) in sol.valid() {
-            let r = polish::residual(&robot, &target, qs);
-            assert!(
-                r <= 1e-10 * l,
-                "{}: slot {k} residual {r:e} for q {q:?}",
-                robot.name()
-            );
-            assert!((r - sol.residual[k]).abs() <= 1e-12 * l);
-            assert!(qs.iter().all(|x| *x > -PI && *x <= PI));
             // The singular flag agrees with the full Jacobian determinant (away from
             // the threshold SINGULAR_DET = 1e-7).
             let (_, det) = polish::residual_and_det(&robot, &target, qs);
@@ -89,7 +46,6 @@ fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
                 "{}: slot {k} det {det:e}, singular flag {singular}",
                 robot.name()
             );
-            worst = worst.max(r / l);
         }
         // Completeness away from singular sets.
         let cond = conditioning(&robot, &q);

@@ -5,15 +5,16 @@
 //! meets the limits with one joint exactly at one of them. `SIXR_TEST_N` sets the
 //! number of random cases per method (default 300); failures print the case.
 
+mod common;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sixr_core::traj::{self, limits, EndCondition, HybridParams, Limits, Pp, ViaVelocities};
 
+/// Random cases per test: `SIXR_TEST_N` / 100, else `default` (at least 1).
 fn cases(default: usize) -> usize {
-    std::env::var("SIXR_TEST_N")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .map(|n: usize| n / 100)
+    common::env_usize("SIXR_TEST_N")
+        .map(|n| n / 100)
         .unwrap_or(default)
         .max(1)
 }

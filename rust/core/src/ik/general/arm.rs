@@ -7,8 +7,9 @@ use crate::frame::Frame;
 use crate::ik::classify::classify;
 use crate::ik::closed::ClosedForms;
 use crate::ik::general::assembly::{Arm, Lhs, Reduced, Rhs};
+use crate::ik::general::deflate;
 use crate::ik::general::params::{RHO_MIN, SNAP};
-use crate::ik::general::{deflate, recover};
+use crate::ik::general::recover;
 use crate::robot::{Link, Robot};
 
 /// The arm-only data of the general solver, computed once per robot (on first use,

@@ -2,9 +2,11 @@
 //! shifted-eig route or by QZ ([`Method`]).
 
 use crate::ik::general::assembly::Reduced;
+use crate::ik::general::deflate;
+use crate::ik::general::eigen;
 use crate::ik::general::linalg::{self, Lu, Square};
 use crate::ik::general::params::{COND_GOOD, COND_MAX, SHIFTS};
-use crate::ik::general::{deflate, eigen, qz};
+use crate::ik::general::qz;
 
 /// How the eigenvalues of the pencil are computed (stage 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,4 +1,4 @@
-//! The three-parallel-axes closed form four poses at a time (see [`crate::ik::x4`]),
+//! The three-parallel-axes closed form four poses at a time (see `closed::four`),
 //! for arms with a5 = 0 (every UR arm); the quartic case (a5 ≠ 0) takes the per-pose
 //! solver.
 

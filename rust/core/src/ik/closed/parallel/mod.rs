@@ -55,7 +55,7 @@
 //! Never NaN. A double root of an equation (shoulder: `|C/R| = 1`, the wrist point on
 //! the cylinder about axis 1 that `n·o = k0` allows; wrist: `sin θ5 = 0`; elbow
 //! stretched or folded: `θ3 = 0, π`) gives two slots with the same configuration;
-//! `finish_lanes` (in `ik`) flags those singular from the Jacobian determinant.
+//! `closed::finish::finish_lanes` flags those singular from the Jacobian determinant.
 //! Continua get representatives, flagged singular here: the wrist point `o` on axis 1
 //! with `C = 0` (θ1 free), `v_xy = 0` (axis 6 parallel to axis 2, θ5 = 0 or π on a UR:
 //! θ6 free), frame 4's origin on axis 2 (`|a2| = |a3|` folded: θ2 free). The free joint
@@ -67,12 +67,12 @@
 //! takes all 48 angles with one lane-wise atan2 at the end. All 8 candidates are
 //! verified at once by a lane-wise FK that also returns the scaled Jacobian
 //! determinant, which factorises for parallel axes (see `check_lanes`); the checks go
-//! to `finish_lanes` (in `ik`).
+//! to `closed::finish::finish_lanes`.
 //!
 //! # Unreachable poses
 //! With `approx`, an equation out of range (`|C/R| > 1`, `|cos θ5| > 1`,
 //! `|cos θ3| > 1`) is clamped and the candidate marked approximate; the caller
-//! (`finish_lanes` (in `ik`)) moves it to the nearest reachable configuration. For
+//! (`closed::finish::finish_lanes`) moves it to the nearest reachable configuration. For
 //! the `a5 ≠ 0` quartic without real roots, the θ1 where `|X² + Y² − 1|` is locally
 //! smallest stand in for the roots (θ5 from the direction of `(X, Y)`).
 
@@ -308,7 +308,7 @@ impl ClosedForm for ParallelArm {
     /// All candidates for the world pose `target`, lane = slot, each with its FK
     /// residual and Jacobian determinant; `q_ref` supplies representatives on
     /// continua (else the joint zeros). Compiled for AVX2 where the CPU has it (see
-    /// `angles::solve_dispatch`).
+    /// `closed::dispatch::solve_dispatch`).
     #[inline(always)]
     fn solve_impl(
         &self,

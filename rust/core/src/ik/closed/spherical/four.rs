@@ -1,4 +1,4 @@
-//! The spherical-wrist closed form four poses at a time (see [`crate::ik::x4`]), for
+//! The spherical-wrist closed form four poses at a time (see `closed::four`), for
 //! the shoulder-intersecting and parallel-23 arm cases (the seed robot, Puma 560,
 //! IRB 2400 and most industrial arms); the other cases take the per-pose solver.
 

@@ -170,7 +170,7 @@ impl ClosedForm for SphericalArm {
     /// All candidates for the world pose `target`, lane = slot, each with its FK
     /// residual and Jacobian determinant; `q_ref` supplies representatives on
     /// continua (else the joint zeros). Compiled for AVX2 where the CPU has it (see
-    /// `angles::solve_dispatch`).
+    /// `closed::dispatch::solve_dispatch`).
     #[inline(always)]
     fn solve_impl(
         &self,

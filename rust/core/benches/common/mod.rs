@@ -1,0 +1,3 @@
+//! Code the benches share with the examples.
+
+pub(crate) mod arms;
