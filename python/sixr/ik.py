@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import enum
-from typing import TYPE_CHECKING, Any, NamedTuple, cast
+from typing import TYPE_CHECKING, NamedTuple, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -115,14 +115,40 @@ class Selection(NamedTuple):
 
 def from_core(out: _IkArrays) -> IKSolutions:
     """:class:`IKSolutions` from the arrays ``_core.Robot.ik`` returns (a dict keyed by
-    the field names)."""
-    return IKSolutions(**out)
+    the field names; built positionally, which is much cheaper than ``**out``)."""
+    return IKSolutions._make(
+        (
+            out["q"],
+            out["valid"],
+            out["count"],
+            out["residual"],
+            out["status"],
+            out["singular"],
+            out["within_limits"],
+            out["approximate"],
+            out["solver"],
+            out["flags"],
+        )
+    )
 
 
 def from_core_pose(out: _IkPoseArrays) -> IKSolutions:
     """:class:`IKSolutions` of one pose from ``_core.Robot.ik_pose`` (the leading axis
     dropped: ``status`` and ``count`` are ints, as for every single-pose result)."""
-    return IKSolutions(**cast(Any, out))
+    return IKSolutions._make(
+        (
+            out["q"],
+            out["valid"],
+            cast("npt.NDArray[np.intp]", out["count"]),
+            out["residual"],
+            cast("npt.NDArray[np.uint8]", out["status"]),
+            out["singular"],
+            out["within_limits"],
+            out["approximate"],
+            out["solver"],
+            out["flags"],
+        )
+    )
 
 
 def make_solutions(

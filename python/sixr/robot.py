@@ -379,10 +379,8 @@ class Robot:
                 )
         dev = np.inf if max_deviation is None else float(max_deviation)
         if single:
-            r0 = None if ref is None else ref[0]
-            return from_core_pose(
-                self._core.ik_pose(poses[0], solver, r0, approximate, dev, polish)
-            )
+            out = self._core.ik_pose(poses, solver, ref, approximate, dev, polish)
+            return from_core_pose(out)
         if not progress:
             return from_core(self._core.ik(poses, solver, ref, approximate, dev, polish))
         parts: list[dict[str, Any]] = []

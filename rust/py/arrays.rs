@@ -105,16 +105,27 @@ pub(crate) fn borrow_nd<'py, T: Element>(
     Ok((ro, shape))
 }
 
-/// The `M` values of a float64 C-contiguous array of exactly `shape` (`expected` is
-/// how the shape reads in messages, e.g. "(4, 4)"), copied out.
+/// The `M` values of one item: a float64 C-contiguous array of `shape`, or of a batch
+/// of one (`(1, *shape)`); `expected` is how the shape reads in messages, e.g.
+/// "(4, 4)". Copied out.
 pub(crate) fn fixed<const M: usize, const D: usize>(
     obj: &Bound<'_, PyAny>,
     name: &str,
     shape: [usize; D],
     expected: &str,
 ) -> PyResult<[f64; M]> {
-    let (arr, got) = borrow_nd::<f64>(obj, name, D, shape.last().copied(), expected, "float64")?;
-    if got != shape {
+    let arr = obj.cast::<PyArrayDyn<f64>>().map_err(|_| {
+        PyValueError::new_err(format!(
+            "{name}: expected a float64 numpy array of shape {expected}, got {}",
+            describe(obj)
+        ))
+    })?;
+    let arr = arr.try_readonly().map_err(|e| {
+        PyValueError::new_err(format!("{name}: array is mutably borrowed elsewhere: {e}"))
+    })?;
+    let got = arr.shape();
+    let one = got.len() == D + 1 && got.first() == Some(&1) && got.get(1..) == Some(&shape[..]);
+    if got != shape && !one {
         return Err(PyValueError::new_err(format!(
             "{name}: expected shape {expected}, got {got:?}"
         )));

@@ -426,9 +426,9 @@ impl PyRobot {
         out.into_dict(py, kind.name())
     }
 
-    /// IK of one pose: `T` (4, 4) → a dict keyed like `sixr.IKSolutions` with the
-    /// leading axis dropped (q (K, 6), residual, flags, valid, … (K,)) and `status`,
-    /// `count` ints. `q_ref` is (6,).
+    /// IK of one pose: `T` (4, 4) (or a batch of one, (1, 4, 4)) → a dict keyed like
+    /// `sixr.IKSolutions` with the leading axis dropped (q (K, 6), residual, flags,
+    /// valid, … (K,)) and `status`, `count` ints. `q_ref` is (6,) or (1, 6).
     #[pyo3(signature = (t, solver, q_ref=None, approximate=false, max_deviation=f64::INFINITY, polish=true))]
     #[allow(clippy::too_many_arguments)]
     fn ik_pose<'py>(
