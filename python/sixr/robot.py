@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -13,9 +13,10 @@ from . import _core
 from ._core import Robot as _CoreRobot
 from ._progress import Progress, chunks
 from ._validate import FloatArray, as_joints, as_poses, as_six, as_transform
-from .ik import IKSolutions, Selection, from_core
+from .ik import IKSolutions, Selection, from_core, from_core_pose
 
 if TYPE_CHECKING:
+    from ._core import _IkArrays
     from .cartesian import CartesianPath, CartesianResult
 
 Convention = Literal["modified", "standard"]
@@ -25,7 +26,8 @@ Criterion = Literal["distance", "time"]
 NEAREST_CHUNK = 1 << 16
 SolverName = Literal["auto", "spherical", "parallel", "general"]
 
-BUILTIN_MODELS = ("seed", "puma560", "ur5", "irb2400")
+#: Names of the built-in models (:meth:`Robot.builtin`), as the core defines them.
+BUILTIN_MODELS: tuple[str, ...] = _core.BUILTIN_MODELS
 #: Length units a robot may declare (:attr:`Robot.length_unit`).
 LENGTH_UNITS = ("m", "cm", "mm", "in", "ft")
 _BUILTIN_UNITS = {"seed": "mm", "puma560": "m", "ur5": "m", "irb2400": "m"}
@@ -518,15 +520,21 @@ class Robot:
                     f"q_ref: expected shape (6,) or ({poses.shape[0]}, 6), got {ref.shape}"
                 )
         dev = np.inf if max_deviation is None else float(max_deviation)
-        name = self._core.auto_solver if solver == "auto" else solver
-        if not progress or single:
-            out = self._core.ik(poses, solver, ref, approximate, dev, polish, single)
-            return from_core(out, name)
-        parts = []
+        if single:
+            out = self._core.ik_pose(poses, solver, ref, approximate, dev, polish)
+            return from_core_pose(out)
+        if not progress:
+            return from_core(self._core.ik(poses, solver, ref, approximate, dev, polish))
+        parts: list[dict[str, Any]] = []
         for sl in chunks(poses.shape[0], progress, "sixr ik"):
             r = None if ref is None else (ref if ref.shape[0] == 1 else ref[sl])
-            parts.append(self._core.ik(poses[sl], solver, r, approximate, dev, polish, False))
-        return from_core(tuple(np.concatenate(a) for a in zip(*parts, strict=True)), name)
+            parts.append(dict(self._core.ik(poses[sl], solver, r, approximate, dev, polish)))
+        # One dict of arrays per chunk (`chunks` yields at least one): joined per key.
+        joined = {
+            k: v if k == "solver" else np.concatenate([p[k] for p in parts])
+            for k, v in parts[0].items()
+        }
+        return from_core(cast("_IkArrays", joined))
 
     def select(
         self,

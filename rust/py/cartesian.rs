@@ -27,7 +27,7 @@ type FollowOut<'py> = (
 #[pyfunction(name = "cartesian_follow")]
 #[pyo3(signature = (q, valid, bound, lower, upper, weights, start=None, start_tolerance=1e-6))]
 #[allow(clippy::too_many_arguments)]
-pub fn follow_py<'py>(
+pub(crate) fn follow_py<'py>(
     py: Python<'py>,
     q: &Bound<'py, PyAny>,
     valid: &Bound<'py, PyAny>,
@@ -101,7 +101,7 @@ type RetimeOut<'py> = (
 /// (S, n, 4) float64 (ascending powers of `s − breaks[p]`), `sub` (S,) uint64 grid
 /// stages per piece. See `sixr_core::cartesian::retime`.
 #[pyfunction(name = "cartesian_retime")]
-pub fn retime_py<'py>(
+pub(crate) fn retime_py<'py>(
     py: Python<'py>,
     breaks: &Bound<'py, PyAny>,
     coefs: &Bound<'py, PyAny>,

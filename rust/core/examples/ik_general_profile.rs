@@ -14,52 +14,16 @@
 //! Under callgrind the instruction count of stage k minus that of stage k − 1, divided
 //! by the number of poses, is the cost of stage k per pose.
 
+#[path = "../benches/common/arms.rs"]
+mod arms;
+
+use arms::{manocha_canny, random_arm, Lcg};
 use sixr_core::ik::general::{Candidates, Path, Prepared};
-use sixr_core::{fk, Convention, Frame, Robot, RobotSpec};
+use sixr_core::ik::IkModel;
+use sixr_core::{fk, Frame};
 use std::f64::consts::PI;
 use std::hint::black_box;
 use std::time::Instant;
-
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
-
-fn random_arm(g: &mut Lcg) -> Option<Robot> {
-    let mut nz = |lo: f64, hi: f64| {
-        let x = g.next();
-        x.signum() * (lo + (hi - lo) * x.abs())
-    };
-    let alpha = std::array::from_fn(|_| nz(0.2, PI - 0.2));
-    let a = std::array::from_fn(|_| nz(0.05, 1.0));
-    let d = std::array::from_fn(|_| nz(0.05, 1.0));
-    let mut s = RobotSpec::new(Convention::Modified, alpha, a, d);
-    s.tool = Frame::rot_x(0.4) * Frame::translation(0.05, -0.02, 0.1);
-    Robot::new(s).ok()
-}
-
-fn manocha_canny() -> Option<(Robot, Frame)> {
-    let deg = PI / 180.0;
-    let r = Robot::new(RobotSpec::new(
-        Convention::Standard,
-        [90.0, 1.0, 90.0, 1.0, 90.0, 1.0].map(|x| x * deg),
-        [0.3, 1.0, 0.0, 1.5, 0.0, 0.0],
-        [0.0, 0.0, 0.2, 0.0, 0.0, 0.0],
-    ))
-    .ok()?;
-    let q = [
-        -96.282174, -6.271594, 179.968920, 38.482593, 52.552947, -39.403227,
-    ]
-    .map(|x| x * deg);
-    let t = fk::forward(&r, &q);
-    Some((r, t))
-}
 
 /// Runs stages 1..=stage on one pose; returns the solution count (stage 4).
 fn run(p: &Prepared<'_>, t: &Frame, stage: u32) -> usize {
@@ -92,7 +56,8 @@ fn main() {
     if mode == "mcres" {
         // Raw candidate residuals (÷ L) of the Manocha–Canny pose.
         if let Some((r, t)) = manocha_canny() {
-            let p = Prepared::new(&r);
+            let model = IkModel::new(&r);
+            let p = model.general_solver();
             let (tp, red) = p.reduce(&t);
             if let Some(roots) = p.roots(&red) {
                 let mut c = Candidates::default();
@@ -107,7 +72,8 @@ fn main() {
     }
     if mode == "mc" {
         if let Some((r, t)) = manocha_canny() {
-            let p = Prepared::new(&r);
+            let model = IkModel::new(&r);
+            let p = model.general_solver();
             let reps: usize = std::env::var("SIXR_MC_REPS")
                 .ok()
                 .and_then(|s| s.parse().ok())
@@ -137,7 +103,8 @@ fn main() {
             let mut per = Vec::with_capacity(npose);
             let mut slow = Vec::with_capacity(npose);
             for (a, (r, ts)) in data.iter().enumerate() {
-                let p = Prepared::new(r);
+                let model = IkModel::new(r);
+                let p = model.general_solver();
                 for (k, t) in ts.iter().enumerate() {
                     let mut best = f64::INFINITY;
                     for _ in 0..7 {
@@ -169,7 +136,8 @@ fn main() {
             }
         }
         if let Some((r, t)) = manocha_canny() {
-            let p = Prepared::new(&r);
+            let model = IkModel::new(&r);
+            let p = model.general_solver();
             let mut best = f64::INFINITY;
             for _ in 0..20 {
                 let t0 = Instant::now();
@@ -198,7 +166,8 @@ fn main() {
         // residual ÷ L, checked by FK.
         let mut worst: f64 = 0.0;
         for (r, ts) in &data {
-            let p = Prepared::new(r);
+            let model = IkModel::new(r);
+            let p = model.general_solver();
             for (k, t) in ts.iter().enumerate() {
                 let sol = p.solve(t);
                 for (_, q) in sol.valid() {
@@ -217,7 +186,8 @@ fn main() {
     let stage: u32 = mode.parse().unwrap_or(4);
     let mut count = 0;
     for (r, ts) in &data {
-        let p = Prepared::new(r);
+        let model = IkModel::new(r);
+        let p = model.general_solver();
         for t in ts {
             if stage > 0 {
                 count += run(&p, black_box(t), stage);

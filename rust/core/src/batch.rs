@@ -7,8 +7,9 @@
 
 use crate::error::{Error, Result};
 use crate::fk;
-use crate::ik::x4::{Kernel, Refs, RowsOut};
-use crate::ik::{IkOptions, SlotsMut, Solver, SolverKind};
+use crate::ik::closed::rows::Refs;
+pub use crate::ik::solutions::IkBuffers;
+use crate::ik::{IkModel, IkOptions, SlotsMut, Solutions, Solver, SolverKind};
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
 
@@ -106,28 +107,16 @@ pub fn jacobian_batch(robot: &Robot, q: &[f64], out: &mut [f64]) -> Result<()> {
     })
 }
 
-/// Output buffers of [`ik_batch`] for N poses and a solver with K slots.
-#[derive(Debug)]
-pub struct IkBuffers<'a> {
-    /// N·K·6 joint values (NaN in empty slots).
-    pub q: &'a mut [f64],
-    /// N·K residuals (length unit; NaN in empty slots).
-    pub residual: &'a mut [f64],
-    /// N·K flag bytes (`ik::flags`).
-    pub flags: &'a mut [u8],
-    /// N status bytes (`ik::Status as u8`).
-    pub status: &'a mut [u8],
-}
-
 /// Poses per parallel IK task.
 const IK_CHUNK: usize = 64;
 
-/// Batch IK: `poses` holds N row-major 4×4 world poses of the tool; `q_ref` is
+/// Batch IK with the solver `kind` of `model`: `poses` holds N row-major 4×4 world
+/// poses of the tool; `q_ref` is
 /// `None`, one joint vector (6 values, for every pose) or N·6 values: references for
 /// representatives at singular poses. Every row gets a status; only shape errors fail
 /// the call.
 pub fn ik_batch(
-    robot: &Robot,
+    model: &IkModel,
     kind: SolverKind,
     poses: &[f64],
     q_ref: Option<&[f64]>,
@@ -163,9 +152,9 @@ pub fn ik_batch(
             index: i / 6,
         });
     }
-    let solver = Solver::new(robot, kind)?;
+    let solver = Solver::new(model, kind)?;
     // The closed forms' common cases solve four poses at a time (same results).
-    let kernel = Kernel::of(&solver, opts);
+    let kernel = solver.kernel(opts);
     let run =
         |first: usize, p: &[f64], q: &mut [f64], res: &mut [f64], fl: &mut [u8], st: &mut [u8]| {
             let refs = match (q_ref, per_row_ref) {
@@ -174,13 +163,13 @@ pub fn ik_batch(
                 _ => Refs::None,
             };
             if let Some(kernel) = kernel {
-                let out = RowsOut {
+                let out = IkBuffers {
                     q,
                     residual: res,
                     flags: fl,
                     status: st,
                 };
-                kernel.solve_rows(robot, p, refs, opts, out);
+                kernel.solve_rows(p, refs, opts, out);
                 return;
             }
             for (i, row) in p.chunks_exact(16).enumerate() {
@@ -192,7 +181,7 @@ pub fn ik_batch(
                     flags: &mut fl[i * k..(i + 1) * k],
                 };
                 let reference = refs.of(i);
-                st[i] = solver.solve_row_into(robot, &m, reference.as_ref(), opts, slots) as u8;
+                st[i] = solver.solve_row_into(&m, reference.as_ref(), opts, slots) as u8;
             }
         };
     if n < IK_CHUNK * 2 {
@@ -208,6 +197,26 @@ pub fn ik_batch(
             .for_each(|(c, ((((p, q), res), fl), st))| run(c * IK_CHUNK, p, q, res, fl, st));
     }
     Ok(())
+}
+
+/// IK of one pose: the row-major 4×4 world pose of the tool `row` by the solver
+/// `kind` of `model`, with an optional reference `q_ref` (as one row of
+/// [`ik_batch`], and with its checks: an error when `kind` does not apply or `q_ref`
+/// is not finite; an invalid row is a status, not an error).
+pub fn ik_one(
+    model: &IkModel,
+    kind: SolverKind,
+    row: &[f64; 16],
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+) -> Result<Solutions> {
+    if q_ref.is_some_and(|r| r.iter().any(|x| !x.is_finite())) {
+        return Err(Error::NonFinite {
+            what: "q_ref",
+            index: 0,
+        });
+    }
+    Ok(Solver::new(model, kind)?.solve_row(row, q_ref, opts))
 }
 
 /// Boolean views of batch IK flags (`ik::flags` bits), one per slot, and the number
@@ -243,7 +252,35 @@ pub fn flag_masks(flags: &[u8], k: usize, out: FlagMasks<'_>) -> Result<()> {
             found: format!("{} flags, masks {lens:?}", flags.len()),
         });
     }
+    let split = |fl: &[u8],
+                 va: &mut [bool],
+                 si: &mut [bool],
+                 li: &mut [bool],
+                 ap: &mut [bool],
+                 co: &mut [isize]| {
+        for (i, x) in fl.iter().enumerate() {
+            va[i] = x & f::VALID != 0;
+            si[i] = x & f::SINGULAR != 0;
+            li[i] = x & f::IN_LIMITS != 0;
+            ap[i] = x & f::APPROXIMATE != 0;
+        }
+        for (c, row) in co.iter_mut().zip(fl.chunks_exact(k)) {
+            *c = row.iter().map(|x| isize::from(x & f::VALID)).sum();
+        }
+    };
     let rows = IK_CHUNK * 16;
+    if n <= rows {
+        // One chunk: on the calling thread (no task for the pool).
+        split(
+            flags,
+            out.valid,
+            out.singular,
+            out.in_limits,
+            out.approximate,
+            out.count,
+        );
+        return Ok(());
+    }
     flags
         .par_chunks(k * rows)
         .zip(out.valid.par_chunks_mut(k * rows))
@@ -251,17 +288,7 @@ pub fn flag_masks(flags: &[u8], k: usize, out: FlagMasks<'_>) -> Result<()> {
         .zip(out.in_limits.par_chunks_mut(k * rows))
         .zip(out.approximate.par_chunks_mut(k * rows))
         .zip(out.count.par_chunks_mut(rows))
-        .for_each(|(((((fl, va), si), li), ap), co)| {
-            for (i, x) in fl.iter().enumerate() {
-                va[i] = x & f::VALID != 0;
-                si[i] = x & f::SINGULAR != 0;
-                li[i] = x & f::IN_LIMITS != 0;
-                ap[i] = x & f::APPROXIMATE != 0;
-            }
-            for (c, row) in co.iter_mut().zip(fl.chunks_exact(k)) {
-                *c = row.iter().map(|x| isize::from(x & f::VALID)).sum();
-            }
-        });
+        .for_each(|(((((fl, va), si), li), ap), co)| split(fl, va, si, li, ap, co));
     Ok(())
 }
 

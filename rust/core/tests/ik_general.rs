@@ -6,156 +6,19 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+use common::general::{
+    assert_same_set, builtin, builtin_spec, check_sound, contains, knob, multistart,
+    near_singular_configs, random_arm, same, valid_q,
+};
+use common::random_q;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sixr_core::ik::general::{joint_distance, sigma_ratio, Path, Prepared};
-use sixr_core::ik::polish::residual;
-use sixr_core::ik::Solutions;
-use sixr_core::nalgebra::Vector3;
-use sixr_core::{fk, Convention, Frame, Joints, Robot, RobotSpec};
+use sixr_core::ik::general::{joint_distance, sigma_ratio, Path};
+use sixr_core::ik::IkModel;
+use sixr_core::{fk, Convention, Joints, Robot, RobotSpec};
 use std::f64::consts::PI;
-
-fn knob(default: usize) -> usize {
-    std::env::var("SIXR_IK_GENERAL_N")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
-
-fn random_frame(rng: &mut ChaCha8Rng, len: f64) -> Frame {
-    let r = Frame::rot_z(rng.random_range(-PI..PI))
-        * Frame::rot_x(rng.random_range(-PI..PI))
-        * Frame::rot_z(rng.random_range(-PI..PI));
-    Frame::new(
-        r.rot,
-        Vector3::new(
-            rng.random_range(-len..len),
-            rng.random_range(-len..len),
-            rng.random_range(-len..len),
-        ),
-    )
-}
-
-/// A random arm with every a, α, d nonzero (|α| ≥ 0.2 rad from 0 and π).
-fn random_arm(rng: &mut ChaCha8Rng, unit: f64, conv: Convention) -> Robot {
-    let mut ang = || {
-        let x: f64 = rng.random_range(0.2..PI - 0.2);
-        if rng.random_bool(0.5) {
-            x
-        } else {
-            -x
-        }
-    };
-    let alpha: Joints = std::array::from_fn(|_| ang());
-    let mut len = |lo: f64, hi: f64| {
-        let x: f64 = rng.random_range(lo..hi) * unit;
-        if rng.random_bool(0.5) {
-            x
-        } else {
-            -x
-        }
-    };
-    let a: Joints = std::array::from_fn(|_| len(0.05, 1.0));
-    let d: Joints = std::array::from_fn(|_| len(0.05, 1.0));
-    let mut spec = RobotSpec::new(conv, alpha, a, d);
-    spec.offset = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-    spec.base = random_frame(rng, unit);
-    spec.tool = random_frame(rng, 0.3 * unit);
-    Robot::new(spec).unwrap()
-}
-
-fn random_q(rng: &mut ChaCha8Rng) -> Joints {
-    std::array::from_fn(|_| rng.random_range(-PI..PI))
-}
-
-fn contains(sol: &Solutions, q: &Joints, tol: f64) -> bool {
-    sol.valid().any(|(_, s)| joint_distance(s, q) < tol)
-}
-
-fn check_sound(robot: &Robot, t: &Frame, sol: &Solutions, what: &str) {
-    let l = robot.scale();
-    let n = sol.count();
-    for k in 0..n {
-        let r = residual(robot, t, &sol.q[k]);
-        assert!(r <= 1e-10 * l, "{what}: slot {k} FK residual {r} (L = {l})");
-        assert!(
-            sol.residual[k] <= 1e-10 * l,
-            "{what}: slot {k} residual {}",
-            sol.residual[k]
-        );
-    }
-    for k in n..16 {
-        assert!(
-            sol.q[k].iter().all(|v| v.is_nan()),
-            "{what}: slot {k} not NaN"
-        );
-    }
-    for i in 0..sol.count() {
-        for j in 0..i {
-            assert!(
-                joint_distance(&sol.q[i], &sol.q[j]) > 1e-6,
-                "{what}: duplicate"
-            );
-        }
-    }
-}
-
-/// An independent solver: Newton (damped least squares) from many random starts.
-fn multistart(robot: &Robot, t: &Frame, starts: usize, seed: u64) -> Vec<Joints> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let l = robot.scale();
-    let mut found: Vec<Joints> = Vec::new();
-    for _ in 0..starts {
-        let mut q = random_q(&mut rng);
-        for it in 0..80 {
-            let (f, j) = fk::forward_with_jacobian(robot, &q);
-            let dp = (t.pos - f.pos) / l;
-            let re = t.rot * f.rot.transpose();
-            // Small-angle-safe rotation error: vee of the skew part, scaled by θ/sin θ.
-            let w = Vector3::new(
-                re[(2, 1)] - re[(1, 2)],
-                re[(0, 2)] - re[(2, 0)],
-                re[(1, 0)] - re[(0, 1)],
-            ) * 0.5;
-            let c = ((re.trace() - 1.0) / 2.0).clamp(-1.0, 1.0);
-            let s = w.norm();
-            let th = s.atan2(c);
-            let dr = if s > 1e-12 { w * (th / s) } else { w };
-            if dp.norm().max(dr.norm()) < 1e-14 {
-                break;
-            }
-            let mut jn = j;
-            for r in 0..3 {
-                for k in 0..6 {
-                    jn[(r, k)] /= l;
-                }
-            }
-            let e = sixr_core::nalgebra::Vector6::new(dp[0], dp[1], dp[2], dr[0], dr[1], dr[2]);
-            // Damped least squares far away, plain Newton near a root (damping would
-            // slow convergence to a crawl at near-singular roots).
-            let dq = if it >= 30 || dp.norm().max(dr.norm()) < 1e-6 {
-                jn.lu().solve(&e)
-            } else {
-                let jt = jn.transpose();
-                let h = jt * jn + sixr_core::nalgebra::Matrix6::identity() * 1e-6;
-                h.lu().solve(&(jt * e))
-            };
-            let Some(dq) = dq else { break };
-            let m = dq.amax();
-            let f = if m > 0.3 { 0.3 / m } else { 1.0 };
-            for k in 0..6 {
-                q[k] += f * dq[k];
-            }
-        }
-        if residual(robot, t, &q) < 1e-11 * l {
-            let qw = q.map(|x| (x + PI).rem_euclid(2.0 * PI) - PI);
-            if !found.iter().any(|s| joint_distance(s, &qw) < 1e-5) {
-                found.push(qw);
-            }
-        }
-    }
-    found
-}
 
 #[test]
 fn random_general_arms_round_trip_and_completeness() {
@@ -171,7 +34,8 @@ fn random_general_arms_round_trip_and_completeness() {
             Convention::Modified
         };
         let robot = random_arm(&mut rng, unit, conv);
-        let prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let prep = model.general_solver();
         for _ in 0..5 {
             let q = random_q(&mut rng);
             let t = fk::forward(&robot, &q);
@@ -207,7 +71,8 @@ fn random_arms_agree_with_independent_multistart_solver() {
     for k in 0..n {
         let unit = if k % 2 == 0 { 1.0 } else { 500.0 };
         let robot = random_arm(&mut rng, unit, Convention::Modified);
-        let prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let prep = model.general_solver();
         let q = random_q(&mut rng);
         let t = fk::forward(&robot, &q);
         let sol = prep.solve(&t);
@@ -227,110 +92,6 @@ fn random_arms_agree_with_independent_multistart_solver() {
             ms.len()
         );
     }
-}
-
-fn builtin_spec(name: &str) -> RobotSpec {
-    match name {
-        "seed" => sixr_core::models::seed(),
-        "puma560" => sixr_core::models::puma560(),
-        "ur5" => sixr_core::models::ur5(),
-        _ => sixr_core::models::irb2400(),
-    }
-}
-
-fn builtin(name: &str) -> Robot {
-    Robot::new(builtin_spec(name)).unwrap()
-}
-
-/// The same solution: within 1e-6 rad, or (near a singular pose, where the solution
-/// set is a small blob) within 1e-3 rad with the residual below 1e-10·L along the
-/// segment (GENERAL6R.md §7).
-fn same(robot: &Robot, t: &Frame, x: &Joints, y: &Joints) -> bool {
-    let d = joint_distance(x, y);
-    d < 1e-6
-        || (d < 1e-3
-            && sixr_core::ik::general::same_solution(robot, t, x, y, 1e-10 * robot.scale()))
-}
-
-/// Every element of `want` is in `got` and (when `both`) every element of `got` in
-/// `want`, with [`same`].
-fn assert_same_set(
-    robot: &Robot,
-    t: &Frame,
-    got: &[Joints],
-    want: &[Joints],
-    both: bool,
-    what: &str,
-) {
-    for w in want {
-        assert!(
-            got.iter().any(|g| same(robot, t, g, w)),
-            "{what}: reference solution {w:?} missing from {got:?}"
-        );
-    }
-    if both {
-        for g in got {
-            assert!(
-                want.iter().any(|w| same(robot, t, g, w)),
-                "{what}: solution {g:?} not in the reference set {want:?}"
-            );
-        }
-    }
-}
-
-fn valid_q(sol: &Solutions) -> Vec<Joints> {
-    sol.valid().map(|(_, q)| *q).collect()
-}
-
-/// Configurations 1e-3, 1e-5 and 1e-7 rad from a singular one (det J = 0): Newton
-/// on det J along a random direction from a random start finds a singular q_s, then
-/// q_s is moved along the gradient of det J (the normal of the singular set, so that
-/// σ_min grows linearly with the offset). Every third start instead puts the wrist
-/// (θ5) at the offset from 0.
-fn near_singular_configs(robot: &Robot, rng: &mut ChaCha8Rng, starts: usize) -> Vec<Joints> {
-    let mut out = Vec::new();
-    let det = |q: &Joints| fk::jacobian(robot, q).determinant() / robot.scale().powi(3);
-    for k in 0..starts {
-        let q0 = random_q(rng);
-        let dir: Joints = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        if k % 3 == 2 {
-            for off in [1e-3, 1e-5, 1e-7] {
-                let mut q = q0;
-                q[4] = -robot.links()[4].offset + off;
-                out.push(q);
-            }
-            continue;
-        }
-        let at = |s: f64| -> Joints { std::array::from_fn(|i| q0[i] + s * dir[i]) };
-        let mut s = 0.0;
-        for _ in 0..60 {
-            let h = 1e-6;
-            let d = (det(&at(s + h)) - det(&at(s - h))) / (2.0 * h);
-            if d == 0.0 || !d.is_finite() {
-                break;
-            }
-            s -= (det(&at(s)) / d).clamp(-0.3, 0.3);
-        }
-        let qs = at(s);
-        if det(&qs).abs() > 1e-13 {
-            continue;
-        }
-        let h = 1e-6;
-        let grad: Joints = std::array::from_fn(|i| {
-            let (mut a, mut b) = (qs, qs);
-            a[i] += h;
-            b[i] -= h;
-            (det(&a) - det(&b)) / (2.0 * h)
-        });
-        let gn = grad.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if gn < 1e-6 {
-            continue; // a degenerate (higher-order) singular point
-        }
-        for off in [1e-3, 1e-5, 1e-7] {
-            out.push(std::array::from_fn(|i| qs[i] + off * grad[i] / gn));
-        }
-    }
-    out
 }
 
 /// Special arms (singular pencil: spherical wrist, or three parallel axes for the
@@ -359,14 +120,15 @@ fn special_arms(seeds: bool, n: usize, seed: u64) {
     let (mut lost, mut total_sing, mut lost_rand, mut total_rand) = (0, 0, 0, 0);
     for name in ["seed", "puma560", "irb2400", "ur5"] {
         let robot = builtin(name);
-        let mut prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let mut prep = model.general_solver();
         if !seeds {
             prep = prep.without_closed_form_seeds();
         }
         assert!(prep.is_special(), "{name}: rho {:e}", prep.rho());
-        let kind = robot.solvers()[0];
+        let kind = model.solvers()[0];
         assert_ne!(kind, SolverKind::General, "{name}: no closed form");
-        let cf = Solver::new(&robot, kind).unwrap();
+        let cf = Solver::new(&model, kind).unwrap();
         let mut qs: Vec<(Joints, bool)> = (0..n).map(|_| (random_q(&mut rng), false)).collect();
         qs.extend(
             near_singular_configs(&robot, &mut rng, (n / 4).max(3))
@@ -381,7 +143,7 @@ fn special_arms(seeds: bool, n: usize, seed: u64) {
             let what = format!("{name} pose {i} (near-singular {near}, seeds {seeds}) q {q:?}");
             check_sound(&robot, &t, &sol, &what);
             let got = valid_q(&sol);
-            let reference = valid_q(&cf.solve(&robot, &t, None, &IkOptions::default()));
+            let reference = valid_q(&cf.solve(&t, None, &IkOptions::default()));
             if seeds {
                 assert!(
                     got.iter().any(|g| same(&robot, &t, g, q)),
@@ -424,7 +186,8 @@ fn special_arms(seeds: bool, n: usize, seed: u64) {
 fn special_arm_ur5_matches_multistart() {
     let mut rng = ChaCha8Rng::seed_from_u64(12);
     let robot = builtin("ur5");
-    let prep = Prepared::new(&robot);
+    let model = IkModel::new(&robot);
+    let prep = model.general_solver();
     assert!(prep.is_special(), "ur5: rho {:e}", prep.rho());
     let n = knob(8);
     let mut qs: Vec<Joints> = (0..n).map(|_| random_q(&mut rng)).collect();
@@ -476,8 +239,9 @@ fn calibrated_arms_keep_every_solution() {
                 spec.d[i] += rng.random_range(-eps..eps) * l;
             }
             let robot = Robot::new(spec).unwrap();
-            assert_eq!(robot.auto_solver(), SolverKind::General, "{name} {eps}");
-            let prep = Prepared::new(&robot);
+            let model = IkModel::new(&robot);
+            assert_eq!(model.auto_solver(), SolverKind::General, "{name} {eps}");
+            let prep = model.general_solver();
             let lr = robot.scale();
             for j in 0..n + 2 {
                 let mut q = random_q(&mut rng);
@@ -505,8 +269,9 @@ fn calibrated_arms_keep_every_solution() {
                 );
                 let mut reference: Vec<Joints> = Vec::new();
                 if name != "ur5" {
-                    let cf = Solver::new(&nominal, SolverKind::Spherical).unwrap();
-                    for (_, q0) in cf.solve(&nominal, &t, None, &IkOptions::default()).valid() {
+                    let nominal_model = IkModel::new(&nominal);
+                    let cf = Solver::new(&nominal_model, SolverKind::Spherical).unwrap();
+                    for (_, q0) in cf.solve(&t, None, &IkOptions::default()).valid() {
                         let mut x = *q0;
                         let r = sixr_core::ik::polish::newton(&robot, &t, &mut x, 30, 1e-15 * lr);
                         if r < 1e-12 * lr {
@@ -531,7 +296,8 @@ fn theta3_near_pi() {
             if k % 2 == 0 { 1.0 } else { 1000.0 },
             Convention::Modified,
         );
-        let prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let prep = model.general_solver();
         for dev in [0.0, 1e-9, 1e-5, 1e-2] {
             let mut q = random_q(&mut rng);
             q[2] = PI - robot.links()[2].offset + dev;
@@ -553,7 +319,8 @@ fn near_singular_poses() {
     let mut checked = 0;
     for k in 0..knob(6) {
         let robot = random_arm(&mut rng, 1.0, Convention::Modified);
-        let prep = Prepared::new(&robot);
+        let model = IkModel::new(&robot);
+        let prep = model.general_solver();
         let q0 = random_q(&mut rng);
         // Find a singular configuration: Newton on det J along a random direction.
         let dir: Joints = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
@@ -627,14 +394,15 @@ fn approximate_slots_are_stationary_points_of_the_pose_error() {
     };
     let (mut slots, mut worst) = (0usize, 0.0f64);
     for robot in &robots {
-        let solver = Solver::new(robot, robot.auto_solver()).unwrap();
+        let model = IkModel::new(robot);
+        let solver = Solver::new(&model, model.auto_solver()).unwrap();
         let l = robot.scale();
         for i in 0..40 {
             let x = f64::from(i) * 0.37;
             let q = [0.2 + x, 0.5 - x, -0.3 + 0.5 * x, 1.0, 0.4 + x, -0.8];
             let mut t = fk::forward(robot, &q);
             t.pos *= (1.3 + 0.05 * f64::from(i)) * l / t.pos.norm();
-            let sol = solver.solve(robot, &t, None, &opts);
+            let sol = solver.solve(&t, None, &opts);
             for k in 0..16 {
                 if sol.flags[k] & flags::APPROXIMATE == 0 {
                     continue;

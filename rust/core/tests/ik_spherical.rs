@@ -5,74 +5,33 @@
 //! here). Completeness: the generating q is among the valid slots (modulo 2π) for
 //! every pose away from singular sets. `SIXR_TEST_N` sets the poses per robot.
 
+mod common;
+use common::{angle_dist, assert_sound, conditioning, n_poses, sample};
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use sixr_core::fk::{forward, jacobian};
+use sixr_core::fk::forward;
+use sixr_core::ik::IkModel;
 use sixr_core::ik::{flags, polish, wrap, IkOptions, Solver, SolverKind, Status};
-use sixr_core::{models, Frame, Joints, Robot, RobotSpec};
+use sixr_core::{models, Frame, Robot, RobotSpec};
 use std::f64::consts::PI;
-
-fn n_poses(default: usize) -> usize {
-    std::env::var("SIXR_TEST_N")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(default)
-}
-
-fn angle_dist(a: &Joints, b: &Joints) -> f64 {
-    (0..6).map(|i| wrap(a[i] - b[i]).abs()).fold(0.0, f64::max)
-}
-
-/// σ_min / σ_max of the Jacobian with position rows divided by L.
-fn conditioning(robot: &Robot, q: &Joints) -> f64 {
-    let mut j = jacobian(robot, q);
-    for r in 0..3 {
-        for c in 0..6 {
-            j[(r, c)] /= robot.scale();
-        }
-    }
-    let sv = j.singular_values();
-    sv.min() / sv.max()
-}
-
-/// Special angles (0, ±π/2, π) mixed into random samples, to hit the divide-by-zero
-/// paths of the closed form.
-fn sample(rng: &mut ChaCha8Rng, robot: &Robot) -> Joints {
-    let mut q = [0.0; 6];
-    for i in 0..6 {
-        let lo = robot.lower()[i].max(-PI);
-        let hi = robot.upper()[i].min(PI);
-        q[i] = if rng.random_bool(0.1) {
-            [0.0, PI / 2.0, -PI / 2.0, PI][rng.random_range(0..4)]
-        } else {
-            rng.random_range(lo..hi)
-        };
-    }
-    q
-}
 
 fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
     let robot = Robot::new(spec).unwrap();
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
     let opts = IkOptions::default();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let l = robot.scale();
     let (mut checked, mut skipped_singular, mut worst) = (0usize, 0usize, 0.0f64);
     for _ in 0..n {
         let q = sample(&mut rng, &robot);
         let target = forward(&robot, &q);
-        let sol = solver.solve(&robot, &target, None, &opts);
+        let sol = solver.solve(&target, None, &opts);
         assert_ne!(sol.status, Status::Invalid);
         // Soundness: every valid slot reproduces the pose.
+        let what = format!("{} q {q:?}", robot.name());
+        worst = worst.max(assert_sound(&robot, &target, &sol, 8, &what));
         for (k, qs) in sol.valid() {
-            let r = polish::residual(&robot, &target, qs);
-            assert!(
-                r <= 1e-10 * l,
-                "{}: slot {k} residual {r:e} for q {q:?}",
-                robot.name()
-            );
-            assert!((r - sol.residual[k]).abs() <= 1e-12 * l);
-            assert!(qs.iter().all(|x| *x > -PI && *x <= PI));
             // The singular flag agrees with the full Jacobian determinant (away from
             // the threshold SINGULAR_DET = 1e-7).
             let (_, det) = polish::residual_and_det(&robot, &target, qs);
@@ -87,7 +46,6 @@ fn round_trip(spec: RobotSpec, n: usize, seed: u64) {
                 "{}: slot {k} det {det:e}, singular flag {singular}",
                 robot.name()
             );
-            worst = worst.max(r / l);
         }
         // Completeness away from singular sets.
         let cond = conditioning(&robot, &q);
@@ -171,7 +129,10 @@ fn random_spherical_arms() {
             spec.offset[i] = rng.random_range(-1.0..1.0);
         }
         let robot = Robot::new(spec.clone()).unwrap();
-        let case = robot.geometry().spherical.expect("spherical");
+        let case = IkModel::new(&robot)
+            .geometry()
+            .spherical
+            .expect("spherical");
         *cases.entry(case.name()).or_insert(0) += 1;
         round_trip(spec, n_poses(20_000) / 50, 100 + trial);
     }
@@ -184,8 +145,9 @@ fn paper_experiment_is_recovered_exactly() {
     let d = PI / 180.0;
     let q = [0.0, 0.0, 30.0 * d, 30.0 * d, 30.0 * d, 0.0];
     let target = forward(&robot, &q);
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
-    let sol = solver.solve(&robot, &target, None, &IkOptions::default());
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+    let sol = solver.solve(&target, None, &IkOptions::default());
     let (k, best) = sol
         .valid()
         .map(|(k, s)| (k, angle_dist(s, &q)))
@@ -211,8 +173,9 @@ fn wrist_singular_pose_gives_representatives_not_nan() {
     let robot = Robot::new(models::puma560()).unwrap();
     let q = [0.3, -0.5, 0.4, 0.7, 0.0, -0.2]; // θ5 = 0: only θ4 + θ6 is determined
     let target = forward(&robot, &q);
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
-    let sol = solver.solve(&robot, &target, None, &IkOptions::default());
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+    let sol = solver.solve(&target, None, &IkOptions::default());
     assert_eq!(sol.status, Status::Singular);
     assert!(sol.count() >= 2);
     for (k, qs) in sol.valid() {
@@ -232,10 +195,11 @@ fn wrist_singular_pose_gives_representatives_not_nan() {
 #[test]
 fn unreachable_and_approximate() {
     let robot = Robot::new(models::seed()).unwrap();
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
     let mut target = forward(&robot, &[0.2, 0.3, 0.1, 0.0, 0.5, 0.0]);
     target.pos *= 3.0; // far outside the reach
-    let sol = solver.solve(&robot, &target, None, &IkOptions::default());
+    let sol = solver.solve(&target, None, &IkOptions::default());
     assert_eq!(sol.status, Status::Unreachable);
     assert_eq!(sol.count(), 0);
     assert!(sol.q.iter().flatten().all(|x| x.is_nan()));
@@ -243,7 +207,7 @@ fn unreachable_and_approximate() {
         approximate: true,
         ..IkOptions::default()
     };
-    let sol = solver.solve(&robot, &target, None, &opts);
+    let sol = solver.solve(&target, None, &opts);
     assert_eq!(sol.status, Status::Approximate);
     assert!(sol.count() > 0);
     // The deviation is the distance beyond reach, not zero and not absurd.
@@ -264,15 +228,16 @@ fn unreachable_and_approximate() {
 #[test]
 fn reference_sets_only_the_free_joints() {
     let robot = Robot::new(models::puma560()).unwrap();
-    let solver = Solver::new(&robot, SolverKind::Spherical).unwrap();
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
     let opts = IkOptions::default();
     let r = [0.25, -0.35, 0.45, -0.55, 0.65, -0.75];
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..500 {
         let q = sample(&mut rng, &robot);
         let target = forward(&robot, &q);
-        let a = solver.solve(&robot, &target, None, &opts);
-        let b = solver.solve(&robot, &target, Some(&r), &opts);
+        let a = solver.solve(&target, None, &opts);
+        let b = solver.solve(&target, Some(&r), &opts);
         assert_eq!(a.flags, b.flags);
         for k in (0..8).filter(|&k| a.flags[k] & flags::SINGULAR == 0) {
             for j in 0..6 {
@@ -287,7 +252,7 @@ fn reference_sets_only_the_free_joints() {
     // θ5 = 0: θ4 from the reference in every singular slot, θ4 + θ6 as generated.
     let q = [0.3, -0.5, 0.4, 0.7, 0.0, -0.2];
     let target = forward(&robot, &q);
-    let sol = solver.solve(&robot, &target, Some(&r), &opts);
+    let sol = solver.solve(&target, Some(&r), &opts);
     let mut hits = 0;
     for (k, s) in sol.valid() {
         assert!(polish::residual(&robot, &target, s) <= 1e-10 * robot.scale());

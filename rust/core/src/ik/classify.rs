@@ -1,5 +1,6 @@
-//! Classification of an arm's geometry, done once when a [`Robot`](crate::Robot) is built: which
-//! exact solvers apply, and which one `solver="auto"` uses.
+//! Classification of an arm's geometry, done once when its
+//! [`IkModel`](super::IkModel) is built: which solver families apply, and which one
+//! `solver="auto"` uses.
 //!
 //! Tolerances are tight on purpose ([`LENGTH_TOL`]·L for lengths, [`ANGLE_TOL`] rad
 //! for twists): a calibrated arm whose axes are only nearly intersecting or nearly
@@ -18,7 +19,7 @@ pub const ANGLE_TOL: f64 = 1e-10;
 const MIN_TWIST: f64 = 1e-6;
 
 /// How the position part (θ1, θ2, θ3) of a spherical-wrist arm is solved; also fixes
-/// the meaning of the two arm branch bits of a slot (see [`super::spherical`]).
+/// the meaning of the two arm branch bits of a slot (see [`super::closed::spherical`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ArmCase {
     /// Axes 2 and 3 parallel: θ1 from the lateral offset (2 roots), then a planar
@@ -53,9 +54,111 @@ pub struct Geometry {
     /// Axes 4, 5, 6 meet in one point; how the arm part is solved.
     pub spherical: Option<ArmCase>,
     /// Axes 2, 3, 4 are parallel (UR type) and the closed form of
-    /// [`super::parallel`] applies: a2, a3 ≠ 0 and axes 1, 5, 6 not parallel to their
+    /// [`super::closed::parallel`] applies: a2, a3 ≠ 0 and axes 1, 5, 6 not parallel to their
     /// neighbours.
     pub parallel: bool,
+}
+
+impl Geometry {
+    /// The exact solver families that apply, fastest first (the general solver
+    /// always applies).
+    pub fn solvers(&self) -> Vec<SolverKind> {
+        let mut v = Vec::with_capacity(3);
+        if self.spherical.is_some() {
+            v.push(SolverKind::Spherical);
+        }
+        if self.parallel {
+            v.push(SolverKind::Parallel);
+        }
+        v.push(SolverKind::General);
+        v
+    }
+
+    /// The solver `solver="auto"` uses: the fastest exact one that applies.
+    pub fn auto_solver(&self) -> SolverKind {
+        if self.spherical.is_some() {
+            SolverKind::Spherical
+        } else if self.parallel {
+            SolverKind::Parallel
+        } else {
+            SolverKind::General
+        }
+    }
+}
+
+/// Solver families.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SolverKind {
+    /// Closed form for arms whose last three axes meet in a point (Pieper).
+    Spherical,
+    /// Closed form for arms with three consecutive parallel axes (UR type).
+    Parallel,
+    /// Eigenvalue solver for any 6R arm.
+    General,
+}
+
+impl SolverKind {
+    /// Slots this family fills.
+    pub fn max_solutions(self) -> usize {
+        match self {
+            SolverKind::Spherical | SolverKind::Parallel => 8,
+            SolverKind::General => 16,
+        }
+    }
+    /// Lower-case name used in the Python API.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Spherical => "spherical",
+            SolverKind::Parallel => "parallel",
+            SolverKind::General => "general",
+        }
+    }
+    /// Parses a name of [`SolverKind::name`].
+    pub fn from_name(s: &str) -> Option<Self> {
+        match s {
+            "spherical" => Some(SolverKind::Spherical),
+            "parallel" => Some(SolverKind::Parallel),
+            "general" => Some(SolverKind::General),
+            _ => None,
+        }
+    }
+}
+
+/// The solver a call asks for: `"auto"` (the fastest exact one that applies, see
+/// [`Geometry::auto_solver`]) or one family.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SolverChoice {
+    /// The fastest exact family that applies to the arm.
+    Auto,
+    /// This family (an error later if it does not apply).
+    Family(SolverKind),
+}
+
+impl SolverChoice {
+    /// The family this choice means for an arm of `geometry`.
+    pub fn resolve(self, geometry: &Geometry) -> SolverKind {
+        match self {
+            SolverChoice::Auto => geometry.auto_solver(),
+            SolverChoice::Family(kind) => kind,
+        }
+    }
+}
+
+impl std::str::FromStr for SolverChoice {
+    type Err = crate::error::Error;
+    /// Parses `"auto"` or a [`SolverKind::name`]; the error names the argument
+    /// `solver` and the names allowed.
+    fn from_str(s: &str) -> crate::error::Result<Self> {
+        if s == "auto" {
+            return Ok(SolverChoice::Auto);
+        }
+        SolverKind::from_name(s)
+            .map(SolverChoice::Family)
+            .ok_or_else(|| crate::error::Error::InvalidArgument {
+                param: "solver",
+                reason: format!("expected 'auto', 'spherical', 'parallel' or 'general', got {s:?}"),
+            })
+    }
 }
 
 fn zero_len(x: f64, scale: f64) -> bool {
@@ -105,6 +208,37 @@ pub fn classify(links: &[Link; 6], scale: f64) -> Geometry {
 mod tests {
     use super::*;
     use crate::{models, Robot};
+
+    #[test]
+    fn solver_names_parse_back() {
+        for kind in [
+            SolverKind::Spherical,
+            SolverKind::Parallel,
+            SolverKind::General,
+        ] {
+            let choice: SolverChoice = kind.name().parse().unwrap();
+            assert_eq!(choice, SolverChoice::Family(kind));
+        }
+        assert_eq!("auto".parse::<SolverChoice>(), Ok(SolverChoice::Auto));
+        let e = "fast".parse::<SolverChoice>().unwrap_err();
+        assert!(e.to_string().contains("solver") && e.to_string().contains("\"fast\""));
+        let ur5 = geometry(models::ur5());
+        assert_eq!(SolverChoice::Auto.resolve(&ur5), SolverKind::Parallel);
+    }
+
+    #[test]
+    fn auto_solver_is_the_first_that_applies() {
+        for spec in [
+            models::seed(),
+            models::puma560(),
+            models::ur5(),
+            models::irb2400(),
+        ] {
+            let g = geometry(spec);
+            assert_eq!(g.solvers()[0], g.auto_solver());
+            assert_eq!(g.solvers().last(), Some(&SolverKind::General));
+        }
+    }
 
     fn geometry(spec: crate::RobotSpec) -> Geometry {
         let r = Robot::new(spec).unwrap();

@@ -10,7 +10,7 @@
 
 use crate::fk::forward_with_jacobian;
 use crate::frame::Frame;
-use crate::ik::polish::{error_residual, pose_error};
+use crate::ik::polish::{error_residual, normalised_jacobian, pose_error, PerLength};
 use crate::robot::{Joints, Robot};
 use nalgebra::{Matrix6, Vector6};
 
@@ -33,12 +33,7 @@ fn scaled(e: &Vector6<f64>, inv_l: f64) -> (Vector6<f64>, f64) {
 /// singular, capped at [`MAX_STEP`].
 #[inline]
 fn step(jac: &Matrix6<f64>, e: &Vector6<f64>, inv_l: f64) -> Option<Vector6<f64>> {
-    let mut j = *jac;
-    for r in 0..3 {
-        for c in 0..6 {
-            j[(r, c)] *= inv_l;
-        }
-    }
+    let j = normalised_jacobian(jac, PerLength::MultiplyBy(inv_l));
     let mut s = match j.lu().solve(e) {
         Some(s) if s.iter().all(|x| x.is_finite()) && s.amax() < 1e6 => s,
         _ => {
@@ -60,14 +55,20 @@ fn step(jac: &Matrix6<f64>, e: &Vector6<f64>, inv_l: f64) -> Option<Vector6<f64>
 /// Stops after `max_iter` Jacobian evaluations, below `tol` (residual in length
 /// units, see [`crate::ik::polish::residual`]), or when no step length lowers the
 /// error. Returns the residual at `q`.
-pub fn newton_ls(robot: &Robot, target: &Frame, q: &mut Joints, max_iter: usize, tol: f64) -> f64 {
+pub(crate) fn newton_ls(
+    robot: &Robot,
+    target: &Frame,
+    q: &mut Joints,
+    max_iter: usize,
+    tol: f64,
+) -> f64 {
     let start = forward_with_jacobian(robot, q);
     newton_ls_from(robot, target, q, start, max_iter, tol).0
 }
 
 /// [`newton_ls`] from a known `(pose, Jacobian)` at `q`; also returns the Jacobian at
 /// the returned `q` (so a caller needs no further FK pass).
-pub fn newton_ls_from(
+pub(crate) fn newton_ls_from(
     robot: &Robot,
     target: &Frame,
     q: &mut Joints,

@@ -24,17 +24,6 @@ fn half_angle_of_powers(u: &[f64]) -> (f64, Cs) {
     Cs::polar(n22 - n11, -2.0 * n12)
 }
 
-/// `M(x) = A x² + B x + C` as a 12×12 matrix.
-pub fn eval_pencil(pen: &[Square<12>; 3], x: f64) -> Square<12> {
-    let mut m = [[0.0; 12]; 12];
-    for i in 0..12 {
-        for j in 0..12 {
-            m[i][j] = (pen[0][i][j] * x + pen[1][i][j]) * x + pen[2][i][j];
-        }
-    }
-    m
-}
-
 /// θ4, θ5 and their (cos, sin) pairs from the null vector `y[3p+q] ∝ x4^p x5^q` (a
 /// rank-one 4×3 array).
 pub(crate) fn theta45(y: &[f64; 12]) -> [(f64, Cs); 2] {
@@ -51,7 +40,7 @@ pub(crate) fn theta45(y: &[f64; 12]) -> [(f64, Cs); 2] {
 }
 
 /// Link transform `RotX(α) TransX(a) RotZ(θ) TransZ(d)` of the normalised arm.
-pub fn link(arm: &Arm, i: usize, theta: f64) -> Frame {
+pub(crate) fn link(arm: &Arm, i: usize, theta: f64) -> Frame {
     Frame::rot_x(arm.alpha[i])
         * Frame::translation(arm.a[i], 0.0, 0.0)
         * Frame::rot_z(theta)
@@ -184,12 +173,6 @@ fn sigma_stack(red: &Reduced, cs3: Cs) -> Square<12> {
     m
 }
 
-/// `‖S‖₁ ‖U⁻¹‖₁` above which the structured null vector (`null_vectors4`)
-/// declines: solving for the eliminated block amplifies the rounding error of the
-/// reduced null vector by about this. Measured over 11,549 roots of 60 random arms:
-/// 99.6% below 1e3, 0.03% above 1e4; Manocha–Canny ≤ 190.
-pub const BLOCK_COND_MAX: f64 = 1e4;
-
 /// The null vectors of the stacked `Σ(θ3)` of four roots θ3 (given by their (cos,
 /// sin) pairs; pad a short group by repeating a root), from its block structure, in
 /// AVX2 lanes ([`lanes4`]). With `S = [Sa Sb Sc]` (6×3 blocks) and `y = (Y0, Y1, Y2,
@@ -200,7 +183,7 @@ pub const BLOCK_COND_MAX: f64 = 1e4;
 /// `Y0 = −Ua⁻¹ Ca Z`, `Y3 = −Uc⁻¹ Cc Z` from the pivot rows — two 3-column
 /// eliminations and a 6×6 null vector in place of the 12×12 one. `None` (use the full
 /// null vector) when `Sa` or `Sc` is far from full rank (`‖S‖₁ ‖U⁻¹‖₁` above
-/// [`BLOCK_COND_MAX`]).
+/// [`BLOCK_COND_MAX`](crate::ik::general::BLOCK_COND_MAX)).
 pub(crate) fn null_vectors4(red: &Reduced, cs: &[Cs; 4]) -> [Option<[f64; 12]>; 4] {
     let (c3, s3): ([f64; 4], [f64; 4]) = (cs.map(|t| t.c), cs.map(|t| t.s));
     let [s0, sc, ss] = &red.sigma;

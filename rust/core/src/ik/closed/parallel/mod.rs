@@ -39,7 +39,7 @@
 //!   **elbow**, `θ3 = ±acos`), `θ2 = atan2(y, x) − atan2(a3 sin(c2 θ3), a2 + a3 cos θ3)`
 //!   and `θ4 = c23 (φ − θ2 − c2 θ3)`.
 //!
-//! Applies when (see [`super::classify`]) `|sin α2|, |sin α3| ≤ 1e-10`; axis 1 is not
+//! Applies when (see [`classify`](crate::ik::classify)) `|sin α2|, |sin α3| ≤ 1e-10`; axis 1 is not
 //! parallel to axis 2, nor axis 5 to axis 4, nor axis 6 to axis 5
 //! (`|sin α1|, |sin α4|, |sin α5| > 1e-6`: else θ1, θ5 or θ6 leaves the equations and
 //! the arm has a continuum at every pose); and `a2, a3 ≠ 0` (else two of the parallel
@@ -55,7 +55,7 @@
 //! Never NaN. A double root of an equation (shoulder: `|C/R| = 1`, the wrist point on
 //! the cylinder about axis 1 that `n·o = k0` allows; wrist: `sin θ5 = 0`; elbow
 //! stretched or folded: `θ3 = 0, π`) gives two slots with the same configuration;
-//! `finish_lanes` (in `ik`) flags those singular from the Jacobian determinant.
+//! `closed::finish::finish_lanes` flags those singular from the Jacobian determinant.
 //! Continua get representatives, flagged singular here: the wrist point `o` on axis 1
 //! with `C = 0` (θ1 free), `v_xy = 0` (axis 6 parallel to axis 2, θ5 = 0 or π on a UR:
 //! θ6 free), frame 4's origin on axis 2 (`|a2| = |a3|` folded: θ2 free). The free joint
@@ -67,26 +67,28 @@
 //! takes all 48 angles with one lane-wise atan2 at the end. All 8 candidates are
 //! verified at once by a lane-wise FK that also returns the scaled Jacobian
 //! determinant, which factorises for parallel axes (see `check_lanes`); the checks go
-//! to `finish_lanes` (in `ik`).
+//! to `closed::finish::finish_lanes`.
 //!
 //! # Unreachable poses
 //! With `approx`, an equation out of range (`|C/R| > 1`, `|cos θ5| > 1`,
 //! `|cos θ3| > 1`) is clamped and the candidate marked approximate; the caller
-//! (`finish_lanes` (in `ik`)) moves it to the nearest reachable configuration. For
+//! (`closed::finish::finish_lanes`) moves it to the nearest reachable configuration. For
 //! the `a5 ≠ 0` quartic without real roots, the θ1 where `|X² + Y² − 1|` is locally
 //! smallest stand in for the roots (θ5 from the direction of `(X, Y)`).
 
-use super::angles::{
-    representatives, trig_quadratic_roots, trig_solve, ClosedForm, Cs, FREE_TOL, REACH_TOL,
-};
-use super::lanes::{self, sub3, triple, L8};
-use super::LaneCandidates;
 use crate::frame::Frame;
+use crate::ik::angles::{
+    representatives, trig_quadratic_roots, trig_solve, Cs, FREE_TOL, REACH_TOL,
+};
+use crate::ik::closed::dispatch::ClosedForm;
+use crate::ik::closed::finish::LaneCandidates;
+use crate::ik::closed::lanes::{self, sub3, triple};
 use crate::robot::{Joints, Link, Robot};
+use crate::simd::L8;
 use crate::trig;
 use nalgebra::{Matrix3, Vector3};
 
-pub(crate) mod x4;
+pub(crate) mod four;
 
 /// a5 below this times L counts as zero (the UR case).
 const A5_ZERO: f64 = 1e-10;
@@ -306,7 +308,7 @@ impl ClosedForm for ParallelArm {
     /// All candidates for the world pose `target`, lane = slot, each with its FK
     /// residual and Jacobian determinant; `q_ref` supplies representatives on
     /// continua (else the joint zeros). Compiled for AVX2 where the CPU has it (see
-    /// `angles::solve_dispatch`).
+    /// `closed::dispatch::solve_dispatch`).
     #[inline(always)]
     fn solve_impl(
         &self,
@@ -516,7 +518,8 @@ mod tests {
         for spec in specs {
             let robot = Robot::new(spec).unwrap();
             let links = *robot.links();
-            let arm = robot.parallel_arm().unwrap();
+            let model = crate::ik::IkModel::new(&robot);
+            let arm = model.parallel_arm().unwrap();
             for _ in 0..50 {
                 let mut cth = [[0.0; 8]; 6];
                 let mut sth = [[0.0; 8]; 6];

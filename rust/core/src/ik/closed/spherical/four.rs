@@ -1,13 +1,15 @@
-//! The spherical-wrist closed form four poses at a time (see [`crate::ik::x4`]), for
+//! The spherical-wrist closed form four poses at a time (see `closed::four`), for
 //! the shoulder-intersecting and parallel-23 arm cases (the seed robot, Puma 560,
 //! IRB 2400 and most industrial arms); the other cases take the per-pose solver.
 
-use super::super::angles::REACH_TOL;
-use super::super::lanes::{self, cross3, sub3, triple, Frames};
-use super::super::x4::{between, finish4, trig_roots, Cs4, FourPoses, Group, Targets4, M, P};
-use super::{ArmCase, SphericalArm, FREE_TOL};
+use super::SphericalArm;
 use crate::frame::Frame;
+use crate::ik::angles::{FREE_TOL, REACH_TOL};
+use crate::ik::classify::ArmCase;
+use crate::ik::closed::four::{between, finish4, trig_roots, Cs4, FourPoses, Group, Targets4};
+use crate::ik::closed::lanes::{self, cross3, sub3, triple, Frames};
 use crate::robot::Robot;
+use crate::simd::{Mask, L4};
 use nalgebra::Matrix3;
 
 impl SphericalArm {
@@ -21,7 +23,7 @@ impl SphericalArm {
 
     /// f(θ3) per pose ([`SphericalArm::f_of`]).
     #[inline(always)]
-    fn f4(&self, t3: &Cs4) -> [P; 3] {
+    fn f4(&self, t3: &Cs4) -> [L4; 3] {
         let u = &self.up;
         let mut f = [[0.0; 4]; 3];
         for p in 0..4 {
@@ -38,7 +40,13 @@ impl SphericalArm {
     /// positions `r` (see `SphericalArm::arm`), for the two cases of
     /// [`SphericalArm::has_solve4`], and which poses have each.
     #[inline(always)]
-    fn arm4(&self, r: &[P; 3], th: &mut [[Cs4; 3]; 4], present: &mut [M; 4], irregular: &mut M) {
+    fn arm4(
+        &self,
+        r: &[L4; 3],
+        th: &mut [[Cs4; 3]; 4],
+        present: &mut [Mask<4>; 4],
+        irregular: &mut Mask<4>,
+    ) {
         let all = [true; 4];
         let l = self.scale;
         let (ca, sa, a, d, up) = (&self.ca, &self.sa, &self.a, &self.d, &self.up);
@@ -154,7 +162,7 @@ impl FourPoses for SphericalArm {
         // `solve_impl`'s 32-lane call).
         let mut ys = [0.0; 128];
         let mut xs = [1.0; 128];
-        let put = |v: &mut [f64; 128], i: usize, x: &P| v[4 * i..4 * i + 4].copy_from_slice(x);
+        let put = |v: &mut [f64; 128], i: usize, x: &L4| v[4 * i..4 * i + 4].copy_from_slice(x);
         let mut det = [[0.0; 4]; 8];
         let mut bads = [[false; 4]; 4];
         for (k, thk) in th.iter().enumerate() {
@@ -285,8 +293,8 @@ impl FourPoses for SphericalArm {
 
 #[cfg(test)]
 mod tests {
-    use super::super::super::x4::testing::{agrees_bit_for_bit, mounted};
-    use crate::ik::{Solver, SolverKind};
+    use crate::ik::closed::rows::testing::{agrees_bit_for_bit, mounted};
+    use crate::ik::{IkModel, Solver, SolverKind};
     use crate::{models, Convention, Frame, Robot, RobotSpec};
 
     /// Arms of both cases: the built-ins (with and without base/tool, and with joint
@@ -321,11 +329,15 @@ mod tests {
         let mut next = crate::ik::test_uniform(0xA076_1D64_78BD_642F);
         let mut total_regular = 0;
         for robot in arms() {
-            let Ok(Solver::Spherical(arm)) = Solver::new(&robot, SolverKind::Spherical) else {
+            let model = IkModel::new(&robot);
+            let Ok(solver) = Solver::new(&model, SolverKind::Spherical) else {
                 panic!("{}: not spherical", robot.name());
             };
+            let Some(arm) = model.spherical_arm() else {
+                panic!("{}: no spherical arm", robot.name());
+            };
             assert!(arm.has_solve4(), "{}: {:?}", robot.name(), arm.case());
-            let regular = agrees_bit_for_bit(&robot, arm, Solver::Spherical(arm), 403, &mut next);
+            let regular = agrees_bit_for_bit(&robot, arm, solver, 403, &mut next);
             // Random arms often have several solutions at a singular configuration or
             // an orientation their wrist reaches only approximately (irregular).
             let builtin = robot.name() != "custom";

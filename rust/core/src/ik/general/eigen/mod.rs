@@ -7,14 +7,14 @@
 //! has no QZ and its Schur decomposition always forms the orthogonal factor and
 //! unwraps on non-convergence.
 
-/// Square matrix stored row-major as an array of rows.
-pub type Square<const N: usize> = [[f64; N]; N];
+use crate::ik::general::linalg::Square;
+use crate::simd::avx2_dispatch;
 
 /// Balances `a` in place (Parlett–Reinsch, radix 2, so exact): row and column norms
 /// become comparable, which improves the accuracy of the computed eigenvalues of
 /// badly scaled matrices such as companion matrices.
 #[inline(always)]
-pub fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
+pub(crate) fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
     const RADIX: f64 = 2.0;
     let sqrdx = RADIX * RADIX;
     let mut done = false;
@@ -112,7 +112,7 @@ fn reflect_whole<const N: usize>(a: &mut Square<N>, v: &[f64; N], tau: f64, k: u
 /// Reduces the leading `n×n` block of `a` to upper Hessenberg form by Householder
 /// similarity transforms (entries below the subdiagonal are set to zero).
 #[inline(always)]
-pub fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
+pub(crate) fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
     let mut v = [0.0; N];
     for k in 0..n.saturating_sub(2) {
         // v is zero in 0..=k (the whole-row path relies on it): v[k] is left over
@@ -201,29 +201,30 @@ fn sign(a: f64, b: f64) -> f64 {
     }
 }
 
-/// Eigenvalues `(re, im)` of the upper Hessenberg leading `n×n` block of `a` by the
-/// Francis double-shift QR iteration with exceptional shifts (the EISPACK `hqr`
-/// scheme). Complex pairs come out as consecutive conjugates.
-/// Returns `false` if some eigenvalue did not converge within `30·n` sweeps in total,
-/// and for `n > 32`.
-///
-/// The iteration runs on a padded copy (`hqr_padded`), so that its row and column
-/// updates work in whole chunks of four; on x86-64 CPUs with AVX2 they run as AVX2
-/// kernels (`simd::reflect3`) with the portable code's operations in its order, so
-/// the results are bit-identical on every CPU.
-pub fn hqr<const N: usize>(a: &Square<N>, n: usize, wr: &mut [f64; N], wi: &mut [f64; N]) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
-        // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { hqr_avx2(a, n, wr, wi) };
-    }
-    hqr_with::<N, false>(a, n, wr, wi)
-}
+avx2_dispatch!(
+    /// Eigenvalues `(re, im)` of the upper Hessenberg leading `n×n` block of `a` by the
+    /// Francis double-shift QR iteration with exceptional shifts (the EISPACK `hqr`
+    /// scheme). Complex pairs come out as consecutive conjugates.
+    /// Returns `false` if some eigenvalue did not converge within `30·n` sweeps in total,
+    /// and for `n > 32`.
+    ///
+    /// The iteration runs on a padded copy (`hqr_padded`), so that its row and column
+    /// updates work in whole chunks of four; on x86-64 CPUs with AVX2 they run as AVX2
+    /// kernels (`simd::reflect3`) with the portable code's operations in its order, so
+    /// the results are bit-identical on every CPU.
+    // Tests call it; the solver calls the stages through `eigenvalues`.
+    #[cfg(test)]
+    pub(crate) fn hqr[const N: usize](
+        a: &Square<N>,
+        n: usize,
+        wr: &mut [f64; N],
+        wi: &mut [f64; N],
+    ) -> bool = hqr_with::<N, true>, else hqr_with::<N, false>
+);
 
 /// [`hqr`]; `AVX` selects the AVX2 kernels ([`simd`]) and may be true only in code
-/// that runs after a check that the CPU has AVX2 ([`hqr_avx2`]).
+/// that runs after a check that the CPU has AVX2 (the AVX2 builds of [`hqr`] and
+/// [`eigenvalues`]).
 #[inline(always)]
 fn hqr_with<const N: usize, const AVX: bool>(
     a: &Square<N>,
@@ -442,8 +443,9 @@ fn reflect3<const R: usize, const P: usize, const AVX: bool>(
     #[cfg(target_arch = "x86_64")]
     if AVX {
         #[allow(unsafe_code)]
-        // SAFETY: `AVX` is true only in the instantiation called by `hqr_avx2`
-        // (see `hqr_with`), which runs only after the CPU was found to have AVX2.
+        // SAFETY: `AVX` is true only in the instantiation of `hqr_with` that the
+        // AVX2 builds of `hqr` and `eigenvalues` call, after the dispatch found that
+        // the CPU has AVX2.
         unsafe {
             simd::reflect3(a, l, k, nu, u, v)
         };
@@ -498,25 +500,18 @@ fn reflect2<const R: usize, const P: usize>(
         }
     }
 }
-/// Eigenvalues of the leading `n×n` block of `a` (destroyed): balance, reduce, iterate.
-///
-/// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (4-wide vectors, no
-/// FMA contraction), so the results are bit-identical on every CPU.
-pub fn eigenvalues<const N: usize>(
-    a: &mut Square<N>,
-    n: usize,
-    wr: &mut [f64; N],
-    wi: &mut [f64; N],
-) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        #[allow(unsafe_code)]
-        // SAFETY: calling a `#[target_feature(enable = "avx2")]` function is sound
-        // exactly when the CPU supports AVX2, which the line above just checked.
-        return unsafe { eigenvalues_avx2(a, n, wr, wi) };
-    }
-    eigenvalues_portable(a, n, wr, wi)
-}
+avx2_dispatch!(
+    /// Eigenvalues of the leading `n×n` block of `a` (destroyed): balance, reduce, iterate.
+    ///
+    /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (4-wide vectors, no
+    /// FMA contraction), so the results are bit-identical on every CPU.
+    pub(crate) fn eigenvalues[const N: usize](
+        a: &mut Square<N>,
+        n: usize,
+        wr: &mut [f64; N],
+        wi: &mut [f64; N],
+    ) -> bool = eigenvalues_avx2, else eigenvalues_portable
+);
 
 #[inline(never)]
 fn eigenvalues_portable<const N: usize>(
@@ -530,6 +525,8 @@ fn eigenvalues_portable<const N: usize>(
     hqr_with::<N, false>(a, n, wr, wi)
 }
 
+/// The AVX2 build of [`eigenvalues`]: each stage its own AVX2 function, never
+/// inlined (so each compiles and profiles on its own, as measured).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn eigenvalues_avx2<const N: usize>(
@@ -566,273 +563,7 @@ fn hqr_avx2<const N: usize>(a: &Square<N>, n: usize, wr: &mut [f64; N], wi: &mut
 
 /// AVX2 kernels of [`hqr`].
 #[cfg(target_arch = "x86_64")]
-mod simd {
-    use crate::simd::transpose4;
-    use std::arch::x86_64::{
-        _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
-        _mm256_sub_pd,
-    };
-
-    /// The 3×3 reflector of [`super::reflect3`], with the scalar loops' operations in
-    /// their order (so bit-identical), four lanes at a time:
-    ///
-    /// * rows k..=k+2 in chunks of four columns from k: `pp = x0 + q x1 + r x2`,
-    ///   `x2 −= pp z`, `x1 −= pp y`, `x0 −= pp x`. Chunks run up to three columns past
-    ///   nu: entries right of the active block, which the eigenvalue iteration never
-    ///   reads again (or zero padding, which stays zero);
-    /// * columns k..=k+2 in blocks of four rows from l: each row's entries k..k+4
-    ///   are loaded, transposed into columns `c0..c3`, updated (`pp = (x c0 + y c1)
-    ///   + z c2`, `c2 −= pp r`, `c1 −= pp q`, `c0 −= pp`), transposed back (column
-    ///   k + 3 unchanged) and stored. Blocks run up to three rows past
-    ///   min(k + 3, nu): rows whose entries in columns k..=k+2 are exact zeros
-    ///   (Hessenberg, below the bulge; the subdiagonal entry below a deflated block
-    ///   is set to zero; zero padding), for which the update is `x − 0 = x`.
-    ///
-    /// Requires `k + 2 ≤ nu`, `nu + 3 < R` and `nu + 3 < P` (else it does nothing).
-    #[target_feature(enable = "avx2")]
-    #[inline]
-    pub(super) fn reflect3<const R: usize, const P: usize>(
-        a: &mut [[f64; P]; R],
-        l: usize,
-        k: usize,
-        nu: usize,
-        [x, y, z]: [f64; 3],
-        [q, r]: [f64; 2],
-    ) {
-        if !(l <= k && k + 2 <= nu && nu + 3 < R && nu + 3 < P) {
-            return;
-        }
-        // Columns k..k + 4 nc ⊆ k..=nu + 3; rows l..l + 4 nb ⊆ l..=nu + 3.
-        let nc = (nu - k) / 4 + 1;
-        let nb = (nu.min(k + 3) - l) / 4 + 1;
-        let base = a.as_mut_ptr().cast::<f64>();
-        let (vq, vr, vx, vy, vz) = (
-            _mm256_set1_pd(q),
-            _mm256_set1_pd(r),
-            _mm256_set1_pd(x),
-            _mm256_set1_pd(y),
-            _mm256_set1_pd(z),
-        );
-        #[allow(unsafe_code)]
-        // SAFETY: `a` is `R` rows of `P` f64 stored contiguously (arrays have no
-        // padding), so `base.add(i * P + j)` for `i < R`, `j < P` points into it, and
-        // a 4-lane unaligned load or store at (i, j) with `j + 4 ≤ P` stays inside
-        // row i. Row chunks: rows k..=k+2 ≤ nu < R, columns from k + 4c with
-        // `c < nc`, the last ending at `k + 4 nc ≤ nu + 4 ≤ P`. Column blocks: rows
-        // `l + 4b + t ≤ l + 4 nb − 1 ≤ min(k + 3, nu) + 3 ≤ nu + 3 < R`, columns
-        // k..k + 4 with `k + 4 ≤ nu + 2 < P`. The pointer comes from the `&mut` to
-        // the whole array, so no other reference aliases it.
-        unsafe {
-            let r0 = base.add(k * P + k);
-            let (r1, r2) = (r0.add(P), r0.add(2 * P));
-            for c in 0..nc {
-                let o = 4 * c;
-                let x0 = _mm256_loadu_pd(r0.add(o));
-                let x1 = _mm256_loadu_pd(r1.add(o));
-                let x2 = _mm256_loadu_pd(r2.add(o));
-                let pp = _mm256_add_pd(
-                    _mm256_add_pd(x0, _mm256_mul_pd(vq, x1)),
-                    _mm256_mul_pd(vr, x2),
-                );
-                _mm256_storeu_pd(r2.add(o), _mm256_sub_pd(x2, _mm256_mul_pd(pp, vz)));
-                _mm256_storeu_pd(r1.add(o), _mm256_sub_pd(x1, _mm256_mul_pd(pp, vy)));
-                _mm256_storeu_pd(r0.add(o), _mm256_sub_pd(x0, _mm256_mul_pd(pp, vx)));
-            }
-            for b in 0..nb {
-                let pa = base.add((l + 4 * b) * P + k);
-                let (pb, pc, pd) = (pa.add(P), pa.add(2 * P), pa.add(3 * P));
-                let [c0, c1, c2, c3] = transpose4([
-                    _mm256_loadu_pd(pa),
-                    _mm256_loadu_pd(pb),
-                    _mm256_loadu_pd(pc),
-                    _mm256_loadu_pd(pd),
-                ]);
-                let pp = _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(vx, c0), _mm256_mul_pd(vy, c1)),
-                    _mm256_mul_pd(vz, c2),
-                );
-                let c2 = _mm256_sub_pd(c2, _mm256_mul_pd(pp, vr));
-                let c1 = _mm256_sub_pd(c1, _mm256_mul_pd(pp, vq));
-                let c0 = _mm256_sub_pd(c0, pp);
-                let [ra, rb, rc, rd] = transpose4([c0, c1, c2, c3]);
-                _mm256_storeu_pd(pa, ra);
-                _mm256_storeu_pd(pb, rb);
-                _mm256_storeu_pd(pc, rc);
-                _mm256_storeu_pd(pd, rd);
-            }
-        }
-    }
-}
+mod simd;
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use rand::{Rng, SeedableRng};
-    use rand_chacha::ChaCha8Rng;
-
-    /// Matches computed eigenvalues to the expected ones (greedy nearest).
-    fn max_mismatch(wr: &[f64], wi: &[f64], want: &[(f64, f64)]) -> f64 {
-        let mut used = vec![false; want.len()];
-        let mut worst: f64 = 0.0;
-        for k in 0..want.len() {
-            let mut best = (f64::INFINITY, 0);
-            for (j, w) in want.iter().enumerate() {
-                if !used[j] {
-                    let d = (wr[k] - w.0).hypot(wi[k] - w.1);
-                    if d < best.0 {
-                        best = (d, j);
-                    }
-                }
-            }
-            used[best.1] = true;
-            worst = worst.max(best.0);
-        }
-        worst
-    }
-
-    /// `S D S⁻¹` with `D` block diagonal (real eigenvalues and 2×2 rotation-scaling
-    /// blocks for complex pairs): a matrix with a known spectrum.
-    #[test]
-    fn recovers_known_spectra_of_similar_matrices() {
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        const N: usize = 24;
-        for trial in 0..50 {
-            let mut want = Vec::new();
-            let mut d = nalgebra::SMatrix::<f64, N, N>::zeros();
-            let mut k = 0;
-            while k < N {
-                if k + 1 < N && rng.random_bool(0.5) {
-                    let (re, im) = (rng.random_range(-3.0..3.0), rng.random_range(0.01..2.0));
-                    d[(k, k)] = re;
-                    d[(k + 1, k + 1)] = re;
-                    d[(k, k + 1)] = im;
-                    d[(k + 1, k)] = -im;
-                    want.push((re, im));
-                    want.push((re, -im));
-                    k += 2;
-                } else {
-                    let re = rng.random_range(-5.0..5.0);
-                    d[(k, k)] = re;
-                    want.push((re, 0.0));
-                    k += 1;
-                }
-            }
-            let s = nalgebra::SMatrix::<f64, N, N>::from_fn(|_, _| rng.random_range(-1.0..1.0))
-                + nalgebra::SMatrix::<f64, N, N>::identity() * 3.0;
-            let m = s * d * s.try_inverse().unwrap();
-            let mut a: Square<N> = [[0.0; N]; N];
-            for i in 0..N {
-                for j in 0..N {
-                    a[i][j] = m[(i, j)];
-                }
-            }
-            let (mut wr, mut wi) = ([0.0; N], [0.0; N]);
-            assert!(eigenvalues(&mut a, N, &mut wr, &mut wi), "trial {trial}");
-            let err = max_mismatch(&wr, &wi, &want);
-            assert!(err < 1e-8, "trial {trial}: eigenvalue error {err}");
-        }
-    }
-
-    /// Companion matrix of a polynomial with known roots spanning eight decades.
-    #[test]
-    fn companion_matrix_roots_over_many_scales() {
-        const N: usize = 8;
-        let roots = [1e-3, -2e-2, 0.5, -1.0, 7.0, -40.0, 300.0, 3741.0];
-        // Coefficients of Π (x − r), monic, low to high.
-        let mut c = vec![1.0];
-        for r in roots {
-            let mut n = vec![0.0; c.len() + 1];
-            for (i, ci) in c.iter().enumerate() {
-                n[i + 1] += ci;
-                n[i] -= r * ci;
-            }
-            c = n;
-        }
-        let mut a: Square<N> = [[0.0; N]; N];
-        for i in 0..N - 1 {
-            a[i][i + 1] = 1.0;
-        }
-        for j in 0..N {
-            a[N - 1][j] = -c[j];
-        }
-        let (mut wr, mut wi) = ([0.0; N], [0.0; N]);
-        assert!(eigenvalues(&mut a, N, &mut wr, &mut wi));
-        for r in roots {
-            let rel = wr
-                .iter()
-                .zip(&wi)
-                .map(|(x, y)| (x - r).hypot(*y) / r.abs())
-                .fold(f64::INFINITY, f64::min);
-            assert!(rel < 1e-9, "root {r}: relative error {rel}");
-        }
-    }
-
-    /// The leading-block path (`n < N`, variable-length loops) against the
-    /// fixed-size path (`n = N`) on the same matrix; entries outside the block are
-    /// junk that must not leak in.
-    #[test]
-    fn leading_block_matches_whole_matrix() {
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        const N: usize = 9;
-        let mut full: Square<N> = [[0.0; N]; N];
-        for row in full.iter_mut() {
-            for x in row.iter_mut() {
-                *x = rng.random_range(-1.0..1.0);
-            }
-        }
-        let mut big: Square<12> = [[7.0; 12]; 12];
-        for i in 0..N {
-            big[i][..N].copy_from_slice(&full[i]);
-        }
-        let (mut wr, mut wi) = ([0.0; N], [0.0; N]);
-        assert!(eigenvalues(&mut full, N, &mut wr, &mut wi));
-        let (mut br, mut bi) = ([0.0; 12], [0.0; 12]);
-        assert!(eigenvalues(&mut big, N, &mut br, &mut bi));
-        let want: Vec<(f64, f64)> = wr.iter().zip(&wi).map(|(r, i)| (*r, *i)).collect();
-        let err = max_mismatch(&br[..N], &bi[..N], &want);
-        assert!(err < 1e-12, "eigenvalue mismatch {err}");
-    }
-
-    /// The AVX2 kernels (where the CPU has them) against the portable loops, bit for
-    /// bit, on random Hessenberg matrices: whole (16, 24) and leading blocks (9 of 16).
-    #[test]
-    fn qr_kernels_match_portable_bit_for_bit() {
-        fn check<const N: usize>(rng: &mut ChaCha8Rng, n: usize) {
-            let mut a: Square<N> = [[0.0; N]; N];
-            for (i, row) in a.iter_mut().enumerate() {
-                for (j, x) in row.iter_mut().enumerate() {
-                    // Hessenberg inside the block, junk outside it.
-                    if j + 1 >= i || i >= n || j >= n {
-                        *x = rng.random_range(-1.0..1.0);
-                    }
-                }
-            }
-            let (mut wr, mut wi) = ([0.0; N], [0.0; N]);
-            let (mut pr, mut pi) = ([0.0; N], [0.0; N]);
-            assert!(hqr(&a, n, &mut wr, &mut wi));
-            assert!(hqr_with::<N, false>(&a, n, &mut pr, &mut pi));
-            for k in 0..n {
-                assert_eq!(wr[k].to_bits(), pr[k].to_bits(), "n = {n}, re {k}");
-                assert_eq!(wi[k].to_bits(), pi[k].to_bits(), "n = {n}, im {k}");
-            }
-        }
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
-        for _ in 0..50 {
-            check::<16>(&mut rng, 16);
-            check::<24>(&mut rng, 24);
-            check::<16>(&mut rng, 9);
-        }
-    }
-
-    #[test]
-    fn nan_input_is_reported_not_looped_on() {
-        let mut a: Square<4> = [
-            [1.0, 2.0, 0.0, 0.0],
-            [0.5, f64::NAN, 1.0, 0.0],
-            [0.0, 1.0, 2.0, 3.0],
-            [0.0, 0.0, 1.0, 1.0],
-        ];
-        let (mut wr, mut wi) = ([0.0; 4], [0.0; 4]);
-        assert!(!eigenvalues(&mut a, 4, &mut wr, &mut wi));
-    }
-}
+mod tests;

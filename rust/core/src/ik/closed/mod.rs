@@ -1,0 +1,89 @@
+//! The closed-form solvers: the spherical-wrist ([`spherical`]) and the
+//! three-parallel-axes ([`parallel`]) families, and [`ClosedForms`], the set of them
+//! prepared for one arm (part of an [`IkModel`](super::IkModel), and of the general
+//! solver's snapped arm, whose closed-form solutions seed a nearly special arm).
+//!
+//! One pose goes down this path: `dispatch` reads it and runs the family's
+//! `solve_impl` (eight candidates in lanes, checked by `lanes`), then `finish`
+//! turns the candidates into slots. Batches take `rows`, which runs the
+//! families' four-pose kernels (`four`) on regular groups of poses.
+
+pub(crate) mod dispatch;
+pub(crate) mod finish;
+pub(crate) mod four;
+pub(crate) mod lanes;
+pub mod parallel;
+pub(crate) mod rows;
+pub mod spherical;
+
+use crate::frame::Frame;
+use crate::ik::classify::Geometry;
+use crate::ik::solutions::{IkOptions, Solutions, Status};
+use crate::robot::{Joints, Robot};
+use dispatch::{solve_dispatch, PoseIn};
+use parallel::ParallelArm;
+use spherical::SphericalArm;
+
+/// The prepared closed-form solvers of one arm (none, one or both).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ClosedForms {
+    spherical: Option<SphericalArm>,
+    parallel: Option<ParallelArm>,
+}
+
+impl ClosedForms {
+    /// The closed forms of `robot` that its `geometry` (see
+    /// [`classify`](super::classify::classify)) admits.
+    pub fn new(robot: &Robot, geometry: &Geometry) -> Self {
+        let (links, scale) = (robot.links(), robot.scale());
+        Self {
+            spherical: geometry
+                .spherical
+                .map(|case| SphericalArm::new(links, scale, case)),
+            parallel: geometry.parallel.then(|| ParallelArm::new(links, scale)),
+        }
+    }
+
+    /// The spherical-wrist solver, when it applies.
+    pub fn spherical(&self) -> Option<&SphericalArm> {
+        self.spherical.as_ref()
+    }
+
+    /// The three-parallel-axes solver, when it applies.
+    pub fn parallel(&self) -> Option<&ParallelArm> {
+        self.parallel.as_ref()
+    }
+
+    /// True when some closed form applies.
+    pub fn any(&self) -> bool {
+        self.spherical.is_some() || self.parallel.is_some()
+    }
+
+    /// Calls `f` with every valid solution of the world pose `target` by each closed
+    /// form that applies (spherical first, then parallel; slot order; default
+    /// options, no reference).
+    pub(crate) fn for_each_solution(
+        &self,
+        robot: &Robot,
+        target: &Frame,
+        mut f: impl FnMut(&Joints),
+    ) {
+        let opts = IkOptions::default();
+        let mut each = |sol: &Solutions| {
+            for (_, q) in sol.valid() {
+                f(q);
+            }
+        };
+        let pose = PoseIn::Frame(target);
+        if let Some(arm) = &self.spherical {
+            let mut sol = Solutions::empty(Status::Unreachable);
+            sol.status = solve_dispatch(arm, robot, pose, None, &opts, sol.slots_mut());
+            each(&sol);
+        }
+        if let Some(arm) = &self.parallel {
+            let mut sol = Solutions::empty(Status::Unreachable);
+            sol.status = solve_dispatch(arm, robot, pose, None, &opts, sol.slots_mut());
+            each(&sol);
+        }
+    }
+}
