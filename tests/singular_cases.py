@@ -1,0 +1,814 @@
+"""Singular sets of 6R arms, and the checks of issue 16 on poses made at and near them.
+
+Shared by ``tests/test_singular_sets.py`` (which asserts that nothing fails) and
+``benches/singular_survey.py`` (which counts the failures per class of the issue).
+Expected values never come from the solver under test: poses are made by FK of a
+joint vector ``q`` whose value puts the arm on (or ``delta`` away from) a singular
+set, residuals and Jacobian determinants are recomputed with the pure-numpy
+reference (:mod:`sixr.reference`), and the singular sets themselves come from the
+derivations below, each confirmed by the reference Jacobian (``confirm``).
+
+Singular sets (internal modified-DH angles θ = q + offset; ``det J̃`` is the Jacobian
+determinant with position rows divided by L)
+------------------------------------------------------------------------------------
+* **Spherical wrist** (axes 4, 5, 6 meet at W): ``det J = det_arm · sin α4 sin α5
+  sin θ5``, so θ5 ∈ {0, π} is singular for every such arm. At θ5 = 0 axis 6 is
+  ``RotX(α4 + α5)·z4`` and at θ5 = π it is ``RotX(α4 − α5)·z4``: when that angle is
+  0 mod π, axes 4 and 6 are collinear and the pose fixes only θ4 ± θ6, a
+  **continuum** (determined joints θ1, θ2, θ3, θ5). Otherwise the two wrist flips
+  merge: a **fold** (a double root), every joint determined.
+* **Spherical arm part**, ``det_arm = det[z_i × (W − o_i)]_{i=1..3} = 0``:
+  - elbow: the θ3 equation has a double root. Axes 2, 3 parallel (Puma, ABB): the
+    planar 2R chain (a2, u'_xy) stretched or folded, ``θ3 = −atan2(u'_y, u'_x)`` and
+    that + π. Axes 1, 2 meeting (a1 = 0, the seed robot): the wrist centre's distance
+    from the shoulder point is extremal, ``θ3 = atan2(B, A)`` (+ π) with
+    ``A = a2 u'_x + d2 sin α2 u'_y``, ``B = d2 sin α2 u'_x − a2 u'_y``; on the seed
+    (a2 = a3 = d3 = 0, α2 = −α3 = 90°) that is θ3 ∈ {0, π}, where W lies on axis 2 and
+    axes 2 and 4 are collinear: a continuum (θ2 ∓ θ4 free; determined θ1, θ3, θ5,
+    θ6). Axes 1, 2 parallel: the height equation ``sin α2 (u'_y c3 + u'_x s3) = C``,
+    ``θ3 = atan2(u'_x, u'_y)`` (+ π). General Pieper arms: a root of the quartic's
+    discriminant, found by the scan below.
+  - shoulder: W on the cylinder (or line) where θ1's equation has a double root —
+    no closed value in one joint, found by scanning ``det J̃`` along θ2. With a1 = 0
+    the wrist centre can lie on axis 1 itself (θ1 free, a continuum; determined θ2,
+    θ3): found by solving ``W_x = W_y = 0`` (frame 1) for (θ2, θ3).
+* **Three parallel axes 2, 3, 4** (UR type): ``det J̃ = c23 · det_planar · (a0·[n z5 z6]
+  + a5·[n z1 z5])`` (``parallel.rs``):
+  - wrist ``[n z5 z6] = 0``: θ5 ∈ {0, π}. When axis 6 becomes parallel to axes 2–4
+    (sin(α4 ± α5) = 0, every UR) the four parallel axes leave a continuum
+    (determined θ1, θ5); otherwise a fold.
+  - elbow ``det_planar = 0``: θ3 ∈ {0, π} (links a2, a3 stretched or folded): a fold.
+  - shoulder ``a0 = 0`` (the wrist point in the plane of axis 1 and n): a fold, found
+    by scanning ``det J̃`` along θ2.
+* **General 6R**: ``det J̃`` does not depend on θ1 and θ6; its zero set is found by
+  scanning θ3 and θ5 (sign changes, then Brent's method on the reference
+  determinant). Generically folds.
+
+Every family is also tested at the values {0, ±π/2, π} (and 1e-12 … 1e-3 from them)
+of the joints that carry the wrist and elbow sets (θ3, θ5), whether or not those
+values are singular for the arm: where they are not, the checks still apply.
+
+What "q's branch is present" means (``match``)
+-----------------------------------------------
+A valid slot q' (residual ≤ 1e-10·L by the reference) matches the generating q when
+
+* it is ``q`` to the accuracy the pose's conditioning allows:
+  ``|wrap(q' − q)|∞ ≤ max(1e-9, 1e-13 / σ_min(J̃(q)))``, and the straight segment
+  from q to q' stays a solution (reference residual ≤ 1e-10·L at 1/4, 1/2, 3/4) when
+  q' is more than 1e-9 away — two roots of a near-double pair count as one there,
+  as the solvers' acceptance cannot separate them; or
+* it is a **representative** of q's continuum: the family is a continuum, q is
+  numerically on it (``π·σ_min(J̃(q)) ≤ 1e-10``: moving the free joints by any
+  amount changes the pose by at most the acceptance), and q' has q's values on the
+  joints the pose determines (the family's ``determined``; 1e-7 rad), the free
+  joints any value.
+
+With ``q_ref = q`` the free joints take the reference's value (documented), so there
+only the first kind counts; the same holds for ``ik_nearest(fk(q), q)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Iterable
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from scipy.optimize import brentq, least_squares
+
+import sixr
+from sixr import Status
+from sixr.reference.fk import fk as ref_fk
+from sixr.reference.fk import frames as ref_frames
+from sixr.reference.fk import jacobian as ref_jacobian
+from sixr.reference.ik import modified_chain, scaled_det
+from sixr.reference.ik import residual as ref_residual
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+ACCEPT = 1e-10
+SINGULAR_DET = 1e-7
+#: Distances from the singular value (radians; 0 = exactly on it).
+DELTAS = (0.0, 1e-12, 1e-10, 1e-8, 1e-6, 1e-3)
+#: The special joint values of the issue.
+SPECIAL = (0.0, np.pi / 2, -np.pi / 2, np.pi)
+ALL = (0, 1, 2, 3, 4, 5)
+
+
+def wrap(x: npt.ArrayLike) -> FloatArray:
+    """Angles wrapped to (−π, π]."""
+    return np.asarray(-(np.remainder(-np.asarray(x) + np.pi, 2 * np.pi) - np.pi), dtype=float)
+
+
+# ----------------------------------------------------------------------------- arms
+@dataclasses.dataclass(frozen=True)
+class Arm:
+    """A robot and its class: ``spherical:<case>``, ``parallel`` or ``general``."""
+
+    name: str
+    robot: sixr.Robot
+    klass: str
+
+
+def _rigid(rng: np.random.Generator, scale: float) -> FloatArray:
+    Q, R = np.linalg.qr(rng.normal(size=(3, 3)))
+    Q = Q * np.sign(np.diag(R))
+    if np.linalg.det(Q) < 0:
+        Q[:, 0] = -Q[:, 0]
+    T = np.eye(4)
+    T[:3, :3] = Q
+    T[:3, 3] = rng.uniform(-scale, scale, 3)
+    return T
+
+
+def _signed(rng: np.random.Generator, lo: float, hi: float, n: int = 6) -> FloatArray:
+    return rng.uniform(lo, hi, n) * rng.choice([-1.0, 1.0], n)
+
+
+def random_spherical(rng: np.random.Generator, case: str, continuum_wrist: bool) -> sixr.Robot:
+    """A random modified-DH arm with a spherical wrist whose arm part is ``case``
+    (``parallel23``, ``shoulder-intersecting``, ``shoulder-parallel``, ``quartic``).
+    ``continuum_wrist``: α5 = −α4, so θ5 = 0 is a continuum (θ5 = π a fold)."""
+    alpha = _signed(rng, 0.3, 2.8)
+    a = _signed(rng, 0.1, 1.0)
+    d = _signed(rng, 0.1, 1.0)
+    a[4] = a[5] = d[4] = 0.0
+    if continuum_wrist:
+        alpha[5] = -alpha[4]
+    if case == "parallel23":
+        alpha[2] = 0.0
+    elif case == "shoulder-intersecting":
+        a[1] = 0.0
+    elif case == "shoulder-parallel":
+        alpha[1] = 0.0
+    return sixr.Robot.from_dh(
+        alpha,
+        a,
+        d,
+        _signed(rng, 0.1, 1.0),
+        base=_rigid(rng, 1.0),
+        tool=_rigid(rng, 0.3),
+        name=f"random {case}",
+    )
+
+
+def random_parallel(rng: np.random.Generator, a5: bool, ur_wrist: bool) -> sixr.Robot:
+    """A random modified-DH arm with axes 2, 3, 4 parallel (α2, α3 ∈ {0, π}).
+    ``a5``: a link length between axes 5 and 6; ``ur_wrist``: α5 = −α4 (axis 6
+    parallel to axes 2–4 at θ5 = 0, as on every UR)."""
+    alpha = _signed(rng, 0.3, 2.8)
+    alpha[2] = rng.choice([0.0, np.pi])
+    alpha[3] = rng.choice([0.0, np.pi])
+    if ur_wrist:
+        alpha[5] = -alpha[4]
+    a = _signed(rng, 0.2, 1.0)
+    d = _signed(rng, 0.1, 1.0)
+    if not a5:
+        a[5] = 0.0
+    return sixr.Robot.from_dh(
+        alpha,
+        a,
+        d,
+        _signed(rng, 0.1, 1.0),
+        base=_rigid(rng, 1.0),
+        tool=_rigid(rng, 0.3),
+        name="random parallel",
+    )
+
+
+def random_general(rng: np.random.Generator) -> sixr.Robot:
+    """A random general 6R arm (every twist, length and offset generic)."""
+    return sixr.Robot.from_dh(
+        _signed(rng, 0.2, 2.9),
+        _signed(rng, 0.1, 1.0),
+        _signed(rng, 0.1, 1.0),
+        _signed(rng, 0.1, 1.0),
+        base=_rigid(rng, 1.0),
+        tool=_rigid(rng, 0.3),
+        name="random general",
+    )
+
+
+def arms(seed: int = 16) -> list[Arm]:
+    """The built-ins and random arms of every class (fixed seed)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for name in sixr.BUILTIN_MODELS:
+        r = sixr.Robot.builtin(name)
+        klass = "parallel" if r.solver == "parallel" else f"spherical:{r._core.spherical_case}"
+        out.append(Arm(name, r, klass))
+    for case, cont in [
+        ("parallel23", True),
+        ("parallel23", False),
+        ("shoulder-intersecting", True),
+        ("shoulder-parallel", True),
+        ("quartic", False),
+    ]:
+        r = random_spherical(rng, case, cont)
+        assert r._core.spherical_case == case, (case, r._core.spherical_case)
+        wrist = "continuum" if cont else "fold"
+        out.append(Arm(f"random {case} ({wrist} wrist)", r, f"spherical:{case}"))
+    for a5, ur in [(False, True), (False, False), (True, True)]:
+        r = random_parallel(rng, a5, ur)
+        assert r.solver == "parallel", r.solvers
+        label = f"random parallel (a5 {'≠' if a5 else '='} 0, {'UR' if ur else 'fold'} wrist)"
+        out.append(Arm(label, r, "parallel"))
+    for k in range(2):
+        r = random_general(rng)
+        assert r.solver == "general"
+        out.append(Arm(f"random general {k}", r, "general"))
+    return out
+
+
+#: Arms with a continuum of solutions at every pose (issue item 5 and relatives).
+DEGENERATE: dict[str, dict[str, Any]] = {
+    "concurrent shoulder axes + spherical wrist (issue)": dict(
+        alpha=[0, -np.pi / 2, np.pi / 2, -np.pi / 2, np.pi / 2, -np.pi / 2],
+        a=[0] * 6,
+        d=[0.3, 0, 0, 0.4, 0, 0.1],
+    ),
+    "planar, twists π (issue)": dict(alpha=[np.pi] * 6, a=[0, 1, 1, 1, 0.5, 0.2], d=[0] * 6),
+    "planar, twists 0": dict(alpha=[0] * 6, a=[0, 1, 1, 1, 0.5, 0.2], d=[0] * 6),
+    "UR5 with α1 = 0 (four parallel axes)": dict(
+        alpha=[0, 0, 0, np.pi / 2, -np.pi / 2, 0],
+        a=[0, -0.425, -0.39225, 0, 0, 0],
+        d=[0.089159, 0, 0, 0.10915, 0.09465, 0.0823],
+        convention="standard",
+    ),
+    "UR5 with a3 = 0 (axes 3, 4 coincide)": dict(
+        alpha=[np.pi / 2, 0, 0, np.pi / 2, -np.pi / 2, 0],
+        a=[0, -0.425, 0, 0, 0, 0],
+        d=[0.089159, 0, 0, 0.10915, 0.09465, 0.0823],
+        convention="standard",
+    ),
+    "UR5 with α5 = 0 (axes 5, 6 parallel)": dict(
+        alpha=[np.pi / 2, 0, 0, np.pi / 2, 0, 0],
+        a=[0, -0.425, -0.39225, 0, 0, 0],
+        d=[0.089159, 0, 0, 0.10915, 0.09465, 0.0823],
+        convention="standard",
+    ),
+    "axes 1 and 2 collinear": dict(
+        alpha=[0, 0, -np.pi / 2, np.pi / 2, -np.pi / 2, np.pi / 2],
+        a=[0, 0, 0.4, 0.1, 0, 0],
+        d=[0.2, 0, 0, 0.4, 0, 0.1],
+    ),
+}
+
+
+# ------------------------------------------------------------------------- families
+@dataclasses.dataclass(frozen=True)
+class Family:
+    """A singular set (or special value) of one joint.
+
+    ``values(q)`` gives the internal angles θ_joint that put ``q`` (its other joints
+    fixed) on the set — a constant, a closed form, or the roots of a scan — or an
+    empty list. ``kind``: ``continuum`` (the pose leaves the joints outside
+    ``determined`` free), ``fold`` (a double root) or ``regular``.
+    """
+
+    name: str
+    joint: int
+    kind: str
+    determined: tuple[int, ...]
+    values: Callable[[sixr.Robot, FloatArray], list[float]]
+    #: Other joints to set first (e.g. θ3 for the wrist-on-axis-1 continuum).
+    setup: Callable[[sixr.Robot, FloatArray, np.random.Generator], bool] | None = None
+
+
+def _const(v: float) -> Callable[[sixr.Robot, FloatArray], list[float]]:
+    return lambda robot, q: [v]
+
+
+def _chain(robot: sixr.Robot) -> dict[str, FloatArray]:
+    ch = modified_chain(robot)
+    return ch
+
+
+def _u_prime(ch: dict[str, FloatArray]) -> FloatArray:
+    """u' = (a3, −sin α3 d4, cos α3 d4 + d3): frame 3's view of the wrist centre."""
+    a, d, al = ch["a"], ch["d"], ch["alpha"]
+    return np.array([a[3], -np.sin(al[3]) * d[3], np.cos(al[3]) * d[3] + d[2]])
+
+
+def det_along(robot: sixr.Robot, q: FloatArray, joint: int, t: FloatArray) -> FloatArray:
+    """``det J̃`` of ``q`` with q[joint] replaced by each value of ``t``, by the core's
+    Jacobian (fast; it is tested against the reference elsewhere)."""
+    qs = np.repeat(q[None], t.shape[0], axis=0)
+    qs[:, joint] = t
+    J = robot.jacobian(qs)
+    J[:, :3] /= robot.scale
+    return np.asarray(np.linalg.det(J))
+
+
+def scan_roots(robot: sixr.Robot, q: FloatArray, joint: int, grid: int = 361) -> list[float]:
+    """Internal angles θ_joint in (−π, π] where ``det J̃`` changes sign along the joint
+    (the others fixed at ``q``), refined by Brent's method; each root is kept only
+    if the reference ``|det J̃|`` there is below 1e-13 (so the core's Jacobian only
+    locates, the reference confirms)."""
+    off = robot.offset[joint]
+    t = np.linspace(-np.pi, np.pi, grid) - off
+    f = det_along(robot, q, joint, t)
+    roots = []
+    for k in np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0):
+        g = lambda x: float(det_along(robot, q, joint, np.array([x]))[0])  # noqa: E731
+        x = brentq(g, t[k], t[k + 1], xtol=1e-16, rtol=1e-15, maxiter=200)
+        qq = q.copy()
+        qq[joint] = x
+        if abs(scaled_det(robot, qq[None])[0]) < 1e-13:
+            roots.append(float(wrap(x + off)))
+    return roots
+
+
+def _wrist_on_axis1(robot: sixr.Robot, q: FloatArray, rng: np.random.Generator) -> bool:
+    """Set (θ2, θ3) of ``q`` so that the wrist centre lies on axis 1 (a1 = 0 arms):
+    least squares on its (x, y) in frame 1 from random starts; False if none."""
+    L = robot.scale
+
+    def wxy(x: FloatArray) -> FloatArray:
+        qq = q.copy()
+        qq[1:3] = x
+        F = ref_frames(robot, qq[None])[0]
+        # Frame 1 (after joint 1) and frame 4's origin (W): W in frame 1 coordinates.
+        w = np.linalg.solve(F[1], F[4][:, 3])
+        return w[:2] / L
+
+    for _ in range(12):
+        x0 = rng.uniform(-np.pi, np.pi, 2)
+        sol = least_squares(wxy, x0, xtol=1e-15, ftol=1e-15, gtol=1e-15)
+        if np.abs(sol.fun).max() < 1e-14:
+            q[1:3] = sol.x
+            return True
+    return False
+
+
+def families(arm: Arm) -> list[Family]:
+    """The singular families of ``arm`` (see the module docs), then the special
+    values {0, ±π/2, π} of θ3 and θ5 not already covered."""
+    robot, klass = arm.robot, arm.klass
+    ch = _chain(robot)
+    al, a, d = ch["alpha"], ch["a"], ch["d"]
+    fams: list[Family] = []
+    derived: dict[int, list[float]] = {2: [], 4: []}
+
+    def scan(j: int) -> Callable[[sixr.Robot, FloatArray], list[float]]:
+        # Roots of det J̃ along joint j other than the derived constant sets of j.
+        def roots(r: sixr.Robot, q: FloatArray) -> list[float]:
+            known = derived.get(j, [])
+            return [x for x in scan_roots(r, q, j) if all(abs(wrap(x - v)) > 1e-9 for v in known)]
+
+        return roots
+
+    def add(f: Family, const: float | None = None) -> None:
+        fams.append(f)
+        if const is not None and f.joint in derived:
+            derived[f.joint].append(const)
+
+    a5_zero = abs(a[5]) <= 1e-10 * robot.scale
+    if klass.startswith("spherical") or klass == "parallel":
+        for t5, twist in [(0.0, al[4] + al[5]), (np.pi, al[4] - al[5])]:
+            cont = abs(np.sin(twist)) < 1e-9
+            det5 = (0, 1, 2, 4) if klass.startswith("spherical") else (0, 4)
+            if not cont and klass == "parallel" and not a5_zero:
+                continue  # the a5 term of det J̃ remains: not singular there (scan below)
+            kind = "continuum" if cont else "fold"
+            add(
+                Family(f"wrist θ5={t5:g}", 4, kind, det5 if cont else ALL, _const(t5)),
+                t5,
+            )
+    if klass.startswith("spherical"):
+        case = klass.split(":")[1]
+        up = _u_prime(ch)
+        elbow: list[float] = []
+        if case == "parallel23":
+            elbow = [-np.arctan2(up[1], up[0])]
+        elif case == "shoulder-intersecting":
+            A = a[2] * up[0] + d[1] * np.sin(al[2]) * up[1]
+            B = d[1] * np.sin(al[2]) * up[0] - a[2] * up[1]
+            elbow = [np.arctan2(B, A)]
+        elif case == "shoulder-parallel":
+            elbow = [np.arctan2(up[0], up[1])]
+        for t3 in elbow:
+            for v in (float(wrap(t3)), float(wrap(t3 + np.pi))):
+                # W on axis 2 at the extremum (f_xy = 0): axes 2 and 4 collinear when
+                # also u'_xy = 0 and α2 = −α3 (the seed): θ2 ∓ θ4 free.
+                cont = _elbow_is_continuum(ch, v)
+                kind = "continuum" if cont else "fold"
+                add(
+                    Family(f"elbow θ3={v:.6g}", 2, kind, (0, 2, 4, 5) if cont else ALL, _const(v)),
+                    v,
+                )
+        if case == "quartic":
+            add(Family("elbow (scan θ3)", 2, "fold", ALL, scan(2)))
+        # Axes 2, 3 parallel without a lateral offset (h = cos α2 u'_z + d2 = 0, the
+        # ABB): θ1's equation is A cos θ1 + B sin θ1 = 0, singular only where
+        # A = B = 0, i.e. W on axis 1 (θ1 free). Otherwise a double root (a fold).
+        h = np.cos(al[2]) * up[2] + d[1]
+        if case == "parallel23" and abs(h) <= 1e-10 * robot.scale:
+            add(Family("shoulder: W on axis 1 (scan θ2)", 1, "continuum", (1, 2), scan(1)))
+        else:
+            add(Family("shoulder (scan θ2)", 1, "fold", ALL, scan(1)))
+        if case == "shoulder-intersecting":
+            add(
+                Family(
+                    "wrist centre on axis 1",
+                    1,
+                    "continuum",
+                    (1, 2),
+                    lambda r, q: [float(q[1] + r.offset[1])],
+                    setup=_wrist_on_axis1,
+                )
+            )
+    elif klass == "parallel":
+        for t3 in (0.0, np.pi):
+            add(Family(f"elbow θ3={t3:g}", 2, "fold", ALL, _const(t3)), t3)
+        if not a5_zero:
+            add(Family("wrist (scan θ5)", 4, "fold", ALL, scan(4)))
+        add(Family("shoulder (scan θ2)", 1, "fold", ALL, scan(1)))
+    else:
+        add(Family("scan θ3", 2, "fold", ALL, scan(2)))
+        add(Family("scan θ5", 4, "fold", ALL, scan(4)))
+        add(Family("scan θ2", 1, "fold", ALL, scan(1)))
+    # The special values of θ3 and θ5 (as joint values q, offsets removed).
+    for j in (2, 4):
+        for v in SPECIAL:
+            th = float(wrap(v + robot.offset[j]))
+            if any(abs(wrap(th - s)) < 1e-12 for s in derived[j]):
+                continue
+            fams.append(Family(f"θ{j + 1}=q {v:+.4g}", j, "regular", ALL, _const(th)))
+    return fams
+
+
+def _elbow_is_continuum(ch: dict[str, FloatArray], t3: float) -> bool:
+    """At the elbow value θ3 of a spherical arm: W on axis 2 (f_xy = 0) and axis 4
+    collinear with axis 2, so that θ2 and θ4 turn about one line."""
+    al, a = ch["alpha"], ch["a"]
+    up = _u_prime(ch)
+    L = np.abs(ch["a"]).sum() + np.abs(ch["d"]).sum()
+    c3, s3 = np.cos(t3), np.sin(t3)
+    fx = a[2] + c3 * up[0] - s3 * up[1]
+    fy = np.cos(al[2]) * (s3 * up[0] + c3 * up[1]) - np.sin(al[2]) * up[2]
+    on_axis2 = np.hypot(fx, fy) < 1e-12 * L
+    # Axis 4 in frame 2: RotX(α2) RotZ(θ3) RotX(α3) e_z; collinear with e_z (and
+    # through W on it) when it is ±e_z.
+    z4 = (
+        np.array([[1, 0, 0], [0, np.cos(al[2]), -np.sin(al[2])], [0, np.sin(al[2]), np.cos(al[2])]])
+        @ np.array([[c3, -s3, 0], [s3, c3, 0], [0, 0, 1]])
+        @ np.array([0, -np.sin(al[3]), np.cos(al[3])])
+    )
+    return bool(on_axis2 and np.hypot(z4[0], z4[1]) < 1e-12)
+
+
+# ------------------------------------------------------------------------- sampling
+def inside(robot: sixr.Robot, q: FloatArray) -> BoolArray:
+    """Rows of q (N, 6) inside the joint limits as given (no 2π wrap: a reference
+    outside its range is measured from its own value, so ``ik_nearest`` may rightly
+    prefer another solution)."""
+    return np.asarray(((q >= robot.lower) & (q <= robot.upper)).all(-1))
+
+
+def sample(robot: sixr.Robot, fam: Family, n: int, rng: np.random.Generator) -> FloatArray:
+    """Up to ``n`` joint vectors exactly on the family's set (δ = 0); the other joints
+    uniform inside the limits (clipped to ±π). Fewer when the set is rarely met (a
+    scan with no root)."""
+    lo = np.maximum(robot.lower, -np.pi)
+    hi = np.minimum(robot.upper, np.pi)
+    out = []
+    for _ in range(6 * n):
+        if len(out) == n:
+            break
+        q = rng.uniform(lo, hi)
+        if fam.setup is not None and not fam.setup(robot, q, rng):
+            continue
+        vals = fam.values(robot, q)
+        if not vals:
+            continue
+        th = vals[int(rng.integers(len(vals)))]
+        q[fam.joint] = float(wrap(th - robot.offset[fam.joint]))
+        out.append(q)
+    return np.array(out).reshape(-1, 6)
+
+
+def displaced(
+    base: FloatArray, fam: Family, deltas: Iterable[float], rng: np.random.Generator
+) -> tuple[FloatArray, FloatArray]:
+    """Every point of ``base`` moved by each δ (random sign) along the family's
+    joint: the stacked joint vectors (M, 6) and the δ of each row (M,)."""
+    qs, ds = [], []
+    for d in deltas:
+        q = base.copy()
+        q[:, fam.joint] += d * rng.choice([-1.0, 1.0], base.shape[0])
+        qs.append(q)
+        ds.append(np.full(base.shape[0], d))
+    return np.concatenate(qs).reshape(-1, 6), np.concatenate(ds)
+
+
+def confirm(robot: sixr.Robot, fam: Family, Q: FloatArray) -> list[str]:
+    """Problems with the derivation of ``fam`` on the exact samples ``Q``: a singular
+    family whose points are not singular (reference ``|det J̃| > 1e-12``), a regular
+    one whose points are, or a continuum whose Jacobian null vector moves a joint of
+    ``determined`` or whose neighbours along it are not solutions (and the reverse
+    for a fold)."""
+    bad = []
+    det = np.abs(scaled_det(robot, Q))
+    if fam.kind == "regular":
+        return [f"{fam.name}: det {x:.2e} at a 'regular' value" for x in det if x < 1e-12][:3]
+    bad += [f"{fam.name}: |det J̃| = {x:.2e} (not singular)" for x in det if x > 1e-12]
+    for q in Q[:3]:
+        J = ref_jacobian(robot, q).copy()
+        J[:3] /= robot.scale
+        _, _s, vt = np.linalg.svd(J)
+        nvec = vt[-1]
+        cont = on_continuum(robot, q, nvec)
+        if (fam.kind == "continuum") != cont:
+            bad.append(f"{fam.name}: kind {fam.kind} but the continuum test says {cont}")
+        if fam.kind == "continuum":
+            moved = [j for j in fam.determined if abs(nvec[j]) > 1e-6]
+            if moved:
+                bad.append(f"{fam.name}: null vector {np.round(nvec, 6)} moves joints {moved}")
+    return bad
+
+
+def on_continuum(robot: sixr.Robot, q: FloatArray, nvec: FloatArray, t: float = 0.1) -> bool:
+    """True when the pose of ``q`` has solutions along the null vector: from
+    ``q + t·n``, Gauss–Newton steps orthogonal to n reach the pose to 1e-13 (a fold's
+    neighbours at offset t along n are not solutions: the error stays ~κ t², and
+    κ can be small — the Puma's folded elbow leaves W 0.5 mm from axis 2, κ ~ 3e-7)."""
+    T = ref_fk(robot, q)
+    basis = np.linalg.svd(nvec[None])[2][1:]  # (5, 6), orthogonal to n
+    x = q + t * nvec
+    for _ in range(30):
+        e = pose_error(robot, T, x)
+        if np.abs(e).max() < 1e-15:
+            return True
+        J = ref_jacobian(robot, x).copy()
+        J[:3] /= robot.scale
+        step = np.linalg.lstsq(J @ basis.T, e, rcond=None)[0]
+        x = x + basis.T @ step
+    return bool(np.abs(pose_error(robot, T, x)).max() < 1e-13)
+
+
+def pose_error(robot: sixr.Robot, T: FloatArray, q: FloatArray) -> FloatArray:
+    """[Δp / L; rotation vector of T R(q)ᵀ] (first order) by the reference FK."""
+    F = ref_fk(robot, q)
+    E = T[:3, :3] @ F[:3, :3].T
+    w = 0.5 * np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
+    return np.concatenate([(T[:3, 3] - F[:3, 3]) / robot.scale, w])
+
+
+# --------------------------------------------------------------------------- checks
+def sigma_min(robot: sixr.Robot, Q: FloatArray) -> FloatArray:
+    """Smallest singular value of the reference J̃ (position rows / L), per row."""
+    J = ref_jacobian(robot, Q.reshape(-1, 6)).copy()
+    J[:, :3] /= robot.scale
+    return np.linalg.svd(J, compute_uv=False)[:, -1]
+
+
+def near_mask(
+    robot: sixr.Robot,
+    T: FloatArray,
+    Q: FloatArray,
+    cand: FloatArray,
+    smin: FloatArray,
+    strict: BoolArray | None = None,
+) -> BoolArray:
+    """``cand`` (N, K, 6) slots that are q to its conditioning (see the module docs);
+    ``strict`` rows (numerically on a continuum, with the reference fixing the free
+    joints) must be q within 1e-7 rad."""
+    dq = wrap(cand - Q[:, None, :])
+    dist = np.abs(dq).max(-1)
+    tol = np.maximum(1e-9, 1e-13 / np.maximum(smin, 1e-300))
+    if strict is not None:
+        tol = np.where(strict, 1e-7, tol)
+    ok = np.isfinite(dist) & (dist <= tol[:, None])
+    far = ok & (dist > 1e-7)
+    if far.any():
+        i, k = np.nonzero(far)
+        seg_ok = np.ones(i.shape[0], bool)
+        for t in (0.25, 0.5, 0.75):
+            qs = Q[i] + t * dq[i, k]
+            r = ref_residual(robot, T[i], qs)
+            seg_ok &= r <= ACCEPT * robot.scale
+        ok[i, k] = seg_ok
+    return ok
+
+
+def rep_mask(Q: FloatArray, cand: FloatArray, determined: Iterable[int]) -> BoolArray:
+    """``cand`` slots equal to q on the ``determined`` joints (1e-7 rad)."""
+    idx = list(determined)
+    dq = np.abs(wrap(cand[..., idx] - Q[:, None, idx]))
+    with np.errstate(invalid="ignore"):
+        return np.asarray(np.nan_to_num(dq, nan=np.inf).max(-1) <= 1e-7)
+
+
+@dataclasses.dataclass
+class Outcome:
+    """Per-pose failures of one solver on one batch (each a bool array (N,))."""
+
+    unreachable: BoolArray  # no solution for a pose made by FK (no q_ref)
+    missing: BoolArray  # solutions, but q's branch (or representative) not among them
+    unreachable_ref: BoolArray  # the same with q_ref = q
+    missing_ref: BoolArray
+    residual: BoolArray  # a valid slot whose reference residual is above 1e-10·L
+    # (or whose reported residual differs from the reference's)
+    flag: BoolArray  # matched slot's singular flag against |det J̃| (band 0.5–2e-7),
+    # or status not SINGULAR although the matched in-limits slot is singular
+    nearest: BoolArray  # ik_nearest(fk(q), q) is not q (q inside the limits)
+    nearest_tried: BoolArray
+    approx: BoolArray  # approximate=True: status APPROXIMATE/UNREACHABLE, or q's
+    # branch missing or flagged approximate
+    solutions: sixr.IKSolutions  # the plain call's result (for cross-solver checks)
+    lost: BoolArray  # an exact solution another solver found is missing (set by
+    # ``cross_check``; not numerically-continuum solutions, whose representatives
+    # may differ)
+
+    def any(self) -> BoolArray:
+        return (
+            self.unreachable
+            | self.missing
+            | self.unreachable_ref
+            | self.missing_ref
+            | self.residual
+            | self.flag
+            | self.nearest
+            | self.approx
+            | self.lost
+        )
+
+
+KINDS = (
+    "unreachable",
+    "missing",
+    "unreachable_ref",
+    "missing_ref",
+    "residual",
+    "flag",
+    "nearest",
+    "approx",
+    "lost",
+)
+
+
+def evaluate(
+    robot: sixr.Robot, Q: FloatArray, fam: Family, solver: str, nearest: bool = True
+) -> Outcome:
+    """Runs the checks of the module docs for the poses ``fk(Q)`` with ``solver``."""
+    n = Q.shape[0]
+    L = robot.scale
+    T = robot.fk(Q)
+    smin = sigma_min(robot, Q)
+    on_cont = (fam.kind == "continuum") & (np.pi * smin <= ACCEPT)
+
+    def matches(sol: sixr.IKSolutions, allow_rep: bool) -> tuple[BoolArray, FloatArray]:
+        valid = sol.valid
+        # With q_ref = q (no representatives) the free joints must take q's values.
+        strict = None if allow_rep else on_cont
+        ok = near_mask(robot, T, Q, sol.q, smin, strict) & valid
+        if allow_rep:
+            ok |= rep_mask(Q, sol.q, fam.determined) & valid & on_cont[:, None]
+        dist = np.where(ok, np.abs(wrap(sol.q - Q[:, None])).max(-1), np.inf)
+        return ok, dist
+
+    sol = robot.ik(T, solver)  # type: ignore[arg-type]
+    ok, dist = matches(sol, True)
+    # Exact residuals of every valid slot (reference FK), and the reported ones.
+    i, k = np.nonzero(sol.valid)
+    r = ref_residual(robot, T[i], sol.q[i, k])
+    bad_res = (r > ACCEPT * L * (1 + 1e-9)) | (np.abs(r - sol.residual[i, k]) > 1e-12 * L)
+    residual = np.zeros(n, bool)
+    residual[i[bad_res]] = True
+    # The singular flag of the matched slot nearest to q.
+    flag = np.zeros(n, bool)
+    has = ok.any(-1)
+    rows = np.flatnonzero(has)
+    if rows.size:
+        best = np.argmin(dist[rows], -1)
+        qm = sol.q[rows, best]
+        det = np.abs(scaled_det(robot, qm))
+        flagged = sol.singular[rows, best]
+        wrong = ((det < 0.5 * SINGULAR_DET) & ~flagged) | ((det > 2 * SINGULAR_DET) & flagged)
+        status_wrong = (
+            (det < 0.5 * SINGULAR_DET)
+            & sol.within_limits[rows, best]
+            & (sol.status[rows] != Status.SINGULAR)
+        )
+        flag[rows] = wrong | status_wrong
+    solr = robot.ik(T, solver, q_ref=Q)  # type: ignore[arg-type]
+    ok_r, _ = matches(solr, False)
+    sola = robot.ik(T, solver, approximate=True)  # type: ignore[arg-type]
+    ok_a, _ = matches(sola, True)
+    exact_a = ok_a & ~sola.approximate
+    approx = (
+        (sola.status == Status.APPROXIMATE) | (sola.status == Status.UNREACHABLE) | ~exact_a.any(-1)
+    )
+    near_fail = np.zeros(n, bool)
+    tried = inside(robot, Q) if nearest else np.zeros(n, bool)
+    if tried.any():
+        qn = robot.ik_nearest(T[tried], Q[tried], solver=solver)  # type: ignore[arg-type]
+        m = near_mask(robot, T[tried], Q[tried], qn[:, None], smin[tried], on_cont[tried])[:, 0]
+        near_fail[tried] = ~m
+    return Outcome(
+        unreachable=sol.count == 0,
+        missing=(sol.count > 0) & ~ok.any(-1),
+        unreachable_ref=solr.count == 0,
+        missing_ref=(solr.count > 0) & ~ok_r.any(-1),
+        residual=residual,
+        flag=flag,
+        nearest=near_fail,
+        nearest_tried=tried,
+        approx=approx,
+        solutions=sol,
+        lost=np.zeros(n, bool),
+    )
+
+
+def cross_check(robot: sixr.Robot, Q: FloatArray, mine: Outcome, other: Outcome) -> None:
+    """Sets ``mine.lost``: poses where an exact solution of ``other`` (reference
+    residual ≤ 1e-10·L, not numerically on a continuum) has no match in ``mine``
+    (the match of the module docs, to that solution's conditioning)."""
+    a, b = mine.solutions, other.solutions
+    T = robot.fk(Q)
+    i, k = np.nonzero(b.valid & ~b.approximate)
+    if i.size == 0:
+        return
+    qb = b.q[i, k]
+    ok = ref_residual(robot, T[i], qb) <= ACCEPT * robot.scale
+    smin = sigma_min(robot, qb)
+    ok &= np.pi * smin > ACCEPT
+    i, qb, smin = i[ok], qb[ok], smin[ok]
+    if i.size == 0:
+        return
+    found = (near_mask(robot, T[i], qb, a.q[i], smin) & a.valid[i]).any(-1)
+    mine.lost[i[~found]] = True
+
+
+def describe(arm: Arm, fam: Family, delta: float, solver: str, q: FloatArray, why: str) -> str:
+    """One failure as a reproducer line."""
+    return (
+        f"{arm.name} [{solver}] {fam.name} δ={delta:g} ({fam.kind}): {why}; "
+        f"q = {np.array2string(q, precision=17, separator=', ', max_line_width=400)}"
+    )
+
+
+def run_family(
+    arm: Arm,
+    fam: Family,
+    n: int,
+    rng: np.random.Generator,
+    deltas: Iterable[float] = DELTAS,
+    solvers: Iterable[str] | None = None,
+) -> list[tuple[str, FloatArray, FloatArray, Outcome]]:
+    """``n`` points of one family, each at every δ, solved by every solver (or
+    ``solvers``): a list of (solver, Q (M, 6), δ (M,), outcome)."""
+    base = sample(arm.robot, fam, n, rng)
+    if base.shape[0] == 0:
+        return []
+    Q, ds = displaced(base, fam, deltas, rng)
+    out = []
+    for solver in arm.robot.solvers if solvers is None else solvers:
+        out.append((solver, Q, ds, evaluate(arm.robot, Q, fam, solver)))
+    for _, _, _, mine in out:
+        for _, _, _, other in out:
+            if other is not mine:
+                cross_check(arm.robot, Q, mine, other)
+    return out
+
+
+def summarize(results: Iterable[tuple[Any, ...]]) -> dict[str, int]:
+    """Failure counts by kind over (…, outcome) tuples, plus ``tried``."""
+    counts = dict.fromkeys(("tried", *KINDS), 0)
+    for *_, o in results:
+        counts["tried"] += o.unreachable.shape[0]
+        for kname in KINDS:
+            counts[kname] += int(getattr(o, kname).sum())
+    return counts
+
+
+def degenerate_problems(robot: sixr.Robot, Q: FloatArray) -> dict[str, list[str]]:
+    """Per solver, the poses ``fk(Q)`` of a degenerate arm that do not come back with
+    status SINGULAR and a representative: a valid slot equal to q on the joints the
+    pose determines (those no null vector of J̃(q), σ < 1e-10·σ_max, moves)."""
+    T = robot.fk(Q)
+    J = ref_jacobian(robot, Q).copy()
+    J[:, :3] /= robot.scale
+    _, s, vt = np.linalg.svd(J)
+    out: dict[str, list[str]] = {}
+    for solver in robot.solvers:
+        sol = robot.ik(T, solver)  # type: ignore[arg-type]
+        problems = []
+        for i in range(Q.shape[0]):
+            null = vt[i][s[i] < 1e-10 * s[i][0]]
+            determined = [j for j in range(6) if np.abs(null[:, j]).max(initial=0.0) < 1e-8]
+            rep = rep_mask(Q[i : i + 1], sol.q[i : i + 1], determined)[0] & sol.valid[i]
+            why = []
+            if sol.count[i] == 0:
+                why.append(f"status {Status(sol.status[i]).name}, no solution")
+            elif not rep.any():
+                why.append(f"no representative (determined joints {determined})")
+            if null.shape[0] and sol.status[i] not in (Status.SINGULAR, Status.OUTSIDE_LIMITS):
+                why.append(f"status {Status(sol.status[i]).name} on a continuum")
+            if why:
+                problems.append(f"[{solver}] q = {Q[i].tolist()}: {'; '.join(why)}")
+        out[solver] = problems
+    return out
