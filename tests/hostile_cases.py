@@ -473,6 +473,17 @@ def error_cases() -> list[Case]:
             lambda out: f"returned {out!r}",
         )
 
+    def equivalents_wide() -> str | None:
+        # ±1000 rad: 319 equivalents per joint, 319^6 ≈ 1e15 rows (petabytes).
+        wide = sixr.Robot.from_dh(
+            [0.3] * 6, [0.5] * 6, [0.2] * 6, lower=[-1e3] * 6, upper=[1e3] * 6
+        )
+        return attempt(
+            lambda: wide.equivalents(np.zeros(6)),
+            r"\b(lower|upper|limits|q)\b",
+            lambda out: None if out.shape[1] == 6 else f"shape {out.shape}",
+        )
+
     def traj_extreme(make: Callable[[], Any], names: str) -> Callable[[], str | None]:
         return lambda: attempt(make, names, lambda tr: _traj_check(tr, 0.0, 2.0, None))
 
@@ -480,6 +491,7 @@ def error_cases() -> list[Case]:
         *_fk_out_cases(),
         Case("errors", "from_dh(lower=-1.0) (a scalar broadcasts)", lower_scalar),
         Case("errors", "equivalents with NaN", equivalents_nan),
+        Case("errors", "equivalents of joints with ±1000 rad ranges", equivalents_wide),
         Case("errors", "select with flags of another shape", bad_select),
         Case(
             "errors",

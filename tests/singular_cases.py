@@ -597,6 +597,8 @@ def near_mask(
 def rep_mask(Q: FloatArray, cand: FloatArray, determined: Iterable[int]) -> BoolArray:
     """``cand`` slots equal to q on the ``determined`` joints (1e-7 rad)."""
     idx = list(determined)
+    if not idx:
+        return np.ones(cand.shape[:-1], bool)
     dq = np.abs(wrap(cand[..., idx] - Q[:, None, idx]))
     with np.errstate(invalid="ignore"):
         return np.asarray(np.nan_to_num(dq, nan=np.inf).max(-1) <= 1e-7)
@@ -619,9 +621,8 @@ class Outcome:
     approx: BoolArray  # approximate=True: status APPROXIMATE/UNREACHABLE, or q's
     # branch missing or flagged approximate
     solutions: sixr.IKSolutions  # the plain call's result (for cross-solver checks)
-    lost: BoolArray  # an exact solution another solver found is missing (set by
-    # ``cross_check``; not numerically-continuum solutions, whose representatives
-    # may differ)
+    lost: BoolArray  # an exact, regular (σ_min > 1e-6) solution another solver found
+    # is missing (set by ``cross_check``)
 
     def any(self) -> BoolArray:
         return (
@@ -724,9 +725,9 @@ def evaluate(
 
 
 def cross_check(robot: sixr.Robot, Q: FloatArray, mine: Outcome, other: Outcome) -> None:
-    """Sets ``mine.lost``: poses where an exact solution of ``other`` (reference
-    residual ≤ 1e-10·L, not numerically on a continuum) has no match in ``mine``
-    (the match of the module docs, to that solution's conditioning)."""
+    """Sets ``mine.lost``: poses where an exact, regular solution of ``other``
+    (reference residual ≤ 1e-10·L, σ_min(J̃) > 1e-6) has no match in ``mine`` (the
+    match of the module docs, to that solution's conditioning)."""
     a, b = mine.solutions, other.solutions
     T = robot.fk(Q)
     i, k = np.nonzero(b.valid & ~b.approximate)
@@ -735,7 +736,10 @@ def cross_check(robot: sixr.Robot, Q: FloatArray, mine: Outcome, other: Outcome)
     qb = b.q[i, k]
     ok = ref_residual(robot, T[i], qb) <= ACCEPT * robot.scale
     smin = sigma_min(robot, qb)
-    ok &= np.pi * smin > ACCEPT
+    # Only clearly regular solutions: near a singular set the other solver may
+    # return another point of the same (numerical) continuum or blob, and losing q's
+    # own root there is what ``missing`` checks.
+    ok &= smin > 1e-6
     i, qb, smin = i[ok], qb[ok], smin[ok]
     if i.size == 0:
         return
