@@ -162,7 +162,9 @@ pub(crate) fn trig_solve(
     if r <= FREE_EQUATION * mag {
         // (≈ 0)·cos + (≈ 0)·sin = C: every θ (up to an error ≤ 2R that the polish
         // removes) or none. In approximate mode any θ is as near as any other.
-        let holds = c.abs() <= r * (1.0 + REACH_TOL) + 1e-9 * mag;
+        // PROTOTYPE (issue 16): C carries the same absolute error as A and B
+        // (FREE_EQUATION·mag, the level at which R counts as zero).
+        let holds = c.abs() <= r + FREE_EQUATION * mag;
         return (holds || approx).then_some(Roots {
             roots: [fallback, fallback],
             free: true,
@@ -301,7 +303,9 @@ fn solve_and_finish<S: ClosedForm>(
     // only when some slot is free (their sin/cos cost ~6% of a solve otherwise).
     let mut c = LaneCandidates::none();
     solver.solve_impl(robot, target, flange, None, opts.approximate, &mut c);
-    if q_ref.is_some() && c.free.iter().any(|f| *f) {
+    // PROTOTYPE (issue 16): also when no slot is present — a zero representative
+    // that leaves the rest of the chain without roots drops every slot unflagged.
+    if q_ref.is_some() && (c.free.iter().any(|f| *f) || !c.present.iter().any(|p| *p)) {
         c = LaneCandidates::none();
         solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
     }
