@@ -162,9 +162,7 @@ pub(crate) fn trig_solve(
     if r <= FREE_EQUATION * mag {
         // (≈ 0)·cos + (≈ 0)·sin = C: every θ (up to an error ≤ 2R that the polish
         // removes) or none. In approximate mode any θ is as near as any other.
-        // PROTOTYPE (issue 16): C carries the same absolute error as A and B
-        // (FREE_EQUATION·mag, the level at which R counts as zero).
-        let holds = c.abs() <= r + FREE_EQUATION * mag;
+        let holds = c.abs() <= r * (1.0 + REACH_TOL) + 1e-9 * mag;
         return (holds || approx).then_some(Roots {
             roots: [fallback, fallback],
             free: true,
@@ -303,9 +301,7 @@ fn solve_and_finish<S: ClosedForm>(
     // only when some slot is free (their sin/cos cost ~6% of a solve otherwise).
     let mut c = LaneCandidates::none();
     solver.solve_impl(robot, target, flange, None, opts.approximate, &mut c);
-    // PROTOTYPE (issue 16): also when no slot is present — a zero representative
-    // that leaves the rest of the chain without roots drops every slot unflagged.
-    if q_ref.is_some() && (c.free.iter().any(|f| *f) || !c.present.iter().any(|p| *p)) {
+    if q_ref.is_some() && c.free.iter().any(|f| *f) {
         c = LaneCandidates::none();
         solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
     }

@@ -112,19 +112,13 @@ impl Status {
     /// outside the limits if no slot is inside, else singular if any slot is.
     pub fn of_slots(slot_flags: &[u8]) -> Self {
         let all = slot_flags.iter().fold(0u8, |acc, f| acc | f);
-        // PROTOTYPE (issue 16): the status comes from the exact slots; APPROXIMATE
-        // only when there is none.
-        let exact = slot_flags
-            .iter()
-            .filter(|f| **f & flags::APPROXIMATE == 0)
-            .fold(0u8, |acc, f| acc | f);
         if all & flags::VALID == 0 {
             Status::Unreachable
-        } else if exact & flags::VALID == 0 {
+        } else if all & flags::APPROXIMATE != 0 {
             Status::Approximate
-        } else if exact & flags::IN_LIMITS == 0 {
+        } else if all & flags::IN_LIMITS == 0 {
             Status::OutsideLimits
-        } else if exact & flags::SINGULAR != 0 {
+        } else if all & flags::SINGULAR != 0 {
             Status::Singular
         } else {
             Status::Ok

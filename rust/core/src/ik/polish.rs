@@ -257,28 +257,22 @@ impl Lm {
     }
 }
 
-/// One Newton step: the minimum-norm least-squares solution of `J Δq = e` (rows
-/// scaled to be dimensionless) over the singular directions with `σ > 1e-10·σ_max`,
-/// capped in length. PROTOTYPE (issue 16): directions the pose does not determine
-/// (a continuum's free joints) are never moved, where the LU step moved them by up
-/// to the cap.
+/// One Newton step: solves `J Δq = e` with rows scaled to be dimensionless, falling
+/// back to damped least squares when `J` is (nearly) singular; caps the step length.
 fn solve_step(jac: &Matrix6<f64>, e: &Vector6<f64>, scale: f64) -> Option<Vector6<f64>> {
+    // Scale position rows by 1/L so both halves are dimensionless (better conditioned).
     let j = scaled_jacobian(jac, scale);
     let rhs = scaled_error(e, scale);
-    let svd = j.try_svd(true, true, f64::EPSILON, 200)?;
-    let (u, vt) = (svd.u?, svd.v_t?);
-    let smax = svd.singular_values.max();
-    if !(smax.is_finite() && smax > 0.0) {
-        return None;
-    }
-    let mut step = Vector6::zeros();
-    for i in 0..6 {
-        let sv = svd.singular_values[i];
-        if sv > 1e-10 * smax {
-            let k = u.column(i).dot(&rhs) / sv;
-            step += vt.row(i).transpose() * k;
+    let mut step = match j.lu().solve(&rhs) {
+        Some(s) if s.iter().all(|x| x.is_finite()) && s.amax() < 1e3 => s,
+        _ => {
+            // Damped least squares: Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e.
+            let lambda2 = 1e-10;
+            let jjt = j * j.transpose() + Matrix6::identity() * lambda2;
+            let y = jjt.cholesky()?.solve(&rhs);
+            j.transpose() * y
         }
-    }
+    };
     let m = step.amax();
     if !m.is_finite() {
         return None;

@@ -360,7 +360,9 @@ impl SphericalArm {
         for l in 0..4 {
             let c = (ca4 * ca5 - m[2][2][l]) / (sa4 * sa5);
             clamped[l] = c.abs() > 1.0 + REACH_TOL;
-            (c5[l], s5abs[l]) = wrist_c5_s5(self, c, m[0][2][l], m[1][2][l]);
+            let c = c.clamp(-1.0, 1.0);
+            c5[l] = c;
+            s5abs[l] = ((1.0 - c) * (1.0 + c)).sqrt();
         }
         for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
             let mut th4 = [Cs { c: 1.0, s: 0.0 }; 4];
@@ -424,26 +426,6 @@ impl SphericalArm {
                 out.sth[5][slot] = t6.s;
             }
         }
-    }
-}
-
-/// PROTOTYPE (issue 16): `(cos θ5, |sin θ5|)` from `c = cos θ5` (from M33, clamped
-/// here) and M's third column. `|sin θ5|` from `acos` loses half the digits near
-/// θ5 = 0, π (error ε/|sin θ5|); the rotation-invariant `|M_xy e_z|² = sα5² s5² + t²`
-/// with `t = cα4 sα5 c5 + sα4 cα5` gives it with error ε t²/(sα5² |s5|), better
-/// whenever |t| < |sα5| — always for the wrists whose θ5 = 0 (π) is a continuum
-/// (t → 0). The pair is normalised.
-#[inline(always)]
-pub(crate) fn wrist_c5_s5(arm: &SphericalArm, c: f64, m02: f64, m12: f64) -> (f64, f64) {
-    let (ca4, sa4, ca5, sa5) = (arm.ca[4], arm.sa[4], arm.ca[5], arm.sa[5]);
-    let c = c.clamp(-1.0, 1.0);
-    let t = ca4 * sa5 * c + sa4 * ca5;
-    if t.abs() < sa5.abs() {
-        let s = ((m02 * m02 + m12 * m12 - t * t).max(0.0)).sqrt() / sa5.abs();
-        let n = (c * c + s * s).sqrt();
-        (c / n, s / n)
-    } else {
-        (c, ((1.0 - c) * (1.0 + c)).sqrt())
     }
 }
 

@@ -858,26 +858,6 @@ impl<'r> Prepared<'r> {
         if seeds.n == 0 || self.is_special() {
             fallback::candidates(self.robot, target, self.method, &mut seeds);
         }
-        // PROTOTYPE (issue 16): a special arm's closed form approximates too; its
-        // nearest configurations seed Levenberg–Marquardt (perturb-and-track finds no
-        // candidate far out of reach on the Puma/ABB).
-        if self.cf_seeds && self.is_special() {
-            for kind in self.robot.solvers() {
-                if kind == super::SolverKind::General {
-                    continue;
-                }
-                if let Ok(s) = super::Solver::new(self.robot, kind) {
-                    let o = IkOptions {
-                        approximate: true,
-                        ..IkOptions::default()
-                    };
-                    let sol = s.solve(self.robot, target, None, &o);
-                    for (_, q) in sol.valid() {
-                        seeds.push(*q);
-                    }
-                }
-            }
-        }
         self.approximate(target, &seeds, opts.max_deviation)
     }
 
@@ -1118,16 +1098,11 @@ impl Found {
     /// two solutions closer than 1e-3 rad whose segment stays below the acceptance
     /// residual (at 1/4, 1/2, 3/4) are one solution.
     fn merge_blobs(&mut self, robot: &Robot, target: &Frame) {
+        let tol = ACCEPT * robot.scale();
         let mut i = 0;
         while i < self.n {
             let mut j = i + 1;
             while j < self.n {
-                // PROTOTYPE (issue 16): one solution when the pose error does not rise
-                // between the two points above their own error level (the two roots of
-                // a fold 1e-5 apart have a ridge ~1e-12·L between them, far below the
-                // acceptance 1e-10·L but far above their ~1e-16·L residuals).
-                let tol =
-                    (10.0 * self.r[i].max(self.r[j])).max(64.0 * f64::EPSILON * robot.scale());
                 if within(&self.q[i], &self.q[j], 1e-3)
                     && same_solution(robot, target, &self.q[i], &self.q[j], tol)
                 {

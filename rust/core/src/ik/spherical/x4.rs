@@ -207,7 +207,9 @@ impl FourPoses for SphericalArm {
                 // Out of range (possible for non-orthogonal wrists): the per-pose
                 // solver drops the slot; irregular (rare).
                 bad[p] |= c.abs() > 1.0 + REACH_TOL;
-                (c5[p], s5abs[p]) = super::wrist_c5_s5(self, c, m[0][2][p], m[1][2][p]);
+                let c = c.clamp(-1.0, 1.0);
+                c5[p] = c;
+                s5abs[p] = ((1.0 - c) * (1.0 + c)).sqrt();
             }
             for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let slot = 2 * k + b3;
