@@ -459,12 +459,13 @@ def error_cases() -> list[Case]:
         )
 
     def lower_scalar() -> str | None:
-        def check(r: sixr.Robot) -> str | None:
-            return None if np.array_equal(r.lower, [-1.0] * 6) else f"lower {r.lower}"
-
-        return attempt(
-            lambda: sixr.Robot.from_dh([0.3] * 6, [1.0] * 6, [0.0] * 6, lower=-1.0), "lower", check
-        )
+        # A scalar is meant to broadcast to every joint (``as_six`` has the branch): a
+        # refusal is a failure here, however well worded.
+        try:
+            r = sixr.Robot.from_dh([0.3] * 6, [1.0] * 6, [0.0] * 6, lower=-1.0)
+        except ValueError as e:
+            return f"refused: {e}"
+        return None if np.array_equal(r.lower, [-1.0] * 6) else f"lower {r.lower}"
 
     def equivalents_nan() -> str | None:
         return attempt(
