@@ -53,18 +53,23 @@ What "q's branch is present" means (``match``)
 A valid slot q' (residual ≤ 1e-10·L by the reference) matches the generating q when
 
 * it is ``q`` to the accuracy the pose's conditioning allows:
-  ``|wrap(q' − q)|∞ ≤ max(1e-9, 1e-13 / σ_min(J̃(q)))``, and the straight segment
-  from q to q' stays a solution (reference residual ≤ 1e-10·L at 1/4, 1/2, 3/4) when
-  q' is more than 1e-9 away — two roots of a near-double pair count as one there,
-  as the solvers' acceptance cannot separate them; or
+  ``|wrap(q' − q)|∞ ≤ max(1e-9, 1e-13 / σ_min(J̃(q)))``, and, when q' is more than 1e-7
+  away, the straight segment from q to q' stays a solution (reference residual ≤ 1e-10·L
+  at 1/4, 1/2, 3/4) — two roots of a near-double pair closer than their conditioning count
+  as one; or
 * it is a **representative** of q's continuum: the family is a continuum, q is
-  numerically on it (``π·σ_min(J̃(q)) ≤ 1e-10``: moving the free joints by any
-  amount changes the pose by at most the acceptance), and q' has q's values on the
-  joints the pose determines (the family's ``determined``; 1e-7 rad), the free
-  joints any value.
+  numerically on it (``π·σ_min(J̃(q)) ≤ 1e-10``: moving along the free direction by any
+  amount changes the pose by at most the acceptance, to first order), and q' has q's
+  values on the joints the pose determines (the family's ``determined``; 1e-7 rad), the
+  free joints any value.
 
-With ``q_ref = q`` the free joints take the reference's value (documented), so there
-only the first kind counts; the same holds for ``ik_nearest(fk(q), q)``.
+With ``q_ref = q`` the free joints take the reference's value (documented), so there only
+the first kind counts, and where q is numerically on a continuum it must be q within
+1e-7 rad (no conditioning allowance: the reference fixes the free direction); the same holds
+for ``ik_nearest(fk(q), q)`` for q inside the limits (as given, no 2π wrap).
+
+The cross-solver check (``cross_check``) asks every exact, clearly regular solution
+(σ_min > 1e-6) of one solver to match a slot of the other, by the first rule.
 """
 
 from __future__ import annotations
