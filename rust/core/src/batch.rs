@@ -2,14 +2,16 @@
 //! criterion benches measure. Inputs are flat row-major buffers; outputs are owned by
 //! the caller; nothing here allocates per pose or panics on user data.
 //!
-//! Work is split over rayon's thread pool in chunks of [`CHUNK`] rows; batches smaller
-//! than [`PARALLEL_MIN`] rows run on the calling thread.
+//! Work is split over the crate's thread pool ([`crate::pool`]) in chunks of a fixed
+//! number of rows ([`CHUNK`] for FK), so results do not depend on the number of
+//! threads; batches smaller than [`PARALLEL_MIN`] rows run on the calling thread.
 
 use crate::error::{Error, Result};
 use crate::fk;
 use crate::ik::closed::rows::Refs;
 pub use crate::ik::solutions::IkBuffers;
 use crate::ik::{IkModel, IkOptions, SlotsMut, Solutions, Solver, SolverKind};
+use crate::pool;
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
 
@@ -63,15 +65,16 @@ where
         block(inp, o);
         None
     };
-    let bad = if n < PARALLEL_MIN {
-        run(input, out, 0)
-    } else {
-        input
-            .par_chunks(wi * CHUNK)
-            .zip(out.par_chunks_mut(wo * CHUNK))
-            .enumerate()
-            .filter_map(|(c, (inp, o))| run(inp, o, c * CHUNK))
-            .min()
+    let bad = match pool::parallel(n >= PARALLEL_MIN) {
+        Some(p) => p.install(|| {
+            input
+                .par_chunks(wi * CHUNK)
+                .zip(out.par_chunks_mut(wo * CHUNK))
+                .enumerate()
+                .filter_map(|(c, (inp, o))| run(inp, o, c * CHUNK))
+                .min()
+        }),
+        None => run(input, out, 0),
     };
     match bad {
         Some(index) => Err(Error::NonFinite { what: "q", index }),
@@ -108,7 +111,7 @@ pub fn jacobian_batch(robot: &Robot, q: &[f64], out: &mut [f64]) -> Result<()> {
 }
 
 /// Poses per parallel IK task.
-const IK_CHUNK: usize = 64;
+pub const IK_CHUNK: usize = 64;
 
 /// Batch IK with the solver `kind` of `model`: `poses` holds N row-major 4×4 world
 /// poses of the tool; `q_ref` is
@@ -184,17 +187,24 @@ pub fn ik_batch(
                 st[i] = solver.solve_row_into(&m, reference.as_ref(), opts, slots) as u8;
             }
         };
-    if n < IK_CHUNK * 2 {
-        run(0, poses, out.q, out.residual, out.flags, out.status);
-    } else {
-        poses
-            .par_chunks(16 * IK_CHUNK)
-            .zip(out.q.par_chunks_mut(6 * k * IK_CHUNK))
-            .zip(out.residual.par_chunks_mut(k * IK_CHUNK))
-            .zip(out.flags.par_chunks_mut(k * IK_CHUNK))
-            .zip(out.status.par_chunks_mut(IK_CHUNK))
-            .enumerate()
-            .for_each(|(c, ((((p, q), res), fl), st))| run(c * IK_CHUNK, p, q, res, fl, st));
+    let IkBuffers {
+        q,
+        residual,
+        flags,
+        status,
+    } = out;
+    match pool::parallel(n >= IK_CHUNK * 2) {
+        Some(pl) => pl.install(|| {
+            poses
+                .par_chunks(16 * IK_CHUNK)
+                .zip(q.par_chunks_mut(6 * k * IK_CHUNK))
+                .zip(residual.par_chunks_mut(k * IK_CHUNK))
+                .zip(flags.par_chunks_mut(k * IK_CHUNK))
+                .zip(status.par_chunks_mut(IK_CHUNK))
+                .enumerate()
+                .for_each(|(c, ((((p, q), res), fl), st))| run(c * IK_CHUNK, p, q, res, fl, st));
+        }),
+        None => run(0, poses, q, residual, flags, status),
     }
     Ok(())
 }
@@ -269,26 +279,27 @@ pub fn flag_masks(flags: &[u8], k: usize, out: FlagMasks<'_>) -> Result<()> {
         }
     };
     let rows = IK_CHUNK * 16;
-    if n <= rows {
-        // One chunk: on the calling thread (no task for the pool).
-        split(
-            flags,
-            out.valid,
-            out.singular,
-            out.in_limits,
-            out.approximate,
-            out.count,
-        );
-        return Ok(());
+    let FlagMasks {
+        valid,
+        singular,
+        in_limits,
+        approximate,
+        count,
+    } = out;
+    // One chunk runs on the calling thread (no task for the pool).
+    match pool::parallel(n > rows) {
+        Some(p) => p.install(|| {
+            flags
+                .par_chunks(k * rows)
+                .zip(valid.par_chunks_mut(k * rows))
+                .zip(singular.par_chunks_mut(k * rows))
+                .zip(in_limits.par_chunks_mut(k * rows))
+                .zip(approximate.par_chunks_mut(k * rows))
+                .zip(count.par_chunks_mut(rows))
+                .for_each(|(((((fl, va), si), li), ap), co)| split(fl, va, si, li, ap, co));
+        }),
+        None => split(flags, valid, singular, in_limits, approximate, count),
     }
-    flags
-        .par_chunks(k * rows)
-        .zip(out.valid.par_chunks_mut(k * rows))
-        .zip(out.singular.par_chunks_mut(k * rows))
-        .zip(out.in_limits.par_chunks_mut(k * rows))
-        .zip(out.approximate.par_chunks_mut(k * rows))
-        .zip(out.count.par_chunks_mut(rows))
-        .for_each(|(((((fl, va), si), li), ap), co)| split(fl, va, si, li, ap, co));
     Ok(())
 }
 

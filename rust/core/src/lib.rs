@@ -11,9 +11,10 @@
 //! Each module uses only modules of the layers below it (`grep -rn "^use crate"`
 //! shows it):
 //!
-//! 1. [`error`], [`frame`], [`trig`] and `simd`: the vocabulary (errors, rigid
-//!    transforms and their orthonormalisation, bit-exact sin/cos/atan2 and rounding,
-//!    the lane types of the SIMD kernels and their one AVX2 dispatch).
+//! 1. [`error`], [`frame`], [`trig`], `simd` and [`pool`]: the vocabulary (errors,
+//!    rigid transforms and their orthonormalisation, bit-exact sin/cos/atan2 and
+//!    rounding, the lane types of the SIMD kernels and their one AVX2 dispatch, the
+//!    thread pools every parallel loop runs in).
 //! 2. [`robot`]: the validated DH chain, its limits, base and tool — geometry only;
 //!    [`models`]: the built-in robots.
 //! 3. [`fk`]: forward kinematics and the Jacobian.
@@ -22,7 +23,8 @@
 //! 5. [`select`] (one solution per pose) and [`batch`] (the slice kernels the
 //!    binding calls).
 //!
-//! [`traj`] (joint trajectories) is independent of all of them but [`error`].
+//! [`traj`] (joint trajectories) is independent of all of them but [`error`] and
+//! [`pool`].
 //!
 //! Within a module directory, a file that implements part of its parent's type (the
 //! wrist of [`SphericalArm`](ik::closed::spherical::SphericalArm), say) names that
@@ -36,6 +38,7 @@ pub mod fk;
 pub mod frame;
 pub mod ik;
 pub mod models;
+pub mod pool;
 pub mod robot;
 pub mod select;
 mod simd;

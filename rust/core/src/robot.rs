@@ -245,6 +245,30 @@ impl Robot {
                 reason: "all link lengths, offsets and the tool translation are zero".into(),
             });
         }
+        // L must be finite: every tolerance of the solvers is relative to it (1e-10·L
+        // = inf would count every length as 0), and decompositions of the non-finite
+        // matrices that follow do not converge. Refuse, naming the larger part.
+        // (Products the solvers form beyond L are their own concern: they rescale.)
+        if !scale.is_finite() {
+            let sum = |f: fn(&Link) -> f64| links.iter().map(|l| f(l).abs()).sum::<f64>();
+            let (sa, sd) = (sum(|l| l.a), sum(|l| l.d));
+            let tn = tool.pos.norm();
+            let param = if tn > sa && tn > sd {
+                "tool"
+            } else if sd > sa {
+                "d"
+            } else {
+                "a"
+            };
+            return Err(Error::InvalidRobot {
+                param,
+                reason: format!(
+                    "the length scale L = Σ|a| + Σ|d| + |tool translation| overflows \
+                     (a: {sa:e}, d: {sd:e}, tool: {tn:e}); express the lengths in a larger \
+                     unit"
+                ),
+            });
+        }
         let limited: [bool; 6] =
             std::array::from_fn(|i| spec.upper[i] - spec.lower[i] < 2.0 * std::f64::consts::PI);
         Ok(Self {
@@ -355,6 +379,27 @@ mod tests {
         s.d[2] = f64::NAN;
         let e = Robot::new(s).unwrap_err();
         assert!(matches!(e, Error::InvalidRobot { param: "d", .. }), "{e}");
+    }
+
+    #[test]
+    fn rejects_lengths_whose_sum_overflows() {
+        for (big, param) in [(1e308, "a"), (f64::MAX / 2.0, "a")] {
+            let mut s = spec();
+            s.a = [big; 6];
+            let e = Robot::new(s).unwrap_err();
+            assert!(
+                matches!(e, Error::InvalidRobot { param: p, .. } if p == param),
+                "{e}"
+            );
+        }
+        let mut s = spec();
+        s.d = [0.0, 0.0, f64::MAX, f64::MAX, 0.0, 0.0];
+        let e = Robot::new(s).unwrap_err();
+        assert!(matches!(e, Error::InvalidRobot { param: "d", .. }), "{e}");
+        // Large but finite: accepted.
+        let mut s = spec();
+        s.a = [0.0, 1e300, 1e300, 0.0, 0.0, 0.0];
+        assert!(Robot::new(s).unwrap().scale().is_finite());
     }
 
     #[test]

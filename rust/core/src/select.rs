@@ -12,6 +12,7 @@
 
 use crate::error::{Error, Result};
 use crate::ik::{flags, nearest_in_limits};
+use crate::pool;
 use crate::robot::Joints;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -219,22 +220,33 @@ pub fn select_batch(
         }
         return Ok(());
     }
-    // Independent poses: in parallel.
+    // Independent poses: in parallel (chunks of a fixed size).
     const CHUNK: usize = 256;
-    out.q
-        .par_chunks_mut(6 * CHUNK)
-        .zip(out.slot.par_chunks_mut(CHUNK))
-        .zip(out.cost.par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(c, ((qo, so), co))| {
-            for (j, (s, cost)) in so.iter_mut().zip(co.iter_mut()).enumerate() {
-                let i = c * CHUNK + j;
-                let at = if per_row { 6 * i } else { 0 };
-                let mut r = [0.0; 6];
-                r.copy_from_slice(&reference[at..at + 6]);
-                write(pick_of(i, &r), &mut qo[6 * j..6 * j + 6], s, cost);
+    let Selection { q: oq, slot, cost } = out;
+    let one = |c: usize, qo: &mut [f64], so: &mut [i64], co: &mut [f64]| {
+        for (j, (s, cost)) in so.iter_mut().zip(co.iter_mut()).enumerate() {
+            let i = c * CHUNK + j;
+            let at = if per_row { 6 * i } else { 0 };
+            let mut r = [0.0; 6];
+            r.copy_from_slice(&reference[at..at + 6]);
+            write(pick_of(i, &r), &mut qo[6 * j..6 * j + 6], s, cost);
+        }
+    };
+    match pool::parallel(n > CHUNK) {
+        Some(p) => p.install(|| {
+            oq.par_chunks_mut(6 * CHUNK)
+                .zip(slot.par_chunks_mut(CHUNK))
+                .zip(cost.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(c, ((qo, so), co))| one(c, qo, so, co));
+        }),
+        None => {
+            let chunks = oq.chunks_mut(6 * CHUNK).zip(slot.chunks_mut(CHUNK));
+            for (c, ((qo, so), co)) in chunks.zip(cost.chunks_mut(CHUNK)).enumerate() {
+                one(c, qo, so, co);
             }
-        });
+        }
+    }
     Ok(())
 }
 

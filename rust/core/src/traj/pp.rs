@@ -4,6 +4,7 @@
 use super::piece::{deriv, eval, shift};
 use super::{check_finite, invalid};
 use crate::error::{Error, Result};
+use crate::pool;
 use rayon::prelude::*;
 
 /// Time points per parallel task when sampling.
@@ -289,16 +290,17 @@ impl Pp {
                 _ => self.kernel::<8>(t, q, qd, qdd, qddd),
             }
         };
-        if m * n < PARALLEL_MIN_SAMPLES {
-            run(t, q, qd, qdd, qddd);
-        } else {
-            let c = SAMPLE_CHUNK;
-            t.par_chunks(c)
-                .zip(q.par_chunks_mut(c * n))
-                .zip(qd.par_chunks_mut(c * n))
-                .zip(qdd.par_chunks_mut(c * n))
-                .zip(qddd.par_chunks_mut(c * n))
-                .for_each(|((((t, q), qd), qdd), qddd)| run(t, q, qd, qdd, qddd));
+        let c = SAMPLE_CHUNK;
+        match pool::parallel(m * n >= PARALLEL_MIN_SAMPLES) {
+            Some(p) => p.install(|| {
+                t.par_chunks(c)
+                    .zip(q.par_chunks_mut(c * n))
+                    .zip(qd.par_chunks_mut(c * n))
+                    .zip(qdd.par_chunks_mut(c * n))
+                    .zip(qddd.par_chunks_mut(c * n))
+                    .for_each(|((((t, q), qd), qdd), qddd)| run(t, q, qd, qdd, qddd));
+            }),
+            None => run(t, q, qd, qdd, qddd),
         }
         Ok(())
     }
@@ -362,13 +364,14 @@ impl Pp {
             6 => self.kernel_q::<6>(t, q),
             _ => self.kernel_q::<8>(t, q),
         };
-        if q.len() < PARALLEL_MIN_SAMPLES {
-            run(t, q);
-        } else {
-            let c = SAMPLE_CHUNK;
-            t.par_chunks(c)
-                .zip(q.par_chunks_mut(c * n))
-                .for_each(|(t, q)| run(t, q));
+        let c = SAMPLE_CHUNK;
+        match pool::parallel(q.len() >= PARALLEL_MIN_SAMPLES) {
+            Some(p) => p.install(|| {
+                t.par_chunks(c)
+                    .zip(q.par_chunks_mut(c * n))
+                    .for_each(|(t, q)| run(t, q));
+            }),
+            None => run(t, q),
         }
         Ok(())
     }
