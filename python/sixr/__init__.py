@@ -14,6 +14,7 @@ Rust core. Angles are radians, lengths are in the robot's own unit, poses are
 from . import cartesian, reference, stream, traj
 from ._core import InvalidRobotError, KinematicsError
 from ._core import __version__ as __version__
+from ._threads import threads
 from .ik import IKSolutions, Selection, Status
 from .robot import BUILTIN_MODELS, Robot
 
@@ -31,6 +32,7 @@ __all__ = [
     "reference",
     "stream",
     "testing",
+    "threads",
     "traj",
 ]
 

@@ -100,7 +100,10 @@ class Robot:
     @property
     def spherical_case(self) -> str | None: ...
     def fk(
-        self, q: npt.NDArray[np.float64], out: npt.NDArray[np.float64] | None = None
+        self,
+        q: npt.NDArray[np.float64],
+        out: npt.NDArray[np.float64] | None = None,
+        threads: int | None = None,
     ) -> npt.NDArray[np.float64]: ...
     def ik(
         self,
@@ -110,6 +113,7 @@ class Robot:
         approximate: bool = False,
         max_deviation: float = ...,
         polish: bool = True,
+        threads: int | None = None,
     ) -> _IkArrays: ...
     def ik_pose(
         self,
@@ -120,8 +124,12 @@ class Robot:
         max_deviation: float = ...,
         polish: bool = True,
     ) -> _IkPoseArrays: ...
-    def jacobian(self, q: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+    def jacobian(
+        self, q: npt.NDArray[np.float64], threads: int | None = None
+    ) -> npt.NDArray[np.float64]: ...
 
+def thread_count(threads: int | None = None) -> int: ...
+def panic_guard_check(panic: bool) -> int: ...
 def select(
     q: npt.NDArray[np.float64],
     flags: npt.NDArray[np.uint8],
@@ -131,6 +139,7 @@ def select(
     params: list[float],
     lower: list[float] | None = None,
     upper: list[float] | None = None,
+    threads: int | None = None,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
 
 _KindTuple = tuple[int, float, int, float, float, float, list[float]]
@@ -151,14 +160,16 @@ class Trajectory:
     @property
     def coefs(self) -> npt.NDArray[np.float64]: ...
     def sample(
-        self, t: npt.NDArray[np.float64]
+        self, t: npt.NDArray[np.float64], threads: int | None = None
     ) -> tuple[
         npt.NDArray[np.float64],
         npt.NDArray[np.float64],
         npt.NDArray[np.float64],
         npt.NDArray[np.float64],
     ]: ...
-    def positions(self, t: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+    def positions(
+        self, t: npt.NDArray[np.float64], threads: int | None = None
+    ) -> npt.NDArray[np.float64]: ...
     def sample_into(
         self,
         t: npt.NDArray[np.float64],
@@ -166,6 +177,7 @@ class Trajectory:
         qd: npt.NDArray[np.float64],
         qdd: npt.NDArray[np.float64],
         qddd: npt.NDArray[np.float64],
+        threads: int | None = None,
     ) -> None: ...
     def peaks(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
     def jumps(self) -> list[float]: ...

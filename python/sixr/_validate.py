@@ -14,14 +14,18 @@ import numpy.typing as npt
 FloatArray = npt.NDArray[np.float64]
 
 
-def _as_float64(x: npt.ArrayLike, name: str) -> FloatArray:
+def as_float64(x: npt.ArrayLike, name: str) -> FloatArray:
+    """Real numbers as an aligned, C-contiguous float64 array of the same rank (scalars
+    stay 0-D, unlike ``np.ascontiguousarray``, so that a scalar can broadcast)."""
     arr = np.asarray(x)
     if arr.dtype.kind not in "iuf":
         raise ValueError(f"{name}: expected real numbers, got an array of dtype {arr.dtype}")
-    out = np.ascontiguousarray(arr, dtype=np.float64)
     # Buffers unpickled from another process (e.g. a dask worker's task arguments) can
-    # be C-contiguous yet misaligned, which the core refuses: copy those.
-    return out if out.flags.aligned else out.copy()
+    # be C-contiguous yet misaligned, which the core refuses: "A" copies those.
+    return np.require(arr, dtype=np.float64, requirements=["C", "A"])
+
+
+_as_float64 = as_float64
 
 
 def as_batch(x: npt.ArrayLike, name: str, tail: tuple[int, ...]) -> tuple[FloatArray, bool]:
@@ -69,3 +73,12 @@ def as_transform(x: npt.ArrayLike | None, name: str) -> list[float]:
     if arr.shape != (4, 4):
         raise ValueError(f"{name}: expected a (4, 4) homogeneous transform, got shape {arr.shape}")
     return [float(v) for v in arr.ravel()]
+
+
+def describe_array(x: object) -> str:
+    """What ``x`` is, for an error message: "a float32 array of shape (3, 4, 4)", "a
+    Fortran-order float64 array of shape …", "a list"."""
+    if not isinstance(x, np.ndarray):
+        return f"a {type(x).__name__}"
+    layout = "" if x.flags.c_contiguous else "non-C-contiguous "
+    return f"a {layout}{x.dtype} array of shape {x.shape}"

@@ -20,8 +20,10 @@ The IK fields come from one task per block: computing several of them together
 (``sol.compute()``, ``dask.compute(sol.q, sol.count)``, one ``da.store``/``to_npy``
 call) runs the IK once.
 
-Threads: each task's core call releases the GIL and runs on the process's rayon pool
-(all cores, or ``RAYON_NUM_THREADS``); run workers with one dask thread each
+Threads: each task's core call releases the GIL and runs on the worker process's
+pool: all cores, or ``RAYON_NUM_THREADS``, or the ``sixr.threads(n)`` in effect when
+the graph is built (``with sixr.threads(4): sol = sixr.dask.ik(robot, T)``: every
+block task then runs on 4 threads). Run workers with one dask thread each
 (``threads_per_worker=1``, ``dask worker --nthreads 1``) so the pools do not compete.
 """
 
@@ -43,6 +45,7 @@ try:
 except ImportError as e:  # pragma: no cover - the extra is installed in the test runs
     raise ImportError(f"sixr.dask needs the 'dask' extra: pip install 'sixr[dask]' ({e})") from e
 
+from ._threads import threads
 from .ik import IKSolutions
 from .stream import CHUNK, NpyRows, slots
 
@@ -117,21 +120,38 @@ _DTYPES: dict[str, npt.DTypeLike] = {
 
 
 # ----------------------------------------------------------------- block functions
-def _fk_block(q: npt.NDArray[np.float64], *, robot: Robot) -> npt.NDArray[np.float64]:
-    return robot.fk(q)
+# ``n_threads``: the ``sixr.threads`` request when the graph was built (a worker runs
+# in another thread or process, where the caller's context does not reach).
+def _fk_block(
+    q: npt.NDArray[np.float64], *, robot: Robot, n_threads: int | None = None
+) -> npt.NDArray[np.float64]:
+    with threads(n_threads):
+        return robot.fk(q)
 
 
 def _ik_block(
-    T: npt.NDArray[np.float64], *args: Any, robot: Robot, q_ref: Any = None, **kw: Any
+    T: npt.NDArray[np.float64],
+    *args: Any,
+    robot: Robot,
+    q_ref: Any = None,
+    n_threads: int | None = None,
+    **kw: Any,
 ) -> tuple[Any, ...]:
-    sol = robot.ik(T, q_ref=args[0] if args else q_ref, **kw)
+    with threads(n_threads):
+        sol = robot.ik(T, q_ref=args[0] if args else q_ref, **kw)
     return tuple(getattr(sol, f) for f in ARRAY_FIELDS)
 
 
 def _nearest_block(
-    T: npt.NDArray[np.float64], *args: Any, robot: Robot, q_ref: Any = None, **kw: Any
+    T: npt.NDArray[np.float64],
+    *args: Any,
+    robot: Robot,
+    q_ref: Any = None,
+    n_threads: int | None = None,
+    **kw: Any,
 ) -> npt.NDArray[np.float64]:
-    return robot.ik_nearest(T, args[0] if args else q_ref, **kw)
+    with threads(n_threads):
+        return robot.ik_nearest(T, args[0] if args else q_ref, **kw)
 
 
 # ---------------------------------------------------------------------------- API
@@ -143,6 +163,7 @@ def fk(robot: Robot, q: Any) -> da.Array:
         "(j)->(a,b)",
         qs,
         robot=robot_in_graph(robot),
+        n_threads=threads.current(),
         output_dtypes=np.float64,
         output_sizes={"a": 4, "b": 4},
     )
@@ -195,6 +216,7 @@ def ik(
         approximate=approximate,
         max_deviation=max_deviation,
         polish=polish,
+        n_threads=threads.current(),
         **const,
         output_dtypes=[_DTYPES[f] for f in ARRAY_FIELDS],
         output_sizes={"k": k, "l": 6},
@@ -232,6 +254,7 @@ def ik_nearest(
         vmax=None if vmax is None else np.asarray(vmax, dtype=np.float64),
         limits=limits,
         solver=solver,
+        n_threads=threads.current(),
         **const,
         output_dtypes=np.float64,
         output_sizes={"l": 6},

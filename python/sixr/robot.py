@@ -11,8 +11,10 @@ import numpy.typing as npt
 
 from . import _core
 from ._core import Robot as _CoreRobot
+from ._equivalents import equivalents
 from ._progress import Progress, chunks
-from ._validate import FloatArray, as_joints, as_poses, as_six, as_transform
+from ._threads import current as _threads
+from ._validate import FloatArray, as_joints, as_poses, as_six, as_transform, describe_array
 from .ik import IKSolutions, Selection, from_core, from_core_pose
 
 if TYPE_CHECKING:
@@ -163,6 +165,8 @@ class Robot:
     @classmethod
     def builtin(cls, name: str) -> Robot:
         """A built-in model by name: one of ``"seed"``, ``"puma560"``, ``"ur5"``, ``"irb2400"``."""
+        if not isinstance(name, str):
+            raise TypeError(f"name: expected one of {', '.join(BUILTIN_MODELS)}, got {name!r}")
         core = _core.Robot.builtin(name)
         spec: dict[str, Any] = {
             "convention": core.convention,
@@ -408,16 +412,16 @@ class Robot:
                 and out.dtype == np.float64
                 and out.flags.c_contiguous
             ):
-                got = getattr(out, "shape", type(out).__name__)
                 raise ValueError(
-                    f"out: expected a C-contiguous float64 array of shape {want}, got {got}"
+                    f"out: expected a C-contiguous float64 array of shape {want}, got "
+                    + describe_array(out)
                 )
         if not progress:
-            T = self._core.fk(qs, out)
+            T = self._core.fk(qs, out, _threads())
             return T[0] if single else T
         T = np.empty((qs.shape[0], 4, 4)) if out is None else out
         for sl in chunks(qs.shape[0], progress, "sixr fk"):
-            self._core.fk(qs[sl], T[sl])
+            self._core.fk(qs[sl], T[sl], _threads())
         return T[0] if single else T
 
     def jacobian(self, q: npt.ArrayLike) -> FloatArray:
@@ -436,7 +440,7 @@ class Robot:
             ``[v; ω] = J @ qdot``.
         """
         qs, single = as_joints(q)
-        J = self._core.jacobian(qs)
+        J = self._core.jacobian(qs, _threads())
         return J[0] if single else J
 
     @property
@@ -523,12 +527,13 @@ class Robot:
         if single:
             out = self._core.ik_pose(poses, solver, ref, approximate, dev, polish)
             return from_core_pose(out)
+        opts = (approximate, dev, polish, _threads())
         if not progress:
-            return from_core(self._core.ik(poses, solver, ref, approximate, dev, polish))
+            return from_core(self._core.ik(poses, solver, ref, *opts))
         parts: list[dict[str, Any]] = []
         for sl in chunks(poses.shape[0], progress, "sixr ik"):
             r = None if ref is None else (ref if ref.shape[0] == 1 else ref[sl])
-            parts.append(dict(self._core.ik(poses[sl], solver, r, approximate, dev, polish)))
+            parts.append(dict(self._core.ik(poses[sl], solver, r, *opts)))
         # One dict of arrays per chunk (`chunks` yields at least one): joined per key.
         joined = {
             k: v if k == "solver" else np.concatenate([p[k] for p in parts])
@@ -601,6 +606,7 @@ class Robot:
             params,
             lo,
             hi,
+            _threads(),
         )
         if single:
             return Selection(out_q[0], slot[0], cost[0])
@@ -693,24 +699,18 @@ class Robot:
         -------
         ndarray, shape (M, 6)
             ``M = 0`` when some joint has no equivalent inside its range.
+
+        Raises
+        ------
+        ValueError
+            ``q`` not finite, or limits allowing more than
+            ``sixr._equivalents.MAX_ROWS`` (2²⁰) combinations.
         """
         qs, single = as_joints(q)
         if not single:
             raise ValueError(f"q: expected one joint vector of shape (6,), got {qs.shape}")
-        v = qs[0]
-        if not limits:
-            return v[None].copy()
-        options = []
-        for i in range(6):
-            lo, hi = self.lower[i], self.upper[i]
-            if not (np.isfinite(lo) and np.isfinite(hi)):
-                options.append(np.array([v[i]]))
-                continue
-            k0 = np.ceil((lo - v[i]) / (2 * np.pi))
-            k1 = np.floor((hi - v[i]) / (2 * np.pi))
-            options.append(v[i] + 2 * np.pi * np.arange(k0, k1 + 1))
-        grids = np.meshgrid(*options, indexing="ij")
-        return np.stack([g.ravel() for g in grids], axis=-1)
+        free = np.full(6, np.inf)
+        return equivalents(qs[0], *((self.lower, self.upper) if limits else (-free, free)))
 
     def cartesian_path(
         self,

@@ -61,7 +61,8 @@ pub(crate) fn borrow<'py, T: Element>(
     };
     if shape.len() != tail.len() + 1 || shape.get(1..) != Some(tail) {
         return Err(PyValueError::new_err(format!(
-            "{name}: expected shape {expected}, got {shape:?}"
+            "{name}: expected shape {expected}, got {}",
+            shape_text(shape)
         )));
     }
     if !ro.is_c_contiguous() {
@@ -94,7 +95,8 @@ pub(crate) fn borrow_nd<'py, T: Element>(
     let shape = ro.shape().to_vec();
     if shape.len() != ndim || last.is_some_and(|l| shape.last() != Some(&l)) {
         return Err(PyValueError::new_err(format!(
-            "{name}: expected shape {expected}, got {shape:?}"
+            "{name}: expected shape {expected}, got {}",
+            shape_text(&shape)
         )));
     }
     if !ro.is_c_contiguous() {
@@ -127,7 +129,8 @@ pub(crate) fn fixed<const M: usize, const D: usize>(
     let one = got.len() == D + 1 && got.first() == Some(&1) && got.get(1..) == Some(&shape[..]);
     if got != shape && !one {
         return Err(PyValueError::new_err(format!(
-            "{name}: expected shape {expected}, got {got:?}"
+            "{name}: expected shape {expected}, got {}",
+            shape_text(got)
         )));
     }
     slice(&arr, name)?.try_into().map_err(|_| {
@@ -189,7 +192,8 @@ pub(crate) fn fresh_rw<'py, T: Element, D: Dimension>(
         .map_err(|e| PyValueError::new_err(format!("internal error: output array: {e}")))
 }
 
-/// A caller-given output array: float64, C-contiguous, exactly of shape `dims`.
+/// A caller-given output array: float64, C-contiguous, writeable, exactly of shape
+/// `dims`; the message says what the array is instead.
 pub(crate) fn writable_out<'py, const N: usize>(
     obj: &Bound<'py, PyAny>,
     name: &str,
@@ -199,19 +203,62 @@ where
     [usize; N]: IntoDimension<Dim = numpy::ndarray::Dim<[usize; N]>>,
     numpy::ndarray::Dim<[usize; N]>: Dimension,
 {
+    let want = format!(
+        "a writeable C-contiguous float64 array of shape {}",
+        shape_text(&dims)
+    );
     let arr = obj
         .cast::<PyArray<f64, numpy::ndarray::Dim<[usize; N]>>>()
         .map_err(|_| {
-            PyValueError::new_err(format!(
-                "{name}: expected a float64 numpy array of shape {dims:?}, got {}",
-                describe(obj)
-            ))
+            PyValueError::new_err(format!("{name}: expected {want}, got {}", describe(obj)))
         })?;
-    if arr.shape() != dims.as_slice() || !arr.is_c_contiguous() {
+    if arr.shape() != dims.as_slice() {
         return Err(PyValueError::new_err(format!(
-            "{name}: expected a C-contiguous array of shape {dims:?}, got shape {:?}",
-            arr.shape()
+            "{name}: expected {want}, got shape {}",
+            shape_text(arr.shape())
+        )));
+    }
+    if !arr.is_c_contiguous() {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected {want}, got a non-C-contiguous array (a strided view or \
+             Fortran order)"
         )));
     }
     Ok(arr.clone())
+}
+
+/// A writable borrow of the caller-given output `name` (checked by [`writable_out`]);
+/// the error says why it cannot be written: read-only, or sharing memory with the
+/// input `input` (or in use by another call).
+pub(crate) fn out_rw<'py, T: Element, D: Dimension>(
+    a: &Bound<'py, PyArray<T, D>>,
+    name: &str,
+    input: &str,
+) -> PyResult<numpy::PyReadwriteArray<'py, T, D>> {
+    a.try_readwrite().map_err(|e| {
+        PyValueError::new_err(match e {
+            numpy::BorrowError::NotWriteable => format!(
+                "{name}: the array is read-only (flags.writeable is False); pass a writeable array"
+            ),
+            _ => format!(
+                "{name}: the array overlaps {input} (shares its memory) or is in use by \
+                 another call; pass a separate array"
+            ),
+        })
+    })
+}
+
+/// A shape as Python prints it: `(3, 4, 4)`, `(5,)`.
+pub(crate) fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
 }

@@ -2,7 +2,7 @@
 //! the search and the re-timing live in `sixr_core::cartesian`.
 
 use crate::arrays::{borrow_nd, slice, to_numpy};
-use crate::errors::PyCoreError;
+use crate::run::detached;
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -50,25 +50,23 @@ pub(crate) fn follow_py<'py>(
     let m = qshape.first().copied().unwrap_or(0);
     let k = qshape.get(1).copied().unwrap_or(0).max(1);
     let (qs, vs, bs) = (slice(&qa, "q")?, slice(&va, "valid")?, slice(&ba, "bound")?);
-    let out = py
-        .detach(|| {
-            core::follow(
-                core::Layers {
-                    q: qs,
-                    valid: vs,
-                    k,
-                },
-                core::FollowParams {
-                    bound: bs,
-                    lower,
-                    upper,
-                    weights,
-                    start,
-                    start_tolerance,
-                },
-            )
-        })
-        .map_err(PyCoreError)?;
+    let out = detached(py, "cartesian_follow", None, || {
+        core::follow(
+            core::Layers {
+                q: qs,
+                valid: vs,
+                k,
+            },
+            core::FollowParams {
+                bound: bs,
+                lower,
+                upper,
+                weights,
+                start,
+                start_tolerance,
+            },
+        )
+    })?;
     let gaps = m.saturating_sub(1);
     let gap: Vec<u8> = out.gap.iter().map(|g| *g as u8).collect();
     Ok((
@@ -119,19 +117,17 @@ pub(crate) fn retime_py<'py>(
         .iter()
         .map(|&k| usize::try_from(k).unwrap_or(usize::MAX))
         .collect();
-    let r = py
-        .detach(|| {
-            core::retime(core::RetimeParams {
-                breaks: bs,
-                coefs: cs,
-                n,
-                sub: &subs,
-                vmax: &vmax,
-                amax: &amax,
-                sd_max,
-            })
+    let r = detached(py, "cartesian_retime", None, || {
+        core::retime(core::RetimeParams {
+            breaks: bs,
+            coefs: cs,
+            n,
+            sub: &subs,
+            vmax: &vmax,
+            amax: &amax,
+            sd_max,
         })
-        .map_err(PyCoreError)?;
+    })?;
     let pts = r.grid.len();
     let stages = pts.saturating_sub(1);
     Ok((

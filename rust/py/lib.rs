@@ -8,6 +8,7 @@ mod arrays;
 mod cartesian;
 mod errors;
 mod robot;
+mod run;
 mod select;
 mod traj;
 
@@ -25,6 +26,8 @@ mod _core {
     use super::errors::KinematicsError;
     #[pymodule_export]
     use super::robot::PyRobot;
+    #[pymodule_export]
+    use super::run::{panic_guard_check, thread_count};
     #[pymodule_export]
     use super::select::select_py;
     #[pymodule_export]

@@ -1,14 +1,27 @@
 //! `sixr._core.Robot`: a frozen wrapper of `sixr_core::Robot` (for FK) and its
 //! `sixr_core::ik::IkModel` (built on the first IK call) with the batch kernels.
 
-use crate::arrays::{borrow_f64, fixed, fresh_mut, fresh_rw, slice, to_numpy, writable_out, zeros};
+use crate::arrays::{
+    borrow_f64, fixed, fresh_mut, fresh_rw, out_rw, slice, to_numpy, writable_out, zeros,
+};
 use crate::errors::PyCoreError;
+use crate::run::{chunked, detached, guarded, offset_rows, rows, rows_mut};
 use numpy::{PyArray3, PyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sixr_core as core;
 use std::sync::OnceLock;
+
+/// Rows of the first chunk of a long FK or Jacobian batch (`run::chunked`): about a
+/// millisecond of work, whole kernel chunks.
+const FK_FIRST: usize = 16 * core::batch::CHUNK;
+/// Poses of the first chunk of a long IK batch: a millisecond (closed forms) to a
+/// tenth of a second (the general solver on two cores).
+const IK_FIRST: usize = 1024;
+/// IK chunks are whole multiples of the kernel's parallel task (64 poses, itself a
+/// multiple of the four-pose kernels' groups), so they split the work as one call does.
+const IK_ALIGN: usize = core::batch::IK_CHUNK;
 
 /// The arrays of one batch IK call (the keys of `sixr.IKSolutions` but `solver`),
 /// allocated by numpy (huge pages for large batches) and filled while detached (see
@@ -46,7 +59,9 @@ impl<'py> IkArrays<'py> {
         }
     }
 
-    /// Runs the batch kernel into the arrays and derives the masks, GIL released.
+    /// Runs the batch kernel into the arrays and derives the masks, GIL released,
+    /// chunk by chunk (see `run::chunked`).
+    #[allow(clippy::too_many_arguments)]
     fn fill(
         &self,
         py: Python<'py>,
@@ -55,8 +70,10 @@ impl<'py> IkArrays<'py> {
         poses: &[f64],
         q_ref: Option<&[f64]>,
         opts: &core::ik::IkOptions,
+        threads: Option<usize>,
     ) -> PyResult<()> {
         let k = kind.max_solutions();
+        let n = poses.len() / 16;
         let (mut q, mut res, mut fl, mut st) = (
             fresh_rw(&self.q)?,
             fresh_rw(&self.residual)?,
@@ -83,35 +100,41 @@ impl<'py> IkArrays<'py> {
             fresh_mut(&mut ap)?,
             fresh_mut(&mut co)?,
         );
-        py.detach(|| -> Result<(), core::Error> {
-            core::batch::ik_batch(
-                model,
-                kind,
-                poses,
-                q_ref,
-                opts,
-                core::batch::IkBuffers {
-                    q,
-                    residual: res,
-                    flags: fl,
-                    status: st,
-                },
-            )?;
-            core::batch::flag_masks(
-                fl,
-                k.max(1),
-                core::batch::FlagMasks {
-                    valid: va,
-                    singular: si,
-                    in_limits: li,
-                    approximate: ap,
-                    count: co,
-                },
-            )?;
-            Ok(())
+        // A reference per row is cut with the poses; a single one serves every chunk
+        // (the kernel's own rule: 6 values are one reference).
+        let per_row = q_ref.is_some_and(|r| r.len() != 6);
+        chunked(py, n, IK_FIRST, IK_ALIGN, |r| {
+            let (a, b) = (r.start, r.end);
+            let refs = match q_ref {
+                Some(rr) if per_row => rr.get(6 * a..6 * b).or(Some(rr)),
+                other => other,
+            };
+            let (kq, kr, kf, ks) = (
+                rows_mut(q, a * k * 6..b * k * 6)?,
+                rows_mut(res, a * k..b * k)?,
+                rows_mut(fl, a * k..b * k)?,
+                rows_mut(st, a..b)?,
+            );
+            let masks = core::batch::FlagMasks {
+                valid: rows_mut(va, a * k..b * k)?,
+                singular: rows_mut(si, a * k..b * k)?,
+                in_limits: rows_mut(li, a * k..b * k)?,
+                approximate: rows_mut(ap, a * k..b * k)?,
+                count: rows_mut(co, a..b)?,
+            };
+            let part = rows(poses, 16 * a..16 * b)?;
+            detached(py, "ik", threads, move || {
+                let out = core::batch::IkBuffers {
+                    q: kq,
+                    residual: kr,
+                    flags: &mut *kf,
+                    status: ks,
+                };
+                core::batch::ik_batch(model, kind, part, refs, opts, out)
+                    .map_err(|e| offset_rows(e, a))?;
+                core::batch::flag_masks(kf, k.max(1), masks)
+            })
         })
-        .map_err(PyCoreError)?;
-        Ok(())
     }
 
     /// The result as a dict with the field names of `sixr.IKSolutions`.
@@ -189,7 +212,7 @@ impl PyRobot {
     /// The family `solver` ("auto" or a family name) means for this robot.
     fn kind(&self, solver: &str) -> PyResult<core::ik::SolverKind> {
         let choice: core::ik::SolverChoice = solver.parse().map_err(PyCoreError)?;
-        Ok(choice.resolve(self.model().geometry()))
+        Ok(choice.resolve(self.model()?.geometry()))
     }
 
     fn of(robot: core::Robot) -> Self {
@@ -199,9 +222,16 @@ impl PyRobot {
         }
     }
 
-    fn model(&self) -> &core::ik::IkModel {
-        self.model
-            .get_or_init(|| core::ik::IkModel::new(&self.inner))
+    /// The IK model, built on first use (guarded: a panic of its construction is an
+    /// error, and the next call tries again).
+    fn model(&self) -> PyResult<&core::ik::IkModel> {
+        if let Some(m) = self.model.get() {
+            return Ok(m);
+        }
+        let built = guarded("the IK model of this robot", || {
+            core::ik::IkModel::new(&self.inner)
+        })?;
+        Ok(self.model.get_or_init(|| built))
     }
 }
 
@@ -262,7 +292,8 @@ impl PyRobot {
             base: frame(base),
             tool: frame(tool),
         };
-        Ok(Self::of(core::Robot::new(spec).map_err(PyCoreError)?))
+        let robot = guarded("Robot.from_dh", || core::Robot::new(spec))?;
+        Ok(Self::of(robot.map_err(PyCoreError)?))
     }
 
     /// A built-in model by name.
@@ -274,7 +305,8 @@ impl PyRobot {
                 core::models::NAMES.join(", ")
             ))
         })?;
-        Ok(Self::of(core::Robot::new(spec).map_err(PyCoreError)?))
+        let robot = guarded("Robot.builtin", || core::Robot::new(spec))?;
+        Ok(Self::of(robot.map_err(PyCoreError)?))
     }
 
     #[getter]
@@ -334,13 +366,15 @@ impl PyRobot {
     }
 
     /// Batch FK: `q` float64 C-contiguous (N, 6) → (N, 4, 4), written into `out` when
-    /// given (float64, C-contiguous, shape (N, 4, 4)), else into a new array.
-    #[pyo3(signature = (q, out=None))]
+    /// given (float64, C-contiguous, writeable, shape (N, 4, 4), not overlapping `q`),
+    /// else into a new array. `threads`: the pool size (None: the default).
+    #[pyo3(signature = (q, out=None, threads=None))]
     fn fk<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
+        threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let (arr, n) = borrow_f64(q, "q", &[6], "(N, 6)")?;
         let qs = slice(&arr, "q")?;
@@ -349,54 +383,75 @@ impl PyRobot {
             None => zeros(py, [n, 4, 4]),
         };
         {
-            let mut rw = fresh_rw(&out)?;
+            let mut rw = out_rw(&out, "out", "q")?;
             let o = fresh_mut(&mut rw)?;
-            py.detach(|| core::batch::fk_batch(&self.inner, qs, o))
-                .map_err(PyCoreError)?;
+            let robot = &self.inner;
+            chunked(py, n, FK_FIRST, core::batch::CHUNK, |r| {
+                let (qi, oi) = (
+                    rows(qs, 6 * r.start..6 * r.end)?,
+                    rows_mut(o, 16 * r.start..16 * r.end)?,
+                );
+                detached(py, "fk", threads, || {
+                    core::batch::fk_batch(robot, qi, oi).map_err(|e| offset_rows(e, r.start))
+                })
+            })?;
         }
         Ok(out)
     }
 
-    /// Batch geometric Jacobian: (N, 6) → (N, 6, 6), rows [v; ω].
+    /// Batch geometric Jacobian: (N, 6) → (N, 6, 6), rows [v; ω]. `threads`: the
+    /// pool size (None: the default).
+    #[pyo3(signature = (q, threads=None))]
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let (arr, n) = borrow_f64(q, "q", &[6], "(N, 6)")?;
         let qs = slice(&arr, "q")?;
         let out = zeros(py, [n, 6, 6]);
-        let mut rw = fresh_rw(&out)?;
-        let o = fresh_mut(&mut rw)?;
-        py.detach(|| core::batch::jacobian_batch(&self.inner, qs, o))
-            .map_err(PyCoreError)?;
-        drop(rw);
+        {
+            let mut rw = fresh_rw(&out)?;
+            let o = fresh_mut(&mut rw)?;
+            let robot = &self.inner;
+            chunked(py, n, FK_FIRST, core::batch::CHUNK, |r| {
+                let (qi, oi) = (
+                    rows(qs, 6 * r.start..6 * r.end)?,
+                    rows_mut(o, 36 * r.start..36 * r.end)?,
+                );
+                detached(py, "jacobian", threads, || {
+                    core::batch::jacobian_batch(robot, qi, oi).map_err(|e| offset_rows(e, r.start))
+                })
+            })?;
+        }
         Ok(out)
     }
 
     /// Solver names that apply to this robot, fastest first.
     #[getter]
-    fn solvers(&self) -> Vec<&'static str> {
-        self.model().solvers().iter().map(|k| k.name()).collect()
+    fn solvers(&self) -> PyResult<Vec<&'static str>> {
+        Ok(self.model()?.solvers().iter().map(|k| k.name()).collect())
     }
 
     /// The solver `solver="auto"` picks.
     #[getter]
-    fn auto_solver(&self) -> &'static str {
-        self.model().auto_solver().name()
+    fn auto_solver(&self) -> PyResult<&'static str> {
+        Ok(self.model()?.auto_solver().name())
     }
 
     /// How the arm part of the spherical-wrist solver works (None if it does not apply).
     #[getter]
-    fn spherical_case(&self) -> Option<&'static str> {
-        self.model().geometry().spherical.map(|c| c.name())
+    fn spherical_case(&self) -> PyResult<Option<&'static str>> {
+        Ok(self.model()?.geometry().spherical.map(|c| c.name()))
     }
 
     /// Batch IK: `T` (N, 4, 4) → a dict of arrays keyed like `sixr.IKSolutions`
     /// (q (N, K, 6), residual (N, K), flags (N, K) uint8, status (N,) uint8, valid,
     /// singular, within_limits, approximate (N, K) bool, count (N,) intp, solver).
-    /// `q_ref` is (1, 6) or (N, 6).
-    #[pyo3(signature = (t, solver, q_ref=None, approximate=false, max_deviation=f64::INFINITY, polish=true))]
+    /// `q_ref` is (1, 6) or (N, 6). `threads`: the pool size (None: the default).
+    /// Long batches run in chunks with Ctrl-C checks between them (`run::chunked`).
+    #[pyo3(signature = (t, solver, q_ref=None, approximate=false, max_deviation=f64::INFINITY, polish=true, threads=None))]
     #[allow(clippy::too_many_arguments)]
     fn ik<'py>(
         &self,
@@ -407,8 +462,9 @@ impl PyRobot {
         approximate: bool,
         max_deviation: f64,
         polish: bool,
+        threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let model = self.model();
+        let model = self.model()?;
         let kind = self.kind(solver)?;
         let opts = options(approximate, max_deviation, polish)?;
         let (arr, n) = borrow_f64(t, "T", &[4, 4], "(N, 4, 4)")?;
@@ -421,8 +477,17 @@ impl PyRobot {
             Some((r, _)) => Some(slice(r, "q_ref")?),
             None => None,
         };
+        if let Some(r) = ref_slice {
+            // The kernel's own check, before any chunk runs.
+            if r.len() != 6 && r.len() != 6 * n {
+                return Err(PyValueError::new_err(format!(
+                    "q_ref: expected shape (6,), (1, 6) or ({n}, 6), got {} rows",
+                    r.len() / 6
+                )));
+            }
+        }
         let out = IkArrays::new(py, n, kind.max_solutions());
-        out.fill(py, model, kind, poses, ref_slice, &opts)?;
+        out.fill(py, model, kind, poses, ref_slice, &opts, threads)?;
         out.into_dict(py, kind.name())
     }
 
@@ -441,7 +506,7 @@ impl PyRobot {
         max_deviation: f64,
         polish: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let model = self.model();
+        let model = self.model()?;
         let kind = self.kind(solver)?;
         let opts = options(approximate, max_deviation, polish)?;
         let row: [f64; 16] = fixed(t, "T", [4, 4], "(4, 4)")?;
@@ -449,9 +514,10 @@ impl PyRobot {
             Some(obj) => Some(fixed(obj, "q_ref", [6], "(6,)")?),
             None => None,
         };
-        let sol = py
-            .detach(|| core::batch::ik_one(model, kind, &row, reference.as_ref(), &opts))
-            .map_err(PyCoreError)?;
+        // One pose runs on the calling thread: no pool to choose.
+        let sol = detached(py, "ik", Some(1), || {
+            core::batch::ik_one(model, kind, &row, reference.as_ref(), &opts)
+        })?;
         pose_dict(py, &sol, kind.max_solutions(), kind.name())
     }
 

@@ -6,6 +6,7 @@
 
 use crate::arrays::{borrow_f64, slice, to_numpy};
 use crate::errors::PyCoreError;
+use crate::run::{chunked, detached, guarded, rows, rows_mut};
 use numpy::{
     PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
     PyReadwriteArray2, PyUntypedArrayMethods,
@@ -21,11 +22,14 @@ pub struct PyTrajectory {
     pub inner: core::Pp,
 }
 
-type CoreResult<T> = Result<T, PyCoreError>;
+/// Time points of the first chunk of a long sampling call (`run::chunked`): whole
+/// parallel tasks of the core's sampler.
+const SAMPLE_FIRST: usize = 16 * core::SAMPLE_CHUNK;
 
-fn wrap(r: sixr_core::Result<core::Pp>) -> PyResult<PyTrajectory> {
+/// A trajectory from the core constructor `make` (named `what` if it panics).
+fn wrap(what: &str, make: impl FnOnce() -> sixr_core::Result<core::Pp>) -> PyResult<PyTrajectory> {
     Ok(PyTrajectory {
-        inner: r.map_err(PyCoreError)?,
+        inner: guarded(what, make)?.map_err(PyCoreError)?,
     })
 }
 
@@ -94,7 +98,7 @@ impl PyTrajectory {
         };
         let (arr, _) = borrow_f64(coefs, "coefs", &[n, order], "(S, n, order)")?;
         let c = slice(&arr, "coefs")?.to_vec();
-        wrap(core::Pp::new(n, order, b, c))
+        wrap("Trajectory", || core::Pp::new(n, order, b, c))
     }
 
     /// Duration in seconds.
@@ -130,17 +134,20 @@ impl PyTrajectory {
         )
     }
 
-    /// Samples at `t` `(M,)`: `(q, qd, qdd, qddd)`, each `(M, n)`. GIL released.
+    /// Samples at `t` `(M,)`: `(q, qd, qdd, qddd)`, each `(M, n)`. GIL released;
+    /// `threads`: the pool size (None: the default).
     ///
     /// The outputs are allocated by numpy (which asks the kernel for huge pages on
     /// large arrays, halving the cost of faulting in fresh memory) and filled while
     /// detached: they are created here and no other reference to them exists until
     /// they are returned, so no other thread can observe the writes.
     #[allow(clippy::type_complexity)]
+    #[pyo3(signature = (t, threads=None))]
     fn sample<'py>(
         &self,
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
+        threads: Option<usize>,
     ) -> PyResult<(
         Bound<'py, PyArray2<f64>>,
         Bound<'py, PyArray2<f64>>,
@@ -161,8 +168,20 @@ impl PyTrajectory {
                 return Err(PyValueError::new_err("internal error: output arrays"));
             };
             let (sa, sb, sc, sd) = (slice_mut(a)?, slice_mut(b)?, slice_mut(c)?, slice_mut(d)?);
-            py.detach(|| self.inner.sample(ts, sa, sb, sc, sd))
-                .map_err(PyCoreError)?;
+            let pp = &self.inner;
+            chunked(py, m, SAMPLE_FIRST, core::SAMPLE_CHUNK, |r| {
+                let (x, y) = (n * r.start, n * r.end);
+                let (ta, qa, qb, qc, qe) = (
+                    rows(ts, r.start..r.end)?,
+                    rows_mut(sa, x..y)?,
+                    rows_mut(sb, x..y)?,
+                    rows_mut(sc, x..y)?,
+                    rows_mut(sd, x..y)?,
+                );
+                detached(py, "Trajectory.sample", threads, || {
+                    pp.sample(ta, qa, qb, qc, qe)
+                })
+            })?;
         }
         let [q, qd, qdd, qddd] = outs;
         Ok((q, qd, qdd, qddd))
@@ -170,10 +189,12 @@ impl PyTrajectory {
 
     /// Positions only at `t` `(M,)`: `q` `(M, n)`. GIL released (output allocated
     /// by numpy and filled before anyone else can see it, as in `sample`).
+    #[pyo3(signature = (t, threads=None))]
     fn positions<'py>(
         &self,
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
+        threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (arr, m) = borrow_f64(t, "t", &[], "(M,)")?;
         let ts = slice(&arr, "t")?;
@@ -182,24 +203,34 @@ impl PyTrajectory {
         {
             let mut rw = fresh_rw(&q)?;
             let s = slice_mut(&mut rw)?;
-            py.detach(|| self.inner.positions(ts, s))
-                .map_err(PyCoreError)?;
+            let pp = &self.inner;
+            chunked(py, m, SAMPLE_FIRST, core::SAMPLE_CHUNK, |r| {
+                let (ta, qa) = (
+                    rows(ts, r.start..r.end)?,
+                    rows_mut(s, n * r.start..n * r.end)?,
+                );
+                detached(py, "Trajectory.positions", threads, || pp.positions(ta, qa))
+            })?;
         }
         Ok(q)
     }
 
     /// Samples at `t` `(M,)` into caller-owned float64 C-contiguous `(M, n)` arrays
     /// (distinct, writeable). They are Python-visible, so the GIL is kept while the
-    /// core (multi-threaded) fills them.
+    /// core (multi-threaded, `threads`: the pool size) fills them.
+    #[pyo3(signature = (t, q, qd, qdd, qddd, threads=None))]
+    #[allow(clippy::too_many_arguments)]
     fn sample_into<'py>(
         &self,
+        py: Python<'py>,
         t: &Bound<'py, PyAny>,
         q: &Bound<'py, PyArray2<f64>>,
         qd: &Bound<'py, PyArray2<f64>>,
         qdd: &Bound<'py, PyArray2<f64>>,
         qddd: &Bound<'py, PyArray2<f64>>,
+        threads: Option<usize>,
     ) -> PyResult<()> {
-        let (arr, _) = borrow_f64(t, "t", &[], "(M,)")?;
+        let (arr, m) = borrow_f64(t, "t", &[], "(M,)")?;
         let ts = slice(&arr, "t")?;
         let borrow = |a: &Bound<'py, PyArray2<f64>>| {
             a.try_readwrite().map_err(|e| {
@@ -212,16 +243,37 @@ impl PyTrajectory {
         let contiguous = |e: numpy::AsSliceError| {
             PyValueError::new_err(format!("out: arrays must be C-contiguous: {e}"))
         };
-        self.inner
-            .sample(
-                ts,
-                a.as_slice_mut().map_err(contiguous)?,
-                b.as_slice_mut().map_err(contiguous)?,
-                c.as_slice_mut().map_err(contiguous)?,
-                d.as_slice_mut().map_err(contiguous)?,
-            )
-            .map_err(PyCoreError)?;
-        Ok(())
+        let (sa, sb, sc, sd) = (
+            a.as_slice_mut().map_err(contiguous)?,
+            b.as_slice_mut().map_err(contiguous)?,
+            c.as_slice_mut().map_err(contiguous)?,
+            d.as_slice_mut().map_err(contiguous)?,
+        );
+        let n = self.inner.n_joints();
+        for (name, out) in [("q", &*sa), ("qd", &*sb), ("qdd", &*sc), ("qddd", &*sd)] {
+            if out.len() != m * n {
+                return Err(PyValueError::new_err(format!(
+                    "out: expected ({m}, {n}) arrays, got {name} with {} values",
+                    out.len()
+                )));
+            }
+        }
+        let pp = &self.inner;
+        chunked(py, m, SAMPLE_FIRST, core::SAMPLE_CHUNK, |r| {
+            let (x, y) = (n * r.start, n * r.end);
+            let (ta, qa, qb, qc, qe) = (
+                rows(ts, r.start..r.end)?,
+                rows_mut(sa, x..y)?,
+                rows_mut(sb, x..y)?,
+                rows_mut(sc, x..y)?,
+                rows_mut(sd, x..y)?,
+            );
+            let run = || {
+                sixr_core::pool::with_threads(threads, || pp.sample(ta, qa, qb, qc, qe))
+                    .and_then(|r| r)
+            };
+            guarded("Trajectory.sample", run)?.map_err(|e| PyCoreError(e).into())
+        })
     }
 
     /// Exact peak |velocity|, |acceleration|, |jerk| per joint and their times:
@@ -231,7 +283,7 @@ impl PyTrajectory {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
-        let pk = core::limits::peaks(&self.inner);
+        let pk = guarded("Trajectory.peaks", || core::limits::peaks(&self.inner))?;
         let n = self.inner.n_joints();
         let v: Vec<f64> = pk.value.concat();
         let t: Vec<f64> = pk.time.concat();
@@ -239,8 +291,8 @@ impl PyTrajectory {
     }
 
     /// Largest jump of position, velocity and acceleration at interior breakpoints.
-    fn jumps(&self) -> [f64; 3] {
-        self.inner.jumps()
+    fn jumps(&self) -> PyResult<[f64; 3]> {
+        guarded("Trajectory.jumps", || self.inner.jumps())
     }
 
     /// Checks against per-joint limits (lists of n values or None): one tuple
@@ -253,7 +305,11 @@ impl PyTrajectory {
         amax: Option<Vec<f64>>,
         jmax: Option<Vec<f64>>,
     ) -> PyResult<(Vec<Option<KindTuple>>, f64)> {
-        let r = core::limits::check(&self.inner, &limits(vmax, amax, jmax)).map_err(PyCoreError)?;
+        let lim = limits(vmax, amax, jmax);
+        let r = guarded("Trajectory.check", || {
+            core::limits::check(&self.inner, &lim)
+        })?
+        .map_err(PyCoreError)?;
         let kinds = r
             .kinds
             .into_iter()
@@ -270,14 +326,17 @@ impl PyTrajectory {
         amax: Option<Vec<f64>>,
         jmax: Option<Vec<f64>>,
     ) -> PyResult<(PyTrajectory, f64)> {
-        let (pp, k) =
-            core::limits::scaled(&self.inner, &limits(vmax, amax, jmax)).map_err(PyCoreError)?;
+        let lim = limits(vmax, amax, jmax);
+        let (pp, k) = guarded("Trajectory.scaled", || {
+            core::limits::scaled(&self.inner, &lim)
+        })?
+        .map_err(PyCoreError)?;
         Ok((PyTrajectory { inner: pp }, k))
     }
 
     /// Uniform time scaling by `factor` (new duration `factor · duration`).
     fn time_scaled(&self, factor: f64) -> PyResult<PyTrajectory> {
-        wrap(self.inner.time_scaled(factor))
+        wrap("Trajectory.time_scaled", || self.inner.time_scaled(factor))
     }
 
     fn __repr__(&self) -> String {
@@ -301,7 +360,7 @@ pub(crate) fn cubic_py(
 ) -> PyResult<PyTrajectory> {
     let (q0, qf) = (vector(q0, "q0")?, vector(qf, "qf")?);
     let (v0, vf) = (vector(v0, "v0")?, vector(vf, "vf")?);
-    wrap(core::cubic(&q0, &qf, duration, &v0, &vf))
+    wrap("traj.cubic", || core::cubic(&q0, &qf, duration, &v0, &vf))
 }
 
 /// Quintic with end velocities and accelerations.
@@ -319,7 +378,9 @@ pub(crate) fn quintic_py(
     let (q0, qf) = (vector(q0, "q0")?, vector(qf, "qf")?);
     let (v0, vf) = (vector(v0, "v0")?, vector(vf, "vf")?);
     let (a0, af) = (vector(a0, "a0")?, vector(af, "af")?);
-    wrap(core::quintic(&q0, &qf, duration, &v0, &vf, &a0, &af))
+    wrap("traj.quintic", || {
+        core::quintic(&q0, &qf, duration, &v0, &vf, &a0, &af)
+    })
 }
 
 /// Cubic segments through via points; `mode` is "given" (with `velocities`
@@ -349,7 +410,9 @@ pub(crate) fn via_cubic_py(
         None => None,
     };
     let vel = core::ViaVelocities::named(mode, given_slice, bc).map_err(PyCoreError)?;
-    wrap(core::via_cubic(p, n, &t, vel, &v0, &vf))
+    wrap("traj.via_cubic", || {
+        core::via_cubic(p, n, &t, vel, &v0, &vf)
+    })
 }
 
 /// Point-to-point linear segments with parabolic blends.
@@ -361,7 +424,7 @@ pub(crate) fn lspb_py(
     blend: f64,
 ) -> PyResult<PyTrajectory> {
     let (q0, qf) = (vector(q0, "q0")?, vector(qf, "qf")?);
-    wrap(core::lspb(&q0, &qf, duration, blend))
+    wrap("traj.lspb", || core::lspb(&q0, &qf, duration, blend))
 }
 
 /// Linear segments with parabolic blends through via points.
@@ -374,7 +437,7 @@ pub(crate) fn via_lspb_py(
     let (parr, n) = matrix(points, "points")?;
     let p = slice(&parr, "points")?;
     let t = vector(times, "times")?;
-    wrap(core::via_lspb(p, n, &t, blend))
+    wrap("traj.via_lspb", || core::via_lspb(p, n, &t, blend))
 }
 
 /// Interpolating B-spline (degree 3 or 5) with end derivatives.
@@ -394,7 +457,9 @@ pub(crate) fn bspline_interp_py(
     let t = vector(times, "times")?;
     let (v0, vf) = (vector(v0, "v0")?, vector(vf, "vf")?);
     let (a0, af) = (vector(a0, "a0")?, vector(af, "af")?);
-    wrap(core::bspline_interp(p, n, &t, degree, &v0, &vf, &a0, &af))
+    wrap("traj.bspline", || {
+        core::bspline_interp(p, n, &t, degree, &v0, &vf, &a0, &af)
+    })
 }
 
 /// B-spline with the points as control points on clamped knots over `breaks`.
@@ -407,7 +472,7 @@ pub(crate) fn bspline_control_py(
     let (parr, n) = matrix(points, "points")?;
     let p = slice(&parr, "points")?;
     let b = vector(breaks, "times")?;
-    wrap(core::bspline_control(p, n, &b, degree))
+    wrap("traj.bspline", || core::bspline_control(p, n, &b, degree))
 }
 
 /// The hybrid (improved) method.
@@ -420,12 +485,9 @@ pub(crate) fn hybrid_py(
     blend: f64,
 ) -> PyResult<PyTrajectory> {
     let (q0, qf) = (vector(q0, "q0")?, vector(qf, "qf")?);
-    wrap(core::hybrid(
-        &q0,
-        &qf,
-        duration,
-        core::HybridParams { switch, blend },
-    ))
+    wrap("traj.hybrid", || {
+        core::hybrid(&q0, &qf, duration, core::HybridParams { switch, blend })
+    })
 }
 
 /// Timing of a hybrid move per unit distance: `(switch_time, ramp_time,
@@ -436,10 +498,10 @@ pub(crate) fn hybrid_timing_py(
     switch: f64,
     blend: f64,
 ) -> PyResult<(f64, f64, f64, f64)> {
-    let tm: CoreResult<_> = core::HybridParams { switch, blend }
-        .timing(duration)
-        .map_err(PyCoreError);
-    let tm = tm?;
+    let tm = guarded("traj.hybrid_timing", || {
+        core::HybridParams { switch, blend }.timing(duration)
+    })?
+    .map_err(PyCoreError)?;
     Ok((
         tm.switch_time,
         tm.ramp_time,

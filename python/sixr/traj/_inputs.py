@@ -11,16 +11,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from .._validate import FloatArray
-
-
-def as_float64(x: npt.ArrayLike, name: str) -> FloatArray:
-    """Real numbers as a C-contiguous float64 array of the same rank (scalars stay 0-D,
-    unlike ``np.ascontiguousarray``)."""
-    arr = np.asarray(x)
-    if arr.dtype.kind not in "iuf":
-        raise ValueError(f"{name}: expected real numbers, got an array of dtype {arr.dtype}")
-    return np.require(arr, dtype=np.float64, requirements="C")
+from .._validate import FloatArray, as_float64
 
 
 def _finite(arr: FloatArray, name: str) -> FloatArray:

@@ -19,6 +19,7 @@ import numpy.typing as npt
 
 from .. import _core
 from .._core import Trajectory as _CoreTrajectory
+from .._threads import current as _threads
 from .._validate import FloatArray
 from ._inputs import as_float64, positive_duration, sample_times
 from ._limits import LimitReport, Limits, limit_lists, limit_report
@@ -197,9 +198,10 @@ class Trajectory:
             if single:
                 raise ValueError("out: needs times of shape (M,), not a scalar")
             arrays = _out_arrays(out, (ts.shape[0], self.n_joints))
-            self._core.sample_into(ts, *arrays)
+            q, qd, qdd, qddd = arrays
+            self._core.sample_into(ts, q, qd, qdd, qddd, _threads())
             return Sample(ts, *arrays)
-        q, qd, qdd, qddd = self._core.sample(ts)
+        q, qd, qdd, qddd = self._core.sample(ts, _threads())
         if single:
             return Sample(ts[0], q[0], qd[0], qdd[0], qddd[0])
         return Sample(ts, q, qd, qdd, qddd)
@@ -218,7 +220,7 @@ class Trajectory:
             Equal to ``sample(t).q``.
         """
         ts, single = sample_times(t)
-        q = self._core.positions(ts)
+        q = self._core.positions(ts, _threads())
         return q[0] if single else q
 
     def peaks(self) -> tuple[FloatArray, FloatArray]:
