@@ -133,5 +133,11 @@ def bspline_move(
     c = v * (T - tr) / 3.0
     s = np.array([0.0, 0.0, c, 1.0 - c, 1.0, 1.0])
     control = a[None, :] + s[:, None] * (b - a)[None, :]
-    tr_ = bspline(control, [0.0, tr, T - tr, T], degree=3, interpolate=False)
+    try:
+        tr_ = bspline(control, [0.0, tr, T - tr, T], degree=3, interpolate=False)
+    except ValueError as e:
+        # The breakpoints are derived from `duration`: name it, not `times`.
+        if "`times`" not in str(e):
+            raise
+        raise type(e)(str(e).replace("`times`", "`duration`", 1)) from None
     return Trajectory(tr_._core, "bspline_move")

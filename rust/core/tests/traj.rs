@@ -238,3 +238,47 @@ fn scaling_meets_limits_tightly() {
         }
     }
 }
+
+/// Issue 16 §7: durations and time spans that the monomial coefficients cannot carry
+/// are refused naming the argument; within the documented range (`h^m` in [1e-288,
+/// 1e289], traj::check_span) the move still ends where it should.
+#[test]
+fn extreme_spans_are_refused_by_name_or_exact() {
+    let param = |e: sixr_core::Error| match e {
+        sixr_core::Error::InvalidArgument { param, .. } => param,
+        other => panic!("{other}"),
+    };
+    // cubic: degree 3, spans 1e-96 … 1e96; quintic: degree 5, 1e-57.6 … 1e57.8.
+    for t in [1e-300, 1e-100, 1e103, 1e200] {
+        let e = traj::cubic(&[0.0], &[1.0], t, &[0.0], &[0.0]).unwrap_err();
+        assert_eq!(param(e), "duration", "cubic over {t}");
+    }
+    for t in [1e-60, 1e60, 1e100] {
+        let e = traj::quintic(&[0.0], &[1.0], t, &[0.0], &[0.0], &[0.0], &[0.0]).unwrap_err();
+        assert_eq!(param(e), "duration", "quintic over {t}");
+    }
+    for t in [1e-90, 1e-30, 1e30, 1e90] {
+        let pp = traj::cubic(&[0.0], &[1.0], t, &[0.0], &[0.0]).unwrap();
+        let (q, qd, _, _) = pp.eval(t);
+        assert!(
+            (q[0] - 1.0).abs() <= 1e-12,
+            "cubic over {t} ends at {}",
+            q[0]
+        );
+        assert!(
+            qd[0].abs() <= 1e-12 / t,
+            "cubic over {t}: end speed {}",
+            qd[0]
+        );
+    }
+    let e = traj::via_cubic(
+        &[0.0, 1.0, 2.0],
+        1,
+        &[0.0, 1e-300, 2e-300],
+        ViaVelocities::Heuristic,
+        &[0.0],
+        &[0.0],
+    )
+    .unwrap_err();
+    assert_eq!(param(e), "times");
+}

@@ -196,7 +196,7 @@ pub fn bspline_control(control: &[f64], n: usize, breaks: &[f64], degree: usize)
         return Err(invalid("degree", format!("must be 1..=7, got {degree}")));
     }
     let k = check_points("points", control, n, degree + 1)?;
-    check_times("times", breaks, 2)?;
+    check_times("times", breaks, 2, degree as i32)?;
     if breaks.len() != k - degree + 1 {
         return Err(invalid(
             "times",
@@ -247,7 +247,7 @@ pub(crate) fn interpolating(
         ));
     }
     let k = check_points("points", points, n, 2)?;
-    check_times("times", times, 2)?;
+    check_times("times", times, 2, degree as i32)?;
     if times.len() != k {
         return Err(invalid(
             "times",

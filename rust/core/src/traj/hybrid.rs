@@ -98,7 +98,7 @@ impl HybridParams {
     /// The timing for a move of `duration` seconds.
     pub fn timing(&self, duration: f64) -> Result<HybridTiming> {
         self.check()?;
-        check_duration("duration", duration)?;
+        check_duration("duration", duration, 3)?;
         let (sigma, tr) = (self.switch, self.blend * duration);
         let v = 1.0 / (duration - 2.0 * tr * (1.0 + sigma) / 3.0);
         Ok(HybridTiming {

@@ -228,7 +228,17 @@ pub fn scaled(pp: &Pp, limits: &Limits) -> Result<(Pp, f64)> {
     if report.factor == 0.0 {
         return Ok((pp.clone(), 1.0));
     }
-    Ok((pp.time_scaled(report.factor)?, report.factor))
+    // The limit that sets the factor (largest ratio^(1/order)) names the error.
+    let binding = report
+        .kinds
+        .iter()
+        .flatten()
+        .max_by(|a, b| {
+            let r = |k: &KindReport| k.ratio.powf(1.0 / k.order as f64);
+            r(a).total_cmp(&r(b))
+        })
+        .map_or("limits", |k| LIMIT_NAMES[k.order - 1]);
+    Ok((pp.time_scaled_as(report.factor, binding)?, report.factor))
 }
 
 #[cfg(test)]

@@ -29,7 +29,7 @@ pub fn lspb(q0: &[f64], qf: &[f64], duration: f64, blend: f64) -> Result<Pp> {
     let n = q0.len();
     check_vec("q0", q0, n)?;
     check_vec("qf", qf, n)?;
-    check_duration("duration", duration)?;
+    check_duration("duration", duration, 2)?;
     let mut pts = q0.to_vec();
     pts.extend_from_slice(qf);
     via_lspb(&pts, n, &[0.0, duration], blend)
@@ -40,7 +40,7 @@ pub fn lspb(q0: &[f64], qf: &[f64], duration: f64, blend: f64) -> Result<Pp> {
 /// interval (0 < blend ≤ 1/2). See the module docs.
 pub fn via_lspb(points: &[f64], n: usize, times: &[f64], blend: f64) -> Result<Pp> {
     let k = check_points("points", points, n, 2)?;
-    check_times("times", times, 2)?;
+    check_times("times", times, 2, 2)?;
     if times.len() != k {
         return Err(invalid(
             "times",

@@ -70,16 +70,52 @@ pub(crate) fn check_vec(param: &'static str, x: &[f64], n: usize) -> Result<()> 
     check_finite(param, x)
 }
 
-/// A finite, strictly positive duration.
-pub(crate) fn check_duration(param: &'static str, t: f64) -> Result<()> {
+/// Range of `h^m` for a polynomial piece of degree `m` over a span of `h` seconds.
+///
+/// Pieces are stored as monomials in time since the piece start, so their
+/// coefficients are `c_k ∝ Δ/h^k` (k ≤ m) for a move of size Δ, and the sampler
+/// multiplies them back by `t^k ≤ h^k` and by up to `m! ≤ 120` for the derivatives.
+/// For every coefficient to be a finite, normal float64 for moves of 1e-18 to 1e18
+/// (radians or any unit), `Δ/h^m ≤ MAX/120` and `Δ/h^m ≥ MIN_POSITIVE`:
+/// `h^m ∈ [1e18·120/1.8e308, 1e-18/2.2e-308] ⊃ [1e-288, 1e289]`. Outside that the
+/// arithmetic silently loses the move (`cubic(0, 1, 1e103)` ended at 3), so the
+/// constructors refuse it, naming their argument.
+const SPAN_POW: (f64, f64) = (1e-288, 1e289);
+
+/// A span of `h` seconds that a piece of degree `degree` can carry (see
+/// [`SPAN_POW`]); the error names `param` and the usable range.
+pub(crate) fn check_span(param: &'static str, h: f64, degree: i32) -> Result<()> {
+    if degree <= 0 {
+        return Ok(());
+    }
+    let hm = h.powi(degree);
+    if hm >= SPAN_POW.0 && hm <= SPAN_POW.1 {
+        return Ok(());
+    }
+    let m = f64::from(degree);
+    Err(invalid(
+        param,
+        format!(
+            "a span of {h:e} s is outside what this trajectory's float64 arithmetic carries \
+             (its pieces of degree {degree} need spans from {:.1e} to {:.1e} s: the \
+             coefficients scale as 1/span^{degree}); rescale the time unit",
+            SPAN_POW.0.powf(1.0 / m),
+            SPAN_POW.1.powf(1.0 / m)
+        ),
+    ))
+}
+
+/// A finite, strictly positive duration that pieces of degree `degree` can carry.
+pub(crate) fn check_duration(param: &'static str, t: f64, degree: i32) -> Result<()> {
     if !t.is_finite() || t <= 0.0 {
         return Err(invalid(param, format!("must be finite and > 0, got {t}")));
     }
-    Ok(())
+    check_span(param, t, degree)
 }
 
-/// Point times: at least `min` values, finite, starting at 0, strictly increasing.
-pub(crate) fn check_times(param: &'static str, t: &[f64], min: usize) -> Result<()> {
+/// Point times: at least `min` values, finite, starting at 0, strictly increasing,
+/// each interval a span pieces of degree `degree` can carry ([`check_span`]).
+pub(crate) fn check_times(param: &'static str, t: &[f64], min: usize, degree: i32) -> Result<()> {
     if t.len() < min {
         return Err(invalid(
             param,
@@ -107,6 +143,7 @@ pub(crate) fn check_times(param: &'static str, t: &[f64], min: usize) -> Result<
                     ),
                 ));
             }
+            check_span(param, b - a, degree)?;
         }
     }
     Ok(())

@@ -60,7 +60,7 @@ pub fn cubic(q0: &[f64], qf: &[f64], duration: f64, v0: &[f64], vf: &[f64]) -> R
     check_vec("qf", qf, n)?;
     check_vec("v0", v0, n)?;
     check_vec("vf", vf, n)?;
-    check_duration("duration", duration)?;
+    check_duration("duration", duration, 3)?;
     let mut coefs = Vec::with_capacity(4 * n);
     for j in 0..n {
         coefs.extend(hermite3(q0[j], qf[j], v0[j], vf[j], duration));
@@ -93,7 +93,7 @@ pub fn quintic(
     ] {
         check_vec(name, x, n)?;
     }
-    check_duration("duration", duration)?;
+    check_duration("duration", duration, 5)?;
     let mut coefs = Vec::with_capacity(6 * n);
     for j in 0..n {
         coefs.extend(hermite5(

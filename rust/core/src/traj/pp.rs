@@ -194,7 +194,7 @@ impl Pp {
     /// A trajectory that stays at `q` for `duration`.
     pub fn constant(q: &[f64], duration: f64) -> Result<Self> {
         super::check_finite("q", q)?;
-        super::check_duration("duration", duration)?;
+        super::check_duration("duration", duration, 0)?;
         let mut coefs = vec![0.0; q.len() * 4];
         for (c, &v) in coefs.chunks_exact_mut(4).zip(q) {
             c[0] = v;
@@ -400,11 +400,20 @@ impl Pp {
     /// `k · duration` and `q_new(t) = q(t / k)`, so velocity scales by `1/k`,
     /// acceleration by `1/k²` and jerk by `1/k³`. Exact: the breakpoints are multiplied
     /// by `k` and coefficient `m` is divided by `k^m`.
+    ///
+    /// Errors (naming `factor`): `k` not finite and > 0, or so far from 1 that a
+    /// coefficient overflows or underflows (`c_m / k^m`).
     pub fn time_scaled(&self, k: f64) -> Result<Self> {
+        self.time_scaled_as(k, "factor")
+    }
+
+    /// [`Pp::time_scaled`] with errors naming `param` (the caller's argument that
+    /// determined `k`).
+    pub(crate) fn time_scaled_as(&self, k: f64, param: &'static str) -> Result<Self> {
         if !k.is_finite() || k <= 0.0 {
             return Err(invalid(
-                "factor",
-                format!("must be finite and > 0, got {k}"),
+                param,
+                format!("the time scaling factor must be finite and > 0, got {k}"),
             ));
         }
         let breaks: Vec<f64> = self.breaks.iter().map(|b| b * k).collect();
@@ -412,9 +421,28 @@ impl Pp {
         let inv = 1.0 / k;
         for c in coefs.chunks_exact_mut(self.order) {
             let mut f = 1.0;
-            for cm in c.iter_mut() {
+            for (m, cm) in c.iter_mut().enumerate() {
+                let before = *cm;
                 *cm *= f;
                 f *= inv;
+                // A coefficient that overflows, or that was not 0 and underflows to 0
+                // or a subnormal (lost precision), no longer describes the motion.
+                if !cm.is_finite() || (before.is_normal() && !cm.is_normal()) {
+                    return Err(invalid(
+                        param,
+                        format!(
+                            "time scaling by {k:e} is beyond float64: the degree-{m} \
+                             coefficients scale as 1/factor^{m} and {} (new duration \
+                             {:e} s)",
+                            if cm.is_finite() {
+                                "underflow"
+                            } else {
+                                "overflow"
+                            },
+                            self.duration() * k
+                        ),
+                    ));
+                }
             }
         }
         Self::new(self.n, self.order, breaks, coefs)

@@ -88,7 +88,7 @@ pub fn via_cubic(
     vf: &[f64],
 ) -> Result<Pp> {
     let k = check_points("points", points, n, 2)?;
-    check_times("times", times, 2)?;
+    check_times("times", times, 2, 3)?;
     if times.len() != k {
         return Err(invalid(
             "times",
