@@ -66,10 +66,30 @@ impl Criterion {
     #[inline]
     fn cost(&self, q: &Joints, r: &Joints) -> f64 {
         match self {
-            Criterion::Distance(w) => (0..6)
-                .map(|i| (w[i] * (q[i] - r[i])).powi(2))
-                .sum::<f64>()
-                .sqrt(),
+            Criterion::Distance(w) => {
+                let plain = (0..6)
+                    .map(|i| (w[i] * (q[i] - r[i])).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                // The squares overflow for w·Δq above ~1e154 (every cost inf: the
+                // choice arbitrary) and lose everything below ~1e-154 (costs 0 or
+                // subnormal): then the same norm with the weights scaled by the
+                // largest one (≤ 1 each), times it. The ordinary path is the plain
+                // sum, bit for bit as before.
+                let tiny = f64::MIN_POSITIVE.sqrt();
+                let exact_zero = || (0..6).all(|i| w[i] * (q[i] - r[i]) == 0.0);
+                if plain.is_finite() && (plain >= tiny || plain == 0.0 && exact_zero()) {
+                    return plain;
+                }
+                let wmax = w.iter().fold(0.0, |a: f64, b| a.max(*b));
+                if wmax <= 0.0 {
+                    return plain;
+                }
+                wmax * (0..6)
+                    .map(|i| (w[i] / wmax * (q[i] - r[i])).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            }
             Criterion::Time(v) => (0..6)
                 .map(|i| (q[i] - r[i]).abs() / v[i])
                 .fold(0.0, f64::max),
@@ -272,6 +292,25 @@ mod tests {
         let hi = [PI; 6];
         let (_, slot, _) = best(&q, &fl, &r, &crit, Some((&lo, &hi))).unwrap();
         assert_eq!(slot, 1);
+    }
+
+    #[test]
+    fn huge_and_tiny_weights_still_order_the_solutions() {
+        // Slot 1 is nearer (0.5 vs 1.0 rad on joint 1). With weights 3.9e153 the
+        // plain squares overflow (every cost inf); with 1e-200 they vanish (every cost
+        // 0). Expected costs by hand: w·Δ (one joint moves).
+        let q = [
+            1.0, 0.0, 0.0, 0.0, 0.0, 0.0, //
+            0.5, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ];
+        let fl = [flags::VALID, flags::VALID];
+        let r = [0.0; 6];
+        for w in [3.9e153, 1e-200, 1.0] {
+            let crit = Criterion::Distance([w; 6]);
+            let (_, slot, c) = best(&q, &fl, &r, &crit, None).unwrap();
+            assert_eq!(slot, 1, "w = {w}");
+            assert!((c - 0.5 * w).abs() <= 1e-15 * 0.5 * w, "w = {w}: cost {c}");
+        }
     }
 
     #[test]
