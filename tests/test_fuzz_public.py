@@ -246,8 +246,9 @@ POSE_SHAPES = [(4, 4), (3, 4, 4), (0, 4, 4), (4, 3), (16,), (2, 4, 4, 1)]
 def _check_solutions(robot: sixr.Robot, T: Any) -> Callable[[Any], str | None]:
     def check(sol: sixr.IKSolutions) -> str | None:
         Ts = np.asarray(T, dtype=float).reshape(-1, 4, 4)
-        q = sol.q.reshape(Ts.shape[0], -1, 6)
-        valid = sol.valid.reshape(Ts.shape[0], -1)
+        k = sol.q.shape[-2]  # not -1 in reshape: ambiguous for N = 0 poses
+        q = sol.q.reshape(Ts.shape[0], k, 6)
+        valid = sol.valid.reshape(Ts.shape[0], k)
         approx = sol.approximate.reshape(valid.shape)
         res = sol.residual.reshape(valid.shape)
         i, k = np.nonzero(valid)

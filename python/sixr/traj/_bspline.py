@@ -139,5 +139,6 @@ def bspline_move(
         # The breakpoints are derived from `duration`: name it, not `times`.
         if "`times`" not in str(e):
             raise
-        raise type(e)(str(e).replace("`times`", "`duration`", 1)) from None
+        msg = "`duration`/`blend` (breakpoints 0, blend·T, T − blend·T, T)"
+        raise type(e)(str(e).replace("`times`", msg, 1)) from None
     return Trajectory(tr_._core, "bspline_move")

@@ -120,7 +120,13 @@ class Trajectory:
                 f"coefficients: expected shape (S, n, order) with S = {b.shape[0] - 1}, "
                 f"got {c.shape}"
             )
-        return cls(_core.Trajectory(b, c), method)
+        try:
+            core = _core.Trajectory(b, c)
+        except ValueError as e:
+            # The core names its own arguments: give the user's names.
+            msg = str(e).replace("`breaks`", "`breakpoints`").replace("`coefs`", "`coefficients`")
+            raise type(e)(msg) from None
+        return cls(core, method)
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (Trajectory.from_pieces, (self.breakpoints, self.coefficients, self.method))

@@ -37,7 +37,7 @@
 
 use super::bspline::BSpline;
 use super::pp::{Pp, PpBuilder};
-use super::{check_duration, check_vec, invalid};
+use super::{check_duration, check_span, check_vec, invalid};
 use crate::error::Result;
 
 /// Shape parameters of [`hybrid`].
@@ -100,6 +100,29 @@ impl HybridParams {
         self.check()?;
         check_duration("duration", duration, 3)?;
         let (sigma, tr) = (self.switch, self.blend * duration);
+        // The ramps are cubic pieces of tr·σ and tr·(1 − σ) seconds: spans that the
+        // coefficients must carry too (see `check_span`).
+        check_span("blend", tr, 3)?;
+        if sigma > 0.0 {
+            check_span("switch", sigma * tr, 3)?;
+        }
+        if sigma < 1.0 {
+            check_span("blend", tr - sigma * tr, 3)?;
+        }
+        // The knots t_s, t_r, T − t_r, T must stay distinct in float64: pieces shorter
+        // than a few ulps of T vanish when added to it (blend 6.7e-72 over 2 s).
+        let resolution = 8.0 * f64::EPSILON * duration;
+        for (name, piece) in [("blend", tr - sigma * tr), ("switch", sigma * tr)] {
+            if piece > 0.0 && piece < resolution {
+                return Err(invalid(
+                    name,
+                    format!(
+                        "gives a ramp piece of {piece:e} s, below float64's resolution of the \
+                         {duration} s duration ({resolution:e} s)"
+                    ),
+                ));
+            }
+        }
         let v = 1.0 / (duration - 2.0 * tr * (1.0 + sigma) / 3.0);
         Ok(HybridTiming {
             switch_time: sigma * tr,

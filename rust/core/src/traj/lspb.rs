@@ -30,6 +30,10 @@ pub fn lspb(q0: &[f64], qf: &[f64], duration: f64, blend: f64) -> Result<Pp> {
     check_vec("q0", q0, n)?;
     check_vec("qf", qf, n)?;
     check_duration("duration", duration, 2)?;
+    if blend.is_finite() && blend > 0.0 {
+        // The parabolic blends last blend·T: a span the coefficients must carry.
+        super::check_span("blend", blend * duration, 2)?;
+    }
     let mut pts = q0.to_vec();
     pts.extend_from_slice(qf);
     via_lspb(&pts, n, &[0.0, duration], blend)
