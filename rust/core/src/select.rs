@@ -41,7 +41,14 @@ impl Criterion {
     }
 
     /// Validates the weights / speed limits.
+    ///
+    /// Costs must stay finite for joint moves up to [`MAX_MOVE`] rad (far beyond any
+    /// joint range): `√6 · w · Δq ≤ f64::MAX` needs `w ≤ MAX / (√6 · 4e9) ≈ 1.8e298`,
+    /// and `Δq / v ≤ f64::MAX` needs `v ≥ 4e9 / MAX ≈ 2.2e-299`; weights and speed
+    /// limits beyond those bounds are refused.
     pub fn check(&self) -> Result<()> {
+        let w_max = f64::MAX / (6f64.sqrt() * MAX_MOVE);
+        let v_min = MAX_MOVE / f64::MAX;
         match self {
             Criterion::Distance(w) => {
                 if let Some(i) = w.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
@@ -50,12 +57,34 @@ impl Criterion {
                         reason: format!("joint {}: weight {} must be finite and >= 0", i + 1, w[i]),
                     });
                 }
+                if let Some(i) = w.iter().position(|x| *x > w_max) {
+                    return Err(Error::InvalidArgument {
+                        param: "weights",
+                        reason: format!(
+                            "joint {}: weight {:e} above {w_max:.2e} makes the costs overflow; \
+                             only the ratios of the weights matter: scale them down",
+                            i + 1,
+                            w[i]
+                        ),
+                    });
+                }
             }
             Criterion::Time(v) => {
                 if let Some(i) = v.iter().position(|x| x.is_nan() || *x <= 0.0) {
                     return Err(Error::InvalidArgument {
                         param: "vmax",
                         reason: format!("joint {}: speed limit {} must be > 0", i + 1, v[i]),
+                    });
+                }
+                if let Some(i) = v.iter().position(|x| *x < v_min) {
+                    return Err(Error::InvalidArgument {
+                        param: "vmax",
+                        reason: format!(
+                            "joint {}: speed limit {:e} below {v_min:.2e} makes the move \
+                             times overflow; use a larger time unit",
+                            i + 1,
+                            v[i]
+                        ),
                     });
                 }
             }
@@ -96,6 +125,9 @@ impl Criterion {
         }
     }
 }
+
+/// Largest joint move (rad) whose cost must stay finite (see [`Criterion::check`]).
+pub const MAX_MOVE: f64 = 4e9;
 
 /// Joint limits for selection; `None` means unlimited (any 2π-equivalent).
 pub type JointLimits<'a> = Option<(&'a Joints, &'a Joints)>;
@@ -305,7 +337,17 @@ mod tests {
         ];
         let fl = [flags::VALID, flags::VALID];
         let r = [0.0; 6];
-        for w in [3.9e153, 1e-200, 1.0] {
+        let huge = Criterion::Distance([1e299; 6]).check().unwrap_err();
+        assert!(matches!(
+            huge,
+            Error::InvalidArgument {
+                param: "weights",
+                ..
+            }
+        ));
+        let slow = Criterion::Time([1e-300; 6]).check().unwrap_err();
+        assert!(matches!(slow, Error::InvalidArgument { param: "vmax", .. }));
+        for w in [3.9e153, 1e-200, 1.0, 1e298] {
             let crit = Criterion::Distance([w; 6]);
             let (_, slot, c) = best(&q, &fl, &r, &crit, None).unwrap();
             assert_eq!(slot, 1, "w = {w}");
