@@ -12,6 +12,7 @@
 
 use crate::error::{Error, Result};
 use crate::ik::{flags, nearest_in_limits};
+use crate::pool;
 use crate::robot::Joints;
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -40,13 +41,31 @@ impl Criterion {
     }
 
     /// Validates the weights / speed limits.
+    ///
+    /// Costs must stay finite for joint moves up to [`MAX_MOVE`] rad (far beyond any
+    /// joint range): `√6 · w · Δq ≤ f64::MAX` needs `w ≤ MAX / (√6 · 4e9) ≈ 1.8e298`,
+    /// and `Δq / v ≤ f64::MAX` needs `v ≥ 4e9 / MAX ≈ 2.2e-299`; weights and speed
+    /// limits beyond those bounds are refused.
     pub fn check(&self) -> Result<()> {
+        let w_max = f64::MAX / (6f64.sqrt() * MAX_MOVE);
+        let v_min = MAX_MOVE / f64::MAX;
         match self {
             Criterion::Distance(w) => {
                 if let Some(i) = w.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
                     return Err(Error::InvalidArgument {
                         param: "weights",
                         reason: format!("joint {}: weight {} must be finite and >= 0", i + 1, w[i]),
+                    });
+                }
+                if let Some(i) = w.iter().position(|x| *x > w_max) {
+                    return Err(Error::InvalidArgument {
+                        param: "weights",
+                        reason: format!(
+                            "joint {}: weight {:e} above {w_max:.2e} makes the costs overflow; \
+                             only the ratios of the weights matter: scale them down",
+                            i + 1,
+                            w[i]
+                        ),
                     });
                 }
             }
@@ -57,6 +76,17 @@ impl Criterion {
                         reason: format!("joint {}: speed limit {} must be > 0", i + 1, v[i]),
                     });
                 }
+                if let Some(i) = v.iter().position(|x| *x < v_min) {
+                    return Err(Error::InvalidArgument {
+                        param: "vmax",
+                        reason: format!(
+                            "joint {}: speed limit {:e} below {v_min:.2e} makes the move \
+                             times overflow; use a larger time unit",
+                            i + 1,
+                            v[i]
+                        ),
+                    });
+                }
             }
         }
         Ok(())
@@ -65,16 +95,39 @@ impl Criterion {
     #[inline]
     fn cost(&self, q: &Joints, r: &Joints) -> f64 {
         match self {
-            Criterion::Distance(w) => (0..6)
-                .map(|i| (w[i] * (q[i] - r[i])).powi(2))
-                .sum::<f64>()
-                .sqrt(),
+            Criterion::Distance(w) => {
+                let plain = (0..6)
+                    .map(|i| (w[i] * (q[i] - r[i])).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                // The squares overflow for w·Δq above ~1e154 (every cost inf: the
+                // choice arbitrary) and lose everything below ~1e-154 (costs 0 or
+                // subnormal): then the same norm with the weights scaled by the
+                // largest one (≤ 1 each), times it. The ordinary path is the plain
+                // sum, bit for bit as before.
+                let tiny = f64::MIN_POSITIVE.sqrt();
+                let exact_zero = || (0..6).all(|i| w[i] * (q[i] - r[i]) == 0.0);
+                if plain.is_finite() && (plain >= tiny || plain == 0.0 && exact_zero()) {
+                    return plain;
+                }
+                let wmax = w.iter().fold(0.0, |a: f64, b| a.max(*b));
+                if wmax <= 0.0 {
+                    return plain;
+                }
+                wmax * (0..6)
+                    .map(|i| (w[i] / wmax * (q[i] - r[i])).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            }
             Criterion::Time(v) => (0..6)
                 .map(|i| (q[i] - r[i]).abs() / v[i])
                 .fold(0.0, f64::max),
         }
     }
 }
+
+/// Largest joint move (rad) whose cost must stay finite (see [`Criterion::check`]).
+pub const MAX_MOVE: f64 = 4e9;
 
 /// Joint limits for selection; `None` means unlimited (any 2π-equivalent).
 pub type JointLimits<'a> = Option<(&'a Joints, &'a Joints)>;
@@ -219,22 +272,33 @@ pub fn select_batch(
         }
         return Ok(());
     }
-    // Independent poses: in parallel.
+    // Independent poses: in parallel (chunks of a fixed size).
     const CHUNK: usize = 256;
-    out.q
-        .par_chunks_mut(6 * CHUNK)
-        .zip(out.slot.par_chunks_mut(CHUNK))
-        .zip(out.cost.par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(c, ((qo, so), co))| {
-            for (j, (s, cost)) in so.iter_mut().zip(co.iter_mut()).enumerate() {
-                let i = c * CHUNK + j;
-                let at = if per_row { 6 * i } else { 0 };
-                let mut r = [0.0; 6];
-                r.copy_from_slice(&reference[at..at + 6]);
-                write(pick_of(i, &r), &mut qo[6 * j..6 * j + 6], s, cost);
+    let Selection { q: oq, slot, cost } = out;
+    let one = |c: usize, qo: &mut [f64], so: &mut [i64], co: &mut [f64]| {
+        for (j, (s, cost)) in so.iter_mut().zip(co.iter_mut()).enumerate() {
+            let i = c * CHUNK + j;
+            let at = if per_row { 6 * i } else { 0 };
+            let mut r = [0.0; 6];
+            r.copy_from_slice(&reference[at..at + 6]);
+            write(pick_of(i, &r), &mut qo[6 * j..6 * j + 6], s, cost);
+        }
+    };
+    match pool::parallel(n > CHUNK) {
+        Some(p) => p.install(|| {
+            oq.par_chunks_mut(6 * CHUNK)
+                .zip(slot.par_chunks_mut(CHUNK))
+                .zip(cost.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(c, ((qo, so), co))| one(c, qo, so, co));
+        }),
+        None => {
+            let chunks = oq.chunks_mut(6 * CHUNK).zip(slot.chunks_mut(CHUNK));
+            for (c, ((qo, so), co)) in chunks.zip(cost.chunks_mut(CHUNK)).enumerate() {
+                one(c, qo, so, co);
             }
-        });
+        }
+    }
     Ok(())
 }
 
@@ -260,6 +324,35 @@ mod tests {
         let hi = [PI; 6];
         let (_, slot, _) = best(&q, &fl, &r, &crit, Some((&lo, &hi))).unwrap();
         assert_eq!(slot, 1);
+    }
+
+    #[test]
+    fn huge_and_tiny_weights_still_order_the_solutions() {
+        // Slot 1 is nearer (0.5 vs 1.0 rad on joint 1). With weights 3.9e153 the
+        // plain squares overflow (every cost inf); with 1e-200 they vanish (every cost
+        // 0). Expected costs by hand: w·Δ (one joint moves).
+        let q = [
+            1.0, 0.0, 0.0, 0.0, 0.0, 0.0, //
+            0.5, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ];
+        let fl = [flags::VALID, flags::VALID];
+        let r = [0.0; 6];
+        let huge = Criterion::Distance([1e299; 6]).check().unwrap_err();
+        assert!(matches!(
+            huge,
+            Error::InvalidArgument {
+                param: "weights",
+                ..
+            }
+        ));
+        let slow = Criterion::Time([1e-300; 6]).check().unwrap_err();
+        assert!(matches!(slow, Error::InvalidArgument { param: "vmax", .. }));
+        for w in [3.9e153, 1e-200, 1.0, 1e298] {
+            let crit = Criterion::Distance([w; 6]);
+            let (_, slot, c) = best(&q, &fl, &r, &crit, None).unwrap();
+            assert_eq!(slot, 1, "w = {w}");
+            assert!((c - 0.5 * w).abs() <= 1e-15 * 0.5 * w, "w = {w}: cost {c}");
+        }
     }
 
     #[test]
