@@ -8,7 +8,7 @@ use crate::ik::classify::classify;
 use crate::ik::closed::ClosedForms;
 use crate::ik::general::assembly::{Arm, Lhs, Reduced, Rhs};
 use crate::ik::general::deflate;
-use crate::ik::general::params::{RHO_MIN, SNAP};
+use crate::ik::general::params::{decomp_iters, RHO_MIN, SNAP, SVD_EPS};
 use crate::ik::general::recover;
 use crate::robot::{Link, Robot};
 
@@ -95,7 +95,12 @@ impl GeneralArm {
                 let m = SMatrix::<Complex<f64>, 12, 12>::from_fn(|i, j| {
                     (x0 * pen[0][i][j] + pen[1][i][j]) * x0 + pen[2][i][j]
                 });
-                let sv = m.singular_values();
+                // A matrix whose SVD does not converge (NaN or inf entries) counts
+                // as singular at this point.
+                let Some(svd) = m.try_svd(false, false, SVD_EPS, decomp_iters(12)) else {
+                    continue;
+                };
+                let sv = svd.singular_values;
                 let r = sv[11] / sv[0];
                 if r.is_finite() {
                     best = best.max(r);

@@ -459,6 +459,7 @@ impl Reduced {
 mod tests {
     use super::*;
     use crate::fk;
+    use crate::ik::general::params::{decomp_iters, SVD_EPS};
     use crate::robot::{Convention, RobotSpec};
 
     fn frame_of(rx: f64, rz: f64, t: [f64; 3]) -> Frame {
@@ -536,7 +537,10 @@ mod tests {
                 p.column_mut(0).copy_from(&c0);
                 let res = (p * x45 - rhs.q * x12).abs().max();
                 assert!(res < 1e-14, "scale {scale} pose {k}: residual {res}");
-                let sv = rhs.q.singular_values();
+                let sv = rhs.q.try_svd(false, false, SVD_EPS, decomp_iters(8));
+                let Some(sv) = sv.map(|s| s.singular_values) else {
+                    panic!("SVD of Q did not converge");
+                };
                 assert!(sv[7] > 1e-6 * sv[0], "Q rank < 8: {sv:?}");
             }
         }

@@ -18,6 +18,7 @@
 
 use super::assembly::{Lhs, HALF};
 use crate::ik::general::linalg::{Lu, Square};
+use crate::ik::general::params::{decomp_iters, EIG_EPS, SVD_EPS};
 use crate::simd::avx2_dispatch;
 use nalgebra::{Complex, SMatrix};
 
@@ -85,7 +86,7 @@ impl Deflation {
                 g[(14 + r, 3 + j)] = f[(r, j)];
             }
         }
-        let svd = g.svd(false, true);
+        let svd = g.try_svd(false, true, SVD_EPS, decomp_iters(12))?;
         let vt = svd.v_t?;
         let sv = svd.singular_values;
         let mut idx: [usize; 12] = std::array::from_fn(|i| i);
@@ -114,7 +115,7 @@ impl Deflation {
         }
         let q1 = qr.q();
         let proj = SMatrix::<f64, 24, 24>::identity() - q1 * q1.transpose();
-        let eig = proj.symmetric_eigen();
+        let eig = proj.try_symmetric_eigen(EIG_EPS, decomp_iters(24))?;
         let mut order: [usize; 24] = std::array::from_fn(|i| i);
         order.sort_unstable_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));
         if eig.eigenvalues[order[15]] < 0.5 || eig.eigenvalues[order[16]] > 0.5 {

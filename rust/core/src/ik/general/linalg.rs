@@ -370,6 +370,7 @@ fn null_vector_impl<const N: usize>(a: &Square<N>) -> [f64; N] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ik::general::params::{decomp_iters, SVD_EPS};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -402,7 +403,12 @@ mod tests {
         let c = cond1(&a, &lu);
         assert!(c > 1.0 && c < 1e3, "{c}");
         let nm = nalgebra::Matrix4::from_fn(|i, j| a[i][j]);
-        let sv = nm.singular_values();
+        let sv = nm
+            .try_svd(false, false, SVD_EPS, decomp_iters(4))
+            .map(|s| s.singular_values);
+        let Some(sv) = sv else {
+            panic!("SVD of a finite 4×4 matrix did not converge");
+        };
         let c2 = sv.max() / sv.min();
         let cb = cond2_bound(&a, &lu);
         assert!(

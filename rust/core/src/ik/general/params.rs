@@ -47,3 +47,20 @@ pub(crate) const POLISH_TOL: f64 = 2e-15;
 /// reduced null vector by about this. Measured over 11,549 roots of 60 random arms:
 /// 99.6% below 1e3, 0.03% above 1e4; Manocha–Canny ≤ 190.
 pub const BLOCK_COND_MAX: f64 = 1e4;
+/// Convergence tolerance of the bounded SVDs (`try_svd`): nalgebra's `svd()` uses
+/// 5·ε, so the bounded form gives bit-identical results wherever that converges.
+pub(crate) const SVD_EPS: f64 = 5.0 * f64::EPSILON;
+/// Convergence tolerance of the bounded symmetric eigendecompositions
+/// (`try_symmetric_eigen`): ε, as nalgebra's `symmetric_eigen()`.
+pub(crate) const EIG_EPS: f64 = f64::EPSILON;
+
+/// Iteration bound of nalgebra's implicit-shift QR decompositions (SVD, symmetric
+/// eigen) of a matrix with `n` columns: a converging run needs about two sweeps per
+/// singular value or eigenvalue (Golub–Van Loan, §8.3 and §8.6: the shifts converge
+/// quadratically to cubically), so 100·n is ~50× the need and never reached by a
+/// finite matrix, while one with NaN or inf entries, which never converges (the
+/// convenience forms `svd()`, `singular_values()`, `symmetric_eigen()` pass no
+/// limit and loop forever), ends with `None`.
+pub(crate) const fn decomp_iters(n: usize) -> usize {
+    100 * n
+}

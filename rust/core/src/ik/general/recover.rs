@@ -3,6 +3,7 @@
 use super::assembly::{Arm, Reduced};
 use super::lanes4;
 use super::linalg::{null_vector, Square};
+use super::params::{decomp_iters, EIG_EPS, SVD_EPS};
 use crate::frame::Frame;
 use crate::ik::angles::Cs;
 use crate::trig::atan2;
@@ -136,7 +137,10 @@ fn rank_one_pair(ya: &[f64; 12], yb: &[f64; 12]) -> ([f64; 12], Option<[f64; 12]
             }
         }
     }
-    let eig = n.symmetric_eigen();
+    let Some(eig) = n.try_symmetric_eigen(EIG_EPS, decomp_iters(3)) else {
+        // Not converged (NaN entries): no combination.
+        return (*ya, None);
+    };
     let k = eig.eigenvalues.imax();
     let c = eig.eigenvectors.column(k);
     let (c0, c1, c2) = (c[0], c[1], c[2]);
@@ -226,7 +230,9 @@ pub(crate) fn angles(
     } else {
         let m = stack.unwrap_or_else(|| sigma_stack(red, cs3));
         let mm = nalgebra::SMatrix::<f64, 12, 12>::from_fn(|i, j| m[i][j]);
-        let svd = mm.svd(false, true);
+        let Some(svd) = mm.try_svd(false, true, SVD_EPS, decomp_iters(12)) else {
+            return 0;
+        };
         let Some(vt) = svd.v_t else {
             return 0;
         };

@@ -3,6 +3,7 @@
 use super::*;
 use crate::fk;
 use crate::ik::general::linalg::{Lu, Square};
+use crate::ik::general::params::{decomp_iters, SVD_EPS};
 use crate::ik::general::twins::{normalised_jacobian, smallest_singular};
 use crate::ik::polish::{self, pose_error};
 use crate::ik::{flags, wrap, IkModel, IkOptions, Solutions, Status, ACCEPT};
@@ -262,7 +263,7 @@ fn fold_without_theta3(robot: &Robot, mut q: Joints) -> Option<(Joints, Joints)>
         let j = normalised_jacobian(robot, q);
         DMatrix::from_fn(6, 5, |r, c| j[(r, if c < 2 { c } else { c + 1 })])
     };
-    let svd = sub(&q).svd(false, true);
+    let svd = sub(&q).try_svd(false, true, SVD_EPS, decomp_iters(5))?;
     let vt = svd.v_t?;
     let im = svd.singular_values.imin();
     let c0 = DVector::from_fn(5, |i, _| vt[(im, i)]);
@@ -332,7 +333,12 @@ fn fold_pairs_sharing_theta3_are_both_found() {
                 continue;
             };
             let j = normalised_jacobian(&robot, &qs);
-            let sv = j.singular_values();
+            let Some(sv) = j
+                .try_svd(false, false, SVD_EPS, decomp_iters(6))
+                .map(|s| s.singular_values)
+            else {
+                panic!("arm {k}: SVD of J̃ did not converge");
+            };
             assert!(sv.min() < 1e-12 * sv.max(), "arm {k}: q_s not singular");
             assert!((j * nalgebra::Vector6::from(n)).norm() < 1e-12);
             // q = q_s + off·(n + tilt·w) and its mirror q_s + off·(−n + tilt·w'),

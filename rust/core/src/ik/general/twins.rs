@@ -6,7 +6,7 @@
 use crate::fk;
 use crate::frame::Frame;
 use crate::ik::general::linalg::{cond2_bound, Lu, Square};
-use crate::ik::general::params::{SAME, TWIN_SIGMA};
+use crate::ik::general::params::{decomp_iters, SAME, SVD_EPS, TWIN_SIGMA};
 use crate::ik::polish::{self, pose_error, PerLength};
 use crate::robot::{Joints, Robot};
 
@@ -16,9 +16,14 @@ pub(crate) fn normalised_jacobian(robot: &Robot, q: &Joints) -> nalgebra::Matrix
     polish::normalised_jacobian(&j, PerLength::DivideBy(robot.scale()))
 }
 
-/// σ_min/σ_max of the normalised Jacobian.
+/// σ_min/σ_max of the normalised Jacobian (NaN when its SVD does not converge: a
+/// Jacobian with NaN or inf entries).
 pub fn sigma_ratio(robot: &Robot, q: &Joints) -> f64 {
-    let sv = normalised_jacobian(robot, q).singular_values();
+    let Some(svd) = normalised_jacobian(robot, q).try_svd(false, false, SVD_EPS, decomp_iters(6))
+    else {
+        return f64::NAN;
+    };
+    let sv = svd.singular_values;
     let (mx, mn) = (sv.max(), sv.min());
     if mx > 0.0 {
         mn / mx
@@ -102,7 +107,7 @@ pub fn twin_seeds(robot: &Robot, target: &Frame, q: &Joints) -> Option<[Joints; 
         }
         None => {
             // Exactly singular LU (a zero pivot): the SVD.
-            let svd = j.svd(true, true);
+            let svd = j.try_svd(true, true, SVD_EPS, decomp_iters(6))?;
             let (u, vt) = (svd.u?, svd.v_t?);
             let k = svd.singular_values.imin();
             let n: Joints = std::array::from_fn(|i| vt[(k, i)]);

@@ -10,9 +10,20 @@
 use crate::ik::general::linalg::Square;
 use crate::simd::avx2_dispatch;
 
+/// Largest exponent `|k|` of one row's balancing factor `f = 2^k`: `f` and `1/f`
+/// stay finite and normal (2^±1022). For finite sums `c`, `r > 0` the inner loops
+/// (`c·4^±1` per step until `c` is within a factor 2 of `r`) end by themselves after
+/// at most log₄(f64::MAX / 5e-324) ≈ 1049 steps, and below 1022 for every pair of
+/// normal sums; the bound stops the loops where `c` overflows to inf on the way (sums
+/// near f64::MAX) and keeps `f` representable for subnormal ones.
+const MAX_EXP: i32 = 1022;
+
 /// Balances `a` in place (Parlett–Reinsch, radix 2, so exact): row and column norms
 /// become comparable, which improves the accuracy of the computed eigenvalues of
 /// badly scaled matrices such as companion matrices.
+///
+/// Every loop is bounded: at most 40 sweeps, and per row a scale factor `f = 2^k`
+/// with `|k| ≤` [`MAX_EXP`].
 #[inline(always)]
 pub(crate) fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
     const RADIX: f64 = 2.0;
@@ -31,18 +42,24 @@ pub(crate) fn balance<const N: usize>(a: &mut Square<N>, n: usize) {
                     r += a[i][j].abs();
                 }
             }
-            if c != 0.0 && r != 0.0 {
+            // A row or column with a non-finite sum is left as it is (scaling
+            // cannot help, and `c /= 4` on inf would never end).
+            if c != 0.0 && r != 0.0 && c.is_finite() && r.is_finite() {
                 let mut g = r / RADIX;
                 let mut f = 1.0;
                 let s = c + r;
-                while c < g {
+                // f = 2^k: each step changes k by one.
+                let mut k = 0;
+                while c < g && k < MAX_EXP {
                     f *= RADIX;
                     c *= sqrdx;
+                    k += 1;
                 }
                 g = r * RADIX;
-                while c > g {
+                while c > g && k > -MAX_EXP {
                     f /= RADIX;
                     c /= sqrdx;
+                    k -= 1;
                 }
                 if (c + r) / f < 0.95 * s {
                     done = false;

@@ -170,3 +170,40 @@ fn nan_input_is_reported_not_looped_on() {
     let (mut wr, mut wi) = ([0.0; 4], [0.0; 4]);
     assert!(!eigenvalues(&mut a, 4, &mut wr, &mut wi));
 }
+
+/// The inner scaling loops of the balancing are bounded: an infinite off-diagonal
+/// entry (whose column sum `c /= 4` stayed inf forever) is left alone, and a row and
+/// column sum 2^2100 apart keep the scale factor finite.
+#[test]
+fn balancing_ends_on_infinite_and_extreme_entries() {
+    let mut a: Square<3> = [[1.0, f64::INFINITY, 0.0], [1.0, 2.0, 1.0], [0.0, 1.0, 3.0]];
+    balance(&mut a, 3);
+    assert!(a[0][1].is_infinite() && a[1][0] == 1.0, "{a:?}");
+    let (mut wr, mut wi) = ([0.0; 3], [0.0; 3]);
+    let mut a2 = a;
+    // Reported (non-finite entries) or not, but it returns.
+    let _ = eigenvalues(&mut a2, 3, &mut wr, &mut wi);
+
+    // [[0, x], [y, 0]] with x = 1e308, y = 5e-324 (subnormal): eigenvalues ±√(x y),
+    // which balancing must not change (before, f = 2^1049 overflowed to inf and the
+    // entries became 0 and inf).
+    let (x, y) = (1e308, 5e-324);
+    let mut b: Square<2> = [[0.0, x], [y, 0.0]];
+    balance(&mut b, 2);
+    assert!(b.iter().flatten().all(|v| v.is_finite()), "{b:?}");
+    assert_eq!(
+        b[0][1] * b[1][0],
+        x * y,
+        "diagonal similarity by powers of 2"
+    );
+    let (mut wr, mut wi) = ([0.0; 2], [0.0; 2]);
+    let mut b = [[0.0, x], [y, 0.0]];
+    assert!(eigenvalues(&mut b, 2, &mut wr, &mut wi));
+    let want = (x * y).sqrt();
+    let mut got = wr;
+    got.sort_by(f64::total_cmp);
+    assert!(
+        (got[0] + want).abs() <= 1e-15 * want && (got[1] - want).abs() <= 1e-15 * want,
+        "{wr:?} {wi:?} vs ±{want}"
+    );
+}
