@@ -429,3 +429,84 @@ fn approximate_slots_are_stationary_points_of_the_pose_error() {
     assert!(slots > 500, "only {slots} approximate slots");
     eprintln!("{slots} approximate slots, worst |Jᵀe|/|e| = {worst:e}");
 }
+
+/// Issue 16 §2c/§3c: Puma at θ5 = 0 (axes 4 and 6 collinear: θ4 + θ6 fixed, a
+/// continuum) with the general solver. With `q_ref = q` the generating q itself
+/// comes back (the representative is the point of the continuum nearest the
+/// reference, 1e-7 rad); without a reference every solution of the closed form that
+/// is not on the continuum is present, and each continuum is one slot (the solution
+/// count equals the closed form's, which has one representative per continuum).
+#[test]
+fn general_solver_continuum_uses_q_ref_and_keeps_regular_solutions() {
+    use sixr_core::ik::{IkOptions, Solver, SolverKind};
+    let robot = builtin("puma560");
+    let model = IkModel::new(&robot);
+    let general = Solver::new(&model, SolverKind::General).unwrap();
+    let cf = Solver::new(&model, model.solvers()[0]).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(165);
+    let opts = IkOptions::default();
+    for k in 0..6 {
+        let mut q = random_q(&mut rng);
+        q[4] = -robot.links()[4].offset;
+        let t = fk::forward(&robot, &q);
+        let what = format!("pose {k} q {q:?}");
+        let sol = general.solve(&t, Some(&q), &opts);
+        check_sound(&robot, &t, &sol, &what);
+        assert!(
+            contains(&sol, &q, 1e-7),
+            "{what}: q_ref = q not returned: {:?}",
+            valid_q(&sol)
+        );
+        let free = general.solve(&t, None, &opts);
+        check_sound(&robot, &t, &free, &what);
+        // On the pose's continuum: θ5 (with its offset) = 0 (the wrist flip maps it
+        // to itself).
+        let off5 = robot.links()[4].offset;
+        let on = |r: &Joints| (r[4] + off5).sin().abs() < 1e-7 && (r[4] + off5).cos() > 0.0;
+        let reference = cf.solve(&t, None, &opts);
+        let regular: Vec<Joints> = valid_q(&reference).into_iter().filter(|r| !on(r)).collect();
+        for r in &regular {
+            assert!(
+                contains(&free, r, 1e-7),
+                "{what}: regular solution {r:?} missing"
+            );
+        }
+        let got = valid_q(&free);
+        assert_eq!(got.iter().filter(|r| on(r)).count(), 1, "{what}: {got:?}");
+        assert_eq!(got.len(), regular.len() + 1, "{what}: {got:?}");
+    }
+}
+
+/// Issue 16 §4b: out-of-reach poses (the position of an FK pose × 3) of the special
+/// arms with `solver = general, approximate = true` come back approximate (before,
+/// the fallback's perturbed arm gave no candidate for many of them).
+#[test]
+fn general_solver_approximates_far_poses_of_special_arms() {
+    use sixr_core::ik::{IkOptions, Solver, SolverKind, Status};
+    let mut rng = ChaCha8Rng::seed_from_u64(164);
+    let opts = IkOptions {
+        approximate: true,
+        ..IkOptions::default()
+    };
+    for name in ["puma560", "irb2400"] {
+        let robot = builtin(name);
+        let model = IkModel::new(&robot);
+        let general = Solver::new(&model, SolverKind::General).unwrap();
+        let cf = Solver::new(&model, model.solvers()[0]).unwrap();
+        let mut tried = 0;
+        for k in 0..8 {
+            let mut t = fk::forward(&robot, &random_q(&mut rng));
+            let p0 = robot.base().pos;
+            t.pos = p0 + (t.pos - p0) * 3.0;
+            // Out of reach by the closed form (independent solver).
+            if cf.solve(&t, None, &IkOptions::default()).count() > 0 {
+                continue;
+            }
+            tried += 1;
+            let sol = general.solve(&t, None, &opts);
+            assert_eq!(sol.status, Status::Approximate, "{name} pose {k}");
+            assert!(sol.count() > 0, "{name} pose {k}");
+        }
+        assert!(tried >= 4, "{name}: only {tried} poses out of reach");
+    }
+}

@@ -158,7 +158,7 @@ impl<'a> Solver<'a> {
             Family::General(g) => {
                 let prepared =
                     Prepared::from_parts(robot, g, Some(self.model.closed_forms()), Method::Auto);
-                let sol = prepared.solve_opts(target, opts);
+                let sol = prepared.solve_with(target, q_ref, opts);
                 out.copy_from(&sol);
                 sol.status
             }

@@ -44,6 +44,10 @@ pub(crate) fn random_arm(rng: &mut ChaCha8Rng, unit: f64, conv: Convention) -> R
     Robot::new(spec).unwrap()
 }
 
+fn wrap_pi(x: f64) -> f64 {
+    (x + PI).rem_euclid(2.0 * PI) - PI
+}
+
 pub(crate) fn contains(sol: &Solutions, q: &Joints, tol: f64) -> bool {
     sol.valid().any(|(_, s)| joint_distance(s, q) < tol)
 }
@@ -66,11 +70,23 @@ pub(crate) fn check_sound(robot: &Robot, t: &Frame, sol: &Solutions, what: &str)
             "{what}: slot {k} not NaN"
         );
     }
+    // Two slots closer than 1e-6 rad are one solution unless the pose error rises
+    // between them (FK at the midpoint above 10× both slots' residuals plus the
+    // rounding of FK, 16ε·L): the two roots of a fold s apart are separated by a
+    // ridge ~κ s²/4 and can be closer than 1e-6 (the closed forms return Puma
+    // shoulder pairs 8.8e-7 apart at 1e-7 rad from the fold).
     for i in 0..sol.count() {
         for j in 0..i {
+            let (a, b) = (&sol.q[i], &sol.q[j]);
+            if joint_distance(a, b) > 1e-6 {
+                continue;
+            }
+            let mid: Joints = std::array::from_fn(|k| a[k] + 0.5 * wrap_pi(b[k] - a[k]));
+            let level =
+                10.0 * residual(robot, t, a).max(residual(robot, t, b)) + 16.0 * f64::EPSILON * l;
             assert!(
-                joint_distance(&sol.q[i], &sol.q[j]) > 1e-6,
-                "{what}: duplicate"
+                residual(robot, t, &mid) > level,
+                "{what}: duplicate slots {i}, {j}"
             );
         }
     }

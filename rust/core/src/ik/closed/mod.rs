@@ -59,16 +59,17 @@ impl ClosedForms {
         self.spherical.is_some() || self.parallel.is_some()
     }
 
-    /// Calls `f` with every valid solution of the world pose `target` by each closed
-    /// form that applies (spherical first, then parallel; slot order; default
-    /// options, no reference).
+    /// Calls `f` with every valid slot (in approximate mode also the approximations)
+    /// of the world pose `target` by each closed form that applies (spherical first,
+    /// then parallel; slot order), solved with `q_ref` and `opts`.
     pub(crate) fn for_each_solution(
         &self,
         robot: &Robot,
         target: &Frame,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
         mut f: impl FnMut(&Joints),
     ) {
-        let opts = IkOptions::default();
         let mut each = |sol: &Solutions| {
             for (_, q) in sol.valid() {
                 f(q);
@@ -77,12 +78,12 @@ impl ClosedForms {
         let pose = PoseIn::Frame(target);
         if let Some(arm) = &self.spherical {
             let mut sol = Solutions::empty(Status::Unreachable);
-            sol.status = solve_dispatch(arm, robot, pose, None, &opts, sol.slots_mut());
+            sol.status = solve_dispatch(arm, robot, pose, q_ref, opts, sol.slots_mut());
             each(&sol);
         }
         if let Some(arm) = &self.parallel {
             let mut sol = Solutions::empty(Status::Unreachable);
-            sol.status = solve_dispatch(arm, robot, pose, None, &opts, sol.slots_mut());
+            sol.status = solve_dispatch(arm, robot, pose, q_ref, opts, sol.slots_mut());
             each(&sol);
         }
     }

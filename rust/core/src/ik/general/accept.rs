@@ -5,10 +5,12 @@
 
 use crate::fk;
 use crate::frame::Frame;
+use crate::ik::general::continuum::{self, FREE_SIGMA};
 use crate::ik::general::found::{joint_distance, within, Candidates, Eval, Found, Path};
 use crate::ik::general::newton;
 use crate::ik::general::params::{
-    APPROX_SEEDS, MAX_CANDIDATES, MAX_STALLED, POLISH_TOL, SAME, TWIN_FAR,
+    APPROX_SEEDS, MAX_CANDIDATES, MAX_STALLED, POLISH_TOL, RESIDUAL_FLOOR, SAME, TWIN_FAR,
+    TWIN_SIGMA,
 };
 use crate::ik::general::twins::twin_seeds;
 use crate::ik::polish::{self, pose_error};
@@ -82,13 +84,18 @@ pub(crate) struct Accept<'r> {
     pub(crate) robot: &'r Robot,
     /// Search the twins of near-singular solutions.
     pub(crate) twins: bool,
+    /// The reference a solution on a continuum moves toward (`q_ref`, or the joint
+    /// zeros), see [`continuum`].
+    pub(crate) reference: Joints,
 }
 
 impl Accept<'_> {
     /// Polishes every candidate (Newton, only where the residual is above
     /// [`POLISH_ABOVE`]·L, as the closed forms do; not at all without `polish`),
     /// accepts residual ≤ 1e-10·L, de-duplicates, searches twins of near-singular
-    /// solutions (with `polish`), merges near-singular blobs.
+    /// solutions (with `polish`), merges near-singular blobs, and (with `polish`)
+    /// replaces the solutions on each continuum by one representative, the point
+    /// nearest the reference.
     pub(crate) fn accept(
         &self,
         target: &Frame,
@@ -97,6 +104,7 @@ impl Accept<'_> {
         polish: bool,
     ) -> Found {
         let mut acc = Found::empty(path);
+        acc.floor = RESIDUAL_FLOOR * (self.robot.scale() + target.pos.norm());
         let mut stalled = Stalled::default();
         for group in cands.q[..cands.n].chunks(4) {
             self.accept_group(target, group, polish, &mut acc, &mut stalled);
@@ -105,7 +113,45 @@ impl Accept<'_> {
             self.search_twins(target, &mut acc, &stalled);
         }
         acc.merge_blobs(self.robot, target);
+        if polish {
+            self.settle_continua(target, &mut acc);
+        }
         acc
+    }
+
+    /// Moves every solution numerically on a continuum (`σ_min(J̃) ≤`
+    /// [`FREE_SIGMA`]) to the point of it nearest the reference
+    /// ([`continuum::nearest_on_continuum`]), records the joints it leaves free
+    /// ([`Found::free`]), and keeps one representative per continuum
+    /// ([`Found::merge_continua`]).
+    fn settle_continua(&self, target: &Frame, acc: &mut Found) {
+        let robot = self.robot;
+        let mut any = false;
+        for k in 0..acc.n {
+            if !(acc.weak[k] && acc.smin[k] <= FREE_SIGMA) {
+                continue;
+            }
+            // Moved: on a continuum; not moved: a fold, or already nearest the
+            // reference (the probe tells).
+            let (q, e, jac) =
+                match continuum::nearest_on_continuum(robot, target, &acc.q[k], &self.reference) {
+                    Some((q, r, jac)) => (q.map(wrap), Eval::from_jacobian(robot, r, jac), jac),
+                    None if continuum::is_continuum(robot, target, &acc.q[k], acc.r[k]) => (
+                        acc.q[k],
+                        acc.eval(k),
+                        fk::forward_with_jacobian(robot, &acc.q[k]).1,
+                    ),
+                    None => continue,
+                };
+            let free = continuum::free_joints(robot, &jac);
+            if free != 0 {
+                acc.set_on_continuum(k, q, &e, free);
+                any = true;
+            }
+        }
+        if any {
+            acc.merge_continua(&self.reference);
+        }
     }
 
     /// Polishes (where needed) and accepts up to four candidates. One FK pass per
@@ -137,16 +183,17 @@ impl Accept<'_> {
                 res: polish::error_residual(&err, l),
                 det: ev4.det[g],
                 weak: ev4.weak[g],
+                smin: TWIN_SIGMA,
             };
             let solve = |b: &mut [f64; 6]| ev4.lu.solve_lane(g, b);
             let polished = if polish && start.res > POLISH_ABOVE * l {
                 self.polish_one(target, q0, starts[g], &err, start, solve, stalled)
             } else {
-                Some((*q0, start))
+                Some((*q0, start.with_smin(robot, &starts[g].1)))
             };
             if let Some((q, e)) = polished {
                 if e.res <= ACCEPT * l {
-                    acc.insert(q.map(wrap), &e);
+                    acc.insert(q.map(wrap), &e, l);
                 }
             }
         }
@@ -253,7 +300,7 @@ impl Accept<'_> {
                 }
             }
             // Newton's residual and Jacobian are those at `qs`.
-            acc.insert(qw, &Eval::from_jacobian(robot, r, jac));
+            acc.insert(qw, &Eval::from_jacobian(robot, r, jac), l);
             let new = (k >= n0 || !within(from, &qw, SAME))
                 && got[..n_got].iter().all(|g| !within(g, &qw, SAME));
             if new {
@@ -284,6 +331,7 @@ impl Accept<'_> {
         let ranked = &mut ranked[..cands.n];
         ranked.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         let mut acc = Found::empty(Path::Direct);
+        acc.floor = RESIDUAL_FLOOR * (self.robot.scale() + target.pos.norm());
         acc.approx = true;
         for &(_, k) in ranked.iter().take(APPROX_SEEDS) {
             let mut q = cands.q[k];
@@ -291,7 +339,7 @@ impl Accept<'_> {
             let q = q.map(wrap);
             let e = Eval::at(robot, target, &q);
             if e.res <= max_deviation && !acc.q[..acc.n].iter().any(|x| within(x, &q, 1e-4)) {
-                acc.insert(q, &e);
+                acc.insert(q, &e, robot.scale());
             }
         }
         acc

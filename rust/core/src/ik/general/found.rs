@@ -6,7 +6,9 @@ use crate::fk;
 use crate::frame::Frame;
 use crate::ik::general::lanes4;
 use crate::ik::general::linalg::{cond2_bound, Lu, Square};
-use crate::ik::general::params::{MAX_CANDIDATES, SAME, TWIN_SIGMA};
+use crate::ik::general::params::{
+    decomp_iters, BLOB, MAX_CANDIDATES, RESIDUAL_FLOOR, SAME, SVD_EPS, TWIN_SIGMA,
+};
 use crate::ik::polish::{self, normalised_jacobian, pose_error, PerLength};
 use crate::ik::solutions::ACCEPT;
 use crate::ik::wrap::wrap;
@@ -60,6 +62,20 @@ pub struct Found {
     pub det: [f64; MAX_CANDIDATES],
     /// Entries whose Jacobian may have σ_min/σ_max below [`TWIN_SIGMA`].
     pub weak: [bool; MAX_CANDIDATES],
+    /// A lower bound of `σ_min(J̃)` of each entry: the value (SVD) where `weak`, else
+    /// [`TWIN_SIGMA`] (`σ_min ≥ TWIN_SIGMA·σ_max`, and `σ_max ≥ 1` since every column
+    /// of `J̃` has a unit rotation part).
+    pub smin: [f64; MAX_CANDIDATES],
+    /// For an entry numerically on a continuum (`π·σ_min(J̃) ≤ ACCEPT`), moved to the
+    /// point of it nearest the reference (see
+    /// [`Prepared::solve_set_with`](super::Prepared::solve_set_with)): the joints its
+    /// null vectors move (bit j for joint j + 1); 0 for every other entry.
+    pub free: [u8; MAX_CANDIDATES],
+    /// The residual (length) that evaluating an exact root by FK can show at this
+    /// target: [`RESIDUAL_FLOOR`]·(L + |p|), `p` the target's position (the FK of a
+    /// far base or tool rounds the position at ε·|p|); set by the stage that fills
+    /// the set, 0 (then RESIDUAL_FLOOR·L) otherwise.
+    pub floor: f64,
     /// Number of entries.
     pub n: usize,
     /// Which path produced them.
@@ -74,6 +90,8 @@ pub(crate) struct Eval {
     pub(crate) res: f64,
     pub(crate) det: f64,
     pub(crate) weak: bool,
+    /// A lower bound of `σ_min(J̃)` (see [`Found::smin`]).
+    pub(crate) smin: f64,
 }
 
 impl Eval {
@@ -90,7 +108,36 @@ impl Eval {
         let det = lu.determinant();
         // σ_min/σ_max = 1/κ₂ ≥ 1/√(κ₁ κ∞).
         let weak = 1.0 / cond2_bound(&a, &lu) < TWIN_SIGMA;
-        Self { res, det, weak }
+        Self {
+            res,
+            det,
+            weak,
+            smin: TWIN_SIGMA,
+        }
+        .with_smin(robot, &j)
+    }
+
+    /// Sets [`Eval::smin`] from the (unnormalised) Jacobian `j` at the point: its
+    /// smallest singular value where the point is weak (a 6×6 SVD, only there), else
+    /// the bound [`TWIN_SIGMA`].
+    pub(crate) fn with_smin(mut self, robot: &Robot, j: &nalgebra::Matrix6<f64>) -> Self {
+        self.smin = if self.weak {
+            let a = normalised_jacobian(j, PerLength::MultiplyBy(1.0 / robot.scale()));
+            // Not converged (NaN entries): 0, the point is taken as singular.
+            a.try_svd(false, false, SVD_EPS, decomp_iters(6))
+                .map_or(0.0, |s| s.singular_values.min())
+        } else {
+            TWIN_SIGMA
+        };
+        self
+    }
+
+    /// How far (rad) the root this point approximates can be from it: the pose error
+    /// (residual, plus the floor [`Found::floor`], at least [`RESIDUAL_FLOOR`]·L, for
+    /// the rounding of its evaluation)
+    /// divided by `σ_min(J̃)`, to first order.
+    fn uncertainty(res: f64, smin: f64, l: f64, floor: f64) -> f64 {
+        (res + floor.max(RESIDUAL_FLOOR * l)) / (l * smin)
     }
 
     /// `J̃`: the Jacobian with its position rows ÷ L, row-major.
@@ -116,6 +163,9 @@ impl Found {
             r: [0.0; MAX_CANDIDATES],
             det: [0.0; MAX_CANDIDATES],
             weak: [false; MAX_CANDIDATES],
+            smin: [TWIN_SIGMA; MAX_CANDIDATES],
+            free: [0; MAX_CANDIDATES],
+            floor: 0.0,
             n: 0,
             path,
             approx: false,
@@ -127,12 +177,81 @@ impl Found {
         self.r[k] = e.res;
         self.det[k] = e.det;
         self.weak[k] = e.weak;
+        self.smin[k] = e.smin;
+        self.free[k] = 0;
     }
 
-    /// Inserts unless a solution within [`SAME`] exists (then keeps the better one).
-    pub(crate) fn insert(&mut self, q: Joints, e: &Eval) {
+    /// Replaces entry `k` by `q` (evaluated as `e`) on a continuum whose null vectors
+    /// move the joints `free` (a mask, see [`Found::free`]).
+    pub(crate) fn set_on_continuum(&mut self, k: usize, q: Joints, e: &Eval, free: u8) {
+        self.set(k, q, e);
+        self.free[k] = free;
+    }
+
+    /// One representative per continuum: two entries on continua are on the same one
+    /// when they agree (within [`SAME`]) on every joint that neither one's null vectors
+    /// move — the joints the pose determines (e.g. θ1, θ2, θ3, θ5 at a wrist continuum;
+    /// on the torus of joint angles a continuum θ4 + θ6 = c is one closed curve, on
+    /// which the distance to the reference can have two local minima, so their
+    /// projections need not coincide). Of each group the entry nearest `reference`
+    /// (Euclidean norm of the wrapped differences) is kept.
+    pub(crate) fn merge_continua(&mut self, reference: &Joints) {
+        let dist = |q: &Joints| -> f64 { (0..6).map(|i| wrap(q[i] - reference[i]).powi(2)).sum() };
+        let mut i = 0;
+        while i < self.n {
+            let mut j = i + 1;
+            while j < self.n {
+                let both = self.free[i] != 0 && self.free[j] != 0;
+                let fixed = !(self.free[i] | self.free[j]);
+                let same = both
+                    && (0..6).all(|k| {
+                        fixed & (1 << k) == 0 || wrap(self.q[i][k] - self.q[j][k]).abs() < SAME
+                    });
+                if same {
+                    if dist(&self.q[j]) < dist(&self.q[i]) {
+                        let (qj, ej, fj) = (self.q[j], self.eval(j), self.free[j]);
+                        self.set_on_continuum(i, qj, &ej, fj);
+                    }
+                    self.remove(j);
+                } else {
+                    j += 1;
+                }
+            }
+            i += 1;
+        }
+    }
+
+    /// The evaluation of entry `k`.
+    pub(crate) fn eval(&self, k: usize) -> Eval {
+        Eval {
+            res: self.r[k],
+            det: self.det[k],
+            weak: self.weak[k],
+            smin: self.smin[k],
+        }
+    }
+
+    /// The joint-space radius (rad) within which entry `k` and a point evaluated as
+    /// `e` (with the robot scale `l`) are one solution: [`SAME`] when both are
+    /// well-conditioned (distinct roots with `σ_min ≥ TWIN_SIGMA` are ≳ 2σ_min/κ ~
+    /// 1e-3 apart, `κ` the curvature of the pose map), else the sum of their
+    /// uncertainties (each is that close to its root), at most [`BLOB`]: two roots of a
+    /// fold `s` apart have `σ_min ≈ κ s`, so they stay apart down to
+    /// `s ≈ √(2·RESIDUAL_FLOOR/κ)` ≈ 1e-7, the resolution the input pose allows.
+    fn radius(&self, k: usize, e: &Eval, l: f64) -> f64 {
+        if !self.weak[k] && !e.weak {
+            return SAME;
+        }
+        let u = Eval::uncertainty(self.r[k], self.smin[k], l, self.floor)
+            + Eval::uncertainty(e.res, e.smin, l, self.floor);
+        u.min(BLOB)
+    }
+
+    /// Inserts unless a solution within the radius of [`Found::radius`] exists
+    /// (then keeps the better one); `l` is the robot scale.
+    pub(crate) fn insert(&mut self, q: Joints, e: &Eval, l: f64) {
         for k in 0..self.n {
-            if within(&self.q[k], &q, SAME) {
+            if within(&self.q[k], &q, self.radius(k, e, l)) {
                 if e.res < self.r[k] {
                     self.set(k, q, e);
                 }
@@ -151,27 +270,42 @@ impl Found {
             self.r[j] = self.r[j + 1];
             self.det[j] = self.det[j + 1];
             self.weak[j] = self.weak[j + 1];
+            self.smin[j] = self.smin[j + 1];
+            self.free[j] = self.free[j + 1];
         }
         self.n -= 1;
     }
 
     /// Near a singular pose `{q : residual < 1e-10 L}` is a small blob, not a point:
-    /// two solutions closer than 1e-3 rad whose segment stays below the acceptance
-    /// residual (at 1/4, 1/2, 3/4) are one solution.
+    /// two entries closer than [`BLOB`] are one solution when they are within their
+    /// uncertainty ([`Found::radius`]), or when the pose error does not rise between
+    /// them above their own error level (residual at 1/4, 1/2, 3/4 of the segment below
+    /// `max(10·max(r_a, r_b), RESIDUAL_FLOOR·L)`, at most ACCEPT·L): points of a flat valley (Newton
+    /// stalled at various depths) merge, while the ridge `κ s²/4` between the two roots
+    /// of a fold `s` apart (each with a residual ~1e-16·L) keeps them apart down to `s ≈
+    /// 2√(RESIDUAL_FLOOR/κ)`. (A tolerance of the acceptance, 1e-10·L, merged fold
+    /// pairs up to ~1e-5 apart and lost one root of each.) The merged entry is the one
+    /// with the smaller residual.
     pub(crate) fn merge_blobs(&mut self, robot: &Robot, target: &Frame) {
-        let tol = ACCEPT * robot.scale();
+        let l = robot.scale();
         let mut i = 0;
         while i < self.n {
             let mut j = i + 1;
             while j < self.n {
-                if within(&self.q[i], &self.q[j], 1e-3)
-                    && same_solution(robot, target, &self.q[i], &self.q[j], tol)
-                {
+                let one = within(&self.q[i], &self.q[j], BLOB)
+                    && (within(&self.q[i], &self.q[j], self.radius(i, &self.eval(j), l)) || {
+                        // Never looser than the acceptance (the old tolerance): at a
+                        // far base the residuals are ~1e-10·L of input rounding.
+                        let level = (10.0 * self.r[i].max(self.r[j]))
+                            .max(self.floor.max(RESIDUAL_FLOOR * l))
+                            .min(ACCEPT * l);
+                        same_solution(robot, target, &self.q[i], &self.q[j], level)
+                    });
+                if one {
                     if self.r[j] < self.r[i] {
-                        self.q[i] = self.q[j];
-                        self.r[i] = self.r[j];
-                        self.det[i] = self.det[j];
-                        self.weak[i] = self.weak[j];
+                        let (qj, ej, fj) = (self.q[j], self.eval(j), self.free[j]);
+                        self.set(i, qj, &ej);
+                        self.free[i] = fj;
                     }
                     self.remove(j);
                 } else {

@@ -81,6 +81,7 @@ pub(crate) mod arm;
 // The reduced equations appear in the stage-by-stage API of `Prepared` (benches).
 #[doc(hidden)]
 pub mod assembly;
+pub(crate) mod continuum;
 pub(crate) mod deflate;
 pub(crate) mod direct;
 pub(crate) mod eigen;

@@ -2,8 +2,21 @@
 
 /// Candidates: direct roots, closed-form seeds, twins and two fallback runs.
 pub const MAX_CANDIDATES: usize = 96;
-/// Two solutions closer than this (rad, max over joints, modulo 2π) are one.
+/// Two well-conditioned solutions (`σ_min/σ_max ≥` [`TWIN_SIGMA`]) closer than this
+/// (rad, max over joints, modulo 2π) are one (distinct roots that well conditioned are
+/// ≳ 1e-3 apart); near-singular ones are one within their uncertainty (see
+/// [`RESIDUAL_FLOOR`]).
 pub const SAME: f64 = 1e-6;
+/// Near-singular solutions closer than this (rad, max over joints) may be one
+/// solution (a blob of the pose error's valley): they are merged when within their
+/// uncertainty, or when the pose error between them stays at their own level.
+pub const BLOB: f64 = 1e-3;
+/// The residual (÷ L) that evaluating an exact root by FK can show: its rounding
+/// error. Measured on the harness arms (tests/singular_cases.py, 14 arms, Newton-
+/// polished roots): at most 1.2e-15; 16ε = 3.6e-15 leaves a 3× margin. A point with
+/// residual r is within `(r + RESIDUAL_FLOOR·L)/(L·σ_min(J̃))` of its root (first
+/// order): the uncertainty radius that de-duplicates near-singular solutions.
+pub const RESIDUAL_FLOOR: f64 = 16.0 * f64::EPSILON;
 /// Eigenvalues with `μ = 2|Im x|/(|x|² + 1)` below this are candidates (μ = 0 for
 /// real roots, exactly 1 for the spurious ±i). Loose on purpose: near-double real
 /// roots come out as complex pairs with a small imaginary part; the residual after

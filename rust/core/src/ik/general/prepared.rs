@@ -18,7 +18,7 @@ use crate::ik::solutions::{
     flags, IkOptions, Solutions, Status, ACCEPT, MAX_SOLUTIONS, SINGULAR_DET,
 };
 use crate::ik::wrap::within_limits;
-use crate::robot::Robot;
+use crate::robot::{Joints, Robot};
 
 /// The general solver bound to one robot.
 #[derive(Debug, Clone, Copy)]
@@ -81,11 +81,22 @@ impl<'r> Prepared<'r> {
     /// snapped arm continues to one of the true arm, and the polish (Newton with line
     /// search) follows it, also near singular poses where perturb-and-track cannot.
     pub fn snapped_seeds(&self, target: &Frame, out: &mut Candidates) {
+        self.snapped_seeds_with(target, None, &IkOptions::default(), out);
+    }
+
+    /// [`Prepared::snapped_seeds`] with the reference and options of the call.
+    fn snapped_seeds_with(
+        &self,
+        target: &Frame,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+        out: &mut Candidates,
+    ) {
         if let Some(snapped) = &self.g.snapped {
             let flange = flange_target(self.robot, target);
             snapped
                 .closed
-                .for_each_solution(&snapped.robot, &flange, |q| out.push(*q));
+                .for_each_solution(&snapped.robot, &flange, q_ref, opts, |q| out.push(*q));
         }
     }
 
@@ -94,9 +105,34 @@ impl<'r> Prepared<'r> {
     /// arm's close real pairs turn complex, and every solution moves by ~ε/σ_min), so
     /// special arms that have a closed form also start from its solutions; the
     /// fallback's candidates are kept as well, and all go through the same polish.
-    fn closed_form_seeds(&self, target: &Frame, out: &mut Candidates) {
+    /// With the call's `q_ref` (the closed forms' representatives on a continuum are
+    /// then the reference's values) and options (in approximate mode, the closed
+    /// forms' approximations are seeds too).
+    fn closed_form_seeds(
+        &self,
+        target: &Frame,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+        out: &mut Candidates,
+    ) {
         if let Some(closed) = self.closed {
-            closed.for_each_solution(self.robot, target, |q| out.push(*q));
+            closed.for_each_solution(self.robot, target, q_ref, opts, |q| out.push(*q));
+        }
+    }
+
+    /// The seeds of a special arm (those of [`Prepared::closed_form_seeds`], or of the
+    /// snapped arm), with the reference and options of the call.
+    fn special_seeds(
+        &self,
+        target: &Frame,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+        out: &mut Candidates,
+    ) {
+        if self.closed.is_some_and(ClosedForms::any) {
+            self.closed_form_seeds(target, q_ref, opts, out);
+        } else {
+            self.snapped_seeds_with(target, q_ref, opts, out);
         }
     }
 
@@ -169,14 +205,14 @@ impl<'r> Prepared<'r> {
     /// residual ≤ 1e-10·L, de-duplicate, search twins of near-singular solutions,
     /// merge near-singular blobs (`accept`).
     pub fn polish(&self, target: &Frame, cands: &Candidates, path: Path) -> Found {
-        self.stage4().accept(target, cands, path, true)
+        self.stage4(None).accept(target, cands, path, true)
     }
 
     /// [`Prepared::polish`], or with `polish = false` the raw candidates only (no
     /// Newton, no twin search): a candidate is kept when its raw residual is at most
     /// 1e-10·L.
     pub fn accept(&self, target: &Frame, cands: &Candidates, path: Path, polish: bool) -> Found {
-        self.stage4().accept(target, cands, path, polish)
+        self.stage4(None).accept(target, cands, path, polish)
     }
 
     /// Approximate mode for a pose with no exact solution: Levenberg–Marquardt
@@ -185,34 +221,46 @@ impl<'r> Prepared<'r> {
     /// with deviation ≤ `max_deviation` (length units), best first, flagged
     /// approximate.
     pub fn approximate(&self, target: &Frame, cands: &Candidates, max_deviation: f64) -> Found {
-        self.stage4().approximate(target, cands, max_deviation)
+        self.stage4(None).approximate(target, cands, max_deviation)
     }
 
-    fn stage4(&self) -> Accept<'r> {
+    /// Stage 4 with the reference of the call (the joint zeros without one).
+    fn stage4(&self, q_ref: Option<&Joints>) -> Accept<'r> {
         Accept {
             robot: self.robot,
             twins: self.twins,
+            reference: q_ref.copied().unwrap_or([0.0; 6]),
         }
     }
 
     /// Writes a solution set into slots, with flags and status. Exact solutions:
-    /// sorted by q1, then q2, …; approximations: by deviation, smallest first.
+    /// sorted by q1, then q2, …; approximations: by deviation, smallest first. When
+    /// there are more than [`MAX_SOLUTIONS`], the regular solutions are kept first,
+    /// then the representatives of continua.
     pub fn write(&self, found: &Found) -> Solutions {
         let robot = self.robot;
         let mut out = Solutions::empty(Status::Unreachable);
         let mut idx: [usize; MAX_CANDIDATES] = std::array::from_fn(|i| i);
         let idx = &mut idx[..found.n];
+        let by_q = |&a: &usize, &b: &usize| {
+            found.q[a]
+                .iter()
+                .zip(&found.q[b])
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        };
         if found.approx {
             idx.sort_unstable_by(|&a, &b| found.r[a].total_cmp(&found.r[b]));
-        } else {
-            idx.sort_unstable_by(|&a, &b| {
-                found.q[a]
-                    .iter()
-                    .zip(&found.q[b])
-                    .map(|(x, y)| x.total_cmp(y))
-                    .find(|o| o.is_ne())
-                    .unwrap_or(std::cmp::Ordering::Equal)
+        } else if found.n > MAX_SOLUTIONS {
+            idx.sort_unstable_by(|a, b| {
+                (found.free[*a] != 0)
+                    .cmp(&(found.free[*b] != 0))
+                    .then(by_q(a, b))
             });
+            idx[..MAX_SOLUTIONS].sort_unstable_by(by_q);
+        } else {
+            idx.sort_unstable_by(by_q);
         }
         let accept = ACCEPT * robot.scale();
         for (slot, &k) in idx.iter().take(MAX_SOLUTIONS).enumerate() {
@@ -246,38 +294,53 @@ impl<'r> Prepared<'r> {
     /// Newton tracking and are always polished on the true arm), `approximate` turns
     /// an empty set into the nearest reachable configurations.
     pub fn solve_set_opts(&self, target: &Frame, opts: &IkOptions) -> Found {
+        self.solve_set_with(target, None, opts)
+    }
+
+    /// [`Prepared::solve_set_opts`] with a reference: a solution on a continuum of a
+    /// singular pose is the point of that continuum nearest `q_ref` (joint differences
+    /// modulo 2π; without a reference, nearest the joint zeros), and a special arm's
+    /// closed-form seeds take the reference's values for their free joints.
+    pub fn solve_set_with(
+        &self,
+        target: &Frame,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+    ) -> Found {
         let mut cands = Candidates::default();
         // Nearly special arms (RHO_EXACT ≤ ρ < RHO_MIN) get the direct candidates too.
         let direct =
             self.g.rho >= RHO_EXACT && self.direct_candidates(target, &mut cands).is_some();
+        let stage4 = self.stage4(q_ref);
         let found = if direct && !self.is_special() {
-            self.accept(target, &cands, Path::Direct, opts.polish)
+            stage4.accept(target, &cands, Path::Direct, opts.polish)
         } else {
             if !direct {
                 cands = Candidates::default();
             }
             if self.cf_seeds && self.is_special() {
-                if self.closed.is_some_and(ClosedForms::any) {
-                    self.closed_form_seeds(target, &mut cands);
-                } else {
-                    self.snapped_seeds(target, &mut cands);
-                }
+                self.special_seeds(target, q_ref, &IkOptions::default(), &mut cands);
             }
             fallback::candidates(self.robot, target, self.method, &mut cands);
-            self.accept(target, &cands, Path::Fallback, true)
+            stage4.accept(target, &cands, Path::Fallback, true)
         };
         if found.n > 0 || !opts.approximate {
             return found;
         }
-        // Out of reach: seeds from every eigenvalue but the spurious ±i.
+        // Out of reach: seeds from every eigenvalue but the spurious ±i (start points
+        // only, so also for a special arm, whose pencil is singular: whatever roots
+        // it gives are tried), a special arm's closed-form approximations (the
+        // perturbed arm of the fallback often gives no candidate at all there), and
+        // the fallback's for special arms or when nothing else seeds.
         let mut seeds = Candidates::default();
-        if self.g.rho >= RHO_EXACT {
-            let _ = self.direct_candidates_mu(target, fallback::MU_FALLBACK, &mut seeds);
+        let _ = self.direct_candidates_mu(target, fallback::MU_FALLBACK, &mut seeds);
+        if self.cf_seeds && self.is_special() {
+            self.special_seeds(target, q_ref, opts, &mut seeds);
         }
         if seeds.n == 0 || self.is_special() {
             fallback::candidates(self.robot, target, self.method, &mut seeds);
         }
-        self.approximate(target, &seeds, opts.max_deviation)
+        stage4.approximate(target, &seeds, opts.max_deviation)
     }
 
     /// All solutions of one world pose of the tool, in slots.
@@ -288,5 +351,15 @@ impl<'r> Prepared<'r> {
     /// [`Prepared::solve`] with the options of an IK call.
     pub fn solve_opts(&self, target: &Frame, opts: &IkOptions) -> Solutions {
         self.write(&self.solve_set_opts(target, opts))
+    }
+
+    /// [`Prepared::solve_opts`] with a reference (see [`Prepared::solve_set_with`]).
+    pub fn solve_with(
+        &self,
+        target: &Frame,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+    ) -> Solutions {
+        self.write(&self.solve_set_with(target, q_ref, opts))
     }
 }
