@@ -2,8 +2,21 @@
 
 /// Candidates: direct roots, closed-form seeds, twins and two fallback runs.
 pub const MAX_CANDIDATES: usize = 96;
-/// Two solutions closer than this (rad, max over joints, modulo 2π) are one.
+/// Two well-conditioned solutions (`σ_min/σ_max ≥` [`TWIN_SIGMA`]) closer than this
+/// (rad, max over joints, modulo 2π) are one (distinct roots that well conditioned are
+/// ≳ 1e-3 apart); near-singular ones are one within their uncertainty (see
+/// [`RESIDUAL_FLOOR`]).
 pub const SAME: f64 = 1e-6;
+/// Near-singular solutions closer than this (rad, max over joints) may be one
+/// solution (a blob of the pose error's valley): they are merged when within their
+/// uncertainty, or when the pose error between them stays at their own level.
+pub const BLOB: f64 = 1e-3;
+/// The residual (÷ L) that evaluating an exact root by FK can show: its rounding
+/// error. Measured on the harness arms (tests/singular_cases.py, 14 arms, Newton-
+/// polished roots): at most 1.2e-15; 16ε = 3.6e-15 leaves a 3× margin. A point with
+/// residual r is within `(r + RESIDUAL_FLOOR·L)/(L·σ_min(J̃))` of its root (first
+/// order): the uncertainty radius that de-duplicates near-singular solutions.
+pub const RESIDUAL_FLOOR: f64 = 16.0 * f64::EPSILON;
 /// Eigenvalues with `μ = 2|Im x|/(|x|² + 1)` below this are candidates (μ = 0 for
 /// real roots, exactly 1 for the spurious ±i). Loose on purpose: near-double real
 /// roots come out as complex pairs with a small imaginary part; the residual after
@@ -47,3 +60,20 @@ pub(crate) const POLISH_TOL: f64 = 2e-15;
 /// reduced null vector by about this. Measured over 11,549 roots of 60 random arms:
 /// 99.6% below 1e3, 0.03% above 1e4; Manocha–Canny ≤ 190.
 pub const BLOCK_COND_MAX: f64 = 1e4;
+/// Convergence tolerance of the bounded SVDs (`try_svd`): nalgebra's `svd()` uses
+/// 5·ε, so the bounded form gives bit-identical results wherever that converges.
+pub(crate) const SVD_EPS: f64 = 5.0 * f64::EPSILON;
+/// Convergence tolerance of the bounded symmetric eigendecompositions
+/// (`try_symmetric_eigen`): ε, as nalgebra's `symmetric_eigen()`.
+pub(crate) const EIG_EPS: f64 = f64::EPSILON;
+
+/// Iteration bound of nalgebra's implicit-shift QR decompositions (SVD, symmetric
+/// eigen) of a matrix with `n` columns: a converging run needs about two sweeps per
+/// singular value or eigenvalue (Golub–Van Loan, §8.3 and §8.6: the shifts converge
+/// quadratically to cubically), so 100·n is ~50× the need and never reached by a
+/// finite matrix, while one with NaN or inf entries, which never converges (the
+/// convenience forms `svd()`, `singular_values()`, `symmetric_eigen()` pass no
+/// limit and loop forever), ends with `None`.
+pub(crate) const fn decomp_iters(n: usize) -> usize {
+    100 * n
+}
