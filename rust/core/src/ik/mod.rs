@@ -10,7 +10,10 @@
 //!   can follow one branch by slot.
 //! * Joint values are wrapped to (−π, π].
 //! * `residual` is [`polish::residual`] of the returned joint vector, in the robot's
-//!   length unit; a slot is `VALID` when `residual ≤ ACCEPT · L`.
+//!   length unit; a slot is `VALID` when `residual ≤` [`acceptance`] (`ACCEPT · L`,
+//!   or the input pose's own rounding where that is larger).
+//! * In approximate mode, approximations are returned only for poses with no exact
+//!   slot (out of reach): a pose with an exact solution gets its exact slots only.
 //!
 //! Per-pose [`Status`] and per-slot [`flags`] report singular configurations,
 //! joint-limit violations, unreachable and invalid poses: a bad row never fails a
@@ -43,8 +46,8 @@ pub use classify::{SolverChoice, SolverKind};
 pub use model::IkModel;
 pub use pose::{flange_target, read_pose, POSE_TOLERANCE};
 pub use solutions::{
-    flags, IkOptions, SlotsMut, Solutions, Status, ACCEPT, MAX_SOLUTIONS, POLISH_ABOVE,
-    SINGULAR_DET,
+    acceptance, flags, input_rounding, polish_above, IkOptions, SlotsMut, Solutions, Status,
+    ACCEPT, INPUT_ROUNDING, MAX_SOLUTIONS, POLISH_ABOVE, SINGULAR_DET,
 };
 pub use solver::Solver;
 pub use wrap::{nearest_in_limits, reachable_within, within_limits, wrap};

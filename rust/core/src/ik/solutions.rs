@@ -2,20 +2,59 @@
 //! the pose's [`Status`] (the contract of the [module docs](super)), with the
 //! tolerances that decide them and the options of a call.
 
-use crate::robot::Joints;
+use crate::frame::Frame;
+use crate::robot::{Joints, Robot};
 
 /// Capacity of a [`Solutions`] record: the general solver's 16.
 pub const MAX_SOLUTIONS: usize = 16;
 
-/// A slot is valid when its residual is at most `ACCEPT · L` (L = `robot.scale()`).
+/// A slot is valid when its residual is at most `ACCEPT · L` (L = `robot.scale()`),
+/// or the rounding the input pose itself carries where that is larger (see
+/// [`acceptance`]).
 pub const ACCEPT: f64 = 1e-10;
 
-/// Residual (relative to L) above which a closed-form solution is Newton-polished.
+/// Residual (relative to L) above which a closed-form solution is Newton-polished
+/// (or the input's rounding, where larger: see [`polish_above`]).
 pub const POLISH_ABOVE: f64 = 1e-13;
 
 /// A solution is flagged singular when `|det J̃| < SINGULAR_DET`, J̃ being the
 /// Jacobian with position rows divided by L (see [`polish::residual_and_det`](super::polish::residual_and_det)).
 pub const SINGULAR_DET: f64 = 1e-7;
+
+/// Per unit of position magnitude, the rounding error a world pose made by forward
+/// kinematics carries (see [`input_rounding`]): `8 ε`.
+///
+/// Derivation: the tool position `p = R_b p_c + p_b` of FK (base `(R_b, p_b)`, `p_c`
+/// the chain's point, `|p_c| ≤ |p| + |p_b|`) is rounded by its last products and
+/// sums to within `4 ε (|p_c| + |p_b|) ≤ 4 ε (|p| + 2 |p_b|)`. The target was made
+/// that way (by the user's FK), and the candidate's residual is measured by another
+/// such FK: twice that bounds the residual of the exact joint vector.
+pub const INPUT_ROUNDING: f64 = 8.0 * f64::EPSILON;
+
+/// The residual that the exact joint vector of the world pose `target` may show from
+/// rounding alone: `INPUT_ROUNDING · (|p| + 2 |p_base|)` (length unit). Far from the
+/// origin (a base 10⁶·L away) it exceeds `ACCEPT · L`: no joint vector can do better
+/// than the input's own rounding there.
+#[inline(always)]
+pub fn input_rounding(robot: &Robot, target: &Frame) -> f64 {
+    INPUT_ROUNDING * (target.pos.norm() + 2.0 * robot.base().pos.norm())
+}
+
+/// The acceptance of one pose: a slot is valid (exact) when its residual is at most
+/// `max(ACCEPT · L, input_rounding(robot, target))`, i.e. `ACCEPT · L` except where the
+/// pose's own rounding is larger. Every solver accepts by this one function.
+#[inline(always)]
+pub fn acceptance(robot: &Robot, target: &Frame) -> f64 {
+    (ACCEPT * robot.scale()).max(input_rounding(robot, target))
+}
+
+/// The polish threshold of one pose: solutions with a residual above
+/// `max(POLISH_ABOVE · L, input_rounding(robot, target))` are Newton-polished (below
+/// the input's rounding a polish cannot lower the residual).
+#[inline(always)]
+pub fn polish_above(robot: &Robot, target: &Frame) -> f64 {
+    (POLISH_ABOVE * robot.scale()).max(input_rounding(robot, target))
+}
 
 /// Per-pose outcome.
 #[repr(u8)]
@@ -30,7 +69,8 @@ pub enum Status {
     OutsideLimits = 2,
     /// No solution: the pose is out of reach.
     Unreachable = 3,
-    /// Out of reach; slots hold the nearest reachable configurations (approximate mode).
+    /// Out of reach (no exact slot); slots hold the nearest reachable configurations
+    /// (approximate mode).
     Approximate = 4,
     /// The input row is not a finite rigid homogeneous transform.
     Invalid = 5,
@@ -59,18 +99,25 @@ impl Status {
         }
     }
 
-    /// The status of a pose from the flags of its slots (empty slots have flags 0):
-    /// unreachable without a valid slot, else approximate if any slot is, else
-    /// outside the limits if no slot is inside, else singular if any slot is.
+    /// The status of a pose from the flags of its slots (empty slots have flags 0),
+    /// decided by the exact slots (valid, not approximate): unreachable without a
+    /// valid slot; approximate when no valid slot is exact; else outside the limits if
+    /// no exact slot is inside, else singular if an exact slot is, else OK.
     pub fn of_slots(slot_flags: &[u8]) -> Self {
-        let all = slot_flags.iter().fold(0u8, |acc, f| acc | f);
-        if all & flags::VALID == 0 {
+        let mut any = 0u8;
+        let mut exact = 0u8;
+        for f in slot_flags {
+            any |= f;
+            // Branch-free: the flags of exact slots only.
+            exact |= f & (u8::from(f & flags::APPROXIMATE == 0) * 0xff);
+        }
+        if any & flags::VALID == 0 {
             Status::Unreachable
-        } else if all & flags::APPROXIMATE != 0 {
+        } else if exact & flags::VALID == 0 {
             Status::Approximate
-        } else if all & flags::IN_LIMITS == 0 {
+        } else if exact & flags::IN_LIMITS == 0 {
             Status::OutsideLimits
-        } else if all & flags::SINGULAR != 0 {
+        } else if exact & flags::SINGULAR != 0 {
             Status::Singular
         } else {
             Status::Ok
@@ -80,7 +127,8 @@ impl Status {
 
 /// Bits of the per-slot flag byte.
 pub mod flags {
-    /// The slot holds a solution (residual ≤ ACCEPT·L, or an accepted approximation).
+    /// The slot holds a solution (residual within [`acceptance`](super::acceptance),
+    /// or an accepted approximation).
     pub const VALID: u8 = 1;
     /// The solution is at or near a singular configuration: `|det J̃| <
     /// SINGULAR_DET`, or a representative of a continuum of solutions.

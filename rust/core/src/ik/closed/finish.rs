@@ -4,9 +4,8 @@
 
 use crate::frame::Frame;
 use crate::ik::polish;
-use crate::ik::solutions::{
-    flags, IkOptions, SlotsMut, Status, ACCEPT, POLISH_ABOVE, SINGULAR_DET,
-};
+use crate::ik::solutions::{acceptance, flags, polish_above, IkOptions, SlotsMut, Status};
+use crate::ik::solutions::{POLISH_ABOVE, SINGULAR_DET};
 use crate::ik::wrap::{
     lanes_within_range, within_limits, wrap, wrap_fast, wrap_fix, WRAP_FAST_BELOW,
 };
@@ -60,8 +59,7 @@ pub(crate) fn finish_lanes(
     opts: &IkOptions,
     mut out: SlotsMut<'_>,
 ) -> Status {
-    let scale = robot.scale();
-    let accept = ACCEPT * scale;
+    let accept = acceptance(robot, target);
     let links = robot.links();
     let (limited, lower, upper) = (robot.limited(), robot.lower(), robot.upper());
     let mut q = [[0.0; 8]; 6];
@@ -95,40 +93,63 @@ pub(crate) fn finish_lanes(
     }
     let mut res = c.residual;
     let mut det = c.det;
-    // The rare path first: polish (or, in approximate mode, move to the nearest
-    // configuration) the lanes that need it, one by one.
+    // The rare path first: polish the lanes that need it, one by one; then, in
+    // approximate mode and only when no slot is exact (the pose is out of reach),
+    // move the clamped candidates to the nearest reachable configurations.
     let polish_above = if opts.polish {
-        POLISH_ABOVE * scale
+        polish_above(robot, target)
     } else {
         f64::INFINITY
     };
+    let mut live = [false; 8];
     let mut start = [false; 8];
     let mut need = [false; 8];
     for l in 0..8 {
-        let live = c.present[l] & finite[l];
-        start[l] = live & c.clamped[l] & opts.approximate & (res[l] > accept);
-        need[l] = start[l] | (live & (res[l] > polish_above));
+        live[l] = c.present[l] & finite[l];
+        start[l] = live[l] & c.clamped[l] & opts.approximate & (res[l] > accept);
+        need[l] = !start[l] & live[l] & (res[l] > polish_above);
     }
+    let mut finish_lane = |l: usize, approx_start: bool, res: &mut [f64; 8]| {
+        let mut qs: Joints = std::array::from_fn(|j| q[j][l]);
+        (res[l], det[l]) = refine(robot, target, &mut qs, (res[l], det[l]), approx_start);
+        in_limits[l] = within_limits(robot, &qs);
+        for j in 0..6 {
+            q[j][l] = qs[j];
+        }
+    };
     if need.iter().any(|x| *x) {
         for l in (0..8).filter(|l| need[*l]) {
-            let mut qs: Joints = std::array::from_fn(|j| q[j][l]);
-            (res[l], det[l]) = refine(robot, target, &mut qs, (res[l], det[l]), start[l]);
-            in_limits[l] = within_limits(robot, &qs);
-            for j in 0..6 {
-                q[j][l] = qs[j];
-            }
+            finish_lane(l, false, &mut res);
         }
     }
-    // Flags lane-wise; a slot is kept when exact, or an accepted approximation.
+    // Flags lane-wise; a slot is kept when exact, or an accepted approximation of a
+    // pose that has no exact slot (approximations are for poses out of reach; beside
+    // an exact slot they are at best duplicates of it).
+    let mut exact = [false; 8];
+    for l in 0..8 {
+        exact[l] = live[l] & (res[l] <= accept);
+    }
+    let mut reachable = exact.iter().any(|x| *x);
+    if !reachable && start.iter().any(|x| *x) {
+        for l in (0..8).filter(|l| start[*l]) {
+            finish_lane(l, true, &mut res);
+            exact[l] = res[l] <= accept;
+        }
+        reachable = exact.iter().any(|x| *x);
+    }
     let mut fl = [0u8; 8];
     for l in 0..8 {
-        let exact = res[l] <= accept;
-        let approx_ok = opts.approximate & c.clamped[l] & (res[l] <= opts.max_deviation);
-        let keep = c.present[l] & finite[l] & (exact | approx_ok);
+        // An approximation kept only while no slot is exact (an approximation that
+        // converged onto a solution is exact itself).
+        let approx_ok = opts.approximate
+            & !reachable
+            & c.clamped[l]
+            & (res[l] <= opts.max_deviation);
+        let keep = exact[l] | (live[l] & approx_ok);
         let singular = c.free[l] | (det[l].abs() < SINGULAR_DET);
         let f = flags::VALID
             | (u8::from(singular) * flags::SINGULAR)
-            | (u8::from(!exact) * flags::APPROXIMATE)
+            | (u8::from(!exact[l]) * flags::APPROXIMATE)
             | (u8::from(in_limits[l]) * flags::IN_LIMITS);
         fl[l] = u8::from(keep) * f;
     }
@@ -168,9 +189,8 @@ fn refine(
         *q = q.map(wrap);
         return polish::residual_and_det(robot, target, q);
     }
-    let scale = robot.scale();
     let mut qp = *q;
-    let r2 = polish::newton(robot, target, &mut qp, 4, 1e-3 * POLISH_ABOVE * scale);
+    let r2 = polish::newton(robot, target, &mut qp, 4, 1e-3 * POLISH_ABOVE * robot.scale());
     if r2 < res {
         *q = qp.map(wrap);
         return polish::residual_and_det(robot, target, q);
