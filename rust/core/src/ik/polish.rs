@@ -278,22 +278,50 @@ impl Lm {
     }
 }
 
-/// One Newton step: solves `J Δq = e` with rows scaled to be dimensionless, falling
-/// back to damped least squares when `J` is (nearly) singular; caps the step length.
+/// Singular values of J̃ (position rows over L) at or below this are left out of the
+/// Newton step: moving the joints by any step allowed (≤ π in each direction) along
+/// such a direction changes the pose by at most `π · NULL_SIGMA · L = ACCEPT · L`, what
+/// the acceptance cannot see. At a continuum of solutions that direction is the
+/// continuum itself: stepping along it (by the rounding noise of `e` divided by
+/// σ ≈ 1e-17, as a plain `J⁻¹e` does) would move the free joints off their
+/// representative while leaving the residual unchanged (diagnosis §3b).
+pub const NULL_SIGMA: f64 = crate::ik::solutions::ACCEPT / std::f64::consts::PI;
+
+/// Iteration bound of the polish step's 6×6 SVD (implicit-shift QR sweeps; it
+/// converges in well under 100 for any finite 6×6 matrix): a matrix that does not
+/// converge (non-finite entries) ends the polish instead of looping.
+const SVD_MAX_ITER: usize = 1000;
+
+/// One Newton step: the minimum-norm least-squares solution of `J̃ Δq = ẽ` (rows
+/// scaled to be dimensionless) over the directions the pose determines — the
+/// pseudo-inverse truncated at [`NULL_SIGMA`] — or, when that step is large (some
+/// σ small but above the truncation), the damped least-squares step over the same
+/// directions; caps the step length. `None` when the SVD fails (non-finite input).
+///
+/// Where J̃ is well conditioned this is `J̃⁻¹ẽ` to rounding.
 fn solve_step(jac: &Matrix6<f64>, e: &Vector6<f64>, scale: f64) -> Option<Vector6<f64>> {
-    // Scale position rows by 1/L so both halves are dimensionless (better conditioned).
     let j = scaled_jacobian(jac, scale);
     let rhs = scaled_error(e, scale);
-    let mut step = match j.lu().solve(&rhs) {
-        Some(s) if s.iter().all(|x| x.is_finite()) && s.amax() < 1e3 => s,
-        _ => {
-            // Damped least squares: Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e.
-            let lambda2 = 1e-10;
-            let jjt = j * j.transpose() + Matrix6::identity() * lambda2;
-            let y = jjt.cholesky()?.solve(&rhs);
-            j.transpose() * y
+    let svd = j.try_svd(true, true, f64::EPSILON, SVD_MAX_ITER)?;
+    let (u, v_t) = (svd.u?, svd.v_t?);
+    let sigma = svd.singular_values;
+    let ut_e = u.transpose() * rhs;
+    // Σ_i f(σ_i) (u_iᵀ e) v_i over σ_i > NULL_SIGMA.
+    let along = |f: &dyn Fn(f64) -> f64| {
+        let mut s = Vector6::zeros();
+        for i in 0..6 {
+            if sigma[i] > NULL_SIGMA {
+                s += v_t.row(i).transpose() * (f(sigma[i]) * ut_e[i]);
+            }
         }
+        s
     };
+    let mut step = along(&|s| 1.0 / s);
+    if !(step.iter().all(|x| x.is_finite()) && step.amax() < 1e3) {
+        // Damped least squares: Δq = Σ σ/(σ² + λ²) (uᵀe) v, λ² = 1e-10.
+        let lambda2 = 1e-10;
+        step = along(&|s| s / (s * s + lambda2));
+    }
     let m = step.amax();
     if !m.is_finite() {
         return None;
@@ -342,6 +370,25 @@ mod tests {
         assert!(r < 1e-13, "residual {r}");
         assert!(q.iter().zip(q_true).all(|(a, b)| (a - b).abs() < 1e-10));
         assert!(residual(&robot, &target, &q) <= r * 1.0000001);
+    }
+
+    #[test]
+    fn newton_stays_on_the_representative_at_a_continuum() {
+        // Puma at θ5 = 0: θ4 + θ6 is a continuum (J̃ singular to rounding). A start
+        // off the target in the determined joints only must come back to the
+        // generating q (FK made the target) without moving along the continuum: a
+        // plain J⁻¹e step moves θ4, θ6 by the step cap (0.5) there.
+        let robot = Robot::new(models::puma560()).unwrap();
+        let q_true = [0.274, -0.46, -0.918, -0.967, 0.0, 0.826];
+        let target = forward(&robot, &q_true);
+        let mut q = q_true;
+        q[0] += 1e-7;
+        q[2] -= 2e-7;
+        let r = newton(&robot, &target, &mut q, 4, 1e-16 * robot.scale());
+        assert!(r <= 1e-10 * robot.scale(), "residual {r}");
+        for j in 0..6 {
+            assert!((q[j] - q_true[j]).abs() < 1e-6, "joint {j}: {} vs {}", q[j], q_true[j]);
+        }
     }
 
     #[test]
