@@ -267,3 +267,37 @@ fn reference_sets_only_the_free_joints() {
     }
     assert!(hits >= 1, "no wrist-singular slot");
 }
+
+/// Issue 16 §1a: near θ5 = 0 (below 1.5e-8 `cos θ5` rounds to 1), |sin θ5| comes from
+/// M's third column: the generating q (FK made the target) comes back in its own
+/// branch, with its wrist flip beside it, and not as a representative.
+#[test]
+fn near_wrist_singular_poses_keep_their_branch() {
+    for spec in [models::puma560(), models::irb2400()] {
+        let robot = Robot::new(spec).unwrap();
+        let model = IkModel::new(&robot);
+        let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+        let opts = IkOptions::default();
+        for t5 in [1e-8, -3e-9, 1e-9, 2e-8, 1e-7] {
+            let q = [0.274, -0.46, -0.918, -0.967, t5, 0.826];
+            let target = forward(&robot, &q);
+            let sol = solver.solve(&target, None, &opts);
+            for (_, s) in sol.valid() {
+                assert!(polish::residual(&robot, &target, s) <= 1e-10 * robot.scale());
+            }
+            let near =
+                |s: &[f64; 6], want: &[f64; 6]| (0..6).all(|j| wrap(s[j] - want[j]).abs() < 1e-6);
+            // The flip of q: θ4 + π, −θ5, θ6 + π.
+            let flip = [q[0], q[1], q[2], q[3] + PI, -t5, q[5] + PI];
+            assert!(
+                sol.valid().any(|(_, s)| near(s, &q)),
+                "θ5 {t5}: q missing: {sol:?}"
+            );
+            assert!(
+                sol.valid().any(|(_, s)| near(s, &flip)),
+                "θ5 {t5}: flip missing"
+            );
+            assert!(sol.status == Status::Ok || sol.status == Status::Singular);
+        }
+    }
+}

@@ -387,7 +387,12 @@ mod tests {
         let r = newton(&robot, &target, &mut q, 4, 1e-16 * robot.scale());
         assert!(r <= 1e-10 * robot.scale(), "residual {r}");
         for j in 0..6 {
-            assert!((q[j] - q_true[j]).abs() < 1e-6, "joint {j}: {} vs {}", q[j], q_true[j]);
+            assert!(
+                (q[j] - q_true[j]).abs() < 1e-6,
+                "joint {j}: {} vs {}",
+                q[j],
+                q_true[j]
+            );
         }
     }
 

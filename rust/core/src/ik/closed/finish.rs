@@ -141,10 +141,8 @@ pub(crate) fn finish_lanes(
     for l in 0..8 {
         // An approximation kept only while no slot is exact (an approximation that
         // converged onto a solution is exact itself).
-        let approx_ok = opts.approximate
-            & !reachable
-            & c.clamped[l]
-            & (res[l] <= opts.max_deviation);
+        let approx_ok =
+            opts.approximate & !reachable & c.clamped[l] & (res[l] <= opts.max_deviation);
         let keep = exact[l] | (live[l] & approx_ok);
         let singular = c.free[l] | (det[l].abs() < SINGULAR_DET);
         let f = flags::VALID
@@ -190,7 +188,13 @@ fn refine(
         return polish::residual_and_det(robot, target, q);
     }
     let mut qp = *q;
-    let r2 = polish::newton(robot, target, &mut qp, 4, 1e-3 * POLISH_ABOVE * robot.scale());
+    let r2 = polish::newton(
+        robot,
+        target,
+        &mut qp,
+        4,
+        1e-3 * POLISH_ABOVE * robot.scale(),
+    );
     if r2 < res {
         *q = qp.map(wrap);
         return polish::residual_and_det(robot, target, q);

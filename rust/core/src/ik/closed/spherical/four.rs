@@ -4,7 +4,7 @@
 
 use super::SphericalArm;
 use crate::frame::Frame;
-use crate::ik::angles::{FREE_TOL, REACH_TOL};
+use crate::ik::angles::FREE_TOL;
 use crate::ik::classify::ArmCase;
 use crate::ik::closed::four::{between, finish4, trig_roots, Cs4, FourPoses, Group, Targets4};
 use crate::ik::closed::lanes::{self, cross3, sub3, triple, Frames};
@@ -211,13 +211,11 @@ impl FourPoses for SphericalArm {
             let mut c5 = [0.0; 4];
             let mut s5abs = [0.0; 4];
             for p in 0..4 {
-                let c = (ca4 * ca5 - m[2][2][p]) / (sa4 * sa5);
                 // Out of range (possible for non-orthogonal wrists): the per-pose
                 // solver drops the slot; irregular (rare).
-                bad[p] |= c.abs() > 1.0 + REACH_TOL;
-                let c = c.clamp(-1.0, 1.0);
-                c5[p] = c;
-                s5abs[p] = ((1.0 - c) * (1.0 + c)).sqrt();
+                let clamped;
+                (c5[p], s5abs[p], clamped) = self.theta5_abs(m[0][2][p], m[1][2][p], m[2][2][p]);
+                bad[p] |= clamped;
             }
             for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let slot = 2 * k + b3;

@@ -16,6 +16,39 @@ pub(super) struct Slots8 {
 }
 
 impl SphericalArm {
+    /// `(cos θ5, |sin θ5|, out of range)` of the wrist from M's third column
+    /// `(m02, m12, m22)`: the per-pose solver and the four-pose kernel share it.
+    ///
+    /// `cos θ5 = (cα4 cα5 − M22)/(sα4 sα5)`. `|sin θ5|` from `√(1 − cos²θ5)` has the
+    /// error `ε/|sin θ5|` (below |θ5| ≈ 1.5e-8, M22 = 1 − θ5²/2 rounds to 1: θ5 comes
+    /// out 0 or 1.49e-8 whatever it is). The third column gives it to full relative
+    /// precision where that matters: its rotation invariant (θ4 unknown) is
+    /// `M02² + M12² = sα5² sin²θ5 + t²`, `t = cα4 sα5 cos θ5 + sα4 cα5`, so
+    /// `|sin θ5| = √(M02² + M12² − t²)/|sα5|` with the error `ε (t² + 2|t|)/(sα5² |sin θ5|)`
+    /// (plus `ε |sin θ5|`): at the wrists where θ5 = 0 or π is a continuum (α4 ± α5 ≡ 0
+    /// mod π, every industrial wrist) t → 0 there, and the error is relative. It is
+    /// used where `cos²θ5 > 1/2` (away from θ5 = ±π/2, where the two agree to
+    /// rounding) and `|t| < |sα5|`, and the pair is then normalised (the FK check uses
+    /// both). Where t ≠ 0 at θ5 = 0 the wrist set is a fold and θ5 is determined only
+    /// to √ε by the pose: intrinsic (diagnosis §1a).
+    #[inline(always)]
+    pub(super) fn theta5_abs(&self, m02: f64, m12: f64, m22: f64) -> (f64, f64, bool) {
+        let (ca4, sa4, ca5, sa5) = (self.ca[4], self.sa[4], self.ca[5], self.sa[5]);
+        let c = (ca4 * ca5 - m22) / (sa4 * sa5);
+        let clamped = c.abs() > 1.0 + REACH_TOL;
+        let c = c.clamp(-1.0, 1.0);
+        let s_acos = ((1.0 - c) * (1.0 + c)).sqrt();
+        let t = ca4 * sa5 * c + sa4 * ca5;
+        let s_col = (m02 * m02 + m12 * m12 - t * t).max(0.0).sqrt() / sa5.abs();
+        let use_col = (c * c > 0.5) & (t.abs() < sa5.abs());
+        let k = 1.0 / (c * c + s_col * s_col).sqrt();
+        if use_col {
+            (c * k, s_col * k, clamped)
+        } else {
+            (c, s_acos, clamped)
+        }
+    }
+
     /// The wrist solutions of `M = RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5) RotZ(θ6)` of
     /// the four arm solutions at once (lane = arm slot, `m[i][j][lane]` = M_ij), into
     /// the slots `2·arm + b3` of `out` (θ4–θ6 pairs; flip b3 = 0 first: θ5 = +acos).
@@ -35,11 +68,7 @@ impl SphericalArm {
         let mut s5abs = [0.0; 4];
         let mut clamped = [false; 4];
         for l in 0..4 {
-            let c = (ca4 * ca5 - m[2][2][l]) / (sa4 * sa5);
-            clamped[l] = c.abs() > 1.0 + REACH_TOL;
-            let c = c.clamp(-1.0, 1.0);
-            c5[l] = c;
-            s5abs[l] = ((1.0 - c) * (1.0 + c)).sqrt();
+            (c5[l], s5abs[l], clamped[l]) = self.theta5_abs(m[0][2][l], m[1][2][l], m[2][2][l]);
         }
         for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
             let mut th4 = [Cs { c: 1.0, s: 0.0 }; 4];
