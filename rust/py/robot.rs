@@ -262,7 +262,9 @@ impl PyRobot {
             base: frame(base),
             tool: frame(tool),
         };
-        Ok(Self::of(core::Robot::new(spec).map_err(PyCoreError)?))
+        let robot = core::Robot::new(spec).map_err(PyCoreError)?;
+        core::ik::classify::check_generic_rank(robot.links()).map_err(PyCoreError)?;
+        Ok(Self::of(robot))
     }
 
     /// A built-in model by name.

@@ -8,7 +8,9 @@
 //! solves it exactly. Within the tolerance a closed form is exact to ~1e-9 and the
 //! Newton polish removes the rest.
 
+use crate::error::{Error, Result};
 use crate::robot::Link;
+use nalgebra::{Matrix6, Vector3};
 
 /// Lengths below `LENGTH_TOL · L` count as zero.
 pub const LENGTH_TOL: f64 = 1e-10;
@@ -161,6 +163,22 @@ impl std::str::FromStr for SolverChoice {
     }
 }
 
+/// The arm's own length scale `L_arm = Σ|a| + Σ|d|` of its internal links: the
+/// classification and the closed forms' internal tolerances are relative to it, not to
+/// `robot.scale()` (which includes the tool's translation: a tool 10⁶·L_arm long
+/// does not change the arm's geometry, and relative to L it would make every length
+/// of the arm "zero" and every equation "free"; diagnosis §6). The acceptance stays
+/// relative to `robot.scale()`. Falls back to `robot_scale` when the links have no
+/// length (or their sum is not finite).
+pub fn arm_scale(links: &[Link; 6], robot_scale: f64) -> f64 {
+    let l: f64 = links.iter().map(|l| l.a.abs() + l.d.abs()).sum();
+    if l.is_finite() && l > 0.0 {
+        l
+    } else {
+        robot_scale
+    }
+}
+
 fn zero_len(x: f64, scale: f64) -> bool {
     x.abs() <= LENGTH_TOL * scale
 }
@@ -179,6 +197,14 @@ pub fn classify(links: &[Link; 6], scale: f64) -> Geometry {
         None
     } else if sa(2) <= ANGLE_TOL && sa(1) > MIN_TWIST && !zero_len(links[2].a, scale) {
         Some(ArmCase::Parallel23)
+    } else if zero_len(links[1].a, scale)
+        && zero_len(links[2].a, scale)
+        && zero_len(links[1].d, scale)
+    {
+        // a1 = a2 = d2 = 0: axes 1, 2, 3 meet in one point; the wrist centre's
+        // distance from it does not depend on θ3 (a rank-deficient arm, refused by
+        // `check_generic_rank`): no closed form.
+        None
     } else if zero_len(links[1].a, scale) && sa(1) > MIN_TWIST {
         Some(ArmCase::ShoulderIntersecting)
     } else if sa(1) <= ANGLE_TOL && !zero_len(links[1].a, scale) && sa(2) > MIN_TWIST {
@@ -204,10 +230,115 @@ pub fn classify(links: &[Link; 6], scale: f64) -> Geometry {
     }
 }
 
+/// An arm is refused when σ_min(J̃) ≤ `RANK_TOL · σ_max(J̃)` at every one of the
+/// [`RANK_SAMPLES`] configurations tried: there every pose is numerically on a
+/// continuum (moving by π along the null direction changes the pose by at most
+/// `π · RANK_TOL · L_arm = ACCEPT · L_arm`), i.e. the arm has fewer than six
+/// independent joints. A generic-rank-6 arm's ratio at a random configuration is a
+/// plain number (≥ 1e-3 for every arm of the test suites; an arm only 1e-6 from a
+/// degenerate one has ~1e-6), a rank-deficient one's is rounding (≲ 1e-15).
+pub const RANK_TOL: f64 = super::solutions::ACCEPT / std::f64::consts::PI;
+
+/// Configurations [`check_generic_rank`] tries (fixed, so the decision is
+/// deterministic: a quasi-random sequence in [−π, π)⁶).
+const RANK_SAMPLES: usize = 8;
+
+/// The Jacobian of the internal chain `links` at `q` (no base, no tool: neither
+/// changes the rank), referred to the origin of frame 6, position rows over `unit`.
+fn chain_jacobian(links: &[Link; 6], q: &[f64; 6], unit: f64) -> Matrix6<f64> {
+    let (mut c, mut p) = ([Vector3::x(), Vector3::y(), Vector3::z()], Vector3::zeros());
+    let mut axes = [Vector3::zeros(); 6];
+    let mut origins = [Vector3::zeros(); 6];
+    for i in 0..6 {
+        let (s, co) = (q[i] + links[i].offset).sin_cos();
+        crate::fk::apply_link_cs(&mut c, &mut p, &links[i], co, s);
+        axes[i] = c[2];
+        origins[i] = p;
+    }
+    let mut j = Matrix6::zeros();
+    for i in 0..6 {
+        let lin = axes[i].cross(&(p - origins[i])) / unit;
+        j.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);
+        j.fixed_view_mut::<3, 1>(3, i).copy_from(&axes[i]);
+    }
+    j
+}
+
+/// Refuses an arm without six independent joints (diagnosis §5): checks the
+/// generic rank of J̃ at [`RANK_SAMPLES`] fixed configurations (see [`RANK_TOL`]).
+/// The error names the joints that move together without moving the flange (the
+/// null vector at the best-conditioned sample) and the arm's degrees of freedom.
+/// Called where robots are built for the user (the Python constructor); the core's
+/// `Robot::new` stays permissive (tests build degenerate arms on purpose).
+pub fn check_generic_rank(links: &[Link; 6]) -> Result<()> {
+    let unit = links.iter().map(|l| l.a.abs() + l.d.abs()).sum::<f64>();
+    let unit = if unit.is_finite() && unit > 0.0 {
+        unit
+    } else {
+        1.0
+    };
+    // (ratio, rank, null vector) of the best-conditioned sample.
+    let mut best: Option<(f64, usize, [f64; 6])> = None;
+    for k in 0..RANK_SAMPLES {
+        // Additive recurrence with the plastic-number-like irrationals: well spread.
+        let q: [f64; 6] = std::array::from_fn(|j| {
+            let x = ((k + 1) as f64 * (0.5698402909980532 + 0.1234 * j as f64)).fract();
+            std::f64::consts::PI * (2.0 * x - 1.0)
+        });
+        let jac = chain_jacobian(links, &q, unit);
+        // Bounded: a non-converging SVD (non-finite lengths) says nothing; skip.
+        let Some(svd) = jac.try_svd(false, true, f64::EPSILON, 1000) else {
+            continue;
+        };
+        let sv = svd.singular_values;
+        let (mut imax, mut imin) = (0, 0);
+        for i in 0..6 {
+            if sv[i] > sv[imax] {
+                imax = i;
+            }
+            if sv[i] < sv[imin] {
+                imin = i;
+            }
+        }
+        if !(sv[imax] > 0.0) {
+            continue;
+        }
+        let ratio = sv[imin] / sv[imax];
+        if ratio > RANK_TOL {
+            return Ok(());
+        }
+        if best.is_none_or(|b| ratio > b.0) {
+            let rank = (0..6).filter(|&i| sv[i] > RANK_TOL * sv[imax]).count();
+            let null = svd
+                .v_t
+                .map_or([0.0; 6], |vt| std::array::from_fn(|j| vt[(imin, j)]));
+            best = Some((ratio, rank, null));
+        }
+    }
+    let Some((_, rank, null)) = best else {
+        return Ok(());
+    };
+    let big = null.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let joints: Vec<String> = (0..6)
+        .filter(|&j| null[j].abs() > 0.1 * big)
+        .map(|j| (j + 1).to_string())
+        .collect();
+    Err(Error::InvalidRobot {
+        param: "alpha, a, d",
+        reason: format!(
+            "the arm has {rank} independent joints, not 6: at every configuration joints {} \
+             can move together without moving the flange (parallel, coincident or \
+             concurrent axes); inverse kinematics needs six independent joints",
+            joints.join(", ")
+        ),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::{models, Robot};
+    use std::f64::consts::FRAC_PI_2;
 
     #[test]
     fn solver_names_parse_back() {
@@ -242,7 +373,7 @@ mod tests {
 
     fn geometry(spec: crate::RobotSpec) -> Geometry {
         let r = Robot::new(spec).unwrap();
-        classify(r.links(), r.scale())
+        classify(r.links(), arm_scale(r.links(), r.scale()))
     }
 
     #[test]
@@ -285,6 +416,48 @@ mod tests {
         assert!(!geometry(spec).parallel);
         // Puma: axes 2, 3 parallel but not 4.
         assert!(!geometry(models::puma560()).parallel);
+    }
+
+    fn links_of(spec: crate::RobotSpec) -> [Link; 6] {
+        *Robot::new(spec).unwrap().links()
+    }
+
+    #[test]
+    fn rank_deficient_arms_are_refused_naming_the_joints() {
+        for spec in [
+            models::seed(),
+            models::puma560(),
+            models::ur5(),
+            models::irb2400(),
+        ] {
+            assert_eq!(check_generic_rank(&links_of(spec)), Ok(()));
+        }
+        // A calibrated UR5, 1e-6 rad from four parallel axes: rank 6.
+        let mut spec = models::ur5();
+        spec.alpha[0] = 1e-6;
+        assert_eq!(check_generic_rank(&links_of(spec)), Ok(()));
+        // α1 = 0 (standard alpha[0]): axes 1–4 parallel, 5 independent joints; the
+        // null vector moves joints 1–4 (θ2, θ3, θ4 rotate about parallel axes and θ1
+        // compensates the orientation).
+        let mut spec = models::ur5();
+        spec.alpha[0] = 0.0;
+        let e = check_generic_rank(&links_of(spec)).unwrap_err().to_string();
+        assert!(e.contains("5 independent joints"), "{e}");
+        // a3 = 0 (standard a[2]): axes 3, 4 coincide.
+        let mut spec = models::ur5();
+        spec.a[2] = 0.0;
+        let e = check_generic_rank(&links_of(spec)).unwrap_err().to_string();
+        assert!(e.contains("joints 3, 4") && e.contains("not 6"), "{e}");
+        // The concurrent shoulder of the issue (a1 = a2 = d2 = 0, modified DH): not
+        // shoulder-intersecting, and refused.
+        let mut spec = models::seed();
+        spec.convention = crate::Convention::Modified;
+        spec.alpha = [0.0, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2];
+        spec.a = [0.0; 6];
+        spec.d = [0.3, 0.0, 0.0, 0.4, 0.0, 0.1];
+        let links = links_of(spec);
+        assert_eq!(classify(&links, 0.8).spherical, None);
+        assert!(check_generic_rank(&links).is_err());
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //! are built on first use (their set-up, with the pencil-regularity check of four
 //! complex 12×12 SVDs, is what a closed-form user never needs).
 
-use crate::ik::classify::{classify, Geometry, SolverKind};
+use crate::ik::classify::{arm_scale, classify, Geometry, SolverKind};
 use crate::ik::closed::parallel::ParallelArm;
 use crate::ik::closed::spherical::SphericalArm;
 use crate::ik::closed::ClosedForms;
@@ -28,7 +28,7 @@ impl IkModel {
     /// Classifies `robot` and prepares the closed forms that apply to it (a copy of
     /// the robot is kept).
     pub fn new(robot: &Robot) -> Self {
-        let geometry = classify(robot.links(), robot.scale());
+        let geometry = classify(robot.links(), arm_scale(robot.links(), robot.scale()));
         Self {
             closed: ClosedForms::new(robot, &geometry),
             robot: robot.clone(),

@@ -35,7 +35,9 @@ impl ClosedForms {
     /// The closed forms of `robot` that its `geometry` (see
     /// [`classify`](super::classify::classify)) admits.
     pub fn new(robot: &Robot, geometry: &Geometry) -> Self {
-        let (links, scale) = (robot.links(), robot.scale());
+        // Internal tolerances relative to the arm's own scale (not the tool's).
+        let links = robot.links();
+        let scale = crate::ik::classify::arm_scale(links, robot.scale());
         Self {
             spherical: geometry
                 .spherical
