@@ -1,25 +1,67 @@
-//! Angles as (cos, sin) pairs and the trigonometric equations of the closed forms.
+//! Angles as (cos, sin) pairs and the trigonometric equations of the closed forms,
+//! with the error model that decides when an equation fixes no angle, when it has no
+//! root, and how uncertain its roots are.
 //!
 //! The closed forms carry every angle as the (cos, sin) pair of the equation that
 //! fixes it (for a root of `A cos θ + B sin θ = C`: `cos(φ ± h)`, `sin(φ ± h)` from
 //! `A/R`, `B/R`, `C/R` and `√(1 − (C/R)²)`; for the angle between two directions:
 //! their dot and cross products), so they call no trigonometric function and take
 //! every angle with one lane-wise atan2 at the end.
+//!
+//! # Error model
+//! Every equation has a magnitude `mag` (the arm's own scale `L_arm` for an
+//! equation in lengths, `L_arm²` for one in squared lengths, 1 for cosines: see
+//! [`arm_scale`](crate::ik::classify::arm_scale)); the tolerances below are relative
+//! to it.
+//!
+//! * **Rounding.** A coefficient computed in a few operations from the pose carries
+//!   an absolute error below [`ROUNDING`]`·mag` (`64 ε`, generous for the ≤ 10
+//!   roundings of any coefficient here).
+//! * **Upstream error.** An equation whose coefficients are functions of angles solved
+//!   before carries in addition `Σ_k |∂(A, B, C)/∂θ_k| · ε_k` (each call site states
+//!   its bound of `|∂/∂θ_k|`, the *lever*), ε_k being the error bound of angle k. `δ`
+//!   is the sum: the coefficients' absolute uncertainty.
+//! * **Roots.** The error of a root of `A cos θ + B sin θ = C` is
+//!   `ε_θ = δ/R + min(δ/√(R² − C²), √(2δ/R))` ([`root_error`]): the direction
+//!   `atan2(B, A)` moves by δ/R, the half-angle `acos(C/R)` by `δ/(R sin h)` for a
+//!   simple root and by at most `√(2δ/R)` in the double-root zone `|C| > R − δ`.
+//! * **Free.** `R ≤ max(δ, FREE_TOL · mag)`: either A and B are noise (below their
+//!   own uncertainty), or turning θ by any angle (≤ π) changes the equation by at most
+//!   `π R ≤ ACCEPT · mag` — the test of "numerically on a continuum" for the
+//!   Jacobian (`π σ_min ≤ ACCEPT`) at the level of one equation. The joint takes its
+//!   representative.
+//! * **In range.** `|C| ≤ R + max(δ, REACH_TOL · mag)`: beyond the uncertainty, and
+//!   beyond a margin of a few times the acceptance, the pose is out of reach for this
+//!   branch. A root clamped inside the margin is a candidate like any other: the
+//!   FK check and the acceptance decide (after the polish).
 
+use crate::ik::solutions::ACCEPT;
 use crate::ik::wrap::wrap;
 use crate::robot::Joints;
 use crate::trig;
 use nalgebra::{Complex, Matrix4};
 
-/// A trigonometric equation whose `|C/R|` exceeds 1 by more than this has no root.
-pub(crate) const REACH_TOL: f64 = 1e-9;
-/// A joint is free (a continuum of solutions: take the representative) when the
-/// quantity that fixes it is below this (relative): there the direction that would fix
-/// it carries no information, and any value leaves a pose error ≲ 1e-10·L.
-pub const FREE_TOL: f64 = 1e-10;
-/// `A cos θ + B sin θ = C` with `√(A² + B²)` below this (relative to the terms'
-/// magnitude) fixes no θ: at a singular configuration A and B are rounding noise.
-pub(crate) const FREE_EQUATION: f64 = 1e-8;
+/// Absolute rounding error of a coefficient per unit of its magnitude: `64 ε`.
+pub(crate) const ROUNDING: f64 = 64.0 * f64::EPSILON;
+/// A joint is free (a continuum: it takes its representative) when the quantity that
+/// fixes it is at most this (relative to its magnitude): turning the joint by any
+/// angle then changes that quantity by at most `π · FREE_TOL = ACCEPT`, what the
+/// acceptance cannot see.
+pub const FREE_TOL: f64 = ACCEPT / std::f64::consts::PI;
+/// An equation out of range by less than this (relative to its magnitude) still gives
+/// a (clamped, double) root: a pose that far out of reach may be reached within the
+/// acceptance, which then decides. Ten times the acceptance: generous, as a wasted
+/// candidate costs only its check.
+pub(crate) const REACH_TOL: f64 = 10.0 * ACCEPT;
+
+/// The error bound of a root of `A cos θ + B sin θ = C` (see the module docs) from
+/// `R = √(A² + B²)`, `sin h = √(1 − x²)` (`x = C/R` clamped to [−1, 1]) and the
+/// coefficients' absolute uncertainty `delta`: `δ/R + min(δ/(R sin h), √(2δ/R))`.
+#[inline(always)]
+pub(crate) fn root_error(r: f64, sin_h: f64, delta: f64) -> f64 {
+    let d = delta / r;
+    d + (d / sin_h).min((2.0 * d).sqrt())
+}
 
 /// An angle as its cosine and sine.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -140,54 +182,72 @@ pub(crate) struct TrigRoots {
     pub roots: [Cs; 2],
     /// The equation fixes no θ: both roots are the representative.
     pub free: bool,
-    /// `|C/R| > 1`: clamped to the nearest boundary (approximate mode only).
+    /// Out of range beyond the margins (`|C| > R + max(δ, REACH_TOL·mag)`): clamped
+    /// to the nearest boundary (approximate mode only).
     pub clamped: bool,
+    /// The roots' error bound ε_θ (radians, [`root_error`]); π for a free equation.
+    pub err: f64,
 }
 
-/// Solves `A cos θ + B sin θ = C`; `None` when out of range and `approx` is off.
-/// `mag` is the magnitude of the terms (for the zero tests); `fallback` is the
-/// representative when the equation fixes no θ.
+/// The decisions of [`trig_solve`] for `R = √(A² + B²)`, `C`, the equation's
+/// magnitude `mag` and its coefficients' uncertainty from upstream `delta`:
+/// `(δ, free, in range)` with `δ = ROUNDING·mag + delta` (see the module docs). The
+/// four-pose kernels decide with the same function.
+#[inline(always)]
+pub(crate) fn trig_decide(r: f64, c: f64, mag: f64, delta: f64) -> (f64, bool, bool) {
+    let d = ROUNDING * mag + delta;
+    // NaN R (a non-finite pose) is not free and not in range.
+    let free = r <= d.max(FREE_TOL * mag);
+    let in_range = c.abs() <= r + d.max(REACH_TOL * mag);
+    (d, free, in_range)
+}
+
+/// Solves `A cos θ + B sin θ = C` (see the module docs for the decisions); `None`
+/// when out of range and `approx` is off. `mag` is the magnitude of the terms,
+/// `delta` the coefficients' uncertainty from angles solved before (0 for an
+/// equation read from the pose), `fallback` the representative when the equation
+/// fixes no θ.
 #[inline]
 pub(crate) fn trig_solve(
     a: f64,
     b: f64,
     c: f64,
     mag: f64,
+    delta: f64,
     fallback: Cs,
     approx: bool,
 ) -> Option<TrigRoots> {
     let r = (a * a + b * b).sqrt();
-    if r <= FREE_EQUATION * mag {
-        // (≈ 0)·cos + (≈ 0)·sin = C: every θ (up to an error ≤ 2R that the polish
-        // removes) or none. In approximate mode any θ is as near as any other.
-        let holds = c.abs() <= r * (1.0 + REACH_TOL) + 1e-9 * mag;
-        return (holds || approx).then_some(TrigRoots {
+    let (d, free, in_range) = trig_decide(r, c, mag, delta);
+    if free {
+        // (≈ 0)·cos + (≈ 0)·sin = C: every θ (up to an error ≤ R + |C| that the
+        // polish removes) or none. In approximate mode any θ is as near as any other.
+        return (in_range || approx).then_some(TrigRoots {
             roots: [fallback, fallback],
             free: true,
-            clamped: !holds,
+            clamped: !in_range,
+            err: std::f64::consts::PI,
         });
     }
-    let (roots, clamped) = trig_roots_of(a, b, c, r);
-    if clamped && !approx {
+    if !in_range && !approx {
         return None;
     }
+    let (roots, sin_h) = trig_roots_of(a, b, c, r);
     Some(TrigRoots {
         roots,
         free: false,
-        clamped,
+        clamped: !in_range,
+        err: root_error(r, sin_h, d),
     })
 }
 
 /// The roots `[φ + h, φ − h]` of `A cos θ + B sin θ = C` given `R = √(A² + B²)`
-/// (`cos h = C/R` clamped to [−1, 1]), and whether `|C/R|` exceeded `1 + REACH_TOL`:
-/// the arithmetic of [`trig_solve`]'s regular case, shared with the four-pose
-/// kernels.
+/// (`cos h = C/R` clamped to [−1, 1]), and `sin h`: the arithmetic of
+/// [`trig_solve`]'s regular case, shared with the four-pose kernels.
 #[inline(always)]
-pub(crate) fn trig_roots_of(a: f64, b: f64, c: f64, r: f64) -> ([Cs; 2], bool) {
+pub(crate) fn trig_roots_of(a: f64, b: f64, c: f64, r: f64) -> ([Cs; 2], f64) {
     let inv_r = 1.0 / r;
-    let x = c * inv_r;
-    let clamped = x.abs() > 1.0 + REACH_TOL;
-    let x = x.clamp(-1.0, 1.0);
+    let x = (c * inv_r).clamp(-1.0, 1.0);
     let phi = Cs {
         c: a * inv_r,
         s: b * inv_r,
@@ -196,7 +256,7 @@ pub(crate) fn trig_roots_of(a: f64, b: f64, c: f64, r: f64) -> ([Cs; 2], bool) {
         c: x,
         s: ((1.0 - x) * (1.0 + x)).sqrt(),
     };
-    ([phi.add(half), phi.sub(half)], clamped)
+    ([phi.add(half), phi.sub(half)], half.s)
 }
 
 /// Evaluates `F(θ) = p0 + p1 cos θ + q1 sin θ + p2 cos 2θ + q2 sin 2θ` and `F'(θ)`.
@@ -304,6 +364,33 @@ pub(crate) fn trig_quadratic_roots(p: &[f64; 5], mag: f64) -> [Option<(f64, bool
 mod tests {
     use super::*;
 
+    /// Issue 16 §1c: an equation read from the pose (δ = rounding) with R = 1e-9 is
+    /// well determined (its root error is ~1e-5 rad, hand derivation: δ/R with
+    /// δ = 64 ε): its roots are computed, not a representative (the old fixed 1e-8
+    /// called it free). The same equation with coefficients uncertain by 1e-8 from
+    /// upstream fixes nothing (free), and a free equation holds exactly when
+    /// |C| ≤ R + max(δ, REACH_TOL).
+    #[test]
+    fn trig_solve_decides_by_the_coefficients_uncertainty() {
+        let fb = Cs::of(0.3);
+        let (a, b, c) = (6e-10, 8e-10, 5e-10);
+        let t = trig_solve(a, b, c, 1.0, 0.0, fb, false).unwrap();
+        assert!(!t.free);
+        for r in t.roots {
+            assert!((a * r.c + b * r.s - c).abs() < 1e-24);
+        }
+        let bound = ROUNDING / 1e-9;
+        assert!(t.err > bound && t.err < 3.0 * bound, "err {}", t.err);
+        let t = trig_solve(a, b, c, 1.0, 1e-8, fb, false).unwrap();
+        assert!(t.free && t.roots == [fb, fb]);
+        // Holds up to R + δ = 1.1e-8.
+        assert!(trig_solve(a, b, 1.05e-8, 1.0, 1e-8, fb, false).is_some());
+        assert!(trig_solve(a, b, 1.15e-8, 1.0, 1e-8, fb, false).is_none());
+        // The double-root zone: |C| within δ of R: the error is √(2δ/R)-bounded.
+        let t = trig_solve(1.0, 0.0, 1.0 - 1e-12, 1.0, 1e-12, fb, false).unwrap();
+        assert!(t.err <= 1e-12 + (2.0f64 * (1e-12 + ROUNDING)).sqrt() * 1.0000001);
+    }
+
     #[test]
     fn trig_solve_roots_satisfy_the_equation() {
         for (a, b, c) in [
@@ -312,16 +399,16 @@ mod tests {
             (0.0, 1.0, -1.0),
             (2.0, 0.0, 2.0),
         ] {
-            let r = trig_solve(a, b, c, 1.0, Cs::of(0.0), false).unwrap();
+            let r = trig_solve(a, b, c, 1.0, 0.0, Cs::of(0.0), false).unwrap();
             for t in r.roots {
                 assert!((a * t.c + b * t.s - c).abs() < 1e-14, "{a} {b} {c}");
                 assert!((t.c * t.c + t.s * t.s - 1.0).abs() < 1e-15);
             }
         }
-        assert!(trig_solve(1.0, 1.0, 2.0, 1.0, Cs::of(0.0), false).is_none());
-        let clamped = trig_solve(1.0, 1.0, 2.0, 1.0, Cs::of(0.0), true).unwrap();
+        assert!(trig_solve(1.0, 1.0, 2.0, 1.0, 0.0, Cs::of(0.0), false).is_none());
+        let clamped = trig_solve(1.0, 1.0, 2.0, 1.0, 0.0, Cs::of(0.0), true).unwrap();
         assert!(clamped.clamped && !clamped.free);
-        let free = trig_solve(0.0, 1e-12, 0.0, 1.0, Cs::of(0.3), false).unwrap();
+        let free = trig_solve(0.0, 1e-12, 0.0, 1.0, 0.0, Cs::of(0.3), false).unwrap();
         assert!(free.free && free.roots[0] == Cs::of(0.3));
     }
 

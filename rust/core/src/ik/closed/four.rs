@@ -18,7 +18,7 @@
 //! (tested for every kernel).
 
 use crate::frame::Frame;
-use crate::ik::angles::{trig_roots_of, Cs, FREE_EQUATION};
+use crate::ik::angles::{root_error, trig_decide, trig_roots_of, Cs};
 use crate::ik::closed::dispatch::ClosedForm;
 use crate::ik::closed::lanes::{small_residual_by, Frames};
 use crate::ik::solutions::{flags, Status, POLISH_ABOVE, SINGULAR_DET};
@@ -92,34 +92,41 @@ impl Targets4 {
 }
 
 /// Roots `[φ + h, φ − h]` of `A cos θ + B sin θ = C` per pose, as `trig_solve` computes
-/// them, and which poses have them (`live` and `|C/R| ≤ 1`, as `trig_solve` clamps);
-/// a `live` pose whose equation fixes no θ is marked irregular.
+/// them (the same decisions, [`trig_decide`], with the upstream uncertainty `delta`),
+/// which poses have them (`live` and in range), and their error bounds
+/// ([`root_error`]). A `live` pose whose equation fixes no θ, or whose roots are in
+/// the double-root zone `|C| > R − δ` (there the per-pose solver's candidate may need
+/// the polish), is marked irregular.
 #[inline(always)]
 pub(crate) fn trig_roots(
     a: &L4,
     b: &L4,
     c: &L4,
     mag: f64,
+    delta: &L4,
     live: &Mask<4>,
     irregular: &mut Mask<4>,
-) -> ([Cs4; 2], Mask<4>) {
+) -> ([Cs4; 2], Mask<4>, L4) {
     let mut ok = [false; 4];
+    let mut err = [0.0; 4];
     let mut roots = [Cs4 {
         c: [0.0; 4],
         s: [0.0; 4],
     }; 2];
     for p in 0..4 {
         let r = (a[p] * a[p] + b[p] * b[p]).sqrt();
-        let free = r <= FREE_EQUATION * mag;
-        let (t, clamped) = trig_roots_of(a[p], b[p], c[p], r);
-        // NaN (r = 0) is irregular through `free`.
-        irregular[p] |= live[p] & free;
-        ok[p] = live[p] & !clamped;
+        let (d, free, in_range) = trig_decide(r, c[p], mag, delta[p]);
+        let (t, sin_h) = trig_roots_of(a[p], b[p], c[p], r);
+        err[p] = root_error(r, sin_h, d);
+        // NaN (r = 0) is irregular through `free`; `!(|C| ≤ R − δ)` catches NaN too.
+        let double = !(c[p].abs() <= r - d);
+        irregular[p] |= live[p] & (free | double);
+        ok[p] = live[p] & in_range;
         for (root, tk) in roots.iter_mut().zip(t) {
             (root.c[p], root.s[p]) = (tk.c, tk.s);
         }
     }
-    (roots, ok)
+    (roots, ok, err)
 }
 
 /// The angle turning `(ax, ay)` into `(bx, by)` per pose (`Cs::between`); a `live`

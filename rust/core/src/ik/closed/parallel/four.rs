@@ -106,7 +106,15 @@ impl FourPoses for ParallelArm {
             b1[p] = sa[1] * o[0][p];
             c1[p] = self.k0 - ca[1] * o[2][p];
         }
-        let (t1s, ok1) = trig_roots(&a1, &b1, &c1, self.scale, &[true; 4], &mut irregular);
+        let (t1s, ok1, _) = trig_roots(
+            &a1,
+            &b1,
+            &c1,
+            self.scale,
+            &[0.0; 4],
+            &[true; 4],
+            &mut irregular,
+        );
         let sa45 = sa[4] * sa[5];
         // Per pair 2·b1 + b5: θ1, θ5 and presence.
         let zero = Cs4 {

@@ -181,6 +181,7 @@ impl ParallelArm {
                 sa[1] * o.x,
                 self.k0 - ca[1] * o.z,
                 self.scale,
+                0.0,
                 fb[0],
                 approx,
             ) else {
@@ -465,32 +466,36 @@ mod tests {
     fn trig_solve_roots_and_edge_cases() {
         let zero = Cs::of(0.0);
         // 2 cos θ + 0 sin θ = 1: θ = ±π/3.
-        let t = trig_solve(2.0, 0.0, 1.0, 1.0, zero, false).unwrap();
+        let t = trig_solve(2.0, 0.0, 1.0, 1.0, 0.0, zero, false).unwrap();
         assert!((angle(t.roots[0]) - PI / 3.0).abs() < 1e-15);
         assert!((angle(t.roots[1]) + PI / 3.0).abs() < 1e-15);
         assert!(!t.free && !t.clamped);
         // Random equations: the roots solve them and are unit vectors.
         for (a, b, c) in [(0.3, -1.2, 0.5), (-2.0, 0.1, -1.9), (1e-3, 1e-3, 1e-3)] {
-            let t = trig_solve(a, b, c, 1.0, zero, false).unwrap();
+            let t = trig_solve(a, b, c, 1.0, 0.0, zero, false).unwrap();
             for r in t.roots {
                 assert!((a * r.c + b * r.s - c).abs() < 1e-15);
                 assert!((r.c * r.c + r.s * r.s - 1.0).abs() < 1e-15);
             }
         }
         // Out of range: none, or clamped in approximate mode.
-        assert!(trig_solve(1.0, 1.0, 2.0, 1.0, zero, false).is_none());
-        let t = trig_solve(1.0, 1.0, 2.0, 1.0, zero, true).unwrap();
+        assert!(trig_solve(1.0, 1.0, 2.0, 1.0, 0.0, zero, false).is_none());
+        let t = trig_solve(1.0, 1.0, 2.0, 1.0, 0.0, zero, true).unwrap();
         assert!(t.clamped && (angle(t.roots[0]) - PI / 4.0).abs() < 1e-15);
         // Tangent: one double root.
-        let t = trig_solve(0.0, 3.0, 3.0, 1.0, zero, false).unwrap();
+        let t = trig_solve(0.0, 3.0, 3.0, 1.0, 0.0, zero, false).unwrap();
         assert!(!t.free && t.roots[0] == t.roots[1]);
         // 0 = 0: every θ; the fallback, free.
         let fb = Cs::of(0.7);
-        let t = trig_solve(0.0, 0.0, 0.0, 1.0, fb, false).unwrap();
+        let t = trig_solve(0.0, 0.0, 0.0, 1.0, 0.0, fb, false).unwrap();
         assert!(t.free && !t.clamped && t.roots == [fb, fb]);
         // (≈ 0) cos + (≈ 0) sin = 1: none, or the fallback (clamped) when approximate.
-        assert!(trig_solve(1e-12, 0.0, 1.0, 1.0, fb, false).is_none());
-        assert!(trig_solve(1e-12, 0.0, 1.0, 1.0, fb, true).unwrap().clamped);
+        assert!(trig_solve(1e-12, 0.0, 1.0, 1.0, 0.0, fb, false).is_none());
+        assert!(
+            trig_solve(1e-12, 0.0, 1.0, 1.0, 0.0, fb, true)
+                .unwrap()
+                .clamped
+        );
     }
 
     /// The lane-wise check equals FK + the full 6×6 determinant (polish's), for the

@@ -38,7 +38,33 @@ impl ArmLanes {
     }
 }
 
+/// The lever of θ1 on the parallel-23 θ3 equation (see the error model of
+/// [`crate::ik::angles`]): its C contains `dd = |g_xy|²`, g's planar part turning
+/// with θ1 at the radius `|r_xy|`, so `|∂dd/∂θ1| ≤ 2 |g_xy| |r_xy|`.
+#[inline(always)]
+pub(super) fn theta1_lever(dd: f64, rx: f64, ry: f64) -> f64 {
+    2.0 * dd.sqrt() * (rx * rx + ry * ry).sqrt()
+}
+
 impl SphericalArm {
+    /// The lever of θ3 on the shoulder-intersecting θ2 equation (the height, see
+    /// [`crate::ik::angles`]'s error model): f turns with θ3 only through
+    /// `RotZ(θ3)(u_x, u_y)`, so each of `sα1 f_y`, `sα1 f_x`, `cα1 f_z` moves by at
+    /// most `|u_xy|` per radian: `|∂(A, B, C)/∂θ3| ≤ 2 |u_xy|`.
+    #[inline(always)]
+    pub(super) fn theta3_lever_height(&self) -> f64 {
+        2.0 * (self.up.x * self.up.x + self.up.y * self.up.y).sqrt()
+    }
+
+    /// The lever of θ3 on the shoulder-parallel θ2 equation (the distance): A, B are
+    /// `2 a1 f_x`, `−2 a1 f_y`, C contains `|f|² + 2 d2 f_z` with
+    /// `|f|² = |u'|² + a2² + 2 a2 (c3 u_x − s3 u_y)`: `≤ 2 (|a1| + |a2| + |d2|) |u_xy|`.
+    #[inline(always)]
+    fn theta3_lever_distance(&self) -> f64 {
+        let uxy = (self.up.x * self.up.x + self.up.y * self.up.y).sqrt();
+        2.0 * (self.a[1].abs() + self.a[2].abs() + self.d[1].abs()) * uxy
+    }
+
     /// f(θ3) = T23 u in frame 2.
     #[inline(always)]
     pub(super) fn f_of(&self, t3: Cs) -> Vector3<f64> {
@@ -86,9 +112,16 @@ impl SphericalArm {
                 // Axis 2 in frame 1 is RotX(α1) e_z; the wrist centre's coordinate along
                 // it is h = f3 + d2 for every θ2, θ3 (α2 = 0 mod π).
                 let h = ca[2] * up.z + d[1];
-                let Some(t1) =
-                    trig_solve(-sa[1] * r.y, sa[1] * r.x, h - ca[1] * z, l, fb[0], approx)
-                else {
+                // The first equation: its coefficients are the pose's (δ = rounding).
+                let Some(t1) = trig_solve(
+                    -sa[1] * r.y,
+                    sa[1] * r.x,
+                    h - ca[1] * z,
+                    l,
+                    0.0,
+                    fb[0],
+                    approx,
+                ) else {
                     return;
                 };
                 for (b1, th1) in t1.roots.iter().enumerate() {
@@ -103,6 +136,7 @@ impl SphericalArm {
                         -2.0 * a[2] * up.y,
                         dd - a[2] * a[2] - up.x * up.x - up.y * up.y,
                         l * l,
+                        theta1_lever(dd, r.x, r.y) * t1.err,
                         fb[2],
                         approx,
                     ) else {
@@ -137,6 +171,7 @@ impl SphericalArm {
                         2.0 * d[1] * sa[2] * up.x - 2.0 * a[2] * up.y,
                         rho2 - k3c,
                         l * l,
+                        0.0,
                         fb[2],
                         approx,
                     )
@@ -147,6 +182,7 @@ impl SphericalArm {
                         sa[2] * up.x,
                         ca[1] * z - d[1] - ca[2] * up.z,
                         l,
+                        0.0,
                         fb[2],
                         approx,
                     )
@@ -163,6 +199,7 @@ impl SphericalArm {
                             sa[1] * f.x,
                             z - ca[1] * (f.z + d[1]),
                             l,
+                            self.theta3_lever_height() * t3.err,
                             fb[1],
                             approx,
                         )
@@ -174,6 +211,7 @@ impl SphericalArm {
                             -2.0 * a[1] * f.y,
                             rho2 - k3,
                             l * l,
+                            self.theta3_lever_distance() * t3.err,
                             fb[1],
                             approx,
                         )

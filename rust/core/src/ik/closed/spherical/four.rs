@@ -2,6 +2,7 @@
 //! the shoulder-intersecting and parallel-23 arm cases (the seed robot, Puma 560,
 //! IRB 2400 and most industrial arms); the other cases take the per-pose solver.
 
+use super::arm::theta1_lever;
 use super::SphericalArm;
 use crate::frame::Frame;
 use crate::ik::angles::FREE_TOL;
@@ -64,9 +65,10 @@ impl SphericalArm {
                 b1[p] = sa[1] * r[0][p];
                 c1[p] = h - ca[1] * z[p];
             }
-            let (t1, ok1) = trig_roots(&a1, &b1, &c1, l, &all, irregular);
+            let (t1, ok1, err1) = trig_roots(&a1, &b1, &c1, l, &[0.0; 4], &all, irregular);
             for (k1, th1) in t1.iter().enumerate() {
                 let (mut gx, mut gy, mut c3) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+                let mut delta3 = [0.0; 4];
                 for p in 0..4 {
                     let wx = th1.c[p] * r[0][p] + th1.s[p] * r[1][p];
                     let wy = -th1.s[p] * r[0][p] + th1.c[p] * r[1][p];
@@ -74,10 +76,11 @@ impl SphericalArm {
                     gy[p] = ca[1] * wy + sa[1] * z[p];
                     let dd = gx[p] * gx[p] + gy[p] * gy[p];
                     c3[p] = dd - a[2] * a[2] - up.x * up.x - up.y * up.y;
+                    delta3[p] = theta1_lever(dd, r[0][p], r[1][p]) * err1[p];
                 }
                 let a3 = [2.0 * a[2] * up.x; 4];
                 let b3 = [-2.0 * a[2] * up.y; 4];
-                let (t3, ok3) = trig_roots(&a3, &b3, &c3, l * l, &ok1, irregular);
+                let (t3, ok3, _) = trig_roots(&a3, &b3, &c3, l * l, &delta3, &ok1, irregular);
                 for (k2, th3) in t3.iter().enumerate() {
                     let f = self.f4(th3);
                     let th2 = between(&f[0], &f[1], &gx, &gy, FREE_TOL * l, &ok3, irregular);
@@ -94,16 +97,19 @@ impl SphericalArm {
             for p in 0..4 {
                 c3[p] = rho2[p] - k3c;
             }
-            let (t3, ok3) = trig_roots(&a3, &b3, &c3, l * l, &all, irregular);
+            let (t3, ok3, err3) = trig_roots(&a3, &b3, &c3, l * l, &[0.0; 4], &all, irregular);
+            let lever = self.theta3_lever_height();
             for (k2, th3) in t3.iter().enumerate() {
                 let f = self.f4(th3);
                 let (mut a2, mut b2, mut c2) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+                let mut delta2 = [0.0; 4];
                 for p in 0..4 {
                     a2[p] = sa[1] * f[1][p];
                     b2[p] = sa[1] * f[0][p];
                     c2[p] = z[p] - ca[1] * (f[2][p] + d[1]);
+                    delta2[p] = lever * err3[p];
                 }
-                let (t2, ok2) = trig_roots(&a2, &b2, &c2, l, &ok3, irregular);
+                let (t2, ok2, _) = trig_roots(&a2, &b2, &c2, l, &delta2, &ok3, irregular);
                 for (k1, th2) in t2.iter().enumerate() {
                     // g(θ2, θ3) = T12 f, then θ1 turns g's planar part onto r's.
                     let (mut gx, mut gy) = ([0.0; 4], [0.0; 4]);
