@@ -593,3 +593,31 @@ fn agrees_with_the_general_solver_on_ur_arms() {
         );
     }
 }
+
+/// Issue 16 §1b: at the UR wrist continuum (θ5 = 0) θ6 is free only where the elbow
+/// has roots. q = [0, 0, 0, −π/2, 0, π/2] (θ6 = 0 leaves the elbow out of reach):
+/// without a reference the slots come back on the feasible arc (FK-exact, flagged
+/// singular); with `q_ref = q` q itself comes back (its θ6 is feasible).
+#[test]
+fn wrist_continuum_representative_is_feasible() {
+    let robot = Robot::new(models::ur5()).unwrap();
+    let model = IkModel::new(&robot);
+    let solver = Solver::new(&model, SolverKind::Parallel).unwrap();
+    let opts = IkOptions::default();
+    let q = [0.0, 0.0, 0.0, -PI / 2.0, 0.0, PI / 2.0];
+    let target = forward(&robot, &q);
+    let sol = solver.solve(&target, None, &opts);
+    assert_eq!(sol.status, Status::Singular, "{sol:?}");
+    assert!(sol.count() > 0);
+    for (_, s) in sol.valid() {
+        assert!(polish::residual(&robot, &target, s) <= 1e-10 * robot.scale());
+    }
+    // q is also at the elbow fold (θ3 = 0, a double root): θ2, θ3, θ4 are determined
+    // only to √ε ≈ 1.5e-8 there (hand derivation: acos near 1), hence 1e-7.
+    let sol = solver.solve(&target, Some(&q), &opts);
+    assert!(
+        sol.valid()
+            .any(|(_, s)| (0..6).all(|j| wrap(s[j] - q[j]).abs() < 1e-7)),
+        "{sol:?}"
+    );
+}

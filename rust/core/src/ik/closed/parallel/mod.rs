@@ -83,6 +83,7 @@ use crate::ik::angles::{
 use crate::ik::closed::dispatch::ClosedForm;
 use crate::ik::closed::finish::LaneCandidates;
 use crate::ik::closed::lanes::{self, sub3, triple};
+use crate::ik::wrap::wrap;
 use crate::robot::{Joints, Link, Robot};
 use crate::simd::L8;
 use crate::trig;
@@ -305,6 +306,60 @@ fn check_lanes(
     }
 }
 
+impl ParallelArm {
+    /// The representative of θ6 on the UR wrist continuum (θ5 ∈ {0, π}, axis 6
+    /// parallel to axes 2–4): the reference's value `reference` when the elbow has
+    /// roots there, else the nearest value for which it has.
+    ///
+    /// `xy(cos θ6, sin θ6)` is the planar position (x, y) of frame 4's origin that the
+    /// 2R sub-chain (a2, a3) must reach; turning θ6 moves it on a circle, so
+    /// `|xy|² = |w|² + ρ² + R cos(θ6 − γ)` (w the centre, ρ the radius,
+    /// `R = 2 |w| ρ`, from three evaluations). The elbow has roots where
+    /// `(|a2| − |a3|)² ≤ |xy|² ≤ (|a2| + |a3|)²`: `|θ6 − γ|` in
+    /// `[acos(hi), acos(lo)]`. The nearest feasible θ6 is on that set's boundary (an
+    /// elbow double root, θ3 ∈ {0, π}). Where no θ6 is feasible, or |xy| does not
+    /// depend on θ6, the reference stays.
+    fn feasible_theta6(&self, reference: Cs, xy: impl Fn(f64, f64) -> (f64, f64)) -> Cs {
+        let (a2, a3) = (self.a[2].abs(), self.a[3].abs());
+        let (rmin2, rmax2) = ((a2 - a3) * (a2 - a3), (a2 + a3) * (a2 + a3));
+        let (xr, yr) = xy(reference.c, reference.s);
+        let dd_ref = xr * xr + yr * yr;
+        if dd_ref >= rmin2 && dd_ref <= rmax2 {
+            return reference;
+        }
+        let (x0, y0) = xy(1.0, 0.0);
+        let (xp, yp) = xy(-1.0, 0.0);
+        let (xh, yh) = xy(0.0, 1.0);
+        let (wx, wy) = (0.5 * (x0 + xp), 0.5 * (y0 + yp));
+        let (p1x, p1y) = (0.5 * (x0 - xp), 0.5 * (y0 - yp));
+        let (p2x, p2y) = (xh - wx, yh - wy);
+        let rho2 = 0.5 * (p1x * p1x + p1y * p1y + p2x * p2x + p2y * p2y);
+        let (wp1, wp2) = (wx * p1x + wy * p1y, wx * p2x + wy * p2y);
+        let r = 2.0 * (wp1 * wp1 + wp2 * wp2).sqrt();
+        let base = wx * wx + wy * wy + rho2;
+        if !(r > 0.0) {
+            return reference;
+        }
+        let (lo, hi) = ((rmin2 - base) / r, (rmax2 - base) / r);
+        if !(lo <= 1.0 && hi >= -1.0) {
+            return reference;
+        }
+        let (amin, amax) = (hi.clamp(-1.0, 1.0).acos(), lo.clamp(-1.0, 1.0).acos());
+        let gamma = wp2.atan2(wp1);
+        let off = wrap(reference.s.atan2(reference.c) - gamma);
+        let a = off.abs();
+        let target = if a < amin {
+            amin
+        } else if a > amax {
+            amax
+        } else {
+            a
+        };
+        let sign = if off < 0.0 { -1.0 } else { 1.0 };
+        Cs::of(gamma + sign * target)
+    }
+}
+
 impl ClosedForm for ParallelArm {
     /// All candidates for the world pose `target`, lane = slot, each with its FK
     /// residual and Jacobian determinant; `q_ref` supplies representatives on
@@ -357,8 +412,7 @@ impl ClosedForm for ParallelArm {
                 Cs::unit(nx, ny, FREE_TOL).and_then(|nn| Cs::unit(vx, vy, 0.0).map(|v| v.sub(nn)))
             };
             let wrist_free = t6.is_none();
-            let t6 = t6.unwrap_or(fb[5]);
-            let (c5, s5, c6, s6) = (t5.c, t5.s, t6.c, t6.s);
+            let (c5, s5) = (t5.c, t5.s);
             // Planar part in frame P: rows r0, r1 of (RotZ(θ1) RotX(α1))ᵀ.
             let r0 = Vector3::new(t1.c, t1.s, 0.0);
             let r1 = Vector3::new(-t1.s * ca[1], t1.c * ca[1], sa[1]);
@@ -368,7 +422,21 @@ impl ClosedForm for ParallelArm {
             let ux = a[4] * c5 + a[5];
             let uy = -a[4] * ca[5] * s5 + sa[5] * d[4];
             let uz = a[4] * sa[5] * s5 + d[5] + ca[5] * d[4];
-            let u = -Vector3::new(c6 * ux + s6 * uy, -s6 * ux + c6 * uy, uz);
+            let u_of = |c6: f64, s6: f64| -Vector3::new(c6 * ux + s6 * uy, -s6 * ux + c6 * uy, uz);
+            // On the wrist continuum θ6 is free only where the elbow has roots: the
+            // representative is the reference's value if feasible, else the nearest
+            // feasible one (diagnosis §1b).
+            let t6 = match t6 {
+                Some(t) => t,
+                None => self.feasible_theta6(fb[5], |c6, s6| {
+                    let u = u_of(c6, s6);
+                    let x = dot(&r0, &pp) - a[1] + dot(&m0, &u);
+                    let y = dot(&r1, &pp) - sa[1] * d[0] + dot(&m1, &u);
+                    (x, y)
+                }),
+            };
+            let (c6, s6) = (t6.c, t6.s);
+            let u = u_of(c6, s6);
             let g = Vector3::new(
                 c5 * c6 - s5 * ca[5] * s6,
                 -c5 * s6 - s5 * ca[5] * c6,
