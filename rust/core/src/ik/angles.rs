@@ -15,21 +15,20 @@
 //! to it.
 //!
 //! * **Rounding.** A coefficient computed in a few operations from the pose carries
-//!   an absolute error below [`ROUNDING`]`·mag` (`64 ε`, generous for the ≤ 10
+//!   an absolute error below `ROUNDING · mag` (`64 ε`, generous for the ≤ 10
 //!   roundings of any coefficient here).
 //! * **Upstream error.** An equation whose coefficients are functions of angles solved
 //!   before carries in addition `Σ_k |∂(A, B, C)/∂θ_k| · ε_k` (each call site states
 //!   its bound of `|∂/∂θ_k|`, the *lever*), ε_k being the error bound of angle k. `δ`
 //!   is the sum: the coefficients' absolute uncertainty.
 //! * **Roots.** The error of a root of `A cos θ + B sin θ = C` is
-//!   `ε_θ = δ/R + min(δ/√(R² − C²), √(2δ/R))` ([`root_error`]): the direction
+//!   `ε_θ = δ/R + min(δ/√(R² − C²), √(2δ/R))` (`root_error`): the direction
 //!   `atan2(B, A)` moves by δ/R, the half-angle `acos(C/R)` by `δ/(R sin h)` for a
 //!   simple root and by at most `√(2δ/R)` in the double-root zone `|C| > R − δ`.
 //! * **Free.** `R ≤ max(δ, FREE_TOL · mag)`: either A and B are noise (below their
-//!   own uncertainty), or turning θ by any angle (≤ π) changes the equation by at most
-//!   `π R ≤ ACCEPT · mag` — the test of "numerically on a continuum" for the
-//!   Jacobian (`π σ_min ≤ ACCEPT`) at the level of one equation. The joint takes its
-//!   representative.
+//!   own uncertainty), or below the acceptance (see [`FREE_TOL`]): the test of
+//!   "numerically on a continuum" for the Jacobian (`π σ_min ≤ ACCEPT`) at the level
+//!   of one equation. The joint takes its representative.
 //! * **In range.** `|C| ≤ R + max(δ, REACH_TOL · mag)`: beyond the uncertainty, and
 //!   beyond a margin of a few times the acceptance, the pose is out of reach for this
 //!   branch. A root clamped inside the margin is a candidate like any other: the
@@ -44,10 +43,14 @@ use nalgebra::{Complex, Matrix4};
 /// Absolute rounding error of a coefficient per unit of its magnitude: `64 ε`.
 pub(crate) const ROUNDING: f64 = 64.0 * f64::EPSILON;
 /// A joint is free (a continuum: it takes its representative) when the quantity that
-/// fixes it is at most this (relative to its magnitude): turning the joint by any
-/// angle then changes that quantity by at most `π · FREE_TOL = ACCEPT`, what the
-/// acceptance cannot see.
-pub const FREE_TOL: f64 = ACCEPT / std::f64::consts::PI;
+/// fixes it is at most this (relative to its magnitude): the acceptance itself, so a
+/// quantity the acceptance cannot tell from zero fixes nothing. Turning the joint then
+/// changes the pose by at most `π · lever · FREE_TOL`; at the arms' continua the lever
+/// of that quantity on J̃'s smallest singular value is about 1/3 (Puma wrist:
+/// σ_min(J̃) = 0.35·|sin θ5|, measured), so this is where `π σ_min ≤ ACCEPT`, the
+/// criterion of "numerically on a continuum", holds. (`ACCEPT/π` was tried: it
+/// computes θ4 from the noise of a 1e-10 wrist and loses the reference there.)
+pub const FREE_TOL: f64 = ACCEPT;
 /// An equation out of range by less than this (relative to its magnitude) still gives
 /// a (clamped, double) root: a pose that far out of reach may be reached within the
 /// acceptance, which then decides. Ten times the acceptance: generous, as a wasted

@@ -231,9 +231,10 @@ pub fn classify(links: &[Link; 6], scale: f64) -> Geometry {
 }
 
 /// An arm is refused when σ_min(J̃) ≤ `RANK_TOL · σ_max(J̃)` at every one of the
-/// [`RANK_SAMPLES`] configurations tried: there every pose is numerically on a
+/// `RANK_SAMPLES` configurations tried: there every pose is numerically on a
 /// continuum (moving by π along the null direction changes the pose by at most
-/// `π · RANK_TOL · L_arm = ACCEPT · L_arm`), i.e. the arm has fewer than six
+/// `π · RANK_TOL = ACCEPT` relative to the arm's size and J̃'s largest singular
+/// value), i.e. the arm has fewer than six
 /// independent joints. A generic-rank-6 arm's ratio at a random configuration is a
 /// plain number (≥ 1e-3 for every arm of the test suites; an arm only 1e-6 from a
 /// degenerate one has ~1e-6), a rank-deficient one's is rounding (≲ 1e-15).
@@ -244,8 +245,11 @@ pub const RANK_TOL: f64 = super::solutions::ACCEPT / std::f64::consts::PI;
 const RANK_SAMPLES: usize = 8;
 
 /// The Jacobian of the internal chain `links` at `q` (no base, no tool: neither
-/// changes the rank), referred to the origin of frame 6, position rows over `unit`.
-fn chain_jacobian(links: &[Link; 6], q: &[f64; 6], unit: f64) -> Matrix6<f64> {
+/// changes the rank), referred to the origin of frame 6, position rows divided by
+/// their largest column norm (the arm's effective size at `q`; scaling rows does not
+/// change the rank, and `Σ|a| + Σ|d|` overstates the size of a table whose long
+/// offsets cancel, as the exact table of nearly parallel axes).
+fn chain_jacobian(links: &[Link; 6], q: &[f64; 6]) -> Matrix6<f64> {
     let (mut c, mut p) = ([Vector3::x(), Vector3::y(), Vector3::z()], Vector3::zeros());
     let mut axes = [Vector3::zeros(); 6];
     let mut origins = [Vector3::zeros(); 6];
@@ -255,28 +259,28 @@ fn chain_jacobian(links: &[Link; 6], q: &[f64; 6], unit: f64) -> Matrix6<f64> {
         axes[i] = c[2];
         origins[i] = p;
     }
+    let lin: [Vector3<f64>; 6] = std::array::from_fn(|i| axes[i].cross(&(p - origins[i])));
+    let size = lin.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+    let unit = if size.is_finite() && size > 0.0 {
+        size
+    } else {
+        1.0
+    };
     let mut j = Matrix6::zeros();
     for i in 0..6 {
-        let lin = axes[i].cross(&(p - origins[i])) / unit;
-        j.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);
+        j.fixed_view_mut::<3, 1>(0, i).copy_from(&(lin[i] / unit));
         j.fixed_view_mut::<3, 1>(3, i).copy_from(&axes[i]);
     }
     j
 }
 
 /// Refuses an arm without six independent joints (diagnosis §5): checks the
-/// generic rank of J̃ at [`RANK_SAMPLES`] fixed configurations (see [`RANK_TOL`]).
+/// generic rank of J̃ at `RANK_SAMPLES` fixed configurations (see [`RANK_TOL`]).
 /// The error names the joints that move together without moving the flange (the
 /// null vector at the best-conditioned sample) and the arm's degrees of freedom.
 /// Called where robots are built for the user (the Python constructor); the core's
 /// `Robot::new` stays permissive (tests build degenerate arms on purpose).
 pub fn check_generic_rank(links: &[Link; 6]) -> Result<()> {
-    let unit = links.iter().map(|l| l.a.abs() + l.d.abs()).sum::<f64>();
-    let unit = if unit.is_finite() && unit > 0.0 {
-        unit
-    } else {
-        1.0
-    };
     // (ratio, rank, null vector) of the best-conditioned sample.
     let mut best: Option<(f64, usize, [f64; 6])> = None;
     for k in 0..RANK_SAMPLES {
@@ -285,7 +289,7 @@ pub fn check_generic_rank(links: &[Link; 6]) -> Result<()> {
             let x = ((k + 1) as f64 * (0.5698402909980532 + 0.1234 * j as f64)).fract();
             std::f64::consts::PI * (2.0 * x - 1.0)
         });
-        let jac = chain_jacobian(links, &q, unit);
+        let jac = chain_jacobian(links, &q);
         // Bounded: a non-converging SVD (non-finite lengths) says nothing; skip.
         let Some(svd) = jac.try_svd(false, true, f64::EPSILON, 1000) else {
             continue;
@@ -300,7 +304,7 @@ pub fn check_generic_rank(links: &[Link; 6]) -> Result<()> {
                 imin = i;
             }
         }
-        if !(sv[imax] > 0.0) {
+        if sv[imax].is_nan() || sv[imax] <= 0.0 {
             continue;
         }
         let ratio = sv[imin] / sv[imax];

@@ -118,8 +118,8 @@ pub(crate) fn trig_roots(
         let (d, free, in_range) = trig_decide(r, c[p], mag, delta[p]);
         let (t, sin_h) = trig_roots_of(a[p], b[p], c[p], r);
         err[p] = root_error(r, sin_h, d);
-        // NaN (r = 0) is irregular through `free`; `!(|C| ≤ R − δ)` catches NaN too.
-        let double = !(c[p].abs() <= r - d);
+        // R = 0 (NaN roots) is irregular through `free`, a NaN C or R through `double`.
+        let double = (c[p].abs() > r - d) | (c[p] - r).is_nan();
         irregular[p] |= live[p] & (free | double);
         ok[p] = live[p] & in_range;
         for (root, tk) in roots.iter_mut().zip(t) {

@@ -337,7 +337,7 @@ impl ParallelArm {
         let (wp1, wp2) = (wx * p1x + wy * p1y, wx * p2x + wy * p2y);
         let r = 2.0 * (wp1 * wp1 + wp2 * wp2).sqrt();
         let base = wx * wx + wy * wy + rho2;
-        if !(r > 0.0) {
+        if r.is_nan() || r <= 0.0 {
             return reference;
         }
         let (lo, hi) = ((rmin2 - base) / r, (rmax2 - base) / r);
