@@ -143,6 +143,12 @@ def test_fk_equals_the_urdf_chain(kind: str) -> None:
     for trial in range(8):
         joints = random_chain(rng, kind)
         text = chain_xml(joints)
+        if kind == "coincident":
+            # Axes 3 and 4 coincide: five independent joints. Such an arm is refused
+            # at construction, naming the joints that move together (issue 16 §5).
+            with pytest.raises(sixr.InvalidRobotError, match="joints 3, 4"):
+                sixr.Robot.from_urdf(text, tip_link=f"l{len(joints)}")
+            continue
         robot = sixr.Robot.from_urdf(text, tip_link=f"l{len(joints)}")
         q = rng.uniform(-np.pi, np.pi, (50, 6))
         err = fk_error(robot, text, "l0", f"l{len(joints)}", q)
