@@ -271,6 +271,10 @@ fn trig2_eval(p: &[f64; 5], t: f64) -> (f64, f64) {
     (v, dv)
 }
 
+/// Iteration bound of the companion matrices' Schur decomposition (a 4×4 converges
+/// in a few dozen implicit-shift sweeps; 1000 only bounds the loop).
+const SCHUR_MAX_ITER: usize = 1000;
+
 /// Real roots of a degree-2 trigonometric polynomial `[p0, p1, q1, p2, q2]` (see
 /// [`trig2_eval`]), sorted in (−π, π], with a double-root flag. With `z = e^{iθ}`,
 /// `2 z² F(θ)` is the degree-4 polynomial with coefficients
@@ -309,14 +313,24 @@ pub(crate) fn trig_quadratic_roots(p: &[f64; 5], mag: f64) -> [Option<(f64, bool
     for k in 1..deg {
         comp[(k, k - 1)] = Complex::new(1.0, 0.0);
     }
+    // Bounded Schur iterations (nalgebra's `schur()` iterates without a bound): a
+    // companion matrix that does not converge gives no roots (the pose's slots of
+    // this case stay empty) instead of a hang. Same ε as `schur()`, so converged
+    // results are unchanged.
     if deg == 4 {
-        if let Some(ev) = comp.schur().eigenvalues() {
+        if let Some(ev) = comp
+            .try_schur(f64::EPSILON, SCHUR_MAX_ITER)
+            .and_then(|s| s.eigenvalues())
+        {
             zs.copy_from_slice(ev.as_slice());
         }
     } else {
         // Smaller companion: the leading deg×deg block (dynamic size, rare path).
         let sub = comp.view((0, 0), (deg, deg)).clone_owned();
-        if let Some(ev) = sub.schur().eigenvalues() {
+        if let Some(ev) = sub
+            .try_schur(f64::EPSILON, SCHUR_MAX_ITER)
+            .and_then(|s| s.eigenvalues())
+        {
             for (z, e) in zs.iter_mut().zip(ev.iter()) {
                 *z = *e;
             }
