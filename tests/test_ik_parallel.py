@@ -59,14 +59,26 @@ def assert_slotwise_equal(
     ref = ik_parallel(robot, T, q_ref=q_ref)
     assert rust.q.shape == ref.q.shape == (T.shape[0], 8, 6)
     near_singular = rust.singular | ref.singular
-    differ = (rust.valid != ref.valid) | (rust.singular != ref.singular)
+    # On the wrist continuum (θ5 ∈ {0, π}) the free θ6 takes a feasible value where
+    # the reference's fixed representative leaves the elbow without roots (issue 16
+    # §1b): there Rust has extra slots, singular and exact by an independent FK check.
+    # They are improvements, not disagreements; everything else must still agree.
+    extra = rust.valid & ~ref.valid & rust.singular
+    if extra.any():
+        i, k = np.nonzero(extra)
+        Tk = robot.fk(rust.q[i, k])
+        dp = np.linalg.norm(Tk[:, :3, 3] - T[i, :3, 3], axis=-1)
+        dr = np.abs(Tk[:, :3, :3] - T[i, :3, :3]).max(axis=(-1, -2))
+        assert (np.maximum(dp, robot.scale * dr) <= 1e-10 * robot.scale).all()
+    differ = ((rust.valid != ref.valid) & ~extra) | ((rust.singular != ref.singular) & ~extra)
     assert not np.any(differ & ~near_singular), (
         f"{robot.name}: slots differ away from singular sets"
     )
     assert differ.mean() < 1e-3, f"{robot.name}: {differ.sum()} slots differ"
     assert_same_joints(robot, rust, ref)
-    assert np.array_equal(rust.within_limits, ref.within_limits | (rust.within_limits & differ))
-    rows = ~differ.any(axis=1)
+    loose = differ | extra
+    assert np.array_equal(rust.within_limits, ref.within_limits | (rust.within_limits & loose))
+    rows = ~loose.any(axis=1)
     assert np.array_equal(rust.status[rows], ref.status[rows])
     assert np.all(np.isnan(rust.q[~rust.valid]))
     assert np.all(rust.residual[rust.valid] <= 1e-10 * robot.scale)

@@ -246,7 +246,7 @@ const RANK_SAMPLES: usize = 8;
 
 /// The Jacobian of the internal chain `links` at `q` (no base, no tool: neither
 /// changes the rank), referred to the origin of frame 6, position rows divided by
-/// their largest column norm (the arm's effective size at `q`; scaling rows does not
+/// their largest entry (the arm's effective size at `q`; scaling rows does not
 /// change the rank, and `Σ|a| + Σ|d|` overstates the size of a table whose long
 /// offsets cancel, as the exact table of nearly parallel axes).
 fn chain_jacobian(links: &[Link; 6], q: &[f64; 6]) -> Matrix6<f64> {
@@ -260,7 +260,8 @@ fn chain_jacobian(links: &[Link; 6], q: &[f64; 6]) -> Matrix6<f64> {
         origins[i] = p;
     }
     let lin: [Vector3<f64>; 6] = std::array::from_fn(|i| axes[i].cross(&(p - origins[i])));
-    let size = lin.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+    // Largest entry, not norm: squares of lengths 1e±200 under/overflow.
+    let size = lin.iter().fold(0.0f64, |m, v| m.max(v.amax()));
     let unit = if size.is_finite() && size > 0.0 {
         size
     } else {
