@@ -301,3 +301,27 @@ fn near_wrist_singular_poses_keep_their_branch() {
         }
     }
 }
+
+/// Issue 16 §6: the spherical solver solves the arm normalised by a power of two, so
+/// lengths ×1e80 (squares overflow) and ×1e-100 (squares underflow) are solved like
+/// the unscaled arm: the generating q (FK made the target) comes back.
+#[test]
+fn extreme_length_scales_are_solved() {
+    let q = [0.3, -0.6, 0.9, 1.2, -0.7, 0.4];
+    for k in [1e80, 1e-100, 1.0] {
+        let mut spec = models::puma560();
+        spec.a = spec.a.map(|x| x * k);
+        spec.d = spec.d.map(|x| x * k);
+        let robot = Robot::new(spec).unwrap();
+        let model = IkModel::new(&robot);
+        let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+        let target = forward(&robot, &q);
+        let sol = solver.solve(&target, None, &IkOptions::default());
+        assert_eq!(sol.count(), 8, "scale {k}");
+        assert!(
+            sol.valid()
+                .any(|(_, s)| (0..6).all(|j| wrap(s[j] - q[j]).abs() < 1e-9)),
+            "scale {k}: {sol:?}"
+        );
+    }
+}

@@ -138,7 +138,7 @@ impl FourPoses for SphericalArm {
         // r = RotX(α0)ᵀ W − a0 e_x with the wrist centre W = p − d6 R e_z.
         let mut r = [[0.0; 4]; 3];
         for p in 0..4 {
-            let w = flanges[p].pos - flanges[p].rot.column(2) * self.d[5];
+            let w = flanges[p].pos * self.inv_unit - flanges[p].rot.column(2) * self.d[5];
             r[0][p] = w.x - self.a[0];
             r[1][p] = self.ca[0] * w.y + self.sa[0] * w.z;
             r[2][p] = -self.sa[0] * w.y + self.ca[0] * w.z;

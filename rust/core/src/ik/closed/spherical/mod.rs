@@ -75,25 +75,39 @@ pub struct SphericalArm {
     offset: [f64; 6],
     /// u' = (a3, −sin α3 d4, cos α3 d4 + d3).
     up: Vector3<f64>,
+    /// The arm's scale in normalised units (in [1/√2, √2]).
     scale: f64,
+    /// 1 / the normalisation unit (a power of two): world lengths to normalised.
+    inv_unit: f64,
     /// Representatives without a reference: every joint at q = 0.
     fb_zero: [Cs; 6],
 }
 
 impl SphericalArm {
     /// Precomputes the constants of a chain classified as spherical with `case`.
+    ///
+    /// The position equations solve the arm normalised by `unit`, the power of two
+    /// nearest the arm's scale (issue 16 §6): lengths and the wrist centre are divided
+    /// by it, so the squared lengths of the equations neither overflow (lengths 1e80)
+    /// nor underflow (1e-100), and since dividing by a power of two is exact, every
+    /// rounding is the unnormalised one scaled: results are bit-identical for arms of
+    /// ordinary size. Angles are scale free; the FK checks use the true links.
     pub fn new(l: &[Link; 6], scale: f64, case: ArmCase) -> Self {
-        let up = Vector3::new(l[3].a, -l[3].sa * l[3].d, l[3].ca * l[3].d + l[2].d);
+        let unit = power_of_two_near(scale);
+        let a = l.map(|x| x.a / unit);
+        let d = l.map(|x| x.d / unit);
+        let up = Vector3::new(a[3], -l[3].sa * d[3], l[3].ca * d[3] + d[2]);
         Self {
             case,
             links: *l,
             ca: l.map(|x| x.ca),
             sa: l.map(|x| x.sa),
-            a: l.map(|x| x.a),
-            d: l.map(|x| x.d),
+            a,
+            d,
             offset: l.map(|x| x.offset),
             up,
-            scale,
+            scale: scale / unit,
+            inv_unit: 1.0 / unit,
             fb_zero: l.map(|x| Cs::of(x.offset)),
         }
     }
@@ -102,6 +116,17 @@ impl SphericalArm {
     pub fn case(&self) -> ArmCase {
         self.case
     }
+}
+
+/// The power of two nearest `x` (1 where `x` is not a positive normal number): a
+/// unit that divides lengths exactly.
+fn power_of_two_near(x: f64) -> f64 {
+    if !(x.is_finite() && x >= f64::MIN_POSITIVE) {
+        return 1.0;
+    }
+    // Exponent clamped so that the unit and its inverse are normal numbers.
+    let e = (x.log2().round() as i32).clamp(-1000, 1000);
+    2f64.powi(e)
 }
 
 /// The world frames 1–3 of the four arm solutions (lane = arm slot) and their joint
@@ -183,7 +208,7 @@ impl ClosedForm for SphericalArm {
     ) {
         // Representatives for free joints: the reference, or q = 0.
         let fb = representatives(&self.fb_zero, &self.offset, q_ref);
-        let w = flange.pos - flange.rot.column(2) * self.d[5];
+        let w = flange.pos * self.inv_unit - flange.rot.column(2) * self.d[5];
         // r = RotX(α0)ᵀ W − a0 e_x.
         let r = Vector3::new(
             w.x - self.a[0],
