@@ -292,7 +292,11 @@ impl PyRobot {
             base: frame(base),
             tool: frame(tool),
         };
-        let robot = guarded("Robot.from_dh", || core::Robot::new(spec))?;
+        let robot = guarded("Robot.from_dh", || -> core::Result<core::Robot> {
+            let robot = core::Robot::new(spec)?;
+            core::ik::classify::check_generic_rank(robot.links())?;
+            Ok(robot)
+        })?;
         Ok(Self::of(robot.map_err(PyCoreError)?))
     }
 

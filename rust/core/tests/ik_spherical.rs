@@ -267,3 +267,61 @@ fn reference_sets_only_the_free_joints() {
     }
     assert!(hits >= 1, "no wrist-singular slot");
 }
+
+/// Issue 16 §1a: near θ5 = 0 (below 1.5e-8 `cos θ5` rounds to 1), |sin θ5| comes from
+/// M's third column: the generating q (FK made the target) comes back in its own
+/// branch, with its wrist flip beside it, and not as a representative.
+#[test]
+fn near_wrist_singular_poses_keep_their_branch() {
+    for spec in [models::puma560(), models::irb2400()] {
+        let robot = Robot::new(spec).unwrap();
+        let model = IkModel::new(&robot);
+        let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+        let opts = IkOptions::default();
+        for t5 in [1e-8, -3e-9, 1e-9, 2e-8, 1e-7] {
+            let q = [0.274, -0.46, -0.918, -0.967, t5, 0.826];
+            let target = forward(&robot, &q);
+            let sol = solver.solve(&target, None, &opts);
+            for (_, s) in sol.valid() {
+                assert!(polish::residual(&robot, &target, s) <= 1e-10 * robot.scale());
+            }
+            let near =
+                |s: &[f64; 6], want: &[f64; 6]| (0..6).all(|j| wrap(s[j] - want[j]).abs() < 1e-6);
+            // The flip of q: θ4 + π, −θ5, θ6 + π.
+            let flip = [q[0], q[1], q[2], q[3] + PI, -t5, q[5] + PI];
+            assert!(
+                sol.valid().any(|(_, s)| near(s, &q)),
+                "θ5 {t5}: q missing: {sol:?}"
+            );
+            assert!(
+                sol.valid().any(|(_, s)| near(s, &flip)),
+                "θ5 {t5}: flip missing"
+            );
+            assert!(sol.status == Status::Ok || sol.status == Status::Singular);
+        }
+    }
+}
+
+/// Issue 16 §6: the spherical solver solves the arm normalised by a power of two, so
+/// lengths ×1e80 (squares overflow) and ×1e-100 (squares underflow) are solved like
+/// the unscaled arm: the generating q (FK made the target) comes back.
+#[test]
+fn extreme_length_scales_are_solved() {
+    let q = [0.3, -0.6, 0.9, 1.2, -0.7, 0.4];
+    for k in [1e80, 1e-100, 1.0] {
+        let mut spec = models::puma560();
+        spec.a = spec.a.map(|x| x * k);
+        spec.d = spec.d.map(|x| x * k);
+        let robot = Robot::new(spec).unwrap();
+        let model = IkModel::new(&robot);
+        let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+        let target = forward(&robot, &q);
+        let sol = solver.solve(&target, None, &IkOptions::default());
+        assert_eq!(sol.count(), 8, "scale {k}");
+        assert!(
+            sol.valid()
+                .any(|(_, s)| (0..6).all(|j| wrap(s[j] - q[j]).abs() < 1e-9)),
+            "scale {k}: {sol:?}"
+        );
+    }
+}
