@@ -7,6 +7,7 @@ tests fail on any exception at all.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -51,14 +52,18 @@ def test_near_rigid_random_poses(T: np.ndarray, approx: bool) -> None:
 
 
 @given(
-    scale=st.sampled_from([1e-200, 1e-8, 1.0, 1e8, 1e200]),
+    scale=st.sampled_from([1e-200, 1e-139, 1e-8, 1.0, 1e8, 1e149, 1e200]),
     seed=st.integers(0, 2**32 - 1),
 )
 def test_extreme_robot_scales_answer(scale: float, seed: int) -> None:
     rng = np.random.default_rng(seed)
-    robot = sixr.Robot.from_dh(
-        rng.uniform(-3, 3, 6), rng.uniform(-1, 1, 6) * scale, rng.uniform(-1, 1, 6) * scale
-    )
+    args = (rng.uniform(-3, 3, 6), rng.uniform(-1, 1, 6) * scale, rng.uniform(-1, 1, 6) * scale)
+    if not 1e-140 <= scale <= 1e150:
+        # Beyond what the residuals' squares carry in float64: refused, naming the lengths.
+        with pytest.raises(sixr.InvalidRobotError, match=r"parameter `(a|d)`.*outside"):
+            sixr.Robot.from_dh(*args)
+        return
+    robot = sixr.Robot.from_dh(*args)
     q = rng.uniform(-3, 3, (4, 6))
     T = robot.fk(q)
     J = robot.jacobian(q)

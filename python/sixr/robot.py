@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, cast
 
 import numpy as np
@@ -11,21 +9,18 @@ import numpy.typing as npt
 
 from . import _core
 from ._core import Robot as _CoreRobot
-from ._equivalents import equivalents
 from ._progress import Progress, chunks
+from ._robot_choice import NEAREST_CHUNK, Criterion, SolutionChoice
+from ._robot_files import RobotFiles
 from ._threads import current as _threads
 from ._validate import FloatArray, as_joints, as_poses, as_six, as_transform, describe_array
-from .ik import IKSolutions, Selection, from_core, from_core_pose
+from .ik import IKSolutions, from_core, from_core_pose
 
 if TYPE_CHECKING:
     from ._core import _IkArrays
     from .cartesian import CartesianPath, CartesianResult
 
 Convention = Literal["modified", "standard"]
-Criterion = Literal["distance", "time"]
-
-#: Poses per chunk in :meth:`Robot.ik_nearest` (bounds the memory of a huge batch).
-NEAREST_CHUNK = 1 << 16
 SolverName = Literal["auto", "spherical", "parallel", "general"]
 
 #: Names of the built-in models (:meth:`Robot.builtin`), as the core defines them.
@@ -35,7 +30,7 @@ LENGTH_UNITS = ("m", "cm", "mm", "in", "ft")
 _BUILTIN_UNITS = {"seed": "mm", "puma560": "m", "ur5": "m", "irb2400": "m"}
 
 
-class Robot:
+class Robot(RobotFiles, SolutionChoice):
     """A serial arm with six revolute joints, defined by a Denavit–Hartenberg table.
 
     Build one with :meth:`from_dh`, a built-in model (:meth:`seed`, :meth:`puma560`,
@@ -47,6 +42,10 @@ class Robot:
     robot is in millimetres, the industrial models in metres); poses are ``(4, 4)``
     row-major homogeneous transforms from the world frame to the tool, i.e.
     ``T = base · A_1(q_1) ⋯ A_6(q_6) · tool``.
+
+    The methods live in three modules, one concept each: this one (construction,
+    parameters, FK, IK, Cartesian paths), :mod:`sixr._robot_files` (URDF, JSON/TOML
+    documents) and :mod:`sixr._robot_choice` (solution choice).
     """
 
     __slots__ = ("_core", "_spec")
@@ -184,88 +183,6 @@ class Robot:
             "length_unit": _BUILTIN_UNITS.get(name),
         }
         return cls._wrap(core, spec)
-
-    @classmethod
-    def from_urdf(
-        cls,
-        path_or_string: str | os.PathLike[str] | bytes,
-        base_link: str | None = None,
-        tip_link: str | None = None,
-        *,
-        parallel_tol: float = 1e-10,
-    ) -> Robot:
-        """The six revolute joints between two links of a URDF, as an exact DH model.
-
-        Parameters
-        ----------
-        path_or_string : str, path or bytes
-            A ``.urdf`` file, or the XML itself (a string starting with ``<``).
-        base_link : str, optional
-            The link the arm stands on; default the root link of the file.
-        tip_link : str, optional
-            The link whose frame is the tool; default the child link of the sixth
-            revolute joint below ``base_link`` (the flange). Fixed joints between
-            them fold into the base and tool transforms.
-        parallel_tol : float
-            Consecutive axes less than this (|sin| of the angle) from parallel are
-            modelled as parallel (a warning tells when that moves the FK by more
-            than 1e-12·L).
-
-        Returns
-        -------
-        Robot
-            Modified DH, metres (``length_unit="m"``), ``q`` = the URDF joint values:
-            joint limits from ``<limit lower upper>`` (continuous joints unlimited),
-            ``vmax`` from ``velocity`` (inf where absent). FK equals the file's chain.
-
-        Raises
-        ------
-        ValueError
-            (``sixr.robot_files.UrdfError``) naming the joint and links: malformed
-            XML, unknown links, a tip not below the base, prismatic, floating, planar
-            or mimic joints in the chain, or not exactly six revolute joints.
-        """
-        from .robot_files.urdf import robot_from_urdf
-
-        return robot_from_urdf(path_or_string, base_link, tip_link, parallel_tol=parallel_tol)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Robot:
-        """A robot from a document of the ``sixr-robot`` schema (what :meth:`to_dict`
-        returns; the schema is in ``docs/robots.md``). Raises ``ValueError`` naming
-        the bad key."""
-        from .robot_files.document import from_dict
-
-        return from_dict(d)
-
-    def to_dict(self) -> dict[str, Any]:
-        """This robot as a ``sixr-robot`` document of plain Python values (JSON/TOML
-        ready): ``from_dict(robot.to_dict())`` rebuilds it bit for bit."""
-        from .robot_files.document import to_dict
-
-        return to_dict(self)
-
-    @classmethod
-    def load(
-        cls,
-        source: str | os.PathLike[str],
-        *,
-        base_link: str | None = None,
-        tip_link: str | None = None,
-    ) -> Robot:
-        """A built-in model by name, or a robot file: ``.json``, ``.toml`` (see
-        :meth:`to_dict`) or ``.urdf`` (see :meth:`from_urdf`, which takes
-        ``base_link`` and ``tip_link``)."""
-        from .robot_files import load
-
-        return load(source, base_link, tip_link)
-
-    def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write this robot to a ``.json`` or ``.toml`` file (:meth:`load` reads it
-        back bit for bit); returns the ``pathlib.Path``."""
-        from .robot_files.document import write
-
-        return write(self, os.fspath(path))
 
     @classmethod
     def seed(cls) -> Robot:
@@ -541,177 +458,6 @@ class Robot:
         }
         return from_core(cast("_IkArrays", joined))
 
-    def select(
-        self,
-        sol: IKSolutions,
-        q_ref: npt.ArrayLike,
-        weights: npt.ArrayLike | None = None,
-        *,
-        criterion: Criterion = "distance",
-        vmax: npt.ArrayLike | None = None,
-        limits: bool = True,
-        sequential: bool = False,
-    ) -> Selection:
-        """Choose one solution per pose (the paper's §II.D rules a–c).
-
-        Parameters
-        ----------
-        sol : IKSolutions
-            Result of :meth:`ik` (single or batch).
-        q_ref : array-like, shape (6,) or (N, 6)
-            Reference joint vector(s), radians: the current or previous configuration.
-        weights : array-like, shape (6,), optional
-            Per-joint weights of the distance (default all 1).
-        criterion : {"distance", "time"}
-            ``"distance"``: minimise ``√Σ (w_i Δq_i)²`` (continuity, rule b).
-            ``"time"``: minimise ``max_i |Δq_i| / vmax_i``, the duration of a
-            synchronised move at full joint speed (optimal time, rule c).
-        vmax : array-like, shape (6,), optional
-            Joint speed limits (rad/s) for ``criterion="time"``; default
-            :attr:`vmax` of the robot.
-        limits : bool
-            Drop solutions with no 2π-equivalent inside the joint limits (rule a); each
-            joint is moved to its equivalent inside the limits nearest the reference.
-            A joint whose range exceeds 2π can reach a value two ways: the nearer one
-            is chosen. With ``limits=False`` any equivalent is allowed.
-        sequential : bool
-            Treat the poses as a path: ``q_ref`` (6,) is the reference of the first
-            pose, and each later pose's reference is the previous choice (a pose with
-            no solution keeps the previous reference).
-
-        Returns
-        -------
-        Selection
-            ``q (N, 6)`` NaN where nothing qualifies, ``slot (N,)``, ``cost (N,)``;
-            without the leading axis for a single-pose ``sol``.
-        """
-        single = sol.q.ndim == 2
-        q = sol.q[None] if single else sol.q
-        flags = _flags_of(sol)
-        ref, _ = as_joints(q_ref, "q_ref")
-        if sequential and ref.shape[0] != 1:
-            raise ValueError(
-                f"q_ref: sequential selection takes one start reference (6,), got {ref.shape}"
-            )
-        if not sequential and ref.shape[0] not in (1, q.shape[0]):
-            raise ValueError(f"q_ref: expected shape (6,) or ({q.shape[0]}, 6), got {ref.shape}")
-        params = self._criterion_params(criterion, weights, vmax)
-        lo, hi = (list(self._core.lower), list(self._core.upper)) if limits else (None, None)
-        out_q, slot, cost = _core.select(
-            np.ascontiguousarray(q, dtype=np.float64),
-            flags,
-            ref,
-            sequential,
-            criterion,
-            params,
-            lo,
-            hi,
-            _threads(),
-        )
-        if single:
-            return Selection(out_q[0], slot[0], cost[0])
-        return Selection(out_q, slot, cost)
-
-    def ik_nearest(
-        self,
-        T: npt.ArrayLike,
-        q_ref: npt.ArrayLike,
-        weights: npt.ArrayLike | None = None,
-        *,
-        criterion: Criterion = "distance",
-        vmax: npt.ArrayLike | None = None,
-        limits: bool = True,
-        sequential: bool = False,
-        solver: SolverName = "auto",
-        progress: Progress = None,
-    ) -> FloatArray:
-        """The best IK solution of each pose: :meth:`ik` then :meth:`select`.
-
-        Parameters
-        ----------
-        T : array-like, shape (4, 4) or (N, 4, 4)
-            Tool poses.
-        q_ref : array-like, shape (6,) or (N, 6)
-            Reference joint vector(s), radians (with ``sequential=True``: the start).
-        weights, criterion, vmax, limits, sequential
-            As in :meth:`select`.
-        solver : str
-            As in :meth:`ik`.
-        progress : bool or callable, optional
-            As in :meth:`ik`.
-
-        Returns
-        -------
-        q : ndarray, shape (6,) or (N, 6)
-            Chosen joint angles, radians; NaN rows where no solution qualifies
-            (unreachable, invalid, or outside the limits).
-
-        Notes
-        -----
-        Large batches are processed in chunks of 65536 poses, so memory stays bounded
-        (the full ``(N, K, 6)`` solution array is never held).
-        """
-        poses, single = as_poses(T)
-        ref, _ = as_joints(q_ref, "q_ref")
-        n = poses.shape[0]
-        if sequential and ref.shape[0] != 1:
-            raise ValueError(
-                f"q_ref: sequential selection takes one start reference (6,), got {ref.shape}"
-            )
-        if ref.shape[0] not in (1, n):
-            raise ValueError(f"q_ref: expected shape (6,) or ({n}, 6), got {ref.shape}")
-        out = np.full((n, 6), np.nan)
-        carry = ref[:1]
-        for sl in chunks(n, progress, "sixr ik_nearest", NEAREST_CHUNK, always=True):
-            start, stop = sl.start, sl.stop
-            chunk_ref = ref if ref.shape[0] == 1 else ref[start:stop]
-            sol = self.ik(poses[start:stop], solver, q_ref=carry if sequential else chunk_ref)
-            pick = self.select(
-                sol,
-                carry if sequential else chunk_ref,
-                weights,
-                criterion=criterion,
-                vmax=vmax,
-                limits=limits,
-                sequential=sequential,
-            )
-            out[start:stop] = pick.q
-            if sequential:
-                found = np.flatnonzero(pick.slot >= 0)
-                if found.size:
-                    carry = np.ascontiguousarray(pick.q[found[-1]][None])
-        return out[0] if single else out
-
-    def equivalents(self, q: npt.ArrayLike, *, limits: bool = True) -> FloatArray:
-        """All 2π-equivalents of one joint vector inside the joint limits.
-
-        A joint whose range exceeds 2π reaches a value in more than one way (e.g. a
-        ±400° joint reaches 30° as 30°, 390° and −330°); this lists every combination.
-
-        Parameters
-        ----------
-        q : array-like, shape (6,)
-            Joint angles, radians.
-        limits : bool
-            With ``False``, only ``q`` itself is returned (no limits to enumerate).
-
-        Returns
-        -------
-        ndarray, shape (M, 6)
-            ``M = 0`` when some joint has no equivalent inside its range.
-
-        Raises
-        ------
-        ValueError
-            ``q`` not finite, or limits allowing more than
-            ``sixr._equivalents.MAX_ROWS`` (2²⁰) combinations.
-        """
-        qs, single = as_joints(q)
-        if not single:
-            raise ValueError(f"q: expected one joint vector of shape (6,), got {qs.shape}")
-        free = np.full(6, np.inf)
-        return equivalents(qs[0], *((self.lower, self.upper) if limits else (-free, free)))
-
     def cartesian_path(
         self,
         poses: npt.ArrayLike | CartesianPath,
@@ -806,22 +552,6 @@ class Robot:
             singular_sigma=singular_sigma,
         )
 
-    def _criterion_params(
-        self, criterion: str, weights: npt.ArrayLike | None, vmax: npt.ArrayLike | None
-    ) -> list[float]:
-        if criterion == "distance":
-            return as_six(weights, "weights", 1.0)
-        if criterion == "time":
-            if vmax is None:
-                if self.vmax is None:
-                    raise ValueError(
-                        "vmax: criterion='time' needs joint speed limits; pass vmax=... or "
-                        "build the robot with vmax"
-                    )
-                return [float(v) for v in self.vmax]
-            return as_six(vmax, "vmax", 1.0)
-        raise ValueError(f"criterion: expected 'distance' or 'time', got {criterion!r}")
-
     # ----------------------------------------------------------------- python glue
     def spec(self) -> dict[str, Any]:
         """The keyword arguments of :meth:`from_dh` that rebuild this robot bit for bit.
@@ -853,11 +583,16 @@ class Robot:
         return f"Robot(name={self.name!r}, convention={self.convention!r})"
 
 
-def _flags_of(sol: IKSolutions) -> npt.NDArray[np.uint8]:
-    """The core's flag bytes of an :class:`IKSolutions`, batch form (N, K)."""
-    f = sol.flags[None] if sol.q.ndim == 2 else sol.flags
-    return np.ascontiguousarray(f, dtype=np.uint8)
-
-
 def _rebuild(spec: dict[str, Any]) -> Robot:
     return Robot.from_dh(**spec)
+
+
+__all__ = [
+    "BUILTIN_MODELS",
+    "LENGTH_UNITS",
+    "NEAREST_CHUNK",
+    "Convention",
+    "Criterion",
+    "Robot",
+    "SolverName",
+]

@@ -394,7 +394,8 @@ def residual(robot: Robot, T: FloatArray, q: FloatArray) -> FloatArray:
     L = robot.scale
     flat = q.reshape(-1, 6)
     F = ref_fk(robot, flat).reshape(*q.shape[:-1], 4, 4)
-    dp = np.linalg.norm(T[..., :3, 3] - F[..., :3, 3], axis=-1)
+    # Divided by L, so that the squares of lengths near 1e300 do not overflow.
+    dp = L * np.linalg.norm((T[..., :3, 3] - F[..., :3, 3]) / L, axis=-1)
     ang = _log_norm(T[..., :3, :3] @ np.swapaxes(F[..., :3, :3], -1, -2))
     return np.maximum(dp, L * ang)
 

@@ -23,8 +23,9 @@
 //! 5. [`select`] (one solution per pose) and [`batch`] (the slice kernels the
 //!    binding calls).
 //!
-//! [`traj`] (joint trajectories) is independent of all of them but [`error`] and
-//! [`pool`].
+//! [`traj`] (joint trajectories) and [`cartesian`] (the branch choice and re-timing
+//! of Cartesian paths, on joint arrays the binding prepares) are independent of all
+//! of them but [`error`] (and, for `traj`'s sampling, [`pool`]).
 //!
 //! Within a module directory, a file that implements part of its parent's type (the
 //! wrist of [`SphericalArm`](ik::closed::spherical::SphericalArm), say) names that

@@ -119,6 +119,19 @@ pub struct Link {
 /// matrices are re-orthonormalised exactly.
 pub const FRAME_TOLERANCE: f64 = 1e-6;
 
+/// Largest length scale `L` (and base distance from the origin) a robot may have.
+/// Residuals and the Newton steps measure position errors by Euclidean norms, i.e.
+/// sums of squares of lengths up to a few `L`: beyond `√f64::MAX ≈ 1.3e154` they
+/// overflow and every tolerance decision becomes wrong (a valid slot with a residual
+/// of 1e301 was seen at L = 6e300). `1e150` keeps a margin of 1e4 for the sums of six
+/// links and the target's distance; no physical arm comes near it in any unit.
+pub const MAX_SCALE: f64 = 1e150;
+/// Smallest length scale `L`: the squares of pose errors must stay normal floats
+/// (≥ `f64::MIN_POSITIVE ≈ 2.2e-308`) down to the finest bar the solvers test
+/// (about 1e-14·L), else a wrong joint vector could measure as exact: `(1e-14·L)² ≥
+/// 2.2e-308` needs `L ≥ 1.5e-140`; `1e-140` rounds that.
+pub const MIN_SCALE: f64 = 1e-140;
+
 /// A validated 6R arm: geometry, joint limits and frames. Immutable after
 /// construction, `Send + Sync`. What the IK solvers prepare from it (classification,
 /// closed-form constants, the general solver's matrices) lives in
@@ -247,9 +260,9 @@ impl Robot {
         }
         // L must be finite: every tolerance of the solvers is relative to it (1e-10·L
         // = inf would count every length as 0), and decompositions of the non-finite
-        // matrices that follow do not converge. Refuse, naming the larger part.
-        // (Products the solvers form beyond L are their own concern: they rescale.)
-        if !scale.is_finite() {
+        // matrices that follow do not converge. More: see [`MAX_SCALE`]. Refuse,
+        // naming the larger part.
+        if !(MIN_SCALE..=MAX_SCALE).contains(&scale) {
             let sum = |f: fn(&Link) -> f64| links.iter().map(|l| f(l).abs()).sum::<f64>();
             let (sa, sd) = (sum(|l| l.a), sum(|l| l.d));
             let tn = tool.pos.norm();
@@ -263,9 +276,19 @@ impl Robot {
             return Err(Error::InvalidRobot {
                 param,
                 reason: format!(
-                    "the length scale L = Σ|a| + Σ|d| + |tool translation| overflows \
-                     (a: {sa:e}, d: {sd:e}, tool: {tn:e}); express the lengths in a larger \
-                     unit"
+                    "the length scale L = Σ|a| + Σ|d| + |tool translation| = {scale:e} is \
+                     outside [{MIN_SCALE:e}, {MAX_SCALE:e}] (a: {sa:e}, d: {sd:e}, tool: \
+                     {tn:e}); express the lengths in another unit"
+                ),
+            });
+        }
+        let pb = base.pos.norm();
+        if pb.is_nan() || pb > MAX_SCALE {
+            return Err(Error::InvalidRobot {
+                param: "base",
+                reason: format!(
+                    "the base translation |p| = {pb:e} exceeds {MAX_SCALE:e}; express the \
+                     lengths in another unit"
                 ),
             });
         }
@@ -396,9 +419,23 @@ mod tests {
         s.d = [0.0, 0.0, f64::MAX, f64::MAX, 0.0, 0.0];
         let e = Robot::new(s).unwrap_err();
         assert!(matches!(e, Error::InvalidRobot { param: "d", .. }), "{e}");
-        // Large but finite: accepted.
+        // Finite but beyond what the residuals' squares carry: refused.
         let mut s = spec();
         s.a = [0.0, 1e300, 1e300, 0.0, 0.0, 0.0];
+        assert!(matches!(
+            Robot::new(s),
+            Err(Error::InvalidRobot { param: "a", .. })
+        ));
+        let mut s = spec();
+        s.a = [0.0, 1e-200, 1e-200, 0.0, 0.0, 0.0];
+        s.d = [1e-200, 0.0, 0.0, 1e-200, 0.0, 1e-200];
+        assert!(matches!(
+            Robot::new(s),
+            Err(Error::InvalidRobot { param: "d", .. })
+        ));
+        // Large but inside the range: accepted.
+        let mut s = spec();
+        s.a = [0.0, 1e100, 1e100, 0.0, 0.0, 0.0];
         assert!(Robot::new(s).unwrap().scale().is_finite());
     }
 

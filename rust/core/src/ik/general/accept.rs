@@ -14,7 +14,7 @@ use crate::ik::general::params::{
 };
 use crate::ik::general::twins::twin_seeds;
 use crate::ik::polish::{self, pose_error};
-use crate::ik::solutions::{ACCEPT, POLISH_ABOVE};
+use crate::ik::solutions::{acceptance, polish_above, POLISH_ABOVE};
 use crate::ik::wrap::wrap;
 use crate::robot::{Joints, Robot};
 use nalgebra::Matrix6;
@@ -105,6 +105,7 @@ impl Accept<'_> {
     ) -> Found {
         let mut acc = Found::empty(path);
         acc.floor = RESIDUAL_FLOOR * (self.robot.scale() + target.pos.norm());
+        acc.accept = acceptance(self.robot, target);
         let mut stalled = Stalled::default();
         for group in cands.q[..cands.n].chunks(4) {
             self.accept_group(target, group, polish, &mut acc, &mut stalled);
@@ -186,13 +187,13 @@ impl Accept<'_> {
                 smin: TWIN_SIGMA,
             };
             let solve = |b: &mut [f64; 6]| ev4.lu.solve_lane(g, b);
-            let polished = if polish && start.res > POLISH_ABOVE * l {
+            let polished = if polish && start.res > polish_above(robot, target) {
                 self.polish_one(target, q0, starts[g], &err, start, solve, stalled)
             } else {
                 Some((*q0, start.with_smin(robot, &starts[g].1)))
             };
             if let Some((q, e)) = polished {
-                if e.res <= ACCEPT * l {
+                if e.res <= acc.accept {
                     acc.insert(q.map(wrap), &e, l);
                 }
             }
@@ -227,11 +228,12 @@ impl Accept<'_> {
         let tol = POLISH_TOL * l;
         let mut q = *q0;
         let (mut r, at, mut jac) = newton::newton_ls_state(robot, target, &mut q, start, 6, tol);
-        if r > ACCEPT * l && r < 1e-4 * l {
+        let accept = acceptance(robot, target);
+        if r > accept && r < 1e-4 * l {
             // Near-singular roots converge slowly.
             (r, _, jac) = newton::newton_ls_state(robot, target, &mut q, (at, jac), 30, tol);
         }
-        if r > ACCEPT * l {
+        if r > accept {
             if r < 1e-4 * l {
                 stalled.push(q);
             }
@@ -290,7 +292,7 @@ impl Accept<'_> {
             let mut qs = *s;
             let start = fk::forward_with_jacobian(robot, &qs);
             let (r, jac) = newton::newton_ls_from(robot, target, &mut qs, start, 30, tol);
-            if r > ACCEPT * l {
+            if r > acc.accept {
                 continue;
             }
             let qw = qs.map(wrap);
@@ -332,6 +334,7 @@ impl Accept<'_> {
         ranked.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         let mut acc = Found::empty(Path::Direct);
         acc.floor = RESIDUAL_FLOOR * (self.robot.scale() + target.pos.norm());
+        acc.accept = acceptance(self.robot, target);
         acc.approx = true;
         for &(_, k) in ranked.iter().take(APPROX_SEEDS) {
             let mut q = cands.q[k];

@@ -76,6 +76,10 @@ pub struct Found {
     /// far base or tool rounds the position at ε·|p|); set by the stage that fills
     /// the set, 0 (then RESIDUAL_FLOOR·L) otherwise.
     pub floor: f64,
+    /// The acceptance of the target ([`acceptance`](crate::ik::solutions::acceptance)):
+    /// entries with a residual above it are approximations. Set with `floor`; 0
+    /// (then `ACCEPT·L`) otherwise.
+    pub accept: f64,
     /// Number of entries.
     pub n: usize,
     /// Which path produced them.
@@ -166,6 +170,7 @@ impl Found {
             smin: [TWIN_SIGMA; MAX_CANDIDATES],
             free: [0; MAX_CANDIDATES],
             floor: 0.0,
+            accept: 0.0,
             n: 0,
             path,
             approx: false,

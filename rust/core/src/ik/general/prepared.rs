@@ -262,7 +262,7 @@ impl<'r> Prepared<'r> {
         } else {
             idx.sort_unstable_by(by_q);
         }
-        let accept = ACCEPT * robot.scale();
+        let accept = found.accept.max(ACCEPT * robot.scale());
         for (slot, &k) in idx.iter().take(MAX_SOLUTIONS).enumerate() {
             let q = found.q[k];
             let mut f = flags::VALID;
