@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import os
 import zlib
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -82,13 +83,13 @@ def _failures(arm: sc.Arm, results: list, fam: sc.Family) -> list[str]:
 #: shows (XPASS fails the run) and the rest of the arms stay guarded. Counts are of
 #: the default run (`SIXR_SINGULAR_N` unset).
 KNOWN_FAILING = {
-    "seed": "issue 16: seed elbow θ3 = 0/π (first-order formulas, §1d), wrist centre on "
-    "axis 1, and wrist θ5 = 1e-10 representatives: 36 cases",
+    "seed": "issue 16: seed elbow θ3 = 0/π (first-order formulas, §1d) and wrist "
+    "θ5 = 0/π representatives: 31 cases",
     "puma560": "issue 16: one wrist θ5 = π − 1e-10 pose loses q's branch with q_ref = q",
     "ur5": "issue 16: UR wrist θ5 = 1e-10 from 0/π: 2 poses lose q's branch",
     "irb2400": "issue 16: one pose with the wrist centre near axis 1 loses q's branch",
-    "random shoulder-intersecting (continuum wrist)": "issue 16: wrist centre on axis 1 "
-    "called unreachable (8 of 21 poses)",
+    "random shoulder-intersecting (continuum wrist)": "issue 16: one wrist θ5 = 1e-8 "
+    "pose loses q's branch with q_ref = q and in ik_nearest: 2 cases",
     "random parallel (a5 ≠ 0, UR wrist)": "issue 16: the a5 ≠ 0 quartic solver at "
     "θ5 = 0 calls 15 of 21 poses unreachable (no free-θ6 re-solve)",
     "random general 1": "issue 16: one fold pose (scan θ5) loses a root of the pair",
@@ -110,11 +111,18 @@ def _arm_params() -> list[object]:
 
 @pytest.mark.parametrize("arm", _arm_params())
 def test_poses_at_and_near_singular_sets_come_back(arm: sc.Arm) -> None:
+    _assert_families_come_back(arm, lambda fam: True)
+
+
+def _assert_families_come_back(arm: sc.Arm, which: Callable[[sc.Family], bool]) -> None:
+    """The checks of `singular_cases` on the families ``which`` selects of ``arm``."""
     rng = _rng("singular", arm.name)
     special = arm.klass != "general" and "general" in arm.robot.solvers
     lines: list[str] = []
     counts: dict[str, dict[str, int]] = {}
     for fam in sc.families(arm):
+        if not which(fam):
+            continue
         runs = []
         if special and not FULL:
             # The closed form everywhere; both solvers (and their cross-check) on a
@@ -132,6 +140,18 @@ def test_poses_at_and_near_singular_sets_come_back(arm: sc.Arm) -> None:
             lines += _failures(arm, res, fam)
     bad = {k: c for k, c in counts.items() if any(v for n, v in c.items() if n != "tried")}
     assert not lines, _report(lines, bad)
+
+
+@pytest.mark.parametrize("name", ["seed", "random shoulder-intersecting (continuum wrist)"])
+def test_wrist_centre_on_axis_1_comes_back(name: str) -> None:
+    """Issue 16 §1b/§1c at the shoulder singularity of a1 = 0 arms (wrist centre on
+    axis 1, θ1 a continuum, and 1e-12…1e-3 from it): guarded on its own while other
+    families of these arms are still known failures. The random arm's wrist
+    (α4 = −α5 ≠ 90°) reaches only a cone, so a free θ1 needs a feasible
+    representative."""
+    arm = next(a for a in ARMS if a.name == name)
+    assert any("axis 1" in f.name for f in sc.families(arm))
+    _assert_families_come_back(arm, lambda fam: "axis 1" in fam.name)
 
 
 @pytest.mark.parametrize("name", sixr.BUILTIN_MODELS)

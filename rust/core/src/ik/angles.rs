@@ -262,6 +262,26 @@ pub(crate) fn trig_roots_of(a: f64, b: f64, c: f64, r: f64) -> ([Cs; 2], f64) {
     ([phi.add(half), phi.sub(half)], half.s)
 }
 
+/// The roots `[φ + h, φ − h]` of `A cos θ + B sin θ = C` as [`trig_roots_of`], but
+/// with `sin h` supplied by the caller from a better-conditioned quantity (near the
+/// double root `|C| ≈ R`, `√(1 − (C/R)²)` has the error `ε/sin h`); the pair
+/// `(C/R, sin h)` is normalised.
+#[inline(always)]
+pub(crate) fn trig_roots_with_sin(a: f64, b: f64, c: f64, r: f64, sin_h: f64) -> [Cs; 2] {
+    let inv_r = 1.0 / r;
+    let x = (c * inv_r).clamp(-1.0, 1.0);
+    let phi = Cs {
+        c: a * inv_r,
+        s: b * inv_r,
+    };
+    let k = 1.0 / (x * x + sin_h * sin_h).sqrt();
+    let half = Cs {
+        c: x * k,
+        s: sin_h * k,
+    };
+    [phi.add(half), phi.sub(half)]
+}
+
 /// Evaluates `F(θ) = p0 + p1 cos θ + q1 sin θ + p2 cos 2θ + q2 sin 2θ` and `F'(θ)`.
 fn trig2_eval(p: &[f64; 5], t: f64) -> (f64, f64) {
     let (s, c) = t.sin_cos();

@@ -2,7 +2,7 @@
 //! centre, for each [`ArmCase`] (see the derivation in the [parent module](super)).
 
 use super::SphericalArm;
-use crate::ik::angles::{trig_quadratic_roots, trig_solve, Cs, FREE_TOL};
+use crate::ik::angles::{trig_quadratic_roots, trig_roots_with_sin, trig_solve, Cs, FREE_TOL};
 use crate::ik::classify::ArmCase;
 use nalgebra::Vector3;
 
@@ -37,6 +37,11 @@ impl ArmLanes {
         self.clamped[k] = clamped;
     }
 }
+
+/// The zone of [`SphericalArm::height_zone`]: the wrist centre within this fraction
+/// of `|f_xy|` from axis 1, where `√(1 − (C/R)²)`'s error `ε/sin h` exceeds the
+/// invariant's (`sin h < HEIGHT_ZONE`).
+const HEIGHT_ZONE: f64 = 1e-3;
 
 /// The lever of θ1 on the parallel-23 θ3 equation (see the error model of
 /// [`crate::ik::angles`]): its C contains `dd = |g_xy|²`, g's planar part turning
@@ -91,18 +96,87 @@ impl SphericalArm {
         )
     }
 
-    /// θ1 from `r − d1 e_z = RotZ(θ1) g`; free when g (and r) lie on axis 1.
+    /// θ1 from `r − d1 e_z = RotZ(θ1) g`; free when g (and r) lie on axis 1 (the
+    /// shoulder singularity), where θ1 takes its representative made feasible for the
+    /// wrist ([`SphericalArm::feasible_theta1`]).
     #[inline(always)]
-    fn theta1_from(&self, r: &Vector3<f64>, g: &Vector3<f64>, fallback: Cs) -> (Cs, bool) {
+    fn theta1_from(
+        &self,
+        r: &Vector3<f64>,
+        g: &Vector3<f64>,
+        th23: (Cs, Cs),
+        z6: &Vector3<f64>,
+        fallback: Cs,
+    ) -> (Cs, bool) {
         match Cs::between(g.x, g.y, r.x, r.y, FREE_TOL * self.scale) {
             Some(t) => (t, false),
-            None => (fallback, true),
+            None => (self.feasible_theta1(th23.0, th23.1, z6, fallback), true),
         }
+    }
+
+    /// The representative of a free θ1 (wrist centre on axis 1, issue 16 §1b): the
+    /// wrist reaches axis 6 (`z6`, in frame 0' of `r`) from axis 4 only where
+    /// `M33 = z4 · z6 ∈ [cos(α4 + α5), cos(α4 − α5)]` (`c5 ∈ [−1, 1]`), and z4 turns
+    /// with θ1 about axis 1: `z4 · z6 = A cos θ1 + B sin θ1 + C0` with
+    /// `z4 = RotZ(θ1) v`, `v = RotX(α1) RotZ(θ2) RotX(α2) RotZ(θ3) RotX(α3) e_z`.
+    /// The fallback when it is feasible, else the nearer root of the violated bound
+    /// (the nearest feasible θ1), else (no θ1 feasible) the fallback.
+    fn feasible_theta1(&self, t2: Cs, t3: Cs, z6: &Vector3<f64>, fallback: Cs) -> Cs {
+        let (ca, sa) = (&self.ca, &self.sa);
+        // RotZ(θ3) RotX(α3) e_z, then RotX(α2), RotZ(θ2), RotX(α1).
+        let (x, y, z) = (t3.s * sa[3], -t3.c * sa[3], ca[3]);
+        let (y, z) = (ca[2] * y - sa[2] * z, sa[2] * y + ca[2] * z);
+        let (x, y) = (t2.c * x - t2.s * y, t2.s * x + t2.c * y);
+        let (y, z) = (ca[1] * y - sa[1] * z, sa[1] * y + ca[1] * z);
+        let a = x * z6.x + y * z6.y;
+        let b = x * z6.y - y * z6.x;
+        let c0 = z * z6.z;
+        let (p, q) = (ca[4] * ca[5], (sa[4] * sa[5]).abs());
+        let (lo, hi) = (p - q, p + q);
+        let now = a * fallback.c + b * fallback.s + c0;
+        let bound = if now < lo {
+            lo
+        } else if now > hi {
+            hi
+        } else {
+            return fallback;
+        };
+        let Some(t) = trig_solve(a, b, bound - c0, 1.0, 0.0, fallback, false) else {
+            return fallback;
+        };
+        // The root nearer the fallback (larger cosine of the difference).
+        let [r0, r1] = t.roots;
+        if r0.sub(fallback).c >= r1.sub(fallback).c {
+            r0
+        } else {
+            r1
+        }
+    }
+
+    /// Near the shoulder singularity (wrist centre near axis 1) the height equation of
+    /// θ2 has a double root and `sin h = √(1 − (C/R)²)` loses half the digits. The
+    /// rotation invariant `|r_xy|² = x2² + g_y²` (g = T12 f in frame 1, θ1 removed:
+    /// `x2 = g_x`, `|x2| = |f_xy| sin h`, and `g_y = (cos α1 z − (f_z + d2))/sin α1`
+    /// from `g_z = z`) gives `sin h = √(|r_xy|² − g_y²)/|f_xy|` to full relative
+    /// precision there (both terms are below `|r_xy|²`). True where this formula is
+    /// used: the wrist centre within `HEIGHT_ZONE · |f_xy|` of axis 1
+    /// (`|r_xy|² < HEIGHT_ZONE² |f_xy|²`, so `sin h < HEIGHT_ZONE`); the four-pose
+    /// kernel leaves those poses to the per-pose solver.
+    #[inline(always)]
+    pub(super) fn height_zone(rxy2: f64, fxy2: f64) -> bool {
+        rxy2 < HEIGHT_ZONE * HEIGHT_ZONE * fxy2
     }
 
     /// All (up to 4) solutions of the position part, by arm slot `2·b1 + b2`.
     #[inline(always)]
-    pub(super) fn arm(&self, r: &Vector3<f64>, fb: &[Cs; 6], approx: bool, out: &mut ArmLanes) {
+    pub(super) fn arm(
+        &self,
+        r: &Vector3<f64>,
+        z6: &Vector3<f64>,
+        fb: &[Cs; 6],
+        approx: bool,
+        out: &mut ArmLanes,
+    ) {
         let l = self.scale;
         let (ca, sa, a, d, up) = (&self.ca, &self.sa, &self.a, &self.d, &self.up);
         let z = r.z - d[0];
@@ -216,12 +290,23 @@ impl SphericalArm {
                             approx,
                         )
                     };
-                    let Some(t2) = t2 else {
+                    let Some(mut t2) = t2 else {
                         continue;
                     };
+                    if intersecting && !t2.free && !t2.clamped {
+                        let (a2, b2, c2) = (sa[1] * f.y, sa[1] * f.x, z - ca[1] * (f.z + d[1]));
+                        let (rxy2, fxy2) = (r.x * r.x + r.y * r.y, f.x * f.x + f.y * f.y);
+                        if Self::height_zone(rxy2, fxy2) {
+                            let gy = (ca[1] * z - (f.z + d[1])) / sa[1];
+                            let fxy = fxy2.sqrt();
+                            let x2 = (rxy2 - gy * gy).max(0.0).sqrt();
+                            let rr = (a2 * a2 + b2 * b2).sqrt();
+                            t2.roots = trig_roots_with_sin(a2, b2, c2, rr, x2 / fxy);
+                        }
+                    }
                     for (b1, th2) in t2.roots.iter().enumerate() {
                         let g = self.g_of(*th2, &f);
-                        let (th1, free1) = self.theta1_from(r, &g, fb[0]);
+                        let (th1, free1) = self.theta1_from(r, &g, (*th2, *th3), z6, fb[0]);
                         out.set(
                             2 * b1 + b2,
                             [th1, *th2, *th3],
@@ -245,7 +330,7 @@ impl SphericalArm {
                         None => (fb[1], true),
                     };
                     let g = self.g_of(th2, &f);
-                    let (th1, free1) = self.theta1_from(r, &g, fb[0]);
+                    let (th1, free1) = self.theta1_from(r, &g, (th2, th3), z6, fb[0]);
                     out.set(slot, [th1, th2, th3], free1 || free2, false);
                 }
             }

@@ -110,6 +110,13 @@ impl SphericalArm {
                     delta2[p] = lever * err3[p];
                 }
                 let (t2, ok2, _) = trig_roots(&a2, &b2, &c2, l, &delta2, &ok3, irregular);
+                // Near the shoulder singularity the per-pose solver takes sin h from
+                // the invariant (`SphericalArm::height_zone`): leave those poses to it.
+                for p in 0..4 {
+                    let rxy2 = r[0][p] * r[0][p] + r[1][p] * r[1][p];
+                    let fxy2 = f[0][p] * f[0][p] + f[1][p] * f[1][p];
+                    irregular[p] |= ok2[p] & Self::height_zone(rxy2, fxy2);
+                }
                 for (k1, th2) in t2.iter().enumerate() {
                     // g(θ2, θ3) = T12 f, then θ1 turns g's planar part onto r's.
                     let (mut gx, mut gy) = ([0.0; 4], [0.0; 4]);

@@ -215,8 +215,15 @@ impl ClosedForm for SphericalArm {
             self.ca[0] * w.y + self.sa[0] * w.z,
             -self.sa[0] * w.y + self.ca[0] * w.z,
         );
+        // Axis 6 in the same frame (for a free θ1's representative).
+        let e6 = flange.rot.column(2);
+        let z6 = Vector3::new(
+            e6.x,
+            self.ca[0] * e6.y + self.sa[0] * e6.z,
+            -self.sa[0] * e6.y + self.ca[0] * e6.z,
+        );
         let mut arms = ArmLanes::none();
-        self.arm(&r, &fb, approx, &mut arms);
+        self.arm(&r, &z6, &fb, approx, &mut arms);
         let (tc, ts, arm_ok) = (&arms.tc, &arms.ts, &arms.ok);
         let mut slots = Slots8 {
             cth: [[1.0; 8]; 6],
