@@ -410,7 +410,8 @@ PTP = ["cubic", "quintic", "lspb", "bspline_move", "hybrid"]
 )
 def test_point_to_point_fuzzed(method: str, q0: Any, qf: Any, duration: Any) -> None:
     make = getattr(sixr.traj, method)
-    ok(lambda: make(q0, qf, duration), TRAJ_ARGS, _ends(q0, qf))
+    problem = hc.attempt(lambda: make(q0, qf, duration), TRAJ_ARGS, _ends(q0, qf))
+    assert problem is None, problem
 
 
 @given(
@@ -419,9 +420,11 @@ def test_point_to_point_fuzzed(method: str, q0: Any, qf: Any, duration: Any) -> 
 )
 def test_blend_and_switch_fuzzed(method: str, frac: Any) -> None:
     make = getattr(sixr.traj, method)
-    ok(lambda: make(0.0, 1.0, 2.0, blend=frac), TRAJ_ARGS, _ends(0.0, 1.0))
+    problems = [hc.attempt(lambda: make(0.0, 1.0, 2.0, blend=frac), TRAJ_ARGS, _ends(0.0, 1.0))]
     if method == "hybrid":
-        ok(lambda: make(0.0, 1.0, 2.0, switch=frac), TRAJ_ARGS, _ends(0.0, 1.0))
+        switch = hc.attempt(lambda: make(0.0, 1.0, 2.0, switch=frac), TRAJ_ARGS, _ends(0.0, 1.0))
+        problems.append(switch)
+    assert problems == [None] * len(problems), problems
 
 
 def _through(points: Any, times: Any) -> Callable[[Any], str | None]:

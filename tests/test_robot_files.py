@@ -45,28 +45,31 @@ def robots() -> list[sixr.Robot]:
 ROBOTS = robots()
 
 
-def same_robot(a: sixr.Robot, b: sixr.Robot) -> None:
-    """Every parameter equal bit for bit, and the FK too."""
-    for name in ("alpha", "a", "d", "offset", "lower", "upper", "base", "tool"):
-        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+def robot_differences(a: sixr.Robot, b: sixr.Robot) -> list[str]:
+    """What differs between two robots: every parameter bit for bit, and the FK."""
+    diff = [
+        name
+        for name in ("alpha", "a", "d", "offset", "lower", "upper", "base", "tool")
+        if not np.array_equal(getattr(a, name), getattr(b, name))
+    ]
     for name in ("vmax", "amax"):
         va, vb = getattr(a, name), getattr(b, name)
-        assert (va is None and vb is None) or np.array_equal(va, vb), name
-    assert (a.name, a.convention, a.length_unit, a.solver) == (
-        b.name,
-        b.convention,
-        b.length_unit,
-        b.solver,
-    )
+        if not ((va is None and vb is None) or np.array_equal(va, vb)):
+            diff.append(name)
+    for name in ("name", "convention", "length_unit", "solver"):
+        if getattr(a, name) != getattr(b, name):
+            diff.append(name)
     q = np.random.default_rng(2).uniform(-3, 3, (50, 6))
-    assert np.array_equal(a.fk(q), b.fk(q))
+    if not np.array_equal(a.fk(q), b.fk(q)):
+        diff.append("fk")
+    return diff
 
 
 @pytest.mark.parametrize("robot", ROBOTS, ids=lambda r: r.name)
 def test_dict_round_trip_is_exact(robot: sixr.Robot) -> None:
     d = robot.to_dict()
     back = sixr.Robot.from_dict(d)
-    same_robot(robot, back)
+    assert not robot_differences(robot, back)
     assert back.to_dict() == d
 
 
@@ -75,8 +78,8 @@ def test_dict_round_trip_is_exact(robot: sixr.Robot) -> None:
 def test_file_round_trip_is_exact(robot: sixr.Robot, suffix: str, tmp_path: Path) -> None:
     path = robot.save(tmp_path / f"arm{suffix}")
     assert path == tmp_path / f"arm{suffix}"
-    same_robot(robot, sixr.Robot.load(path))
-    same_robot(robot, sixr.Robot.load(str(path)))
+    assert not robot_differences(robot, sixr.Robot.load(path))
+    assert not robot_differences(robot, sixr.Robot.load(str(path)))
 
 
 def test_files_are_standard_json_and_toml(tmp_path: Path) -> None:
@@ -138,8 +141,8 @@ def test_pickle_is_exact_with_base_and_tool() -> None:
             base=random_rigid(rng, 2.0),
             tool=random_rigid(rng, 0.5),
         )
-        same_robot(r, pickle.loads(pickle.dumps(r)))
-        same_robot(r, sixr.Robot.from_dh(**r.spec()))
+        assert not robot_differences(r, pickle.loads(pickle.dumps(r)))
+        assert not robot_differences(r, sixr.Robot.from_dh(**r.spec()))
 
 
 def test_load_builtin_names_and_urdf(tmp_path: Path) -> None:

@@ -26,15 +26,26 @@ def _each(fn):  # type: ignore[no-untyped-def]
     return out
 
 
-def _same(results: list[object]) -> None:
-    first = results[0]
-    for r in results[1:]:
-        if isinstance(first, tuple | list):
-            assert isinstance(r, tuple | list)
-            for a, b in zip(first, r, strict=True):
-                np.testing.assert_array_equal(np.asarray(a), np.asarray(b), strict=True)
-        else:
-            np.testing.assert_array_equal(np.asarray(first), np.asarray(r), strict=True)
+def _differences(results: list[object]) -> list[str]:
+    """Where the results of the runs differ from the first one (values bit for bit,
+    NaN equal to NaN, and dtypes and shapes)."""
+
+    def items(r: object) -> list[object]:
+        return list(r) if isinstance(r, tuple | list) else [r]
+
+    first = items(results[0])
+    out = []
+    for i, r in enumerate(results[1:], 1):
+        other = items(r)
+        if len(other) != len(first):
+            out.append(f"run {i}: {len(other)} fields, not {len(first)}")
+            continue
+        for j, (a, b) in enumerate(zip(first, other, strict=True)):
+            x, y = np.asarray(a), np.asarray(b)
+            same = x.dtype == y.dtype and x.shape == y.shape
+            if not (same and np.array_equal(x, y, equal_nan=x.dtype.kind in "fc")):
+                out.append(f"run {i}, field {j}")
+    return out
 
 
 def _joints(n: int, seed: int = 1) -> npt.NDArray[np.float64]:
@@ -51,8 +62,8 @@ def test_pools_of_the_requested_size_run_the_calls() -> None:
 def test_fk_and_jacobian_identical_for_any_thread_count() -> None:
     robot = sixr.Robot.ur5()
     q = _joints(20_000)  # above the parallel minimum (4096 rows), several chunks
-    _same(_each(lambda: robot.fk(q)))
-    _same(_each(lambda: robot.jacobian(q)))
+    assert not _differences(_each(lambda: robot.fk(q)))
+    assert not _differences(_each(lambda: robot.jacobian(q)))
 
 
 @pytest.mark.parametrize(
@@ -67,7 +78,7 @@ def test_ik_identical_for_any_thread_count(name: str, solver: str, n: int) -> No
         sol = robot.ik(T, solver=solver)  # type: ignore[arg-type]
         return [getattr(sol, f) for f in fields]
 
-    _same(_each(run))
+    assert not _differences(_each(run))
 
 
 def test_select_and_nearest_identical_for_any_thread_count() -> None:
@@ -76,19 +87,19 @@ def test_select_and_nearest_identical_for_any_thread_count() -> None:
     T = robot.fk(q)
     sol = robot.ik(T)
     ref = q + 0.1
-    _same(_each(lambda: tuple(robot.select(sol, ref))))
-    _same(_each(lambda: robot.ik_nearest(T, ref)))
-    _same(_each(lambda: tuple(robot.select(sol, q[0], sequential=True))))
+    assert not _differences(_each(lambda: tuple(robot.select(sol, ref))))
+    assert not _differences(_each(lambda: robot.ik_nearest(T, ref)))
+    assert not _differences(_each(lambda: tuple(robot.select(sol, q[0], sequential=True))))
 
 
 def test_sampling_identical_for_any_thread_count() -> None:
     traj = sixr.traj.quintic(np.zeros(6), np.ones(6), 2.0)
     t = np.linspace(0.0, 2.0, 40_000)  # 240 000 samples: parallel, several chunks
-    _same(_each(lambda: traj.sample(t)))
-    _same(_each(lambda: traj.positions(t)))
+    assert not _differences(_each(lambda: traj.sample(t)))
+    assert not _differences(_each(lambda: traj.positions(t)))
 
 
-def test_stream_and_cartesian_inherit_the_scope() -> None:
+def test_stream_and_ik_identical_for_any_thread_count() -> None:
     robot = sixr.Robot.ur5()
     T = robot.fk(_joints(3000, 4))
 
@@ -97,8 +108,8 @@ def test_stream_and_cartesian_inherit_the_scope() -> None:
         sixr.stream.fk(robot, _joints(3000, 4), lambda a, b, x: out.setdefault(str(a), x))
         return np.concatenate(list(out.values()))
 
-    _same(_each(streamed))
-    _same(_each(lambda: robot.ik(T).q))
+    assert not _differences(_each(streamed))
+    assert not _differences(_each(lambda: robot.ik(T).q))
 
 
 def test_scopes_nest_and_restore() -> None:
