@@ -1,5 +1,9 @@
 //! The global branch choice: dynamic programming over a layered graph of IK solutions.
 //!
+//! (This file is over 600 lines by decision: the search state, its transitions, the
+//! merging and the backtracking share the private `State` bundle and its invariants;
+//! split apart they would need it public. The unit tests are in `follow/tests.rs`.)
+//!
 //! Layer `k` holds the valid IK slots of sample `k`. A node is a slot together with
 //! a 2π-equivalent of its joint vector inside the limits; an edge joins two nodes of
 //! neighbouring layers when every joint step is within the gap's continuity bound
@@ -36,10 +40,6 @@
 //! as far as possible before restarting, and restarting everywhere, gives the fewest
 //! breaks (the interval-covering argument). A break is therefore placed where the
 //! last continuous sequence ends.
-//!
-//! (This file is over 600 lines by decision: the search state, its transitions, the
-//! merging and the backtracking share the private `State` bundle and its invariants;
-//! split apart they would need it public. The unit tests are in `follow/tests.rs`.)
 
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
