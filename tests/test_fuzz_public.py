@@ -410,8 +410,7 @@ PTP = ["cubic", "quintic", "lspb", "bspline_move", "hybrid"]
 )
 def test_point_to_point_fuzzed(method: str, q0: Any, qf: Any, duration: Any) -> None:
     make = getattr(sixr.traj, method)
-    problem = hc.attempt(lambda: make(q0, qf, duration), TRAJ_ARGS, _ends(q0, qf))
-    assert problem is None, problem
+    ok(lambda: make(q0, qf, duration), TRAJ_ARGS, _ends(q0, qf))
 
 
 @given(
@@ -420,11 +419,9 @@ def test_point_to_point_fuzzed(method: str, q0: Any, qf: Any, duration: Any) -> 
 )
 def test_blend_and_switch_fuzzed(method: str, frac: Any) -> None:
     make = getattr(sixr.traj, method)
-    problems = [hc.attempt(lambda: make(0.0, 1.0, 2.0, blend=frac), TRAJ_ARGS, _ends(0.0, 1.0))]
+    ok(lambda: make(0.0, 1.0, 2.0, blend=frac), TRAJ_ARGS, _ends(0.0, 1.0))
     if method == "hybrid":
-        switch = hc.attempt(lambda: make(0.0, 1.0, 2.0, switch=frac), TRAJ_ARGS, _ends(0.0, 1.0))
-        problems.append(switch)
-    assert problems == [None] * len(problems), problems
+        ok(lambda: make(0.0, 1.0, 2.0, switch=frac), TRAJ_ARGS, _ends(0.0, 1.0))
 
 
 def _through(points: Any, times: Any) -> Callable[[Any], str | None]:
