@@ -410,7 +410,10 @@ PTP = ["cubic", "quintic", "lspb", "bspline_move", "hybrid"]
 )
 def test_point_to_point_fuzzed(method: str, q0: Any, qf: Any, duration: Any) -> None:
     make = getattr(sixr.traj, method)
-    ok(lambda: make(q0, qf, duration), TRAJ_ARGS, _ends(q0, qf))
+    # A move is built and runs q0 → qf, or it is refused naming its argument (moves
+    # too small for their duration included: their coefficients would be subnormal).
+    problem = hc.attempt(lambda: make(q0, qf, duration), TRAJ_ARGS, _ends(q0, qf))
+    assert problem is None, problem
 
 
 @given(
@@ -419,16 +422,23 @@ def test_point_to_point_fuzzed(method: str, q0: Any, qf: Any, duration: Any) -> 
 )
 def test_blend_and_switch_fuzzed(method: str, frac: Any) -> None:
     make = getattr(sixr.traj, method)
-    ok(lambda: make(0.0, 1.0, 2.0, blend=frac), TRAJ_ARGS, _ends(0.0, 1.0))
+    problem = hc.attempt(lambda: make(0.0, 1.0, 2.0, blend=frac), TRAJ_ARGS, _ends(0.0, 1.0))
+    assert problem is None, f"blend={frac!r}: {problem}"
     if method == "hybrid":
-        ok(lambda: make(0.0, 1.0, 2.0, switch=frac), TRAJ_ARGS, _ends(0.0, 1.0))
+        problem = hc.attempt(lambda: make(0.0, 1.0, 2.0, switch=frac), TRAJ_ARGS, _ends(0.0, 1.0))
+        assert problem is None, f"switch={frac!r}: {problem}"
 
 
 def _through(points: Any, times: Any) -> Callable[[Any], str | None]:
     def check(tr: Any) -> str | None:
         p = np.asarray(points, float).reshape(len(np.asarray(times)), -1)
         s = tr.sample(np.asarray(times, float)).q
-        scale = np.abs(p).max(initial=0.0) + np.abs(np.diff(p, axis=0)).max(initial=0.0)
+        # Rounding is relative to the size of the curve, which can exceed the points'
+        # (a continuous spline through [0, 1.75, 0] at [0, 1e-5, 63] s leaves point 1
+        # at 1.75e5 rad/s and rises to ~1e6 rad): ε times its polynomial terms.
+        t = np.linspace(0.0, float(np.asarray(times, float)[-1]), 257)
+        curve = np.abs(tr.sample(t).q).max(initial=0.0)
+        scale = max(np.abs(p).max(initial=0.0) + np.abs(np.diff(p, axis=0)).max(initial=0.0), curve)
         err = np.abs(s - p).max(initial=0.0)
         return None if err <= 1e-9 * max(scale, 1e-300) else f"misses a point by {err:.3g}"
 

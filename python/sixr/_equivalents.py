@@ -13,6 +13,11 @@ from ._validate import FloatArray
 #: memory (±1000 rad on six joints: 319⁶ ≈ 10¹⁵ rows).
 MAX_ROWS = 1 << 20
 
+#: Largest |q| (radians) whose 2π-equivalents are computed: float64's spacing at
+#: 1e6 is 1.2e-10 rad, so ``q + 2π·k`` stays a multiple of 2π away from q to ~1e-10;
+#: at 6e16 the spacing is 8 rad and the "equivalents" would be arbitrary.
+MAX_ANGLE = 1e6
+
 
 def equivalents(v: FloatArray, lower: FloatArray, upper: FloatArray) -> FloatArray:
     """Every ``v + 2π·k`` (integer ``k`` per joint) inside ``[lower, upper]``; a joint
@@ -21,6 +26,14 @@ def equivalents(v: FloatArray, lower: FloatArray, upper: FloatArray) -> FloatArr
     if bad.size:
         j = int(bad[0])
         raise ValueError(f"q: joint {j + 1} is {v[j]}; expected finite joint angles (radians)")
+    huge = np.flatnonzero(np.abs(v) > MAX_ANGLE)
+    if huge.size:
+        j = int(huge[0])
+        raise ValueError(
+            f"q: joint {j + 1} is {v[j]:.6g} rad; equivalents need |q| ≤ {MAX_ANGLE:g} rad "
+            "(beyond, float64's spacing there is too coarse to add multiples of 2π "
+            "exactly)"
+        )
     counts: list[int] = []
     options: list[FloatArray] = []
     for i in range(6):

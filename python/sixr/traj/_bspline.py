@@ -129,8 +129,15 @@ def bspline_move(
     T = positive_duration(duration)
     bl = fraction(blend, "blend", 0.0, 0.5, closed_high=False)
     tr = bl * T
-    v = 1.0 / (T - 2.0 * tr / 3.0)
-    c = v * (T - tr) / 3.0
+    if not 0.0 < tr < T - tr < T:
+        raise ValueError(
+            f"duration: {T!r} s is too short for blend={bl!r}: the breakpoints 0, "
+            f"blend·duration = {tr!r}, duration − blend·duration = {T - tr!r} and "
+            f"duration must be strictly increasing in float64"
+        )
+    # c = V(T − t_r)/3 with V = 1/(T − 2t_r/3) and t_r = blend·T: scale free, so
+    # computed from the blend alone (1/T overflows for tiny durations).
+    c = (1.0 - bl) / (3.0 - 2.0 * bl)
     s = np.array([0.0, 0.0, c, 1.0 - c, 1.0, 1.0])
     control = a[None, :] + s[:, None] * (b - a)[None, :]
     try:

@@ -158,7 +158,16 @@ impl BSpline {
     }
 
     /// The exact piecewise-polynomial form: one segment per non-empty knot span.
+    ///
+    /// Errors (naming `times`): a span whose motion is too small for float64
+    /// coefficients (below float64's normal range).
     pub fn to_pp(&self) -> Result<Pp> {
+        self.to_pp_as("times")
+    }
+
+    /// [`BSpline::to_pp`] with errors naming `param`, the caller's argument that set
+    /// the knots.
+    pub(crate) fn to_pp_as(&self, param: &'static str) -> Result<Pp> {
         let (p, n, u) = (self.degree, self.n, &self.knots);
         let ncp = self.control.len() / n;
         let duration = u[ncp];
@@ -184,7 +193,7 @@ impl BSpline {
             }
             b.piece(u[s], u[s + 1], &coefs);
         }
-        b.finish(duration)
+        b.finish(duration, param)
     }
 }
 
@@ -311,6 +320,20 @@ pub(crate) fn interpolating(
     }
     let mut rhs: Vec<f64> = rows.iter().flat_map(|r| r.3.iter().copied()).collect();
     band.solve(&mut rhs, n)?;
+    if let Some(i) = rhs.iter().position(|x| !x.is_finite()) {
+        // The control points are ~ the points times the spans' ratios: beyond float64
+        // for huge points with very uneven times.
+        return Err(invalid(
+            "points",
+            format!(
+                "the interpolating spline through these points at these times has \
+                 control points beyond float64's range (control point {} of joint {}): \
+                 use smaller values or more even times",
+                i / n,
+                i % n
+            ),
+        ));
+    }
     let spline = BSpline::new(p, u, rhs, n)?;
     let pp = spline.to_pp()?;
     Ok((spline, pp))

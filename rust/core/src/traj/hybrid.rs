@@ -37,7 +37,7 @@
 
 use super::bspline::BSpline;
 use super::pp::{Pp, PpBuilder};
-use super::{check_duration, check_span, check_vec, invalid};
+use super::{check_duration, check_motion, check_span, check_vec, invalid};
 use crate::error::Result;
 
 /// Shape parameters of [`hybrid`].
@@ -139,6 +139,7 @@ pub fn hybrid(q0: &[f64], qf: &[f64], duration: f64, params: HybridParams) -> Re
     check_vec("q0", q0, n)?;
     check_vec("qf", qf, n)?;
     let tm = params.timing(duration)?;
+    check_motion("duration", q0, qf, duration, 3)?;
     let (sigma, v, ts, tr) = (params.switch, tm.cruise_speed, tm.switch_time, tm.ramp_time);
     let h = tr - ts;
     let cruise = (duration - 2.0 * tr).max(0.0);
@@ -158,7 +159,7 @@ pub fn hybrid(q0: &[f64], qf: &[f64], duration: f64, params: HybridParams) -> Re
     for ci in c {
         control.extend((0..n).map(|j| q0[j] + dq[j] * ci));
     }
-    let middle = BSpline::new(3, knots, control, n)?.to_pp()?;
+    let middle = BSpline::new(3, knots, control, n)?.to_pp_as("duration")?;
 
     let mut b = PpBuilder::new(n, 4);
     let start: Vec<f64> = (0..n).flat_map(|j| [q0[j], 0.0, 0.0, dq[j] * k3]).collect();
@@ -183,7 +184,7 @@ pub fn hybrid(q0: &[f64], qf: &[f64], duration: f64, params: HybridParams) -> Re
         })
         .collect();
     b.piece(t3, duration, &stop);
-    b.finish(duration)
+    b.finish(duration, "duration")
 }
 
 #[cfg(test)]

@@ -20,7 +20,7 @@
 //! is the triangular (bang-bang) profile.
 
 use super::pp::{Pp, PpBuilder};
-use super::{check_duration, check_points, check_times, check_vec, invalid};
+use super::{check_duration, check_motion, check_points, check_times, check_vec, invalid};
 use crate::error::Result;
 
 /// Point-to-point LSPB from `q0` to `qf` (length n) in `duration` seconds; `blend` is
@@ -36,13 +36,25 @@ pub fn lspb(q0: &[f64], qf: &[f64], duration: f64, blend: f64) -> Result<Pp> {
     }
     let mut pts = q0.to_vec();
     pts.extend_from_slice(qf);
-    via_lspb(&pts, n, &[0.0, duration], blend)
+    via_lspb_as(&pts, n, &[0.0, duration], blend, "duration")
 }
 
 /// LSPB through `points` (K × n, row-major) at `times` (K values from 0, strictly
 /// increasing); `blend` is each blend's duration as a fraction of the shorter adjacent
 /// interval (0 < blend ≤ 1/2). See the module docs.
 pub fn via_lspb(points: &[f64], n: usize, times: &[f64], blend: f64) -> Result<Pp> {
+    via_lspb_as(points, n, times, blend, "times")
+}
+
+/// [`via_lspb`], naming `spans` (the caller's argument that set the times) when the
+/// motion is too small for a span.
+fn via_lspb_as(
+    points: &[f64],
+    n: usize,
+    times: &[f64],
+    blend: f64,
+    spans: &'static str,
+) -> Result<Pp> {
     let k = check_points("points", points, n, 2)?;
     check_times("times", times, 2, 2)?;
     if times.len() != k {
@@ -61,6 +73,10 @@ pub fn via_lspb(points: &[f64], n: usize, times: &[f64], blend: f64) -> Result<P
         ));
     }
     let h: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    for (i, hi) in h.iter().enumerate() {
+        let row = |r: usize| &points[r * n..(r + 1) * n];
+        check_motion(spans, row(i), row(i + 1), *hi, 2)?;
+    }
     let duration = times[k - 1];
     let tau: Vec<f64> = (0..k)
         .map(|i| {
@@ -89,7 +105,7 @@ pub fn via_lspb(points: &[f64], n: usize, times: &[f64], blend: f64) -> Result<P
             v[i as usize * n + j]
         }
     };
-    let mut b = PpBuilder::new(n, 4);
+    let mut b = PpBuilder::new(n, 4).with_degree(2);
     let mut coefs = vec![0.0; 4 * n];
     for i in 0..k {
         // Blend around corner i.
@@ -120,7 +136,7 @@ pub fn via_lspb(points: &[f64], n: usize, times: &[f64], blend: f64) -> Result<P
             b.piece(corner[i], corner[i + 1] - 0.5 * tau[i + 1], &coefs);
         }
     }
-    b.finish(duration)
+    b.finish(duration, spans)
 }
 
 #[cfg(test)]

@@ -105,6 +105,39 @@ pub(crate) fn check_span(param: &'static str, h: f64, degree: i32) -> Result<()>
     ))
 }
 
+/// A move from `a` to `b` (per joint) over a span of `h` seconds whose pieces of
+/// degree `degree` float64 can carry: the coefficients of such a move are of size
+/// up to `|b − a|/h^k` (k = 1 … degree), and the smallest of those bounds must be a
+/// normal float64, or the coefficients are subnormal or zero and the move ends
+/// elsewhere (a cubic 0 → 1e-300 over 1.1e12 s stood still). Joints that do not move
+/// pass. The error names `param`, the argument that set the span.
+pub(crate) fn check_motion(
+    param: &'static str,
+    a: &[f64],
+    b: &[f64],
+    h: f64,
+    degree: i32,
+) -> Result<()> {
+    let top = if h < 1.0 { h } else { h.powi(degree.max(1)) };
+    for (j, (x, y)) in a.iter().zip(b).enumerate() {
+        let d = (y - x).abs();
+        if d > 0.0 && d / top < f64::MIN_POSITIVE {
+            return Err(invalid(
+                param,
+                format!(
+                    "joint {j} moves by {d:e} over a span of {h:e} s: its coefficients \
+                     (of size move/span^k, down to {:e}) fall below float64's normal \
+                     range ({:e}) and would lose the move; move by more, over less time, \
+                     or rescale the position or time unit",
+                    d / top,
+                    f64::MIN_POSITIVE
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// A finite, strictly positive duration that pieces of degree `degree` can carry.
 pub(crate) fn check_duration(param: &'static str, t: f64, degree: i32) -> Result<()> {
     if !t.is_finite() || t <= 0.0 {

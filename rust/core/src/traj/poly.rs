@@ -22,7 +22,7 @@
 //! ```
 
 use super::pp::{Pp, PpBuilder};
-use super::{check_duration, check_vec};
+use super::{check_duration, check_motion, check_vec};
 use crate::error::Result;
 
 /// Coefficients of the Hermite cubic on `[0, h]` from end values and velocities.
@@ -61,13 +61,14 @@ pub fn cubic(q0: &[f64], qf: &[f64], duration: f64, v0: &[f64], vf: &[f64]) -> R
     check_vec("v0", v0, n)?;
     check_vec("vf", vf, n)?;
     check_duration("duration", duration, 3)?;
+    check_motion("duration", q0, qf, duration, 3)?;
     let mut coefs = Vec::with_capacity(4 * n);
     for j in 0..n {
         coefs.extend(hermite3(q0[j], qf[j], v0[j], vf[j], duration));
     }
     let mut b = PpBuilder::new(n, 4);
     b.piece(0.0, duration, &coefs);
-    b.finish(duration)
+    b.finish(duration, "duration")
 }
 
 /// Quintic from `q0` to `qf` in `duration` seconds with end velocities `v0`, `vf`
@@ -94,6 +95,7 @@ pub fn quintic(
         check_vec(name, x, n)?;
     }
     check_duration("duration", duration, 5)?;
+    check_motion("duration", q0, qf, duration, 5)?;
     let mut coefs = Vec::with_capacity(6 * n);
     for j in 0..n {
         coefs.extend(hermite5(
@@ -105,7 +107,7 @@ pub fn quintic(
     }
     let mut b = PpBuilder::new(n, 6);
     b.piece(0.0, duration, &coefs);
-    b.finish(duration)
+    b.finish(duration, "duration")
 }
 
 #[cfg(test)]
@@ -139,6 +141,32 @@ mod tests {
         assert!((q[0] - qf).abs() < 1e-12, "{}", q[0]);
         assert!((qd[0] - vf).abs() < 1e-12, "{}", qd[0]);
         assert!((qdd[0] - af).abs() < 1e-11, "{}", qdd[0]);
+    }
+
+    #[test]
+    fn moves_too_small_for_their_span_are_refused() {
+        // Hand derivation: a quintic 0 → 1e-300 over 80,462 s has c5 = 6Δ/T⁵ ≈ 1.8e-324
+        // and c3 = 10Δ/T³ ≈ 1.9e-314, both subnormal: refused, naming `duration`.
+        let e = quintic(&[0.0], &[1e-300], 80_462.0, &[0.0], &[0.0], &[0.0], &[0.0]);
+        let e = e.unwrap_err().to_string();
+        assert!(e.contains("duration") && e.contains("normal range"), "{e}");
+        let e = cubic(&[0.0], &[1e-300], 80_462.0, &[0.0], &[0.0]).unwrap_err();
+        assert!(e.to_string().contains("duration"), "{e}");
+        // The same move over 1 s has normal coefficients (3e-300, −2e-300) and ends
+        // at qf to rounding; a joint that does not move at all is exact at any scale.
+        let pp = cubic(&[0.0, 5.0], &[1e-300, 5.0], 1.0, &[0.0; 2], &[0.0; 2]).unwrap();
+        let (q, _, _, _) = pp.eval(1.0);
+        assert!(
+            (q[0] - 1e-300).abs() <= 4.0 * f64::EPSILON * 1e-300,
+            "{}",
+            q[0]
+        );
+        assert_eq!(q[1], 5.0);
+        // 1e300 in 2^-9 s: a3 = −2Δ/T³ overflows.
+        let e = cubic(&[0.0], &[1e300], 0.001953125, &[0.0], &[0.0]).unwrap_err();
+        assert!(e.to_string().contains("duration") && e.to_string().contains("range"));
+        let pp = cubic(&[1e-300], &[1e-300], 80_462.0, &[0.0], &[0.0]).unwrap();
+        assert_eq!(pp.eval(80_462.0).0, vec![1e-300]);
     }
 
     #[test]

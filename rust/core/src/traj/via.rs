@@ -18,7 +18,7 @@
 use super::band::Band;
 use super::poly::hermite3;
 use super::pp::{Pp, PpBuilder};
-use super::{check_points, check_times, check_vec, invalid};
+use super::{check_motion, check_points, check_times, check_vec, invalid};
 use crate::error::Result;
 
 /// End conditions of the continuous-acceleration spline.
@@ -102,6 +102,15 @@ pub fn via_cubic(
     check_vec("vf", vf, n)?;
     let p = |i: usize, j: usize| points[i * n + j];
     let h: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    for (i, hi) in h.iter().enumerate() {
+        check_motion(
+            "times",
+            &points[i * n..(i + 1) * n],
+            &points[(i + 1) * n..(i + 2) * n],
+            *hi,
+            3,
+        )?;
+    }
     let slope = |i: usize, j: usize| (p(i + 1, j) - p(i, j)) / h[i];
     let v = match velocities {
         ViaVelocities::Given(v) => {
@@ -140,7 +149,7 @@ pub fn via_cubic(
         }
         b.piece(times[i], times[i + 1], &coefs);
     }
-    b.finish(times[k - 1])
+    b.finish(times[k - 1], "times")
 }
 
 /// Velocities of the C2 cubic spline (see the module docs), all joints at once.
