@@ -29,6 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 import sixr
+from sixr import reference
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -84,12 +85,32 @@ def _wrap(x: npt.ArrayLike) -> FloatArray:
     return np.asarray(-(np.remainder(-np.asarray(x) + np.pi, 2 * np.pi) - np.pi), dtype=float)
 
 
-def generating_found(robot: sixr.Robot, Q: FloatArray, solver: str) -> tuple[int, int]:
-    """(poses, poses whose generating q is not among the valid solutions within
-    1e-6 rad) for ``ik(fk(Q))``."""
-    sol = robot.ik(robot.fk(Q), solver)  # type: ignore[arg-type]
+def generating_found(
+    robot: sixr.Robot, Q: FloatArray, solver: str, arm: sixr.Robot | None = None
+) -> tuple[int, int]:
+    """(poses, poses whose generating q is not among the valid solutions) for
+    ``ik(fk(Q))``: within 1e-6 rad, or within what the input's own rounding allows.
+
+    A pose T = fk(q) whose position is far from the origin (a base or a tool 1e6·L
+    away) carries its flange pose only to e ≈ 4ε(|p_T| + |p_base| + |p_tool|)/L
+    (relative to the arm's length L: FK rounds it there, and the solver's
+    base⁻¹·T·tool⁻¹ again), so q itself is determined only to e/σ_min(J̃(q)), J̃ the
+    flange Jacobian of ``arm`` (the same robot without base and tool) with its
+    position rows over L. The tolerance is max(1e-6, 8·e/σ_min)."""
+    T = robot.fk(Q)
+    sol = robot.ik(T, solver)  # type: ignore[arg-type]
     d = np.abs(_wrap(sol.q - Q[:, None])).max(-1)
-    hit = (np.where(sol.valid, d, np.inf) <= 1e-6).any(-1)
+    tol = np.full(Q.shape[0], 1e-6)
+    if arm is not None:
+        L = arm.scale
+        far = np.linalg.norm(T[:, :3, 3], axis=-1)
+        far = far + np.linalg.norm(robot.base[:3, 3]) + np.linalg.norm(robot.tool[:3, 3])
+        e = 4 * np.finfo(float).eps * far / L
+        J = reference.jacobian(arm, Q).copy()
+        J[:, :3] /= L
+        smin = np.linalg.svd(J, compute_uv=False)[:, -1]
+        tol = np.maximum(tol, 8 * e / np.maximum(smin, 1e-300))
+    hit = (np.where(sol.valid, d, np.inf) <= tol[:, None]).any(-1)
     return Q.shape[0], int((~hit).sum())
 
 
@@ -125,9 +146,16 @@ def scale_cases(n: int = 200, seed: int = 6) -> list[Case]:
             for solver in robot.solvers:
 
                 def run(
-                    robot: sixr.Robot = robot, Q: FloatArray = Q, s: str = solver
+                    robot: sixr.Robot = robot,
+                    Q: FloatArray = Q,
+                    s: str = solver,
+                    # The conditioning tolerance only where a far base or tool
+                    # makes the input's rounding exceed the arm's own.
+                    arm: sixr.Robot | None = sixr.Robot.builtin(name)
+                    if label.startswith(("base", "tool"))
+                    else None,
                 ) -> str | None:
-                    tried, lost = generating_found(robot, Q, s)
+                    tried, lost = generating_found(robot, Q, s, arm)
                     return f"{lost} of {tried} generating q lost" if lost else None
 
                 cases.append(Case("6", f"{name}, {label} [{solver}]", run))

@@ -529,25 +529,7 @@ ERRORS = hc.error_cases()
 SLOW = hc.slow_cases()
 
 
-#: Known remaining failures of issue 16 (open), strict xfails (a fix shows as XPASS).
-#: One seed pose near q2 = −π/2 of the 100: with the base or tool 1e6·L away, the
-#: input's rounding (≈ 1e6·ε·L) over that pose's small σ_min moves q by more than the
-#: check's fixed 1e-6 rad; the check should scale with the conditioning (not done).
-SCALE_KNOWN = {
-    f"seed, {where} [{solver}]"
-    for where in ("base 1e6·L away", "tool offset 1e6·L")
-    for solver in ("spherical", "general")
-}
-
-
-def _scale_params() -> list[object]:
-    mark = pytest.mark.xfail(strict=True, reason="issue 16: see SCALE_KNOWN")
-    return [
-        pytest.param(c, id=c.name, marks=[mark] if c.name in SCALE_KNOWN else []) for c in SCALE
-    ]
-
-
-@pytest.mark.parametrize("case", _scale_params())
+@pytest.mark.parametrize("case", SCALE, ids=[c.name for c in SCALE])
 def test_scale_and_placement(case: hc.Case) -> None:
     """Item 6: base 10^6·L away, tool offset 10^6·L, lengths × 1e80 / 1e-100."""
     problem = case.run()
