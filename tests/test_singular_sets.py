@@ -92,7 +92,6 @@ KNOWN_FAILING = {
     "pose loses q's branch with q_ref = q and in ik_nearest: 2 cases",
     "random parallel (a5 ≠ 0, UR wrist)": "issue 16: the a5 ≠ 0 quartic solver at "
     "θ5 = 0 calls 15 of 21 poses unreachable (no free-θ6 re-solve)",
-    "random general 1": "issue 16: one fold pose (scan θ5) loses a root of the pair",
 }
 
 

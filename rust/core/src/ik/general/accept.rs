@@ -187,7 +187,13 @@ impl Accept<'_> {
                 smin: TWIN_SIGMA,
             };
             let solve = |b: &mut [f64; 6]| ev4.lu.solve_lane(g, b);
-            let polished = if polish && start.res > polish_above(robot, target) {
+            // A weakly conditioned candidate is within r/(L·σ_min) of its root only
+            // (σ_min ≪ 1 near a fold): below the polish bar it can still be ~1e-6
+            // from its root, and its uncertainty radius then swallows its fold twin
+            // when the two are merged. So it is polished down to the rounding floor.
+            let needs = start.res > polish_above(robot, target)
+                || (start.weak && start.res > acc.floor);
+            let polished = if polish && needs {
                 self.polish_one(target, q0, starts[g], &err, start, solve, stalled)
             } else {
                 Some((*q0, start.with_smin(robot, &starts[g].1)))

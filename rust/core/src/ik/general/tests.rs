@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::fk;
+use crate::frame::Frame;
 use crate::ik::general::linalg::{Lu, Square};
 use crate::ik::general::params::{decomp_iters, SVD_EPS};
 use crate::ik::general::twins::{normalised_jacobian, smallest_singular};
@@ -431,4 +432,117 @@ fn smallest_singular_matches_the_svd() {
             "matrix {k}: ratio {r:e} vs {ratio:e}"
         );
     }
+}
+
+/// A fold pair 1.5e-6 apart (the harness arm "random general 1" of
+/// tests/singular_cases.py, q 1e-6 from its θ5 fold, σ_min(J̃) = 8.2e-8): both roots
+/// come back. The eigenproblem's candidate of q's root had a raw residual below the
+/// polish bar (1e-13·L) but, that weakly conditioned, lay ~1e-6 from its root; its
+/// uncertainty radius then covered the twin and the two were merged into the twin.
+/// Expected values: the generating q (its FK is the target) and its twin (a second
+/// root within 2e-6 of q, both of residual ≤ 1e-14·L).
+#[test]
+fn weak_candidates_are_polished_so_fold_twins_stay_apart() {
+    let frame = |r: [f64; 9], p: [f64; 3]| {
+        Frame::from_row_major(&[
+            r[0], r[1], r[2], p[0], r[3], r[4], r[5], p[1], r[6], r[7], r[8], p[2], 0.0, 0.0, 0.0,
+            1.0,
+        ])
+    };
+    let mut spec = RobotSpec::new(
+        Convention::Modified,
+        [
+            -2.2657606317718715,
+            0.9658587269936407,
+            1.8901647414438865,
+            2.0030230576294743,
+            -0.2596826115329569,
+            -1.7586514317943165,
+        ],
+        [
+            -0.4998361168804255,
+            0.1009230242620881,
+            0.32627581315209364,
+            -0.8218157356156446,
+            0.9380822529456735,
+            -0.46430415989227514,
+        ],
+        [
+            0.1778471629826438,
+            -0.9614842916297306,
+            0.25876695787951187,
+            -0.2947071258816671,
+            -0.41467038664905964,
+            0.36410552961751186,
+        ],
+    );
+    spec.offset = [
+        -0.3609483513799051,
+        -0.4831592375293826,
+        -0.7640509976480376,
+        0.7386739441204174,
+        -0.44278332200366843,
+        -0.5893432407844027,
+    ];
+    spec.base = frame(
+        [
+            -0.15991639367167287,
+            0.8699231368307234,
+            -0.46654097680872697,
+            -0.9858804541205495,
+            -0.16452837997511754,
+            0.031147108466477898,
+            -0.0496636408059835,
+            0.464934563341292,
+            0.8839510023709098,
+        ],
+        [
+            0.05480654907738036,
+            -0.9104770089658498,
+            -0.7014714279744423,
+        ],
+    );
+    spec.tool = frame(
+        [
+            -0.868817889086325,
+            0.4367463288446198,
+            0.23325548191699497,
+            0.23762089643795598,
+            0.7810922469325958,
+            -0.5774350278237463,
+            -0.4343866770282032,
+            -0.4462595052461469,
+            -0.7824069713377173,
+        ],
+        [
+            0.08122311226325851,
+            0.13551229822888833,
+            -0.07645605842641112,
+        ],
+    );
+    let robot = Robot::new(spec).unwrap();
+    let l = robot.scale();
+    let q: Joints = [
+        -2.085300036448107,
+        1.0518996148545492,
+        -1.1410918238405756,
+        -2.862591179329237,
+        2.118992890586913,
+        3.1342962442868334,
+    ];
+    let t = fk::forward(&robot, &q);
+    let model = IkModel::new(&robot);
+    let sol = model.general_solver().solve(&t);
+    let near: Vec<(f64, f64)> = sol
+        .valid()
+        .map(|(_, s)| (joint_distance(s, &q), polish::residual(&robot, &t, s)))
+        .filter(|(d, _)| *d < 2e-6)
+        .collect();
+    assert_eq!(near.len(), 2, "fold pair near q: {near:?}");
+    assert!(near.iter().any(|(d, _)| *d < 1e-8), "q missing: {near:?}");
+    assert!(
+        near.iter().any(|(d, _)| *d > 1e-6),
+        "twin missing: {near:?}"
+    );
+    assert!(near.iter().all(|(_, r)| *r <= 1e-14 * l), "{near:?}");
 }
