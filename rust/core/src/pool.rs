@@ -23,6 +23,7 @@
 
 use crate::error::{Error, Result};
 use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
 
 /// Most threads a call may ask for: far above any core count, far below what makes
@@ -39,8 +40,25 @@ pub const MAX_THREADS: usize = 1024;
 /// 1 GiB limit, 64 threads took the process from 0.15 to 1.0 GB of address space and
 /// OpenBLAS then failed to allocate; 8 threads leave room).
 fn useful_max() -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    (2 * cores).max(8)
+    (2 * cores()).max(8)
+}
+
+/// The number of cores (`std::thread::available_parallelism`), read once per
+/// process: that call reads the affinity mask and the cgroup files, which took 74 µs
+/// per call in a container (measured) — paid by every parallel batch call and by each
+/// chunk of a long one while it was read per call. An atomic, not a `OnceLock`: a
+/// child forked while another thread was filling a `OnceLock` would wait for it
+/// forever; two threads racing here store the same value.
+fn cores() -> usize {
+    static CORES: AtomicUsize = AtomicUsize::new(0);
+    match CORES.load(Ordering::Relaxed) {
+        0 => {
+            let n = std::thread::available_parallelism().map_or(1, |n| n.get());
+            CORES.store(n, Ordering::Relaxed);
+            n
+        }
+        n => n,
+    }
 }
 
 /// Pools kept at once (the default one and a few explicit sizes); the oldest goes when
@@ -105,8 +123,7 @@ pub fn default_threads() -> usize {
         .ok()
         .and_then(|s| s.trim().parse::<usize>().ok())
         .filter(|&n| n > 0);
-    env.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .min(MAX_THREADS)
+    env.unwrap_or_else(cores).min(MAX_THREADS)
 }
 
 /// The number of threads the kernels called on this thread run on right now: the
