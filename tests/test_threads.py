@@ -138,10 +138,13 @@ def test_thread_counts_of_other_types_name_threads(bad: object) -> None:
         sixr.threads(bad)  # type: ignore[arg-type]
 
 
-def test_a_core_panic_is_a_kinematics_error() -> None:
-    assert _core.panic_guard_check(False) == 0
+@pytest.mark.parametrize("attached", [False, True])
+def test_a_core_panic_is_a_kinematics_error(attached: bool) -> None:
+    # attached=True: the guard of the single-call path (GIL kept, calling thread).
+    assert _core.panic_guard_check(False, attached) == 0
     with pytest.raises(sixr.KinematicsError, match=r"internal error in panic_guard_check.*report"):
-        _core.panic_guard_check(True)
+        _core.panic_guard_check(True, attached)
+    assert _core.panic_guard_check(False, attached) == 0
 
 
 def test_forked_workers_answer() -> None:

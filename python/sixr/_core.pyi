@@ -4,10 +4,12 @@ Called directly, these functions accept only float64 C-contiguous numpy arrays o
 the exact shape; :mod:`sixr` converts other inputs first.
 """
 
-from typing import TypedDict, final
+from typing import final
 
 import numpy as np
 import numpy.typing as npt
+
+from .ik import IKSolutions
 
 __version__: str
 #: ``sixr.Status`` codes by member name (the core's ``ik::Status``).
@@ -16,34 +18,6 @@ STATUS_CODES: dict[str, int]
 FLAG_BITS: dict[str, int]
 #: Names of the built-in robot models (the core's ``models::NAMES``).
 BUILTIN_MODELS: tuple[str, ...]
-
-class _IkArrays(TypedDict):
-    """What ``Robot.ik`` returns for N poses of K slots (keys of ``sixr.IKSolutions``)."""
-
-    q: npt.NDArray[np.float64]
-    valid: npt.NDArray[np.bool_]
-    count: npt.NDArray[np.intp]
-    residual: npt.NDArray[np.float64]
-    status: npt.NDArray[np.uint8]
-    singular: npt.NDArray[np.bool_]
-    within_limits: npt.NDArray[np.bool_]
-    approximate: npt.NDArray[np.bool_]
-    solver: str
-    flags: npt.NDArray[np.uint8]
-
-class _IkPoseArrays(TypedDict):
-    """What ``Robot.ik_pose`` returns for one pose: the leading axis dropped."""
-
-    q: npt.NDArray[np.float64]
-    valid: npt.NDArray[np.bool_]
-    count: int
-    residual: npt.NDArray[np.float64]
-    status: int
-    singular: npt.NDArray[np.bool_]
-    within_limits: npt.NDArray[np.bool_]
-    approximate: npt.NDArray[np.bool_]
-    solver: str
-    flags: npt.NDArray[np.uint8]
 
 class KinematicsError(ValueError): ...
 class InvalidRobotError(KinematicsError): ...
@@ -114,7 +88,7 @@ class Robot:
         max_deviation: float = ...,
         polish: bool = True,
         threads: int | None = None,
-    ) -> _IkArrays: ...
+    ) -> IKSolutions: ...
     def ik_pose(
         self,
         t: npt.NDArray[np.float64],
@@ -123,13 +97,22 @@ class Robot:
         approximate: bool = False,
         max_deviation: float = ...,
         polish: bool = True,
-    ) -> _IkPoseArrays: ...
+    ) -> IKSolutions: ...
+    def ik_one(
+        self,
+        t: object,
+        solver: object,
+        q_ref: object,
+        approximate: object,
+        polish: object,
+    ) -> IKSolutions | None: ...
+    def fk_one(self, q: object) -> npt.NDArray[np.float64] | None: ...
     def jacobian(
         self, q: npt.NDArray[np.float64], threads: int | None = None
     ) -> npt.NDArray[np.float64]: ...
 
 def thread_count(threads: int | None = None) -> int: ...
-def panic_guard_check(panic: bool) -> int: ...
+def panic_guard_check(panic: bool, attached: bool = False) -> int: ...
 def select(
     q: npt.NDArray[np.float64],
     flags: npt.NDArray[np.uint8],

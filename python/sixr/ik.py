@@ -3,16 +3,13 @@
 from __future__ import annotations
 
 import enum
-from typing import TYPE_CHECKING, NamedTuple, cast
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _core
 from ._validate import FloatArray
-
-if TYPE_CHECKING:
-    from ._core import _IkArrays, _IkPoseArrays
 
 #: Bits of the per-slot flag byte returned by the core (values defined by the core).
 FLAG_VALID: int = _core.FLAG_BITS["VALID"]
@@ -111,44 +108,6 @@ class Selection(NamedTuple):
     q: FloatArray
     slot: npt.NDArray[np.int64]
     cost: FloatArray
-
-
-def from_core(out: _IkArrays) -> IKSolutions:
-    """:class:`IKSolutions` from the arrays ``_core.Robot.ik`` returns (a dict keyed by
-    the field names; built positionally, which is much cheaper than ``**out``)."""
-    return IKSolutions._make(
-        (
-            out["q"],
-            out["valid"],
-            out["count"],
-            out["residual"],
-            out["status"],
-            out["singular"],
-            out["within_limits"],
-            out["approximate"],
-            out["solver"],
-            out["flags"],
-        )
-    )
-
-
-def from_core_pose(out: _IkPoseArrays) -> IKSolutions:
-    """:class:`IKSolutions` of one pose from ``_core.Robot.ik_pose`` (the leading axis
-    dropped: ``status`` and ``count`` are ints, as for every single-pose result)."""
-    return IKSolutions._make(
-        (
-            out["q"],
-            out["valid"],
-            cast("npt.NDArray[np.intp]", out["count"]),
-            out["residual"],
-            cast("npt.NDArray[np.uint8]", out["status"]),
-            out["singular"],
-            out["within_limits"],
-            out["approximate"],
-            out["solver"],
-            out["flags"],
-        )
-    )
 
 
 def make_solutions(

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Literal, cast
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -14,10 +14,9 @@ from ._robot_choice import NEAREST_CHUNK, Criterion, SolutionChoice
 from ._robot_files import RobotFiles
 from ._threads import current as _threads
 from ._validate import FloatArray, as_joints, as_poses, as_six, as_transform, describe_array
-from .ik import IKSolutions, from_core, from_core_pose
+from .ik import IKSolutions
 
 if TYPE_CHECKING:
-    from ._core import _IkArrays
     from .cartesian import CartesianPath, CartesianResult
 
 Convention = Literal["modified", "standard"]
@@ -317,9 +316,16 @@ class Robot(RobotFiles, SolutionChoice):
 
         Notes
         -----
-        Batches run multi-threaded in Rust with the GIL released. Do not read or
-        mutate ``q`` or ``out`` from another thread during the call.
+        Batches run multi-threaded in Rust with the GIL released; one float64 ``(6,)``
+        ``q`` is computed on the calling thread (a fraction of a microsecond, the
+        batch kernel's values bit for bit). Do not read or mutate ``q`` or ``out``
+        from another thread during the call.
         """
+        if out is None and not progress:
+            # One float64 (6,) array: solved on the calling thread, no conversion.
+            T1 = self._core.fk_one(q)
+            if T1 is not None:
+                return T1
         qs, single = as_joints(q)
         if out is not None:
             want = (qs.shape[0], 4, 4)
@@ -432,6 +438,12 @@ class Robot(RobotFiles, SolutionChoice):
         general solver (16) have no branch meaning: valid solutions first, sorted by
         q1, then q2, …; in approximate mode sorted by deviation, smallest first.
         """
+        if max_deviation is None:
+            # One float64 (4, 4) pose (and q_ref None or float64 (6,)): the fast path
+            # of the binding, which returns None for any other input.
+            sol = self._core.ik_one(T, solver, q_ref, approximate, polish)
+            if sol is not None:
+                return sol
         poses, single = as_poses(T)
         ref = None
         if q_ref is not None:
@@ -442,21 +454,19 @@ class Robot(RobotFiles, SolutionChoice):
                 )
         dev = np.inf if max_deviation is None else float(max_deviation)
         if single:
-            out = self._core.ik_pose(poses, solver, ref, approximate, dev, polish)
-            return from_core_pose(out)
+            return self._core.ik_pose(poses, solver, ref, approximate, dev, polish)
         opts = (approximate, dev, polish, _threads())
         if not progress:
-            return from_core(self._core.ik(poses, solver, ref, *opts))
-        parts: list[dict[str, Any]] = []
+            return self._core.ik(poses, solver, ref, *opts)
+        parts: list[IKSolutions] = []
         for sl in chunks(poses.shape[0], progress, "sixr ik"):
             r = None if ref is None else (ref if ref.shape[0] == 1 else ref[sl])
-            parts.append(dict(self._core.ik(poses[sl], solver, r, *opts)))
-        # One dict of arrays per chunk (`chunks` yields at least one): joined per key.
-        joined = {
-            k: v if k == "solver" else np.concatenate([p[k] for p in parts])
-            for k, v in parts[0].items()
-        }
-        return from_core(cast("_IkArrays", joined))
+            parts.append(self._core.ik(poses[sl], solver, r, *opts))
+        # One result per chunk (`chunks` yields at least one): joined field by field.
+        return IKSolutions._make(
+            v if name == "solver" else np.concatenate([getattr(p, name) for p in parts])
+            for name, v in zip(IKSolutions._fields, parts[0], strict=True)
+        )
 
     def cartesian_path(
         self,

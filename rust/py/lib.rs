@@ -10,6 +10,7 @@ mod errors;
 mod robot;
 mod run;
 mod select;
+mod single;
 mod traj;
 
 use pyo3::prelude::*;

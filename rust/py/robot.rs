@@ -1,15 +1,13 @@
 //! `sixr._core.Robot`: a frozen wrapper of `sixr_core::Robot` (for FK) and its
 //! `sixr_core::ik::IkModel` (built on the first IK call) with the batch kernels.
 
-use crate::arrays::{
-    borrow_f64, fixed, fresh_mut, fresh_rw, out_rw, slice, to_numpy, writable_out, zeros,
-};
+use crate::arrays::{borrow_f64, fixed, fresh_mut, fresh_rw, out_rw, slice, writable_out, zeros};
 use crate::errors::PyCoreError;
 use crate::run::{chunked, detached, guarded, offset_rows, rows, rows_mut};
-use numpy::{PyArray3, PyArrayDyn};
+use crate::single;
+use numpy::{PyArray2, PyArray3, PyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use sixr_core as core;
 use std::sync::OnceLock;
 
@@ -137,67 +135,28 @@ impl<'py> IkArrays<'py> {
         })
     }
 
-    /// The result as a dict with the field names of `sixr.IKSolutions`.
-    fn into_dict(self, py: Python<'py>, solver: &str) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("q", self.q)?;
-        d.set_item("valid", self.valid)?;
-        d.set_item("count", self.count)?;
-        d.set_item("residual", self.residual)?;
-        d.set_item("status", self.status)?;
-        d.set_item("singular", self.singular)?;
-        d.set_item("within_limits", self.in_limits)?;
-        d.set_item("approximate", self.approximate)?;
-        d.set_item("solver", solver)?;
-        d.set_item("flags", self.flags)?;
-        Ok(d)
+    /// The result as a `sixr.IKSolutions`.
+    fn into_solutions(
+        self,
+        py: Python<'py>,
+        kind: core::ik::SolverKind,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        single::solutions(
+            py,
+            [
+                self.q.into_any(),
+                self.valid.into_any(),
+                self.count.into_any(),
+                self.residual.into_any(),
+                self.status.into_any(),
+                self.singular.into_any(),
+                self.in_limits.into_any(),
+                self.approximate.into_any(),
+                single::solver_name(py, kind).clone().into_any(),
+                self.flags.into_any(),
+            ],
+        )
     }
-}
-
-/// The solutions of one pose as a dict with the field names of `sixr.IKSolutions`:
-/// the first `k` slots' arrays, `status` and `count` as ints.
-fn pose_dict<'py>(
-    py: Python<'py>,
-    sol: &core::ik::Solutions,
-    k: usize,
-    solver: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let (q, residual, flags) = (
-        sol.q.get(..k).unwrap_or_default(),
-        sol.residual.get(..k).unwrap_or_default(),
-        sol.flags.get(..k).unwrap_or_default(),
-    );
-    let (mut va, mut si, mut li, mut ap, mut co) = (
-        vec![false; k],
-        vec![false; k],
-        vec![false; k],
-        vec![false; k],
-        [0isize],
-    );
-    core::batch::flag_masks(
-        flags,
-        k.max(1),
-        core::batch::FlagMasks {
-            valid: &mut va,
-            singular: &mut si,
-            in_limits: &mut li,
-            approximate: &mut ap,
-            count: &mut co,
-        },
-    )
-    .map_err(PyCoreError)?;
-    let d = PyDict::new(py);
-    d.set_item("q", to_numpy(py, q.as_flattened().to_vec(), (k, 6))?)?;
-    d.set_item("valid", to_numpy(py, va, k)?)?;
-    d.set_item("count", co[0])?;
-    d.set_item("residual", to_numpy(py, residual.to_vec(), k)?)?;
-    d.set_item("status", sol.status as u8)?;
-    d.set_item("singular", to_numpy(py, si, k)?)?;
-    d.set_item("within_limits", to_numpy(py, li, k)?)?;
-    d.set_item("approximate", to_numpy(py, ap, k)?)?;
-    d.set_item("solver", solver)?;
-    d.set_item("flags", to_numpy(py, flags.to_vec(), k)?)?;
-    Ok(d)
 }
 
 #[pyclass(name = "Robot", module = "sixr._core", frozen)]
@@ -450,9 +409,9 @@ impl PyRobot {
         Ok(self.model()?.geometry().spherical.map(|c| c.name()))
     }
 
-    /// Batch IK: `T` (N, 4, 4) → a dict of arrays keyed like `sixr.IKSolutions`
-    /// (q (N, K, 6), residual (N, K), flags (N, K) uint8, status (N,) uint8, valid,
-    /// singular, within_limits, approximate (N, K) bool, count (N,) intp, solver).
+    /// Batch IK: `T` (N, 4, 4) → a `sixr.IKSolutions` (q (N, K, 6), residual (N, K),
+    /// flags (N, K) uint8, status (N,) uint8, valid, singular, within_limits,
+    /// approximate (N, K) bool, count (N,) intp, solver).
     /// `q_ref` is (1, 6) or (N, 6). `threads`: the pool size (None: the default).
     /// Long batches run in chunks with Ctrl-C checks between them (`run::chunked`).
     #[pyo3(signature = (t, solver, q_ref=None, approximate=false, max_deviation=f64::INFINITY, polish=true, threads=None))]
@@ -467,7 +426,7 @@ impl PyRobot {
         max_deviation: f64,
         polish: bool,
         threads: Option<usize>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let model = self.model()?;
         let kind = self.kind(solver)?;
         let opts = options(approximate, max_deviation, polish)?;
@@ -492,12 +451,13 @@ impl PyRobot {
         }
         let out = IkArrays::new(py, n, kind.max_solutions());
         out.fill(py, model, kind, poses, ref_slice, &opts, threads)?;
-        out.into_dict(py, kind.name())
+        out.into_solutions(py, kind)
     }
 
-    /// IK of one pose: `T` (4, 4) (or a batch of one, (1, 4, 4)) → a dict keyed like
+    /// IK of one pose: `T` (4, 4) (or a batch of one, (1, 4, 4)) → a
     /// `sixr.IKSolutions` with the leading axis dropped (q (K, 6), residual, flags,
-    /// valid, … (K,)) and `status`, `count` ints. `q_ref` is (6,) or (1, 6).
+    /// valid, … (K,)) and `status`, `count` ints. `q_ref` is (6,) or (1, 6). Every
+    /// argument is checked, with messages naming it (see `ik_one` for the fast path).
     #[pyo3(signature = (t, solver, q_ref=None, approximate=false, max_deviation=f64::INFINITY, polish=true))]
     #[allow(clippy::too_many_arguments)]
     fn ik_pose<'py>(
@@ -509,7 +469,7 @@ impl PyRobot {
         approximate: bool,
         max_deviation: f64,
         polish: bool,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let model = self.model()?;
         let kind = self.kind(solver)?;
         let opts = options(approximate, max_deviation, polish)?;
@@ -518,11 +478,62 @@ impl PyRobot {
             Some(obj) => Some(fixed(obj, "q_ref", [6], "(6,)")?),
             None => None,
         };
-        // One pose runs on the calling thread: no pool to choose.
-        let sol = detached(py, "ik", Some(1), || {
-            core::batch::ik_one(model, kind, &row, reference.as_ref(), &opts)
-        })?;
-        pose_dict(py, &sol, kind.max_solutions(), kind.name())
+        let sol = single::ik_one(py, model, kind, &row, reference.as_ref(), &opts)?;
+        single::pose_solutions(py, &sol, kind)
+    }
+
+    /// The fast path of `sixr.Robot.ik` for one pose (`rust/py/single.rs`): as
+    /// [`ik_pose`](Self::ik_pose) with `max_deviation` unbounded, when `t` is a
+    /// float64 C-contiguous aligned array of shape (4, 4) and `q_ref` None or such an
+    /// array of shape (6,) or (1, 6); `None` for any other input, before any other
+    /// argument is looked at, or when `solver`, `approximate`, `polish` are not a str
+    /// and bools (the caller then takes the general path, which converts the input or
+    /// says what is wrong with it).
+    fn ik_one<'py>(
+        &self,
+        py: Python<'py>,
+        t: &Bound<'py, PyAny>,
+        solver: &Bound<'py, PyAny>,
+        q_ref: &Bound<'py, PyAny>,
+        approximate: &Bound<'py, PyAny>,
+        polish: &Bound<'py, PyAny>,
+    ) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(row) = single::exact::<16>(t, &[4, 4], false) else {
+            return Ok(None);
+        };
+        let reference = match single::exact::<6>(q_ref, &[6], true) {
+            Some(r) => Some(r),
+            None if q_ref.is_none() => None,
+            None => return Ok(None),
+        };
+        // Arguments of the wrong type take the general path too, for its messages.
+        let (Ok(solver), Ok(approximate), Ok(polish)) = (
+            solver.extract::<&str>(),
+            approximate.extract::<bool>(),
+            polish.extract::<bool>(),
+        ) else {
+            return Ok(None);
+        };
+        // The other checks in the general path's order and with its messages.
+        let model = self.model()?;
+        let kind = self.kind(solver)?;
+        let opts = options(approximate, f64::INFINITY, polish)?;
+        let sol = single::ik_one(py, model, kind, &row, reference.as_ref(), &opts)?;
+        single::pose_solutions(py, &sol, kind).map(Some)
+    }
+
+    /// The fast path of `sixr.Robot.fk` for one joint vector: `q` a float64
+    /// C-contiguous aligned array of shape (6,) → a new (4, 4) array, computed on the
+    /// calling thread; `None` for any other input (the caller takes the batch path).
+    fn fk_one<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        match single::exact::<6>(q, &[6], false) {
+            Some(q) => single::fk_one(py, &self.inner, &q).map(Some),
+            None => Ok(None),
+        }
     }
 
     fn __repr__(&self) -> String {

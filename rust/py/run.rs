@@ -7,6 +7,9 @@
 //!   pyo3's `PanicException` (a `BaseException` that `except Exception` misses).
 //! * [`detached`] runs one core call without the GIL, inside
 //!   `sixr_core::pool::with_threads`, guarded.
+//! * [`attached`] runs a short core call (one pose, one joint vector) on the calling
+//!   thread with the GIL kept: releasing and re-taking it costs about 0.2 µs
+//!   (measured), as much as half the work of a closed-form IK.
 //! * [`chunked`] splits a long batch into runs of rows sized to about
 //!   [`CHUNK_SECONDS`] of work each and calls `py.check_signals()` between them, so
 //!   Ctrl-C raises `KeyboardInterrupt` within about that long; batches that fit in the
@@ -53,6 +56,19 @@ pub(crate) fn detached<T: Send>(
         }))
     });
     match out {
+        Ok(r) => r.map_err(|e| PyCoreError(e).into()),
+        Err(_) => Err(internal(what)),
+    }
+}
+
+/// Runs the short core call `f` on the calling thread (no pool: a one-thread scope)
+/// with the GIL held, guarded against panics; a core error becomes the matching
+/// Python exception. For calls of a few microseconds at most: other Python threads
+/// wait meanwhile.
+pub(crate) fn attached<T>(what: &str, f: impl FnOnce() -> core::Result<T>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(|| {
+        core::pool::with_threads(Some(1), f).and_then(|r| r)
+    })) {
         Ok(r) => r.map_err(|e| PyCoreError(e).into()),
         Err(_) => Err(internal(what)),
     }
@@ -138,15 +154,22 @@ pub(crate) fn thread_count(py: Python<'_>, threads: Option<usize>) -> PyResult<u
     })
 }
 
-/// Test hook of the panic guard: panics inside the guarded region when `panic` is
+/// Test hook of the panic guards: panics inside the guarded region when `panic` is
 /// true (else returns 0), so that the test suite can check a core panic becomes a
-/// `KinematicsError`, never a `PanicException`.
+/// `KinematicsError`, never a `PanicException` — in [`detached`], or in [`attached`]
+/// (the single-call path) when `attached` is true.
 #[pyfunction]
-pub(crate) fn panic_guard_check(py: Python<'_>, panic: bool) -> PyResult<usize> {
-    detached(py, "panic_guard_check", None, || {
+#[pyo3(signature = (panic, attached=false))]
+pub(crate) fn panic_guard_check(py: Python<'_>, panic: bool, attached: bool) -> PyResult<usize> {
+    let f = || {
         if panic {
             panic!("panic_guard_check: the deliberate panic of the test hook");
         }
         Ok(0)
-    })
+    };
+    if attached {
+        self::attached("panic_guard_check", f)
+    } else {
+        detached(py, "panic_guard_check", None, f)
+    }
 }
