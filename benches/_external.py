@@ -4,6 +4,11 @@ Each adapter takes a :class:`sixr.Robot` and returns a callable ``solve(T) -> li
 joint vectors`` (radians, sixr's joint convention) for one pose, or ``None`` when the
 library is missing or cannot model the robot. Libraries: ik-geo, EAIK,
 py-opw-kinematics (pip-installable; install them to see their rows in the table).
+
+``solve.raw`` is ``(prepare, call)``: ``call(prepare(T))`` is the library's own IK
+call on the pose already in its input form, the part a user who keeps poses in that
+form pays per call (benches/bench_single.py times it; ``prepare`` can cost far more,
+e.g. scipy's ``RigidTransform.from_matrix`` for py-opw-kinematics).
 """
 
 from __future__ import annotations
@@ -86,11 +91,18 @@ def ik_geo_solver(robot: sixr.Robot) -> Solve | None:
     except Exception:
         return None
 
-    def solve(T: np.ndarray) -> list[np.ndarray]:
+    def prepare(T: np.ndarray) -> tuple[list[list[float]], list[float]]:
         R = T[:3, :3] @ R0.T
-        out = bot.get_ik(R.T.tolist(), T[:3, 3].tolist())  # column-major rotation
+        return R.T.tolist(), T[:3, 3].tolist()  # column-major rotation
+
+    def call(arg: tuple[list[list[float]], list[float]]) -> object:
+        return bot.get_ik(*arg)
+
+    def solve(T: np.ndarray) -> list[np.ndarray]:
+        out = bot.get_ik(*prepare(T))
         return [np.asarray(q) for q, is_ls in out if not is_ls]
 
+    solve.raw = (prepare, call)  # type: ignore[attr-defined]
     return solve if solves(robot, solve) else None
 
 
@@ -113,6 +125,7 @@ def eaik_solver(robot: sixr.Robot) -> Solve | None:
         sol = bot.IK(T @ Rt)
         return [np.asarray(q) for q, ls in zip(sol.Q, sol.is_LS, strict=True) if not ls]
 
+    solve.raw = (lambda T: T @ Rt, bot.IK)  # type: ignore[attr-defined]
     return solve if solves(robot, solve) else None
 
 
@@ -166,6 +179,10 @@ def opw_solver(robot: sixr.Robot) -> Solve | None:
                     sols = bot.inverse(RigidTransform.from_matrix(T @ Cm))
                     return [np.asarray(q) for q in sols]
 
+                solve.raw = (  # type: ignore[attr-defined]
+                    lambda T, Cm=Cm: RigidTransform.from_matrix(T @ Cm),
+                    bot.inverse,
+                )
                 return solve
     return None
 

@@ -14,7 +14,9 @@ is another build, e.g. the last landing) each round also runs in that interprete
 in a subprocess, alternately, so both builds see the same host conditions; the
 table gives each build's median over the rounds and their ratio. Peers: EAIK,
 py-opw-kinematics, ik-geo (benches/_external.py), when installed and able to model
-the arm; they run in this interpreter.
+the arm; they run in this interpreter, each timed on its own IK call with the pose
+already in its input form (`solve.raw` of benches/_external.py: the conversion
+from a (4, 4) array, done before the loop, is not counted).
 """
 
 from __future__ import annotations
@@ -88,10 +90,12 @@ def peers_round(n: int, repeat: int) -> dict[str, float]:
             solve = make(robot)
             if solve is None:
                 continue
+            prepare, call = solve.raw  # type: ignore[attr-defined]
+            args = [prepare(t) for t in Ts]
 
-            def loop(solve: Callable[[np.ndarray], object] = solve, Ts: list = Ts) -> None:
-                for t in Ts:
-                    solve(t)
+            def loop(call: Callable[[object], object] = call, args: list = args) -> None:
+                for a in args:
+                    call(a)
 
             out[f"{lib}/{name}"] = _best(loop, n, repeat)
     return out
