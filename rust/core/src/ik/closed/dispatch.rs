@@ -85,14 +85,16 @@ fn solve_and_finish<S: ClosedForm>(
     opts: &IkOptions,
     out: SlotsMut<'_>,
 ) -> Status {
-    // Representatives matter only where a joint is free (every use of them sets
-    // `free`): solve with the joint zeros, and again with the reference's values
-    // only when some slot is free (their sin/cos cost ~6% of a solve otherwise) or
-    // none is present (a zero representative may leave the rest of a chain without
-    // roots where the reference's value has them: diagnosis §1b).
+    // Representatives matter only where a joint is free or the pose cannot tell
+    // solutions apart (every use of them sets `free` or `reference_matters`): solve
+    // with the joint zeros, and again with the reference's values only then (their
+    // sin/cos cost ~6% of a solve otherwise) or when no slot is present (a zero
+    // representative may leave the rest of a chain without roots where the
+    // reference's value has them: diagnosis §1b).
     let mut c = LaneCandidates::none();
     solver.solve_impl(robot, target, flange, None, opts.approximate, &mut c);
-    if q_ref.is_some() && (c.free.iter().any(|f| *f) || !c.present.iter().any(|p| *p)) {
+    let again = c.reference_matters || c.free.iter().any(|f| *f) || !c.present.iter().any(|p| *p);
+    if q_ref.is_some() && again {
         c = LaneCandidates::none();
         solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
     }

@@ -24,6 +24,10 @@ pub(crate) struct LaneCandidates {
     pub free: [bool; 8],
     /// An equation was clamped: the pose is out of reach and this is an approximation.
     pub clamped: [bool; 8],
+    /// Some joints were chosen among values the pose cannot tell apart (a numerical
+    /// continuum whose joints are not free: the representative rule picked them), so
+    /// a reference may change the result.
+    pub reference_matters: bool,
     /// FK residual of each candidate, in the robot's length unit.
     pub residual: [f64; 8],
     /// det J̃ (position rows divided by L) of each candidate.
@@ -38,6 +42,7 @@ impl LaneCandidates {
             present: [false; 8],
             free: [false; 8],
             clamped: [false; 8],
+            reference_matters: false,
             residual: [f64::NAN; 8],
             det: [f64::NAN; 8],
         }

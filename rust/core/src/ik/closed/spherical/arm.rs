@@ -2,8 +2,12 @@
 //! centre, for each [`ArmCase`] (see the derivation in the [parent module](super)).
 
 use super::SphericalArm;
-use crate::ik::angles::{trig_quadratic_roots, trig_roots_with_sin, trig_solve, Cs, FREE_TOL};
+use crate::ik::angles::{
+    root_error, trig_decide, trig_quadratic_roots, trig_roots_of, trig_roots_with_sin, trig_solve,
+    Cs, TrigRoots, FREE_TOL, ROUNDING,
+};
 use crate::ik::classify::ArmCase;
+use crate::ik::solutions::POLISH_ABOVE;
 use nalgebra::Vector3;
 
 /// The (up to 4) solutions of the position part by lane (= arm slot `2·b1 + b2`):
@@ -15,6 +19,9 @@ pub(super) struct ArmLanes {
     pub(super) ok: [bool; 4],
     pub(super) free: [bool; 4],
     pub(super) clamped: [bool; 4],
+    /// The representative rule chose among solutions the pose cannot tell apart
+    /// (see `LaneCandidates::reference_matters`).
+    pub(super) reference_matters: bool,
 }
 
 impl ArmLanes {
@@ -25,10 +32,11 @@ impl ArmLanes {
             ok: [false; 4],
             free: [false; 4],
             clamped: [false; 4],
+            reference_matters: false,
         }
     }
     #[inline(always)]
-    fn set(&mut self, k: usize, th: [Cs; 3], free: bool, clamped: bool) {
+    pub(super) fn set(&mut self, k: usize, th: [Cs; 3], free: bool, clamped: bool) {
         for i in 0..3 {
             (self.tc[i][k], self.ts[i][k]) = (th[i].c, th[i].s);
         }
@@ -42,6 +50,11 @@ impl ArmLanes {
 /// of `|f_xy|` from axis 1, where `√(1 − (C/R)²)`'s error `ε/sin h` exceeds the
 /// invariant's (`sin h < HEIGHT_ZONE`).
 const HEIGHT_ZONE: f64 = 1e-3;
+
+/// The pose error (relative to the arm's scale) a representative may add where the
+/// pose cannot tell solutions apart: half the polish threshold, so that such a
+/// candidate is exact as it stands (a polish could move it along the near-continuum).
+pub(super) const REP_BUDGET: f64 = 0.5 * POLISH_ABOVE;
 
 /// The lever of θ1 on the parallel-23 θ3 equation (see the error model of
 /// [`crate::ik::angles`]): its C contains `dd = |g_xy|²`, g's planar part turning
@@ -167,6 +180,43 @@ impl SphericalArm {
         rxy2 < HEIGHT_ZONE * HEIGHT_ZONE * fxy2
     }
 
+    /// θ1 of the parallel-23 case from `A cos θ1 + B sin θ1 = C` (its coefficients
+    /// are the pose's, exact to rounding δ = `ROUNDING·L`; issue 16 §1c). Where
+    /// `R = |sin α1| |r_xy| ≤ FREE_TOL·L` (W within the acceptance of axis 1) the
+    /// pose may not tell θ1's: the representative `fb` is taken (free) when it
+    /// satisfies the equation within [`REP_BUDGET`] (its pose error; θ2, θ3 then
+    /// place W exactly), else the roots are computed (determined to δ/R), not a
+    /// representative — only below δ is the equation noise (free, as
+    /// [`trig_solve`]). Elsewhere [`trig_solve`] unchanged.
+    fn theta1_parallel23(
+        &self,
+        (a, b, c): (f64, f64, f64),
+        fb: Cs,
+        approx: bool,
+        reference_matters: &mut bool,
+    ) -> Option<TrigRoots> {
+        let l = self.scale;
+        let r = (a * a + b * b).sqrt();
+        if r.is_nan() || r > FREE_TOL * l || r <= ROUNDING * l {
+            return trig_solve(a, b, c, l, 0.0, fb, approx);
+        }
+        *reference_matters = true;
+        if (a * fb.c + b * fb.s - c).abs() <= REP_BUDGET * l {
+            return trig_solve(a, b, c, l, 0.0, fb, approx);
+        }
+        let (d, _, in_range) = trig_decide(r, c, l, 0.0);
+        if !in_range && !approx {
+            return None;
+        }
+        let (roots, sin_h) = trig_roots_of(a, b, c, r);
+        Some(TrigRoots {
+            roots,
+            free: false,
+            clamped: !in_range,
+            err: root_error(r, sin_h, d),
+        })
+    }
+
     /// All (up to 4) solutions of the position part, by arm slot `2·b1 + b2`.
     #[inline(always)]
     pub(super) fn arm(
@@ -187,15 +237,10 @@ impl SphericalArm {
                 // it is h = f3 + d2 for every θ2, θ3 (α2 = 0 mod π).
                 let h = ca[2] * up.z + d[1];
                 // The first equation: its coefficients are the pose's (δ = rounding).
-                let Some(t1) = trig_solve(
-                    -sa[1] * r.y,
-                    sa[1] * r.x,
-                    h - ca[1] * z,
-                    l,
-                    0.0,
-                    fb[0],
-                    approx,
-                ) else {
+                let eq1 = (-sa[1] * r.y, sa[1] * r.x, h - ca[1] * z);
+                let Some(t1) =
+                    self.theta1_parallel23(eq1, fb[0], approx, &mut out.reference_matters)
+                else {
                     return;
                 };
                 for (b1, th1) in t1.roots.iter().enumerate() {
@@ -240,15 +285,16 @@ impl SphericalArm {
                     // a1 = 0: ρ² = k3(θ3), the wrist centre's distance.
                     let k3c =
                         up.norm_squared() + a[2] * a[2] + d[1] * d[1] + 2.0 * d[1] * ca[2] * up.z;
-                    trig_solve(
-                        2.0 * a[2] * up.x + 2.0 * d[1] * sa[2] * up.y,
-                        2.0 * d[1] * sa[2] * up.x - 2.0 * a[2] * up.y,
-                        rho2 - k3c,
-                        l * l,
-                        0.0,
-                        fb[2],
-                        approx,
-                    )
+                    let a3 = 2.0 * a[2] * up.x + 2.0 * d[1] * sa[2] * up.y;
+                    let b3 = 2.0 * d[1] * sa[2] * up.x - 2.0 * a[2] * up.y;
+                    let c3 = rho2 - k3c;
+                    if self.polar_elbow
+                        && Self::elbow_zone(c3 / (a3 * a3 + b3 * b3).sqrt())
+                        && self.polar_arm(r, z, rho2, fb, out)
+                    {
+                        return;
+                    }
+                    trig_solve(a3, b3, c3, l * l, 0.0, fb[2], approx)
                 } else {
                     // α1 = 0 or π: g_z = cos α1 (f3 + d2) = z, the height.
                     trig_solve(
@@ -377,5 +423,94 @@ impl SphericalArm {
             p[4] += sign * be * ga;
         }
         trig_quadratic_roots(&p, self.scale * self.scale)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fk::forward;
+    use crate::ik::{polish, wrap, IkModel, IkOptions, Solver, SolverKind, ACCEPT};
+    use crate::robot::{Joints, Robot};
+    use crate::{models, RobotSpec};
+
+    fn solver_of(spec: RobotSpec) -> (Robot, IkModel) {
+        let robot = Robot::new(spec).unwrap();
+        let model = IkModel::new(&robot);
+        (robot, model)
+    }
+
+    fn far(a: &Joints, b: &Joints, joints: &[usize]) -> f64 {
+        joints
+            .iter()
+            .map(|&j| wrap(a[j] - b[j]).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Issue 16 §1c on the IRB 2400 (harness family "shoulder: W on axis 1", δ =
+    /// 1e-10): the wrist centre ~4.7e-11·L from axis 1, so θ1's equation (exact to
+    /// rounding) fixes θ1 to ~1e-5 rad: it was called free below 1e-10·L and its
+    /// representative θ1 = 0 left W ~1e-10·L off (q's branch lost). Expected: the
+    /// generating q with `q_ref = q`, and without a reference a slot within 1e-4 rad
+    /// of q (θ1's conditioning), every slot exact by FK.
+    #[test]
+    fn irb2400_wrist_centre_near_axis_1_keeps_q() {
+        let (robot, model) = solver_of(models::irb2400());
+        let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+        let opts = IkOptions::default();
+        let q: Joints = [
+            -0.08449332108859275,
+            2.4996158538836744,
+            -0.00305655097569457,
+            -2.2708726735300178,
+            0.9295643882678419,
+            -0.7414766929946373,
+        ];
+        let target = forward(&robot, &q);
+        let accept = ACCEPT * robot.scale();
+        for q_ref in [Some(&q), None] {
+            let sol = solver.solve(&target, q_ref, &opts);
+            for (_, qs) in sol.valid() {
+                assert!(polish::residual(&robot, &target, qs) <= accept);
+            }
+            let best = sol
+                .valid()
+                .map(|(_, qs)| far(qs, &q, &[0, 1, 2, 3, 4, 5]))
+                .fold(f64::INFINITY, f64::min);
+            let tol = if q_ref.is_some() { 1e-9 } else { 1e-4 };
+            assert!(best <= tol, "q_ref {}: q off by {best}", q_ref.is_some());
+        }
+    }
+
+    /// θ1's equation near axis 1 (hand values, L = 1 after normalisation of the
+    /// scale 1): `R = 5e-11` is above the rounding (64 ε) but below FREE_TOL: a
+    /// representative satisfying the equation within the budget is taken (free);
+    /// one that does not gets the computed roots, which satisfy it to rounding;
+    /// below the rounding the equation is noise (free).
+    #[test]
+    fn theta1_near_axis_1_is_free_only_for_a_representative_the_pose_allows() {
+        let (_, model) = solver_of(models::irb2400());
+        let arm = model.spherical_arm().unwrap();
+        let l = arm.scale;
+        let (a, b, c) = (3e-11 * l, 4e-11 * l, 0.0);
+        let fits = Cs { c: 0.8, s: -0.6 }; // 0.8·3e-11 − 0.6·4e-11 = 0
+        let mut matters = false;
+        let t = arm
+            .theta1_parallel23((a, b, c), fits, false, &mut matters)
+            .unwrap();
+        assert!(t.free && t.roots == [fits, fits] && matters);
+        let off = Cs::of(0.0); // 3e-11 ≫ the budget
+        let t = arm
+            .theta1_parallel23((a, b, c), off, false, &mut matters)
+            .unwrap();
+        assert!(!t.free);
+        for root in t.roots {
+            assert!((a * root.c + b * root.s - c).abs() < 1e-25);
+        }
+        let mut matters = false;
+        let t = arm
+            .theta1_parallel23((1e-16, 0.0, 0.0), off, false, &mut matters)
+            .unwrap();
+        assert!(t.free && !matters);
     }
 }

@@ -98,6 +98,14 @@ impl SphericalArm {
                 c3[p] = rho2[p] - k3c;
             }
             let (t3, ok3, err3) = trig_roots(&a3, &b3, &c3, l * l, &[0.0; 4], &all, irregular);
+            // Near a polar elbow's double root the per-pose solver takes θ1–θ3 from
+            // polar angles (`SphericalArm::polar_arm`): leave those poses to it.
+            if self.polar_elbow {
+                for p in 0..4 {
+                    let x = c3[p] / (a3[p] * a3[p] + b3[p] * b3[p]).sqrt();
+                    irregular[p] |= Self::elbow_zone(x);
+                }
+            }
             let lever = self.theta3_lever_height();
             for (k2, th3) in t3.iter().enumerate() {
                 let f = self.f4(th3);

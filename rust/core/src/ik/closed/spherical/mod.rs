@@ -31,7 +31,8 @@
 //!
 //! At a singular pose two slots may hold the same configuration (a double root), or a
 //! representative of a continuum (θ5 = 0: θ4 is set from the reference, else to its
-//! zero; axis 1 through the wrist centre: θ1 likewise). Singular flags come from the
+//! zero; axis 1 through the wrist centre: θ1 likewise; the seed's elbow at θ3 = 0, π:
+//! θ2, see `polar`). Singular flags come from the
 //! Jacobian determinant of each solution (see `ik::SINGULAR_DET`).
 
 //! # Computation
@@ -61,6 +62,7 @@ use wrist::Slots8;
 
 mod arm;
 pub(crate) mod four;
+mod polar;
 mod wrist;
 
 /// Constants of one spherical-wrist arm, precomputed from its links.
@@ -81,6 +83,9 @@ pub struct SphericalArm {
     inv_unit: f64,
     /// Representatives without a reference: every joint at q = 0.
     fb_zero: [Cs; 6],
+    /// The seed robot's elbow geometry (see [`SphericalArm::polar_elbow_of`]): near
+    /// its double root θ3 and θ2 are the polar angles of the wrist centre about axis 2.
+    polar_elbow: bool,
 }
 
 impl SphericalArm {
@@ -97,6 +102,7 @@ impl SphericalArm {
         let a = l.map(|x| x.a / unit);
         let d = l.map(|x| x.d / unit);
         let up = Vector3::new(a[3], -l[3].sa * d[3], l[3].ca * d[3] + d[2]);
+        let polar_elbow = Self::polar_elbow_of(case, l, &a, &d, &up, scale / unit);
         Self {
             case,
             links: *l,
@@ -109,6 +115,7 @@ impl SphericalArm {
             scale: scale / unit,
             inv_unit: 1.0 / unit,
             fb_zero: l.map(|x| Cs::of(x.offset)),
+            polar_elbow,
         }
     }
 
@@ -272,6 +279,7 @@ impl ClosedForm for SphericalArm {
         out.present = slots.present;
         out.free = slots.free;
         out.clamped = slots.clamped;
+        out.reference_matters = arms.reference_matters;
         if !out.present.iter().any(|p| *p) {
             return;
         }
