@@ -151,7 +151,10 @@ impl Accept<'_> {
             }
         }
         if any {
-            acc.merge_continua(&self.reference);
+            acc.merge_continua(&self.reference, |a, b| {
+                continuum::nearest_on_continuum(robot, target, a, b)
+                    .is_some_and(|(p, _, _)| within(&p.map(wrap), b, SAME))
+            });
         }
     }
 
@@ -191,8 +194,8 @@ impl Accept<'_> {
             // (σ_min ≪ 1 near a fold): below the polish bar it can still be ~1e-6
             // from its root, and its uncertainty radius then swallows its fold twin
             // when the two are merged. So it is polished down to the rounding floor.
-            let needs = start.res > polish_above(robot, target)
-                || (start.weak && start.res > acc.floor);
+            let needs =
+                start.res > polish_above(robot, target) || (start.weak && start.res > acc.floor);
             let polished = if polish && needs {
                 self.polish_one(target, q0, starts[g], &err, start, solve, stalled)
             } else {

@@ -199,19 +199,34 @@ impl Found {
     /// on the torus of joint angles a continuum θ4 + θ6 = c is one closed curve, on
     /// which the distance to the reference can have two local minima, so their
     /// projections need not coincide). Of each group the entry nearest `reference`
-    /// (Euclidean norm of the wrapped differences) is kept.
-    pub(crate) fn merge_continua(&mut self, reference: &Joints) {
+    /// (Euclidean norm of the wrapped differences) is kept. Entries whose null vectors
+    /// together move every joint are one when `connected(a, b)` (the point of `a`'s
+    /// continuum nearest `b` is `b`).
+    pub(crate) fn merge_continua(
+        &mut self,
+        reference: &Joints,
+        connected: impl Fn(&Joints, &Joints) -> bool,
+    ) {
         let dist = |q: &Joints| -> f64 { (0..6).map(|i| wrap(q[i] - reference[i]).powi(2)).sum() };
         let mut i = 0;
         while i < self.n {
             let mut j = i + 1;
             while j < self.n {
                 let both = self.free[i] != 0 && self.free[j] != 0;
-                let fixed = !(self.free[i] | self.free[j]);
+                let fixed = !(self.free[i] | self.free[j]) & 0b11_1111;
+                // With no joint fixed (null vectors that move every joint: the seed's
+                // elbow at θ3 = π exactly has two zero singular values) agreement on
+                // the fixed joints says nothing (the two wrist flips there are
+                // different continua): `connected` tells, by moving along the
+                // continuum from one toward the other.
                 let same = both
-                    && (0..6).all(|k| {
-                        fixed & (1 << k) == 0 || wrap(self.q[i][k] - self.q[j][k]).abs() < SAME
-                    });
+                    && if fixed == 0 {
+                        connected(&self.q[i], &self.q[j])
+                    } else {
+                        (0..6).all(|k| {
+                            fixed & (1 << k) == 0 || wrap(self.q[i][k] - self.q[j][k]).abs() < SAME
+                        })
+                    };
                 if same {
                     if dist(&self.q[j]) < dist(&self.q[i]) {
                         let (qj, ej, fj) = (self.q[j], self.eval(j), self.free[j]);

@@ -546,3 +546,50 @@ fn weak_candidates_are_polished_so_fold_twins_stay_apart() {
     );
     assert!(near.iter().all(|(_, r)| *r <= 1e-14 * l), "{near:?}");
 }
+
+/// The seed robot with its elbow exactly at θ3 = π: J̃ has two zero singular values
+/// (the elbow continuum θ2 − θ4 = const and a second null direction), so the null
+/// vectors move every joint and "agree on the joints the pose fixes" held for any two
+/// entries: the general solver merged the two wrist flips into one representative.
+/// Expected values: the spherical closed form (another solver) — each of its
+/// continua (θ1, θ3, θ5, θ6 and θ2 − θ4 fixed) has a general-solver representative.
+#[test]
+fn seed_elbow_at_pi_keeps_both_wrist_flips() {
+    let robot = Robot::new(crate::models::seed()).unwrap();
+    let q: Joints = [
+        -2.5355333111529417,
+        -1.4101509366218394,
+        PI,
+        1.8529682264392129,
+        -0.6577632855759075,
+        -1.9404613246937439,
+    ];
+    let t = fk::forward(&robot, &q);
+    let model = IkModel::new(&robot);
+    let closed = crate::ik::Solver::new(&model, crate::ik::SolverKind::Spherical)
+        .unwrap()
+        .solve(&t, None, &IkOptions::default());
+    let general = model.general_solver().solve(&t);
+    let key = |s: &Joints| [s[0], s[2], s[4], s[5], s[1] - s[3]];
+    let same = |a: &Joints, b: &Joints| {
+        key(a)
+            .iter()
+            .zip(key(b))
+            .all(|(x, y)| wrap(x - y).abs() < 1e-6)
+    };
+    let mut flips = 0;
+    for (_, c) in closed.valid() {
+        assert!(
+            general.valid().any(|(_, g)| same(c, g)),
+            "closed-form continuum {c:?} has no general-solver representative"
+        );
+        flips += usize::from(c[4] > 0.0);
+    }
+    assert!(
+        flips > 0 && closed.valid().any(|(_, c)| c[4] < 0.0),
+        "both flips"
+    );
+    for (_, g) in general.valid() {
+        assert!(polish::residual(&robot, &t, g) <= ACCEPT * robot.scale());
+    }
+}
