@@ -83,13 +83,9 @@ def _failures(arm: sc.Arm, results: list, fam: sc.Family) -> list[str]:
 #: shows (XPASS fails the run) and the rest of the arms stay guarded. Counts are of
 #: the default run (`SIXR_SINGULAR_N` unset).
 KNOWN_FAILING = {
-    "seed": "issue 16: seed elbow θ3 = 0/π (first-order formulas, §1d) and wrist "
-    "θ5 = 0/π representatives: 31 cases",
-    "puma560": "issue 16: one wrist θ5 = π − 1e-10 pose loses q's branch with q_ref = q",
+    "seed": "issue 16: seed elbow θ3 = 0/π (first-order formulas, §1d): 23 cases",
     "ur5": "issue 16: UR wrist θ5 = 1e-10 from 0/π: 2 poses lose q's branch",
     "irb2400": "issue 16: one pose with the wrist centre near axis 1 loses q's branch",
-    "random shoulder-intersecting (continuum wrist)": "issue 16: one wrist θ5 = 1e-8 "
-    "pose loses q's branch with q_ref = q and in ik_nearest: 2 cases",
     "random parallel (a5 ≠ 0, UR wrist)": "issue 16: the a5 ≠ 0 quartic solver at "
     "θ5 = 0 calls 15 of 21 poses unreachable (no free-θ6 re-solve)",
     "random general 1": "issue 16: one fold pose (scan θ5) loses a root of the pair",

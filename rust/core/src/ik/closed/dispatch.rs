@@ -86,13 +86,15 @@ fn solve_and_finish<S: ClosedForm>(
     out: SlotsMut<'_>,
 ) -> Status {
     // Representatives matter only where a joint is free (every use of them sets
-    // `free`): solve with the joint zeros, and again with the reference's values
-    // only when some slot is free (their sin/cos cost ~6% of a solve otherwise) or
-    // none is present (a zero representative may leave the rest of a chain without
-    // roots where the reference's value has them: diagnosis §1b).
+    // `free`) or nearly free (`near_free`: the reference picks among exact values):
+    // solve with the joint zeros, and again with the reference's values only when
+    // some slot is (their sin/cos cost ~6% of a solve otherwise) or none is present
+    // (a zero representative may leave the rest of a chain without roots where the
+    // reference's value has them: diagnosis §1b).
     let mut c = LaneCandidates::none();
     solver.solve_impl(robot, target, flange, None, opts.approximate, &mut c);
-    if q_ref.is_some() && (c.free.iter().any(|f| *f) || !c.present.iter().any(|p| *p)) {
+    let chooses = c.near_free || c.free.iter().any(|f| *f);
+    if q_ref.is_some() && (chooses || !c.present.iter().any(|p| *p)) {
         c = LaneCandidates::none();
         solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
     }

@@ -24,6 +24,10 @@ pub(crate) struct LaneCandidates {
     pub free: [bool; 8],
     /// An equation was clamped: the pose is out of reach and this is an approximation.
     pub clamped: [bool; 8],
+    /// Some slot has a joint the pose fixes only within a range of exact values (near
+    /// a continuum, not on it): a reference would choose its value there, so the
+    /// per-pose solve is repeated with one (as for a free joint).
+    pub near_free: bool,
     /// FK residual of each candidate, in the robot's length unit.
     pub residual: [f64; 8],
     /// det J̃ (position rows divided by L) of each candidate.
@@ -38,6 +42,7 @@ impl LaneCandidates {
             present: [false; 8],
             free: [false; 8],
             clamped: [false; 8],
+            near_free: false,
             residual: [f64::NAN; 8],
             det: [f64::NAN; 8],
         }

@@ -327,12 +327,28 @@ pub(crate) mod testing {
         n: usize,
         next: &mut impl FnMut() -> f64,
     ) -> usize {
-        let opts = IkOptions::default();
         let rows = rows(robot, n, next);
-        let per_row: Vec<f64> = (0..6 * n).map(|_| 3.0 * next()).collect();
+        agrees_on_rows(robot, arm, solver, &rows, None, next)
+    }
+
+    /// [`agrees_bit_for_bit`] on the given `rows` (N row-major 4×4 poses), with the
+    /// references none, one random for all rows, and `per_row` (N·6; random where
+    /// `None`).
+    pub(crate) fn agrees_on_rows<S: FourPoses>(
+        robot: &Robot,
+        arm: &S,
+        solver: Solver<'_>,
+        rows: &[f64],
+        per_row: Option<&[f64]>,
+        next: &mut impl FnMut() -> f64,
+    ) -> usize {
+        let opts = IkOptions::default();
+        let n = rows.len() / 16;
+        let random: Vec<f64> = (0..6 * n).map(|_| 3.0 * next()).collect();
+        let per_row = per_row.unwrap_or(&random);
         let same: Joints = std::array::from_fn(|_| 3.0 * next());
         let name = robot.name();
-        for refs in [Refs::None, Refs::Same(same), Refs::PerRow(&per_row)] {
+        for refs in [Refs::None, Refs::Same(same), Refs::PerRow(per_row)] {
             let (mut q, mut res) = (vec![0.0; 48 * n], vec![0.0; 8 * n]);
             let (mut fl, mut st) = (vec![0u8; 8 * n], vec![0u8; n]);
             let out = IkBuffers {
@@ -341,7 +357,7 @@ pub(crate) mod testing {
                 flags: &mut fl,
                 status: &mut st,
             };
-            solve_rows(arm, robot, &rows, refs, &opts, out);
+            solve_rows(arm, robot, rows, refs, &opts, out);
             for i in 0..n {
                 let mut m = [0.0; 16];
                 m.copy_from_slice(&rows[16 * i..16 * i + 16]);

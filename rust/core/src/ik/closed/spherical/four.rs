@@ -3,6 +3,7 @@
 //! IRB 2400 and most industrial arms); the other cases take the per-pose solver.
 
 use super::arm::theta1_lever;
+use super::wrist::SPLIT_ZONE;
 use super::SphericalArm;
 use crate::frame::Frame;
 use crate::ik::angles::FREE_TOL;
@@ -242,7 +243,9 @@ impl FourPoses for SphericalArm {
                     w1[p] = sa4 * s5[p];
                     w2[p] = sa4 * c * ca5 + ca4 * sa5;
                 }
-                let th4 = between(&vx, &vy, &m[0][2], &m[1][2], FREE_TOL, &all, bad);
+                // Near the wrist's continuum a reference chooses θ4 (`split_toward`):
+                // irregular, like the continuum itself.
+                let th4 = between(&vx, &vy, &m[0][2], &m[1][2], SPLIT_ZONE, &all, bad);
                 let th6 = between(&m[2][0], &m[2][1], &w1, &w2, FREE_TOL, &all, bad);
                 put(&mut ys, 16 + slot, &th4.s);
                 put(&mut xs, 16 + slot, &th4.c);
@@ -304,8 +307,10 @@ impl FourPoses for SphericalArm {
 
 #[cfg(test)]
 mod tests {
-    use crate::ik::closed::rows::testing::{agrees_bit_for_bit, mounted};
+    use crate::fk::forward;
+    use crate::ik::closed::rows::testing::{agrees_bit_for_bit, agrees_on_rows, mounted};
     use crate::ik::{IkModel, Solver, SolverKind};
+    use crate::robot::Joints;
     use crate::{models, Convention, Frame, Robot, RobotSpec};
 
     /// Arms of both cases: the built-ins (with and without base/tool, and with joint
@@ -360,5 +365,36 @@ mod tests {
             total_regular += regular;
         }
         assert!(total_regular > 1800, "{total_regular} regular rows");
+    }
+
+    /// The same near the wrists' continua (θ5 = 0, π plus 1e-12 … 1e-4, where a
+    /// reference chooses θ4 among the exact splits): the generating q of each row as
+    /// its reference, a random one, none. (These rows are irregular already by their
+    /// candidates' residuals, θ4 and θ6 carrying uncorrelated errors ~ε/|sin θ5|
+    /// there; the kernel's `SPLIT_ZONE` test guarantees it.)
+    #[test]
+    fn near_the_wrist_continuum_four_at_a_time_equals_one_by_one() {
+        let mut next = crate::ik::test_uniform(0x0DD5_EED5_0016_0005);
+        for robot in arms().into_iter().take(6) {
+            let model = IkModel::new(&robot);
+            let Ok(solver) = Solver::new(&model, SolverKind::Spherical) else {
+                panic!("{}: not spherical", robot.name());
+            };
+            let Some(arm) = model.spherical_arm() else {
+                panic!("{}: no spherical arm", robot.name());
+            };
+            let (mut rows, mut refs) = (Vec::new(), Vec::new());
+            for c in [0.0, std::f64::consts::PI] {
+                for delta in [1e-12, -1e-10, 1e-9, -1e-8, 1e-7, -1e-6, 1e-5, -1e-4] {
+                    for _ in 0..2 {
+                        let mut q: Joints = std::array::from_fn(|_| 3.0 * next());
+                        q[4] = c + delta - robot.links()[4].offset;
+                        rows.extend_from_slice(&forward(&robot, &q).to_row_major());
+                        refs.extend_from_slice(&q);
+                    }
+                }
+            }
+            agrees_on_rows(&robot, arm, solver, &rows, Some(&refs), &mut next);
+        }
     }
 }

@@ -231,6 +231,7 @@ impl ClosedForm for SphericalArm {
             present: [false; 8],
             free: std::array::from_fn(|s| arms.free[s / 2]),
             clamped: std::array::from_fn(|s| arms.clamped[s / 2]),
+            near_free: false,
         };
         for i in 0..3 {
             slots.cth[i] = to_slots(&tc[i]);
@@ -267,11 +268,13 @@ impl ClosedForm for SphericalArm {
                 }
             }
         }
-        self.wrists(&m, arm_ok, &fb, approx, &mut slots);
+        // With a reference, a wrist near its continuum takes the split nearest it.
+        self.wrists(&m, arm_ok, &fb, q_ref.is_some(), approx, &mut slots);
         let (cth, sth) = (&slots.cth, &slots.sth);
         out.present = slots.present;
         out.free = slots.free;
         out.clamped = slots.clamped;
+        out.near_free = slots.near_free;
         if !out.present.iter().any(|p| *p) {
             return;
         }

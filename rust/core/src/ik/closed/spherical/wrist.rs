@@ -3,8 +3,30 @@
 
 use super::SphericalArm;
 use crate::ik::angles::{Cs, FREE_TOL, REACH_TOL};
+use crate::ik::solutions::POLISH_ABOVE;
 use crate::simd::{Mat3Lanes, L8};
+use crate::trig;
 use nalgebra::Matrix3;
+
+/// Near a continuum of the wrist (θ5 near 0 or π with axes 4 and 6 nearly collinear)
+/// the pose fixes θ4 + θ6 (or θ4 − θ6) to rounding but θ4 itself only within a range
+/// of exact splits; with a reference, θ4 is the split of that range nearest the
+/// reference's θ4 (see [`split_toward`]). The range is the one whose candidates stay
+/// this far (relative to L) below the polish threshold, so that the polish (which would
+/// move the split back to the column's value wherever J̃ is not numerically singular)
+/// does not run: half of it, the other half left for the candidate's own rounding.
+const SPLIT_BUDGET: f64 = POLISH_ABOVE / 2.0;
+
+/// A split narrower than this (radians) is not worth choosing: the reference would
+/// move θ4 by less than the 1e-9 rad to which solutions are compared.
+const SPLIT_SPAN_MIN: f64 = 1e-9;
+
+/// The wrist is near its continuum when the horizontal part `|v_xy|` of axis 6 in
+/// frame 4 (the sine of the angle between axes 4 and 6) is at most this: there the
+/// range of exact splits (half-width `SPLIT_BUDGET / |v_xy|`, see [`split_toward`])
+/// reaches [`SPLIT_SPAN_MIN`]. The four-pose kernel leaves these poses to the per-pose
+/// solver (which alone sees a reference).
+pub(super) const SPLIT_ZONE: f64 = SPLIT_BUDGET / SPLIT_SPAN_MIN;
 
 /// Per-slot (cos, sin) of every joint and the slot flags, while a pose is solved.
 pub(super) struct Slots8 {
@@ -13,6 +35,36 @@ pub(super) struct Slots8 {
     pub(super) present: [bool; 8],
     pub(super) free: [bool; 8],
     pub(super) clamped: [bool; 8],
+    /// Some present slot's wrist is near its continuum ([`SPLIT_ZONE`]): a reference
+    /// would choose its θ4.
+    pub(super) near_free: bool,
+}
+
+/// The split of a wrist near its continuum nearest the reference (diagnosis §1a):
+/// θ4 is `t4` (from the third column, with the error `~ε/|v_xy|`) moved toward the
+/// reference's θ4 `reference`, by at most the half-width of the range of exact splits.
+///
+/// Derivation. In frame 4 axis 4 is e_z and axis 6 is `v = RotX(α4) RotZ(θ5) RotX(α5)
+/// e_z`. Turning θ4 by Δ and θ6 back (the best θ6 for the new θ4, as the continuum
+/// lanes compute it from the rest of the rotation) leaves the rotation error of axis 6
+/// only: it moves by `2 |sin(Δ/2)| |v_xy| ≤ |Δ| |v_xy|` radians, about the wrist centre
+/// W. The tool point lies `|d6 e_z + p_tool| ≤ |d6| + |p_tool| ≤ L` from W (L sums
+/// them), so the residual `max(|Δp|, L |Δω|)` grows by at most `|Δ| |v_xy| L`: the
+/// splits within `SPLIT_BUDGET / |v_xy|` of the exact one keep the candidate below
+/// the polish threshold. The exact split is not known better than `t4` is; the range
+/// is centred there, which costs its error `~ε/|v_xy|` out of the half-width
+/// `SPLIT_BUDGET/|v_xy|`: the reference is still reached whenever it is itself an
+/// exact split (`q_ref = q` gives q), as the column's absolute error is below
+/// `SPLIT_BUDGET` (a few ε; ~90 ε measured after an ill-conditioned θ2 of the seed).
+#[inline]
+pub(super) fn split_toward(t4: Cs, reference: Cs, v_len: f64) -> Cs {
+    let half = SPLIT_BUDGET / v_len;
+    let d = reference.sub(t4);
+    let delta = trig::atan2(d.s, d.c);
+    if delta.abs() <= half {
+        return reference;
+    }
+    t4.add(Cs::of(half.copysign(delta)))
 }
 
 impl SphericalArm {
@@ -53,13 +105,17 @@ impl SphericalArm {
     /// the four arm solutions at once (lane = arm slot, `m[i][j][lane]` = M_ij), into
     /// the slots `2·arm + b3` of `out` (θ4–θ6 pairs; flip b3 = 0 first: θ5 = +acos).
     /// Lanes whose wrist is on a continuum (θ5 = 0 or π: θ4 set to its
-    /// representative) get θ6 from the rest of the rotation, one by one.
+    /// representative) get θ6 from the rest of the rotation, one by one; so do, with
+    /// a reference (`with_ref`; `fb` then holds its values), the lanes near it
+    /// ([`SPLIT_ZONE`]), their θ4 the exact split nearest the reference
+    /// ([`split_toward`]).
     #[inline(always)]
     pub(super) fn wrists(
         &self,
         m: &Mat3Lanes<4>,
         arm_ok: &[bool; 4],
         fb: &[Cs; 6],
+        with_ref: bool,
         approx: bool,
         out: &mut Slots8,
     ) {
@@ -75,12 +131,14 @@ impl SphericalArm {
             let mut th6 = [Cs { c: 1.0, s: 0.0 }; 4];
             let mut ok4 = [false; 4];
             let mut ok6 = [false; 4];
+            let mut v2 = [0.0; 4];
             for l in 0..4 {
                 let (c, s5) = (c5[l], sign * s5abs[l]);
                 // z6 seen before θ4 is v = RotX(α4) RotZ(θ5) RotX(α5) e_z; in M it is
                 // M e_z: θ4 turns v_xy onto M's third column.
                 let vx = sa5 * s5;
                 let vy = -ca4 * sa5 * c - sa4 * ca5;
+                v2[l] = vx * vx + vy * vy;
                 (th4[l], ok4[l]) = Cs::between_lane(vx, vy, m[0][2][l], m[1][2][l], FREE_TOL);
                 // θ6: the third row of M is (w1 c6 + w2 s6, −w1 s6 + w2 c6, ·) = R(−θ6)·w
                 // with w = (sα4 s5, sα4 c5 cα5 + cα4 sα5), so θ6 turns that row onto w.
@@ -90,10 +148,14 @@ impl SphericalArm {
             }
             // Every lane first (branch-free selects), then the rare continuum lanes.
             let mut slow = [false; 4];
+            let mut split = [false; 4];
             for l in 0..4 {
                 let keep = arm_ok[l] & (!clamped[l] | approx);
                 let free = !ok4[l];
-                slow[l] = keep & (free | !ok6[l]);
+                let near = keep & !free & (v2[l] <= SPLIT_ZONE * SPLIT_ZONE);
+                out.near_free |= near;
+                split[l] = near & with_ref;
+                slow[l] = (keep & (free | !ok6[l])) | split[l];
                 let t4 = if free { fb[3] } else { th4[l] };
                 let slot = 2 * l + b3;
                 out.cth[3][slot] = t4.c;
@@ -110,6 +172,11 @@ impl SphericalArm {
                 // On a continuum (w ≈ 0) θ6 comes from the rest of the rotation,
                 // N = (RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5))ᵀ M = RotZ(θ6).
                 let slot = 2 * l + b3;
+                if split[l] {
+                    let t4 = split_toward(th4[l], fb[3], v2[l].sqrt());
+                    out.cth[3][slot] = t4.c;
+                    out.sth[3][slot] = t4.s;
+                }
                 let t4 = Cs {
                     c: out.cth[3][slot],
                     s: out.sth[3][slot],
@@ -143,4 +210,138 @@ fn rot_x(c: f64, s: f64) -> Matrix3<f64> {
 #[inline(always)]
 fn rot_z(t: Cs) -> Matrix3<f64> {
     Matrix3::new(t.c, -t.s, 0.0, t.s, t.c, 0.0, 0.0, 0.0, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fk::forward;
+    use crate::ik::polish::residual;
+    use crate::ik::solutions::{IkOptions, Solutions};
+    use crate::ik::wrap::wrap;
+    use crate::ik::{IkModel, Solver, SolverKind};
+    use crate::robot::{Joints, Robot};
+    use crate::{models, Convention, Frame, RobotSpec};
+    use std::f64::consts::PI;
+
+    /// Hand values: the half-width is `SPLIT_BUDGET / |v_xy|`; a reference
+    /// inside it comes back exactly, one outside it is reached up to it (the shorter
+    /// way round), and a range wider than π takes any reference.
+    #[test]
+    fn split_toward_clamps_the_reference_to_the_exact_range() {
+        let angle = |t: Cs| t.s.atan2(t.c);
+        let t4 = Cs::of(0.3);
+        // |v_xy| = 2e-9: half-width 5e-14 / 2e-9 = 2.5e-5 rad.
+        let inside = Cs::of(0.3 + 2e-5);
+        assert_eq!(split_toward(t4, inside, 2e-9), inside);
+        let got = angle(split_toward(t4, Cs::of(1.3), 2e-9));
+        assert!((got - (0.3 + 2.5e-5)).abs() < 1e-15, "{got}");
+        let got = angle(split_toward(t4, Cs::of(-0.7), 2e-9));
+        assert!((got - (0.3 - 2.5e-5)).abs() < 1e-15, "{got}");
+        // Across ±π: from 3.1 toward −3.1 is +0.083 (mod 2π), not −6.2.
+        let got = angle(split_toward(Cs::of(3.1), Cs::of(-3.1), 1e-9));
+        assert!((got - (3.1 + 5e-5)).abs() < 1e-14, "{got}");
+        // |v_xy| = 1e-14: half-width 5 rad > π, every split is exact.
+        let any = Cs::of(-2.0);
+        assert_eq!(split_toward(t4, any, 1e-14), any);
+    }
+
+    fn solve(robot: &Robot, target: &Frame, q_ref: Option<&Joints>) -> Solutions {
+        let model = IkModel::new(robot);
+        let Ok(solver) = Solver::new(&model, SolverKind::Spherical) else {
+            panic!("{}: not spherical", robot.name());
+        };
+        solver.solve(target, q_ref, &IkOptions::default())
+    }
+
+    fn dist(a: &Joints, b: &Joints) -> f64 {
+        (0..6).map(|j| wrap(a[j] - b[j]).abs()).fold(0.0, f64::max)
+    }
+
+    /// The seed, Puma 560 and random arms with α5 = −α4 (θ5 = 0 a continuum), at
+    /// θ5 = 0 (and π for the built-ins) plus 1e-12 … 1e-5: with `q_ref = q` the
+    /// generating q comes back (to 1e-9 rad on every joint, where the column alone
+    /// gives θ4 only to ~ε/|sin θ5|, up to 1e-4 rad here), with a residual below the
+    /// polish threshold by FK.
+    #[test]
+    fn near_the_wrist_continuum_q_ref_brings_back_q() {
+        let mut next = crate::ik::test_uniform(0x7E57_5EED_0000_0016);
+        let mut specs = vec![models::seed(), models::puma560()];
+        for _ in 0..4 {
+            let mut alpha: [f64; 6] = std::array::from_fn(|_| 3.0 * next());
+            let mut a: [f64; 6] = std::array::from_fn(|_| next());
+            let d: [f64; 6] = std::array::from_fn(|_| next());
+            (a[1], a[4], a[5]) = (0.0, 0.0, 0.0);
+            alpha[5] = -alpha[4];
+            let mut s = RobotSpec::new(Convention::Modified, alpha, a, d);
+            s.d[4] = 0.0;
+            s.tool = Frame::translation(0.1, 0.0, 0.2) * Frame::rot_z(next());
+            specs.push(s);
+        }
+        let mut checked = 0;
+        for (k, spec) in specs.into_iter().enumerate() {
+            let robot = Robot::new(spec).unwrap();
+            let centres: &[f64] = if k < 2 { &[0.0, PI] } else { &[0.0] };
+            let l = robot.scale();
+            for &c in centres {
+                for delta in [1e-12, -1e-10, 3e-10, -1e-9, 1e-8, -1e-7, 1e-6, -1e-5] {
+                    for _ in 0..3 {
+                        let mut q: Joints = std::array::from_fn(|_| 3.0 * next());
+                        // θ5 (internal, offsets are zero here) near the continuum.
+                        q[4] = wrap(c + delta);
+                        let target = forward(&robot, &q);
+                        let sol = solve(&robot, &target, Some(&q));
+                        let best = sol
+                            .valid()
+                            .map(|(_, s)| dist(s, &q))
+                            .fold(f64::INFINITY, f64::min);
+                        assert!(best < 1e-9, "{} θ5 {c}+{delta:e}: {best:e}", robot.name());
+                        let (slot, _) = sol.valid().find(|(_, s)| dist(s, &q) == best).unwrap();
+                        let r = residual(&robot, &target, &sol.q[slot]);
+                        assert!(r <= POLISH_ABOVE * l, "residual {r:e}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 2 * 2 * 24 + 4 * 24);
+    }
+
+    /// The seed (α4 = −α5 = −π/2: |v_xy| = |sin θ5|) at θ5 = 1e-8: a
+    /// reference off q in θ4 by less than the half-width 5e-14/1e-8 = 5e-6 rad gives
+    /// θ4 = the reference's, θ6 = q6 ∓ the same offset (θ4 + θ6 is what the pose fixes);
+    /// one farther off gives θ4 = q4 ± 5e-6 (to the column's error, ~ε/1e-8); the
+    /// residual by FK stays below the polish threshold. Without a reference the
+    /// determined value comes back (q, to ~ε/1e-8).
+    #[test]
+    fn a_reference_moves_the_split_within_the_exact_range_only() {
+        let robot = Robot::new(models::seed()).unwrap();
+        // The harness case of issue 16 (seed, wrist family), at θ5 = 1e-8.
+        let q: Joints = [0.9503, -0.1472, -1.3053, -1.0207, 1e-8, 1.7550];
+        let target = forward(&robot, &q);
+        let half = SPLIT_BUDGET / 1e-8;
+        let slot_near = |sol: &Solutions, want: &Joints| {
+            sol.valid()
+                .map(|(s, x)| (dist(x, want), s))
+                .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
+        };
+        let plain = solve(&robot, &target, None);
+        let (d, _) = slot_near(&plain, &q);
+        assert!(d < 1e-6, "no reference: {d:e}");
+        for (offset, moved) in [(3e-6, 3e-6), (-4e-6, -4e-6), (1e-3, half), (-0.5, -half)] {
+            let mut q_ref = q;
+            q_ref[3] += offset;
+            q_ref[5] -= 0.7; // θ6 of the reference plays no part
+            let sol = solve(&robot, &target, Some(&q_ref));
+            let mut want = q;
+            want[3] += moved;
+            // The seed's continuum at θ5 = 0 fixes θ4 + θ6.
+            want[5] -= moved;
+            let (d, slot) = slot_near(&sol, &want);
+            let tol = if offset.abs() < half { 1e-12 } else { 1e-7 };
+            assert!(d < tol, "offset {offset:e}: {d:e} from the expected split");
+            let r = residual(&robot, &target, &sol.q[slot]);
+            assert!(r <= POLISH_ABOVE * robot.scale(), "residual {r:e}");
+        }
+    }
 }
