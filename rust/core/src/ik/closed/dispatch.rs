@@ -86,7 +86,8 @@ fn solve_and_finish<S: ClosedForm>(
     out: SlotsMut<'_>,
 ) -> Status {
     // Representatives matter only where a joint is free or the pose cannot tell
-    // solutions apart (every use of them sets `free` or `reference_matters`): solve
+    // solutions apart (every use of them sets `free` or `reference_matters`, e.g. the
+    // elbow's polar zone and the wrist split near its continuum): solve
     // with the joint zeros, and again with the reference's values only then (their
     // sin/cos cost ~6% of a solve otherwise) or when no slot is present (a zero
     // representative may leave the rest of a chain without roots where the

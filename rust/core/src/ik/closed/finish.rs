@@ -25,8 +25,9 @@ pub(crate) struct LaneCandidates {
     /// An equation was clamped: the pose is out of reach and this is an approximation.
     pub clamped: [bool; 8],
     /// Some joints were chosen among values the pose cannot tell apart (a numerical
-    /// continuum whose joints are not free: the representative rule picked them), so
-    /// a reference may change the result.
+    /// continuum whose joints are not free, or a joint the pose fixes only within a
+    /// range of exact values near a continuum: the representative rule picked them),
+    /// so the per-pose solve is repeated with the reference (as for a free joint).
     pub reference_matters: bool,
     /// FK residual of each candidate, in the robot's length unit.
     pub residual: [f64; 8],
