@@ -27,7 +27,8 @@
 //!   `acos` is not (θ5 near 0 on a UR); the two signs are the **wrist**.
 //! * `a5 ≠ 0`: (A) and (H) make `cos θ5 = X(θ1)` and `sin θ5 = Y(θ1)` affine in
 //!   `(cos θ1, sin θ1)`; `X² + Y² = 1` is a degree-2 trigonometric polynomial in θ1
-//!   (up to 4 real roots, solved like the spherical solver's quartic), each with one θ5.
+//!   (up to 4 real roots, solved like the spherical solver's quartic), each with one θ5
+//!   (module `quartic`).
 //! * θ6: axis 4 in frame 6 is `c23 ν` and also `RotZ(−θ6) v` with
 //!   `v = RotX(−α5) RotZ(−θ5) RotX(−α4) e_z = (sα4 sin θ5, cα5 cos θ5 sα4 + sα5 cα4, ·)`,
 //!   so `θ6 = angle(v_xy) − angle(c23 ν_xy)`.
@@ -77,9 +78,7 @@
 //! smallest stand in for the roots (θ5 from the direction of `(X, Y)`).
 
 use crate::frame::Frame;
-use crate::ik::angles::{
-    representatives, trig_quadratic_roots, trig_solve, Cs, FREE_TOL, REACH_TOL,
-};
+use crate::ik::angles::{representatives, trig_solve, Cs, FREE_TOL, REACH_TOL};
 use crate::ik::closed::dispatch::ClosedForm;
 use crate::ik::closed::finish::LaneCandidates;
 use crate::ik::closed::lanes::{self, sub3, triple};
@@ -90,6 +89,7 @@ use crate::trig;
 use nalgebra::{Matrix3, Vector3};
 
 pub(crate) mod four;
+mod quartic;
 
 /// a5 below this times L counts as zero (the UR case).
 const A5_ZERO: f64 = 1e-10;
@@ -172,7 +172,7 @@ impl ParallelArm {
         fb: &[Cs; 6],
         approx: bool,
     ) -> [Option<Pair>; 4] {
-        let (ca, sa, a) = (&self.ca, &self.sa, &self.a);
+        let (ca, sa) = (&self.ca, &self.sa);
         let c23 = self.c23;
         let sa45 = sa[4] * sa[5];
         let mut out = [None; 4];
@@ -211,60 +211,7 @@ impl ParallelArm {
                 }
             }
         } else {
-            // cos θ5 = X(θ1), sin θ5 = Y(θ1) as [const, cos θ1, sin θ1] forms.
-            let x = [
-                (ca[4] * ca[5] - c23 * ca[1] * w.z) / sa45,
-                c23 * sa[1] * w.y / sa45,
-                -c23 * sa[1] * w.x / sa45,
-            ];
-            let ka = c23 * a[5] * sa[4];
-            let y = [
-                (ca[1] * o.z - self.k0) / ka,
-                -sa[1] * o.y / ka,
-                sa[1] * o.x / ka,
-            ];
-            // X² + Y² − 1 = p0 + p1 cos + p2 sin + p3 cos 2θ + p4 sin 2θ.
-            let mut p = [-1.0, 0.0, 0.0, 0.0, 0.0];
-            for [al, be, ga] in [x, y] {
-                p[0] += al * al + 0.5 * (be * be + ga * ga);
-                p[1] += 2.0 * al * be;
-                p[2] += 2.0 * al * ga;
-                p[3] += 0.5 * (be * be - ga * ga);
-                p[4] += be * ga;
-            }
-            let mut roots = trig_quadratic_roots(&p, 1.0);
-            let mut clamped = false;
-            if approx && roots[0].is_none() {
-                // No real root: X² + Y² − 1 keeps one sign. Take the θ1 where |F| is
-                // locally smallest (critical points with F·F'' > 0), then θ5 from the
-                // direction of (X, Y): the nearest configurations to refine.
-                let dp = [0.0, p[2], -p[1], 2.0 * p[4], -2.0 * p[3]];
-                let crit = trig_quadratic_roots(&dp, 1.0);
-                roots = [None; 4];
-                let mut n = 0;
-                for (t, _) in crit.iter().flatten() {
-                    let (s, c) = t.sin_cos();
-                    let (s2, c2) = (2.0 * t).sin_cos();
-                    let f = p[0] + p[1] * c + p[2] * s + p[3] * c2 + p[4] * s2;
-                    let f2 = -p[1] * c - p[2] * s - 4.0 * p[3] * c2 - 4.0 * p[4] * s2;
-                    if f * f2 > 0.0 {
-                        roots[n] = Some((*t, false));
-                        n += 1;
-                    }
-                }
-                clamped = true;
-            }
-            for (k, (th1, _double)) in roots.iter().flatten().enumerate() {
-                let t1 = Cs::of(*th1);
-                let cos5 = x[0] + x[1] * t1.c + x[2] * t1.s;
-                let sin5 = y[0] + y[1] * t1.c + y[2] * t1.s;
-                out[k] = Some(Pair {
-                    t1,
-                    t5: Cs::unit(cos5, sin5, 0.0).unwrap_or(Cs { c: 1.0, s: 0.0 }),
-                    free: false,
-                    clamped,
-                });
-            }
+            out = self.quartic_pairs(w, o, approx);
         }
         out
     }
