@@ -86,7 +86,6 @@ KNOWN_FAILING = {
     "seed": "issue 16: seed elbow θ3 = 0/π (first-order formulas, §1d) and wrist "
     "θ5 = 0/π representatives: 31 cases",
     "puma560": "issue 16: one wrist θ5 = π − 1e-10 pose loses q's branch with q_ref = q",
-    "ur5": "issue 16: UR wrist θ5 = 1e-10 from 0/π: 2 poses lose q's branch",
     "irb2400": "issue 16: one pose with the wrist centre near axis 1 loses q's branch",
     "random shoulder-intersecting (continuum wrist)": "issue 16: one wrist θ5 = 1e-8 "
     "pose loses q's branch with q_ref = q and in ik_nearest: 2 cases",

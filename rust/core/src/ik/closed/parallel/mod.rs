@@ -60,7 +60,15 @@
 //! Continua get representatives, flagged singular here: the wrist point `o` on axis 1
 //! with `C = 0` (θ1 free), `v_xy = 0` (axis 6 parallel to axis 2, θ5 = 0 or π on a UR:
 //! θ6 free), frame 4's origin on axis 2 (`|a2| = |a3|` folded: θ2 free). The free joint
-//! takes its value from `q_ref`, else its zero.
+//! takes its value from `q_ref`, else its zero — or the nearest value for which the
+//! other joints exist (θ6: `feasible_theta6`).
+//!
+//! Near the UR wrist continuum (`|v_xy| < WRIST_NEAR`) the pose still fixes θ6, but
+//! only to `e6` (the errors of `v` and `ν` over their lengths, ~1e-14/|sin θ5|): θ6 is
+//! the pose's value, or with `q_ref` the value within `±WIDTH·e6` of it nearest the
+//! reference (so `q_ref = q` returns q); it is free where turning it all round moves
+//! the pose by less than the acceptance (`π |v_xy| ≤ FREE_TOL`) or where `e6` spans
+//! the circle. Such slots are marked free (the reference is then used).
 //!
 //! # Evaluation and checks
 //! The solver works on `(cos, sin)` pairs throughout (roots of `A cos θ + B sin θ = C`
@@ -78,7 +86,7 @@
 //! smallest stand in for the roots (θ5 from the direction of `(X, Y)`).
 
 use crate::frame::Frame;
-use crate::ik::angles::{representatives, trig_solve, Cs, FREE_TOL, REACH_TOL};
+use crate::ik::angles::{representatives, trig_solve, Cs, FREE_TOL, REACH_TOL, ROUNDING};
 use crate::ik::closed::dispatch::ClosedForm;
 use crate::ik::closed::finish::LaneCandidates;
 use crate::ik::closed::lanes::{self, sub3, triple};
@@ -87,12 +95,22 @@ use crate::robot::{Joints, Link, Robot};
 use crate::simd::L8;
 use crate::trig;
 use nalgebra::{Matrix3, Vector3};
+use std::f64::consts::PI;
 
 pub(crate) mod four;
 mod quartic;
+#[cfg(test)]
+mod wrist_tests;
 
 /// a5 below this times L counts as zero (the UR case).
 const A5_ZERO: f64 = 1e-10;
+/// `|v_xy|` (≈ |sα4 sin θ5|) below this: near the UR wrist continuum, where θ6 is
+/// determined only to `e6` (see `wrist_theta6`); the four-pose kernel leaves these
+/// poses to the per-pose solver. det J̃ is below `|v_xy|/4` there, so such slots are
+/// flagged singular whatever the rule.
+pub(super) const WRIST_NEAR: f64 = 1e-7;
+/// θ6 is known to `±WIDTH·e6` (e6 its error bound).
+const WIDTH: f64 = 4.0;
 
 /// Constants of one arm with parallel axes 2, 3, 4, precomputed from its links.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,6 +144,10 @@ struct Pair {
     /// θ1 is free (a representative).
     free: bool,
     clamped: bool,
+    /// Error bound of θ1 (radians).
+    t1_err: f64,
+    /// Absolute error bound of `sin θ5`.
+    s5_err: f64,
 }
 
 #[inline]
@@ -201,12 +223,16 @@ impl ParallelArm {
                 let t = ca[5] * cos5 * sa[4] + sa[5] * ca[4];
                 let s5abs = (nu.x * nu.x + nu.y * nu.y - t * t).max(0.0).sqrt() / sa[4].abs();
                 let t5 = Cs::unit(cos5, s5abs, 0.0).unwrap_or(Cs { c: 1.0, s: 0.0 });
+                // ν's rounding and θ1's error through ν (|∂ν/∂θ1| ≤ |sα1|).
+                let s5_err = (ROUNDING + sa[1].abs() * t1.err) / sa[4].abs();
                 for (b5, sign) in [1.0, -1.0].iter().enumerate() {
                     out[2 * b1 + b5] = Some(Pair {
                         t1: *r1,
                         t5: t5.times(*sign),
                         free: t1.free,
                         clamped: t1.clamped || clamp5,
+                        t1_err: t1.err,
+                        s5_err,
                     });
                 }
             }
@@ -307,6 +333,28 @@ impl ParallelArm {
     }
 }
 
+/// The θ6 to aim for near the UR wrist continuum: the pose's value `det6`, known to
+/// `±width` — where a reference is given (`with_ref`), the value in that interval
+/// nearest the reference `fb6`; where it is the whole circle (or `det6` is not
+/// defined), `fb6` (the reference, or the joint's zero).
+fn wrist_goal(det6: Option<Cs>, width: f64, fb6: Cs, with_ref: bool) -> Cs {
+    match det6 {
+        Some(d) if width < PI => {
+            if !with_ref {
+                return d;
+            }
+            let off = d.c * fb6.s - d.s * fb6.c;
+            let off = off.atan2(d.c * fb6.c + d.s * fb6.s);
+            if off.abs() <= width {
+                fb6
+            } else {
+                d.add(Cs::of(width.copysign(off)))
+            }
+        }
+        _ => fb6,
+    }
+}
+
 impl ClosedForm for ParallelArm {
     /// All candidates for the world pose `target`, lane = slot, each with its FK
     /// residual and Jacobian determinant; `q_ref` supplies representatives on
@@ -353,7 +401,8 @@ impl ClosedForm for ParallelArm {
             let (vx, vy) = (t5.s * sa[4], ca[5] * t5.c * sa[4] + sa[5] * ca[4]);
             let (nx, ny) = (c23 * nu.x, c23 * nu.y);
             let vn = (vx * vx + vy * vy).sqrt();
-            let t6 = if vn < FREE_TOL {
+            let near = vn < WRIST_NEAR;
+            let t6 = if near {
                 None
             } else {
                 Cs::unit(nx, ny, FREE_TOL).and_then(|nn| Cs::unit(vx, vy, 0.0).map(|v| v.sub(nn)))
@@ -370,17 +419,34 @@ impl ClosedForm for ParallelArm {
             let uy = -a[4] * ca[5] * s5 + sa[5] * d[4];
             let uz = a[4] * sa[5] * s5 + d[5] + ca[5] * d[4];
             let u_of = |c6: f64, s6: f64| -Vector3::new(c6 * ux + s6 * uy, -s6 * ux + c6 * uy, uz);
-            // On the wrist continuum θ6 is free only where the elbow has roots: the
-            // representative is the reference's value if feasible, else the nearest
-            // feasible one (diagnosis §1b).
+            // Near the wrist continuum θ6 is known to ±WIDTH·e6 (free where that is the
+            // whole circle) and exists only where the elbow has roots (diagnosis §1b).
             let t6 = match t6 {
                 Some(t) => t,
-                None => self.feasible_theta6(fb[5], |c6, s6| {
-                    let u = u_of(c6, s6);
-                    let x = dot(&r0, &pp) - a[1] + dot(&m0, &u);
-                    let y = dot(&r1, &pp) - sa[1] * d[0] + dot(&m1, &u);
-                    (x, y)
-                }),
+                None => {
+                    // e6: v's and ν's errors over their lengths (|ν_xy| ≈ |v_xy|).
+                    let nnorm = (nx * nx + ny * ny).sqrt();
+                    let ev = sa[4].abs() * pr.s5_err + ROUNDING;
+                    let enu = ROUNDING + sa[1].abs() * pr.t1_err;
+                    let e6 = ev / vn + enu / nnorm;
+                    let det6 = Cs::unit(nx, ny, 0.0)
+                        .and_then(|nn| Cs::unit(vx, vy, 0.0).map(|v| v.sub(nn)));
+                    // Turning θ6 all round changes the pose by about π·|v_xy|: below
+                    // the acceptance it is free (`FREE_TOL`, "numerically on a
+                    // continuum"), whatever its rounding.
+                    let width = if PI * vn <= FREE_TOL {
+                        f64::INFINITY
+                    } else {
+                        WIDTH * e6
+                    };
+                    let goal = wrist_goal(det6, width, fb[5], q_ref.is_some());
+                    self.feasible_theta6(goal, |c6, s6| {
+                        let u = u_of(c6, s6);
+                        let x = dot(&r0, &pp) - a[1] + dot(&m0, &u);
+                        let y = dot(&r1, &pp) - sa[1] * d[0] + dot(&m1, &u);
+                        (x, y)
+                    })
+                }
             };
             let (c6, s6) = (t6.c, t6.s);
             let u = u_of(c6, s6);

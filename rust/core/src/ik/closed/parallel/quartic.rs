@@ -5,8 +5,36 @@
 //! (`cos θ5 = X`, `sin θ5 = Y`), `F = X² + Y² − 1 = 0` is the equation for θ1.
 
 use super::{Pair, ParallelArm};
-use crate::ik::angles::{trig_quadratic_roots, Cs};
+use crate::ik::angles::{trig_quadratic_roots, Cs, ROUNDING};
 use nalgebra::Vector3;
+
+/// `[c, cos θ, sin θ]` form `f0 + f1 cos θ + f2 sin θ` and its two derivatives.
+#[inline]
+fn affine(f: &[f64; 3], t: Cs) -> (f64, f64, f64) {
+    let v = f[0] + f[1] * t.c + f[2] * t.s;
+    (v, -f[1] * t.s + f[2] * t.c, f[0] - v)
+}
+
+/// `F(θ)`, `F'(θ)`, `F''(θ)` of `p0 + p1 cos θ + p2 sin θ + p3 cos 2θ + p4 sin 2θ`.
+fn trig2_derivs(p: &[f64; 5], t: Cs) -> (f64, f64, f64) {
+    let (c, s) = (t.c, t.s);
+    let (c2, s2) = (c * c - s * s, 2.0 * s * c);
+    let f = p[0] + p[1] * c + p[2] * s + p[3] * c2 + p[4] * s2;
+    let f1 = -p[1] * s + p[2] * c - 2.0 * p[3] * s2 + 2.0 * p[4] * c2;
+    let f2 = -p[1] * c - p[2] * s - 4.0 * p[3] * c2 - 4.0 * p[4] * s2;
+    (f, f1, f2)
+}
+
+/// The error bound of a root of a function with rounding `df`, slope `f1` and
+/// curvature `f2` there: `df/|f1|`, at most `√(2 df/|f2|)` (the double-root zone).
+fn root_error(df: f64, f1: f64, f2: f64) -> f64 {
+    let e = (df / f1.abs()).min((2.0 * df / f2.abs()).sqrt());
+    if e.is_finite() {
+        e
+    } else {
+        1.0
+    }
+}
 
 impl ParallelArm {
     /// The (θ1, θ5) pairs of an a5 ≠ 0 arm, by θ1 root sorted ascending in (−π, π]
@@ -45,6 +73,7 @@ impl ParallelArm {
             p[4] += be * ga;
         }
         let mut roots = trig_quadratic_roots(&p, 1.0);
+        let norm = p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut clamped = false;
         if approx && roots[0].is_none() {
             // No real root: X² + Y² − 1 keeps one sign. Take the θ1 where |F| is
@@ -66,15 +95,22 @@ impl ParallelArm {
             }
             clamped = true;
         }
+        let ymag = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for (k, (th1, _double)) in roots.iter().flatten().enumerate() {
             let t1 = Cs::of(*th1);
             let cos5 = x[0] + x[1] * t1.c + x[2] * t1.s;
-            let sin5 = y[0] + y[1] * t1.c + y[2] * t1.s;
+            let (sin5, dsin5, _) = affine(&y, t1);
+            // θ1's error from F's (its rounding, or the residual the root was
+            // accepted with where larger); sin θ5 = Y(θ1) inherits |Y'|·ε1.
+            let (f, f1, f2) = trig2_derivs(&p, t1);
+            let t1_err = root_error((ROUNDING * norm).max(f.abs()), f1, f2);
             out[k] = Some(Pair {
                 t1,
                 t5: Cs::unit(cos5, sin5, 0.0).unwrap_or(Cs { c: 1.0, s: 0.0 }),
                 free: false,
                 clamped,
+                t1_err,
+                s5_err: dsin5.abs() * t1_err + ROUNDING * ymag,
             });
         }
         out

@@ -1,0 +1,150 @@
+//! The parallel solver near its UR wrist continuum (θ5 = 0, and π where the wrist
+//! has both), issue 16: poses `fk(q)` with θ5 on the continuum and 1e-12 … 1e-6 from
+//! it come back with q's branch; with `q_ref = q`, q itself. Expected values: the
+//! generating q, and FK of every returned slot (its residual, by `polish`).
+
+use crate::fk::forward;
+use crate::ik::polish;
+use crate::ik::solutions::{flags, IkOptions, Solutions};
+use crate::ik::wrap::wrap;
+use crate::ik::{IkModel, Solver, SolverKind};
+use crate::models;
+use crate::robot::{Joints, Robot};
+
+fn solve(robot: &Robot, q: &Joints, q_ref: Option<&Joints>) -> Solutions {
+    let model = IkModel::new(robot);
+    let Ok(solver) = Solver::new(&model, SolverKind::Parallel) else {
+        panic!("not a parallel arm");
+    };
+    solver.solve(&forward(robot, q), q_ref, &IkOptions::default())
+}
+
+/// The largest joint distance from `q` of the valid slot nearest it, the smallest θ1,
+/// θ5 distance of any valid slot, and the nearest slot (every valid slot's residual
+/// checked by FK).
+fn nearest(robot: &Robot, q: &Joints, sol: &Solutions) -> (f64, f64, usize) {
+    let target = forward(robot, q);
+    let mut best = (f64::INFINITY, f64::INFINITY, 0);
+    for (k, qs) in sol.valid() {
+        let (res, _) = polish::residual_and_det(robot, &target, qs);
+        assert!(res <= 1e-10 * robot.scale(), "slot {k}: residual {res:e}");
+        let d = (0..6).map(|j| wrap(qs[j] - q[j]).abs()).fold(0.0, f64::max);
+        let d15 = wrap(qs[0] - q[0]).abs().max(wrap(qs[4] - q[4]).abs());
+        if d < best.0 {
+            (best.0, best.2) = (d, k);
+        }
+        best.1 = best.1.min(d15);
+    }
+    best
+}
+
+/// q with θ5 at `t5 + delta` (internal angle: the offset removed).
+fn at(robot: &Robot, q: Joints, t5: f64, delta: f64) -> Joints {
+    let mut q = q;
+    q[4] = t5 + delta - robot.links()[4].offset;
+    q
+}
+
+/// Two roots of a near-double pair closer than their conditioning are one (the
+/// harness's rule): beyond 1e-7 the straight segment from q to `qs` stays a solution.
+fn segment_ok(robot: &Robot, q: &Joints, qs: &Joints) -> bool {
+    let target = forward(robot, q);
+    let dq: Joints = std::array::from_fn(|j| wrap(qs[j] - q[j]));
+    if dq.iter().all(|x| x.abs() <= 1e-7) {
+        return true;
+    }
+    [0.25, 0.5, 0.75].iter().all(|t| {
+        let qt: Joints = std::array::from_fn(|j| q[j] + t * dq[j]);
+        polish::residual_and_det(robot, &target, &qt).0 <= 1e-10 * robot.scale()
+    })
+}
+
+/// σ_min of J̃ (position rows over L) at q.
+fn sigma_min(robot: &Robot, q: &Joints) -> f64 {
+    let mut j = crate::fk::jacobian(robot, q);
+    for r in 0..3 {
+        for c in 0..6 {
+            j[(r, c)] /= robot.scale();
+        }
+    }
+    let svd = nalgebra::linalg::SVD::try_new(j, false, false, f64::EPSILON, 1000).unwrap();
+    svd.singular_values.min()
+}
+
+/// The checks of `tests/singular_cases.py` for the pose `fk(q)`: with `q_ref = q`, q
+/// to its conditioning (`max(1e-9, 1e-13/σ_min)`; 1e-7 where q is numerically on
+/// the continuum, `π σ_min ≤ 1e-10`); without, the same, or on the continuum a
+/// representative with q's θ1 and θ5 (1e-7); q's slot flagged singular where
+/// |det J̃| < 0.5e-7.
+fn check(robot: &Robot, q: &Joints, label: &str) {
+    let s = sigma_min(robot, q);
+    let on = std::f64::consts::PI * s <= 1e-10;
+    let tol = (1e-13 / s).max(1e-9);
+    let with_ref = solve(robot, q, Some(q));
+    let (d, _, k) = nearest(robot, q, &with_ref);
+    // Beyond 1e-7 the harness also accepts the twin of a near-double pair whose
+    // segment to q stays a solution (checked below).
+    let want = if on { 1e-7 } else { tol };
+    assert!(
+        d <= want,
+        "{label} (σ_min {s:.2e}): q_ref = q gives {d:e}, allowed {want:e}"
+    );
+    assert!(
+        segment_ok(robot, q, &with_ref.q[k]),
+        "{label}: q_ref = q: a twin"
+    );
+    let plain = solve(robot, q, None);
+    let (d, d15, k) = nearest(robot, q, &plain);
+    if on {
+        assert!(
+            d15 <= 1e-7,
+            "{label} (σ_min {s:.2e}): θ1, θ5 off by {d15:e}"
+        );
+    } else {
+        assert!(d <= tol, "{label} (σ_min {s:.2e}): q's branch off by {d:e}");
+        assert!(segment_ok(robot, q, &plain.q[k]), "{label}: a twin of q");
+        let (_, det) = polish::residual_and_det(robot, &forward(robot, q), q);
+        let flagged = plain.flags[k] & flags::SINGULAR != 0;
+        assert!(
+            flagged || det.abs() >= 0.5e-7,
+            "{label}: q's slot not flagged singular"
+        );
+    }
+}
+
+#[test]
+fn ur5_wrist_near_its_continua_keeps_q_and_the_reference() {
+    let robot = Robot::new(models::ur5()).unwrap();
+    // The harness's examples (θ5 = −1e-10): q's branch lost without / with q_ref.
+    let cases = [
+        [
+            2.6686741549655144,
+            1.4316740535613324,
+            -1.3223078343247934,
+            2.8388022894196823,
+            -1e-10,
+            -1.0447940899716386,
+        ],
+        [
+            1.7883354668563243,
+            -2.9813760959453766,
+            3.4391988096271753e-03,
+            -1.78674079024787,
+            -1e-10,
+            0.26030845624901877,
+        ],
+    ];
+    for (i, q) in cases.iter().enumerate() {
+        check(&robot, q, &format!("example {i}"));
+    }
+    let mut next = crate::ik::test_uniform(0x51D2_E7A3_0C4B_9F61);
+    for i in 0..40 {
+        let q0: Joints = std::array::from_fn(|_| 3.0 * next());
+        for t5 in [0.0, std::f64::consts::PI] {
+            for delta in [0.0, 1e-12, -1e-10, 1e-10, 1e-8, -1e-6] {
+                let q = at(&robot, q0, t5, delta);
+                check(&robot, &q, &format!("{i}: θ5 = {t5} + {delta:e}"));
+            }
+        }
+    }
+}
