@@ -89,8 +89,8 @@ KNOWN_FAILING = {
     "irb2400": "issue 16: one pose with the wrist centre near axis 1 loses q's branch",
     "random shoulder-intersecting (continuum wrist)": "issue 16: one wrist θ5 = 1e-8 "
     "pose loses q's branch with q_ref = q and in ik_nearest: 2 cases",
-    "random parallel (a5 ≠ 0, UR wrist)": "issue 16: the a5 ≠ 0 quartic solver at "
-    "θ5 = 0 calls 15 of 21 poses unreachable (no free-θ6 re-solve)",
+    "random parallel (a5 ≠ 0, UR wrist)": "issue 16: the general solver at θ5 = 0 "
+    "calls 1 of 3 poses unreachable (the parallel solver passes)",
     "random general 1": "issue 16: one fold pose (scan θ5) loses a root of the pair",
 }
 

@@ -4,9 +4,35 @@
 //! With `X(θ1)`, `Y(θ1)` the affine forms of (A) and (H) in the `parallel` module docs
 //! (`cos θ5 = X`, `sin θ5 = Y`), `F = X² + Y² − 1 = 0` is the equation for θ1.
 
+//!
+//! # Near the UR wrist continuum
+//! Where axis 6 can be parallel to axes 2–4 (θ5 = 0 with `sin(α4 + α5) = 0`, every UR
+//! wrist), the pose puts `n(θ1) ∥ w` at θ5 = 0: X is stationary there (X = 1 is its
+//! maximum) and the two θ1 roots of the two wrist flips (θ5 = ±δ) are O(δ) apart. F
+//! computes `X² − 1 ≈ −θ5²` from X ≈ 1 with an absolute error ε, so the pair's roots
+//! carry ε/δ (≈ 1e-8 at δ = 1e-8, where sin θ5 = Y(θ1) is then all error), and below
+//! δ ≈ 1e-8 they turn into a complex pair (no slot). The same function scaled,
+//! `G = sα4² F = sα4² Y² − (|ν_xy|² − t²)` with `ν = R'ᵀ n` (axis 2 in frame 6) and
+//! `t = cα5 sα4 X + sα5 cα4` (the rotation invariant of `parallel::pairs`: `|ν_xy|² =
+//! sα4² sin²θ5 + t²`), is computed from first-order quantities: every term is O(δ²)
+//! with an error O(εδ) there, so its roots are exact to ε. Roots of F with
+//! `|sin θ5| ≤ NEAR_Y`, and critical points of F where `|F|` is within the roots'
+//! acceptance (a double root lost to rounding), seed a local quadratic model of G at
+//! its critical point θc: the pair `θc ± √(−2 G(θc)/G''(θc))`, each polished by Newton
+//! on G, or the double root θc itself where `G(θc)` is within its rounding of 0.
+
 use super::{Pair, ParallelArm};
 use crate::ik::angles::{trig_quadratic_roots, Cs, ROUNDING};
-use nalgebra::Vector3;
+use crate::ik::wrap::wrap;
+use nalgebra::{Matrix3, Vector3};
+
+/// Roots of F with `|Y| = |sin θ5|` at most this are refined on G (module docs).
+const NEAR_Y: f64 = 1e-5;
+/// Critical points of F with `|F|` at most this (relative to F's coefficients, the
+/// acceptance of `trig_quadratic_roots`) may be double roots lost to rounding.
+const DOUBLE_F: f64 = 1e-9;
+/// Seeds whose critical points of G are closer than this are one pair.
+const SAME_PAIR: f64 = 1e-6;
 
 /// `[c, cos θ, sin θ]` form `f0 + f1 cos θ + f2 sin θ` and its two derivatives.
 #[inline]
@@ -43,6 +69,7 @@ impl ParallelArm {
     #[inline(always)]
     pub(super) fn quartic_pairs(
         &self,
+        rp: &Matrix3<f64>,
         w: &Vector3<f64>,
         o: &Vector3<f64>,
         approx: bool,
@@ -74,6 +101,8 @@ impl ParallelArm {
         }
         let mut roots = trig_quadratic_roots(&p, 1.0);
         let norm = p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut errs = [f64::NAN; 4];
+        self.refine_near_wrist(rp, &x, &y, &p, norm, &mut roots, &mut errs);
         let mut clamped = false;
         if approx && roots[0].is_none() {
             // No real root: X² + Y² − 1 keeps one sign. Take the θ1 where |F| is
@@ -100,10 +129,15 @@ impl ParallelArm {
             let t1 = Cs::of(*th1);
             let cos5 = x[0] + x[1] * t1.c + x[2] * t1.s;
             let (sin5, dsin5, _) = affine(&y, t1);
-            // θ1's error from F's (its rounding, or the residual the root was
-            // accepted with where larger); sin θ5 = Y(θ1) inherits |Y'|·ε1.
-            let (f, f1, f2) = trig2_derivs(&p, t1);
-            let t1_err = root_error((ROUNDING * norm).max(f.abs()), f1, f2);
+            // θ1's error: from G where refined, else from F (its rounding, or the
+            // residual the root was accepted with where larger); sin θ5 = Y(θ1)
+            // inherits |Y'|·ε1.
+            let t1_err = if errs[k].is_nan() {
+                let (f, f1, f2) = trig2_derivs(&p, t1);
+                root_error((ROUNDING * norm).max(f.abs()), f1, f2)
+            } else {
+                errs[k]
+            };
             out[k] = Some(Pair {
                 t1,
                 t5: Cs::unit(cos5, sin5, 0.0).unwrap_or(Cs { c: 1.0, s: 0.0 }),
@@ -114,5 +148,146 @@ impl ParallelArm {
             });
         }
         out
+    }
+
+    /// `G = sα4² Y² − (|ν_xy|² − t²)` (= sα4² F, from first-order quantities: module
+    /// docs), `G'`, `G''` at θ1 = `t`, and G's rounding bound there.
+    fn g_derivs(
+        &self,
+        rp: &Matrix3<f64>,
+        x: &[f64; 3],
+        y: &[f64; 3],
+        t: Cs,
+    ) -> (f64, f64, f64, f64) {
+        let (ca, sa) = (&self.ca, &self.sa);
+        let s4 = sa[4] * sa[4];
+        let (yv, y1, y2) = affine(y, t);
+        let (xv, x1, x2) = affine(x, t);
+        let k = ca[5] * sa[4];
+        let (tv, t1, t2) = (k * xv + sa[5] * ca[4], k * x1, k * x2);
+        // ν, ν', ν'' (xy only) from n = (sα1 s, −sα1 c, cα1) and its derivatives.
+        let nu = rp.tr_mul(&Vector3::new(sa[1] * t.s, -sa[1] * t.c, ca[1]));
+        let nu1 = rp.tr_mul(&Vector3::new(sa[1] * t.c, sa[1] * t.s, 0.0));
+        let nu2 = rp.tr_mul(&Vector3::new(-sa[1] * t.s, sa[1] * t.c, 0.0));
+        let nn = nu.x * nu.x + nu.y * nu.y;
+        let g = s4 * yv * yv - nn + tv * tv;
+        let g1 = 2.0 * (s4 * yv * y1 - (nu.x * nu1.x + nu.y * nu1.y) + tv * t1);
+        let g2 = 2.0
+            * (s4 * (y1 * y1 + yv * y2)
+                - (nu1.x * nu1.x + nu1.y * nu1.y + nu.x * nu2.x + nu.y * nu2.y)
+                + t1 * t1
+                + tv * t2);
+        let ymag = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let xmag = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let dg = ROUNDING * (s4 * yv.abs() * ymag + nn.sqrt() + tv.abs() * (1.0 + xmag))
+            + ROUNDING * ROUNDING;
+        (g, g1, g2, dg)
+    }
+
+    /// Replaces the roots of F near the UR wrist continuum (`|sin θ5| ≤ NEAR_Y`) by
+    /// those of G, adding double roots rounding turned into a complex pair (module
+    /// docs); `errs[k]` is then root k's error bound (NaN where F's root stays).
+    /// Roots stay sorted ascending; ordinary poses (no seed) are left untouched.
+    #[allow(clippy::too_many_arguments)]
+    fn refine_near_wrist(
+        &self,
+        rp: &Matrix3<f64>,
+        x: &[f64; 3],
+        y: &[f64; 3],
+        p: &[f64; 5],
+        norm: f64,
+        roots: &mut [Option<(f64, bool)>; 4],
+        errs: &mut [f64; 4],
+    ) {
+        let near = |t: f64| affine(y, Cs::of(t)).0.abs() <= NEAR_Y;
+        let mut seeds = [0.0; 8];
+        let mut ns = 0;
+        for (t, _) in roots.iter().flatten() {
+            if near(*t) {
+                seeds[ns] = *t;
+                ns += 1;
+            }
+        }
+        // Critical points of F near zero (a double root, or one lost to rounding):
+        // only where fewer than four roots came back.
+        if roots.iter().flatten().count() < 4 {
+            let dp = [0.0, p[2], -p[1], 2.0 * p[4], -2.0 * p[3]];
+            for (t, _) in trig_quadratic_roots(&dp, 1.0).iter().flatten() {
+                let (f, _, _) = trig2_derivs(p, Cs::of(*t));
+                if f.abs() <= DOUBLE_F * norm && near(*t) && ns < seeds.len() {
+                    seeds[ns] = *t;
+                    ns += 1;
+                }
+            }
+        }
+        if ns == 0 {
+            return;
+        }
+        // Critical points of G from the seeds (Newton on G'), one per pair.
+        let mut centres = [0.0; 8];
+        let mut nc = 0;
+        for &s0 in &seeds[..ns] {
+            let mut t = s0;
+            for _ in 0..4 {
+                let (_, g1, g2, _) = self.g_derivs(rp, x, y, Cs::of(t));
+                let step = g1 / g2;
+                if !step.is_finite() || step.abs() > 1e-3 {
+                    break;
+                }
+                t -= step;
+            }
+            if nc < centres.len() && centres[..nc].iter().all(|c| wrap(c - t).abs() > SAME_PAIR) {
+                centres[nc] = t;
+                nc += 1;
+            }
+        }
+        // The new root list: F's roots away from every pair, then each pair's roots.
+        let mut list = [(0.0, f64::NAN, false); 8];
+        let mut n = 0;
+        for (t, _) in roots.iter().flatten() {
+            if centres[..nc].iter().all(|c| wrap(c - t).abs() > 1e-4) {
+                list[n] = (*t, f64::NAN, false);
+                n += 1;
+            }
+        }
+        for &c in &centres[..nc] {
+            let (g, _, g2, dg) = self.g_derivs(rp, x, y, Cs::of(c));
+            let h2 = -2.0 * g / g2;
+            if h2.is_nan() || h2 <= 0.0 {
+                // No real pair: the continuum itself (G within its rounding of 0), or
+                // out of reach.
+                if g.abs() <= 4.0 * dg && n < list.len() {
+                    list[n] = (wrap(c), (2.0 * dg / g2.abs()).sqrt().min(1.0), true);
+                    n += 1;
+                }
+                continue;
+            }
+            let h = h2.sqrt();
+            for sign in [-1.0, 1.0] {
+                let mut t = c + sign * h;
+                let mut err = (2.0 * dg / g2.abs()).sqrt().min(1.0);
+                for _ in 0..3 {
+                    let (gv, g1, g2v, dgv) = self.g_derivs(rp, x, y, Cs::of(t));
+                    let step = gv / g1;
+                    err = root_error(dgv, g1, g2v).min(1.0);
+                    if !step.is_finite() || step.abs() > 0.5 * h {
+                        break;
+                    }
+                    t -= step;
+                }
+                if n < list.len() {
+                    list[n] = (wrap(t), err, false);
+                    n += 1;
+                }
+            }
+        }
+        let list = &mut list[..n];
+        list.sort_by(|a, b| a.0.total_cmp(&b.0));
+        *roots = [None; 4];
+        *errs = [f64::NAN; 4];
+        for (k, (t, e, double)) in list.iter().take(4).enumerate() {
+            roots[k] = Some((*t, *double));
+            errs[k] = *e;
+        }
     }
 }

@@ -8,8 +8,49 @@ use crate::ik::polish;
 use crate::ik::solutions::{flags, IkOptions, Solutions};
 use crate::ik::wrap::wrap;
 use crate::ik::{IkModel, Solver, SolverKind};
-use crate::models;
 use crate::robot::{Joints, Robot};
+use crate::{models, Convention, RobotSpec};
+
+/// The harness's random a5 ≠ 0 arm with a UR wrist (α5 = −α4; `tests/singular_cases`,
+/// seed 16), without base and tool.
+fn a5_arm() -> Robot {
+    let mut s = RobotSpec::new(
+        Convention::Modified,
+        [
+            0.4855779295358889,
+            2.3808172350974166,
+            std::f64::consts::PI,
+            0.0,
+            -1.8063582620859056,
+            1.8063582620859056,
+        ],
+        [
+            -0.25122341644691526,
+            -0.47914561600770594,
+            0.7597871204611948,
+            -0.21773691856600774,
+            0.6502647178417671,
+            0.31409389202842314,
+        ],
+        [
+            -0.956345944128612,
+            -0.7898523582506385,
+            0.2154285215308353,
+            -0.31289588924342654,
+            -0.724668791466854,
+            0.23161809394833208,
+        ],
+    );
+    s.offset = [
+        -0.19198864529712484,
+        -0.7281243586534217,
+        -0.23144505664506806,
+        0.5907431922082387,
+        0.4183401881154466,
+        -0.5694761600519052,
+    ];
+    Robot::new(s).unwrap()
+}
 
 fn solve(robot: &Robot, q: &Joints, q_ref: Option<&Joints>) -> Solutions {
     let model = IkModel::new(robot);
@@ -145,6 +186,33 @@ fn ur5_wrist_near_its_continua_keeps_q_and_the_reference() {
                 let q = at(&robot, q0, t5, delta);
                 check(&robot, &q, &format!("{i}: θ5 = {t5} + {delta:e}"));
             }
+        }
+    }
+}
+
+#[test]
+fn a5_arm_wrist_near_its_continuum_keeps_q_and_the_reference() {
+    let robot = a5_arm();
+    let model = IkModel::new(&robot);
+    assert!(model.parallel_arm().is_some_and(|a| a.is_quartic()));
+    let example = [
+        0.4824267713591519,
+        -2.60865433393735,
+        2.6608478552449677,
+        -2.275773951453928,
+        -0.4183401881154465,
+        2.973244488048665,
+    ];
+    let mut next = crate::ik::test_uniform(0x7A1C_3E59_B2D4_0F87);
+    for i in 0..41 {
+        let q0: Joints = if i == 0 {
+            example
+        } else {
+            std::array::from_fn(|_| 3.0 * next())
+        };
+        for delta in [0.0, 1e-12, -1e-10, 1e-8, -1e-8, 1e-6] {
+            let q = at(&robot, q0, 0.0, delta);
+            check(&robot, &q, &format!("{i}: δ = {delta:e}"));
         }
     }
 }

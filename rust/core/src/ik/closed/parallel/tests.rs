@@ -1,0 +1,107 @@
+//! Unit tests of the parallel solver's equations and lane-wise checks.
+
+use super::*;
+use crate::fk::forward;
+use crate::ik::polish;
+use std::f64::consts::PI;
+
+fn angle(t: Cs) -> f64 {
+    t.s.atan2(t.c)
+}
+
+#[test]
+fn trig_solve_roots_and_edge_cases() {
+    let zero = Cs::of(0.0);
+    // 2 cos θ + 0 sin θ = 1: θ = ±π/3.
+    let t = trig_solve(2.0, 0.0, 1.0, 1.0, 0.0, zero, false).unwrap();
+    assert!((angle(t.roots[0]) - PI / 3.0).abs() < 1e-15);
+    assert!((angle(t.roots[1]) + PI / 3.0).abs() < 1e-15);
+    assert!(!t.free && !t.clamped);
+    // Random equations: the roots solve them and are unit vectors.
+    for (a, b, c) in [(0.3, -1.2, 0.5), (-2.0, 0.1, -1.9), (1e-3, 1e-3, 1e-3)] {
+        let t = trig_solve(a, b, c, 1.0, 0.0, zero, false).unwrap();
+        for r in t.roots {
+            assert!((a * r.c + b * r.s - c).abs() < 1e-15);
+            assert!((r.c * r.c + r.s * r.s - 1.0).abs() < 1e-15);
+        }
+    }
+    // Out of range: none, or clamped in approximate mode.
+    assert!(trig_solve(1.0, 1.0, 2.0, 1.0, 0.0, zero, false).is_none());
+    let t = trig_solve(1.0, 1.0, 2.0, 1.0, 0.0, zero, true).unwrap();
+    assert!(t.clamped && (angle(t.roots[0]) - PI / 4.0).abs() < 1e-15);
+    // Tangent: one double root.
+    let t = trig_solve(0.0, 3.0, 3.0, 1.0, 0.0, zero, false).unwrap();
+    assert!(!t.free && t.roots[0] == t.roots[1]);
+    // 0 = 0: every θ; the fallback, free.
+    let fb = Cs::of(0.7);
+    let t = trig_solve(0.0, 0.0, 0.0, 1.0, 0.0, fb, false).unwrap();
+    assert!(t.free && !t.clamped && t.roots == [fb, fb]);
+    // (≈ 0) cos + (≈ 0) sin = 1: none, or the fallback (clamped) when approximate.
+    assert!(trig_solve(1e-12, 0.0, 1.0, 1.0, 0.0, fb, false).is_none());
+    assert!(
+        trig_solve(1e-12, 0.0, 1.0, 1.0, 0.0, fb, true)
+            .unwrap()
+            .clamped
+    );
+}
+
+/// The lane-wise check equals FK + the full 6×6 determinant (polish's), for the
+/// UR5 and random parallel arms with base and tool, α2, α3 ∈ {0, π}.
+#[test]
+fn lane_checks_match_fk_residual_and_full_determinant() {
+    let mut next = crate::ik::test_uniform(0x2545_F491_4F6C_DD1D);
+    let mut specs = vec![crate::models::ur5()];
+    for k in 0..6 {
+        let mut alpha = [0.0; 6];
+        let mut a = [0.0; 6];
+        let mut d = [0.0; 6];
+        for i in 0..6 {
+            alpha[i] = 3.0 * next();
+            a[i] = next();
+            d[i] = next();
+        }
+        alpha[2] = if k % 2 == 0 { 0.0 } else { PI };
+        alpha[3] = if k % 3 == 0 { PI } else { 0.0 };
+        let mut spec = crate::RobotSpec::new(crate::Convention::Modified, alpha, a, d);
+        spec.base = Frame::rot_z(next()) * Frame::translation(next(), next(), 0.3);
+        spec.tool = Frame::translation(0.1, next(), 0.2) * Frame::rot_x(next());
+        specs.push(spec);
+    }
+    for spec in specs {
+        let robot = Robot::new(spec).unwrap();
+        let links = *robot.links();
+        let model = crate::ik::IkModel::new(&robot);
+        let arm = model.parallel_arm().unwrap();
+        for _ in 0..50 {
+            let mut cth = [[0.0; 8]; 6];
+            let mut sth = [[0.0; 8]; 6];
+            let mut qs = [[0.0; 6]; 8];
+            for l in 0..8 {
+                for j in 0..6 {
+                    qs[l][j] = 3.0 * next();
+                    let (s, c) = (qs[l][j] + links[j].offset).sin_cos();
+                    cth[j][l] = c;
+                    sth[j][l] = s;
+                }
+            }
+            let target = forward(&robot, &qs[0]);
+            let mut ch = LaneCandidates::none();
+            ch.present = [true; 8];
+            check_lanes(&robot, &links, &cth, &sth, &target, arm.c3, &mut ch);
+            for l in 0..8 {
+                let (res, det) = polish::residual_and_det(&robot, &target, &qs[l]);
+                assert!(
+                    (ch.residual[l] - res).abs() <= 1e-12 * (1.0 + res),
+                    "{} {}",
+                    ch.residual[l],
+                    res
+                );
+                assert!(
+                    (ch.det[l] - det).abs() <= 1e-12,
+                    "lane {l}: det {} vs {det}",
+                    ch.det[l]
+                );
+            }
+        }
+    }
+}
