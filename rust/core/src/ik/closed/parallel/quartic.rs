@@ -28,6 +28,9 @@ use nalgebra::{Matrix3, Vector3};
 
 /// Roots of F with `|Y| = |sin θ5|` at most this are refined on G (module docs).
 const NEAR_Y: f64 = 1e-5;
+/// `1 − |X|` below which X's range reaches a root with `|sin θ5| ≤ NEAR_Y`
+/// (`NEAR_Y²/2` = 5e-11, with room for X's rounding).
+const NEAR_X: f64 = 1e-9;
 /// Critical points of F with `|F|` at most this (relative to F's coefficients, the
 /// acceptance of `trig_quadratic_roots`) may be double roots lost to rounding.
 const DOUBLE_F: f64 = 1e-9;
@@ -199,6 +202,12 @@ impl ParallelArm {
         roots: &mut [Option<(f64, bool)>; 4],
         errs: &mut [f64; 4],
     ) {
+        // A root with |sin θ5| ≤ NEAR_Y has |X| ≥ 1 − NEAR_Y²/2: where X's range
+        // `x0 ± √(x1² + x2²)` stays farther from ±1 (every ordinary pose), no seed exists.
+        let r = x[1].hypot(x[2]);
+        if 1.0 - (x[0] + r).max(r - x[0]) > NEAR_X {
+            return;
+        }
         let near = |t: f64| affine(y, Cs::of(t)).0.abs() <= NEAR_Y;
         let mut seeds = [0.0; 8];
         let mut ns = 0;

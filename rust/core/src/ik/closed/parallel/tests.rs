@@ -105,3 +105,56 @@ fn lane_checks_match_fk_residual_and_full_determinant() {
         }
     }
 }
+
+/// Lengths ×1e80 and ×1e-100 (issue 16 item 6): the solver's equations are
+/// homogeneous in the lengths (θ1's and the elbow's in L and L², the quartic's
+/// dimensionless) and its tolerances relative to the arm's scale, so the same poses
+/// come back at both extremes as at ×1, for the UR5 and an a5 ≠ 0 arm. Expected:
+/// the generating q (1e-6, as the Python scale cases), every slot checked by FK.
+#[test]
+fn lengths_at_both_extremes_keep_every_generating_q() {
+    use crate::ik::solutions::IkOptions;
+    use crate::ik::wrap::wrap;
+    use crate::ik::{IkModel, Solver, SolverKind};
+    let mut next = crate::ik::test_uniform(0x3C6E_F372_FE94_F82B);
+    for base in [crate::models::ur5(), super::wrist_tests::a5_spec()] {
+        let qs: Vec<[f64; 6]> = (0..200)
+            .map(|_| std::array::from_fn(|_| 3.0 * next()))
+            .collect();
+        let mut lost_at_1 = Vec::new();
+        for k in [1.0, 1e80, 1e-100] {
+            let mut spec = base.clone();
+            spec.a = spec.a.map(|x| x * k);
+            spec.d = spec.d.map(|x| x * k);
+            let robot = Robot::new(spec).unwrap();
+            let model = IkModel::new(&robot);
+            let Ok(solver) = Solver::new(&model, SolverKind::Parallel) else {
+                panic!("×{k:e}: not a parallel arm");
+            };
+            let mut lost = Vec::new();
+            for (i, q) in qs.iter().enumerate() {
+                let target = forward(&robot, q);
+                let sol = solver.solve(&target, None, &IkOptions::default());
+                let mut hit = false;
+                for (_, s) in sol.valid() {
+                    let (res, _) = polish::residual_and_det(&robot, &target, s);
+                    assert!(res <= 1e-10 * robot.scale(), "×{k:e}: residual {res:e}");
+                    hit |= (0..6).all(|j| wrap(s[j] - q[j]).abs() <= 1e-6);
+                }
+                if !hit {
+                    lost.push(i);
+                }
+            }
+            if k == 1.0 {
+                assert!(
+                    lost.len() <= 2,
+                    "×1: {} of 200 generating q lost",
+                    lost.len()
+                );
+                lost_at_1 = lost;
+            } else {
+                assert_eq!(lost, lost_at_1, "×{k:e}: generating q lost");
+            }
+        }
+    }
+}

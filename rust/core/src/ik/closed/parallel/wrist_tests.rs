@@ -13,7 +13,7 @@ use crate::{models, Convention, RobotSpec};
 
 /// The harness's random a5 ≠ 0 arm with a UR wrist (α5 = −α4; `tests/singular_cases`,
 /// seed 16), without base and tool.
-fn a5_arm() -> Robot {
+pub(super) fn a5_spec() -> RobotSpec {
     let mut s = RobotSpec::new(
         Convention::Modified,
         [
@@ -49,7 +49,11 @@ fn a5_arm() -> Robot {
         0.4183401881154466,
         -0.5694761600519052,
     ];
-    Robot::new(s).unwrap()
+    s
+}
+
+fn a5_arm() -> Robot {
+    Robot::new(a5_spec()).unwrap()
 }
 
 fn solve(robot: &Robot, q: &Joints, q_ref: Option<&Joints>) -> Solutions {
