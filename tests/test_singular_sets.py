@@ -83,9 +83,8 @@ def _failures(arm: sc.Arm, results: list, fam: sc.Family) -> list[str]:
 #: shows (XPASS fails the run) and the rest of the arms stay guarded. Counts are of
 #: the default run (`SIXR_SINGULAR_N` unset).
 KNOWN_FAILING = {
-    "ur5": "issue 16: UR wrist θ5 = 1e-10 from 0/π: 2 poses lose q's branch",
-    "random parallel (a5 ≠ 0, UR wrist)": "issue 16: the a5 ≠ 0 quartic solver at "
-    "θ5 = 0 calls 15 of 21 poses unreachable (no free-θ6 re-solve)",
+    "random parallel (a5 ≠ 0, UR wrist)": "issue 16: the general solver at θ5 = 0 "
+    "calls 1 of 3 poses unreachable (the parallel solver passes)",
 }
 
 

@@ -27,7 +27,8 @@
 //!   `acos` is not (θ5 near 0 on a UR); the two signs are the **wrist**.
 //! * `a5 ≠ 0`: (A) and (H) make `cos θ5 = X(θ1)` and `sin θ5 = Y(θ1)` affine in
 //!   `(cos θ1, sin θ1)`; `X² + Y² = 1` is a degree-2 trigonometric polynomial in θ1
-//!   (up to 4 real roots, solved like the spherical solver's quartic), each with one θ5.
+//!   (up to 4 real roots, solved like the spherical solver's quartic), each with one θ5
+//!   (module `quartic`).
 //! * θ6: axis 4 in frame 6 is `c23 ν` and also `RotZ(−θ6) v` with
 //!   `v = RotX(−α5) RotZ(−θ5) RotX(−α4) e_z = (sα4 sin θ5, cα5 cos θ5 sα4 + sα5 cα4, ·)`,
 //!   so `θ6 = angle(v_xy) − angle(c23 ν_xy)`.
@@ -59,7 +60,15 @@
 //! Continua get representatives, flagged singular here: the wrist point `o` on axis 1
 //! with `C = 0` (θ1 free), `v_xy = 0` (axis 6 parallel to axis 2, θ5 = 0 or π on a UR:
 //! θ6 free), frame 4's origin on axis 2 (`|a2| = |a3|` folded: θ2 free). The free joint
-//! takes its value from `q_ref`, else its zero.
+//! takes its value from `q_ref`, else its zero — or the nearest value for which the
+//! other joints exist (θ6: `feasible_theta6`).
+//!
+//! Near the UR wrist continuum (`|v_xy| < WRIST_NEAR`) the pose still fixes θ6, but
+//! only to `e6` (the errors of `v` and `ν` over their lengths, ~1e-14/|sin θ5|): θ6 is
+//! the pose's value, or with `q_ref` the value within `±WIDTH·e6` of it nearest the
+//! reference (so `q_ref = q` returns q); it is free where turning it all round moves
+//! the pose by less than the acceptance (`π |v_xy| ≤ FREE_TOL`) or where `e6` spans
+//! the circle. Such slots are marked free (the reference is then used).
 //!
 //! # Evaluation and checks
 //! The solver works on `(cos, sin)` pairs throughout (roots of `A cos θ + B sin θ = C`
@@ -77,9 +86,7 @@
 //! smallest stand in for the roots (θ5 from the direction of `(X, Y)`).
 
 use crate::frame::Frame;
-use crate::ik::angles::{
-    representatives, trig_quadratic_roots, trig_solve, Cs, FREE_TOL, REACH_TOL,
-};
+use crate::ik::angles::{representatives, trig_solve, Cs, FREE_TOL, REACH_TOL, ROUNDING};
 use crate::ik::closed::dispatch::ClosedForm;
 use crate::ik::closed::finish::LaneCandidates;
 use crate::ik::closed::lanes::{self, sub3, triple};
@@ -88,11 +95,24 @@ use crate::robot::{Joints, Link, Robot};
 use crate::simd::L8;
 use crate::trig;
 use nalgebra::{Matrix3, Vector3};
+use std::f64::consts::PI;
 
 pub(crate) mod four;
+mod quartic;
+#[cfg(test)]
+mod tests;
+#[cfg(test)]
+mod wrist_tests;
 
 /// a5 below this times L counts as zero (the UR case).
 const A5_ZERO: f64 = 1e-10;
+/// `|v_xy|` (≈ |sα4 sin θ5|) below this: near the UR wrist continuum, where θ6 is
+/// determined only to `e6` (see `wrist_theta6`); the four-pose kernel leaves these
+/// poses to the per-pose solver. det J̃ is below `|v_xy|/4` there, so such slots are
+/// flagged singular whatever the rule.
+pub(super) const WRIST_NEAR: f64 = 1e-7;
+/// θ6 is known to `±WIDTH·e6` (e6 its error bound).
+const WIDTH: f64 = 4.0;
 
 /// Constants of one arm with parallel axes 2, 3, 4, precomputed from its links.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,6 +146,10 @@ struct Pair {
     /// θ1 is free (a representative).
     free: bool,
     clamped: bool,
+    /// Error bound of θ1 (radians).
+    t1_err: f64,
+    /// Absolute error bound of `sin θ5`.
+    s5_err: f64,
 }
 
 #[inline]
@@ -172,7 +196,7 @@ impl ParallelArm {
         fb: &[Cs; 6],
         approx: bool,
     ) -> [Option<Pair>; 4] {
-        let (ca, sa, a) = (&self.ca, &self.sa, &self.a);
+        let (ca, sa) = (&self.ca, &self.sa);
         let c23 = self.c23;
         let sa45 = sa[4] * sa[5];
         let mut out = [None; 4];
@@ -201,70 +225,21 @@ impl ParallelArm {
                 let t = ca[5] * cos5 * sa[4] + sa[5] * ca[4];
                 let s5abs = (nu.x * nu.x + nu.y * nu.y - t * t).max(0.0).sqrt() / sa[4].abs();
                 let t5 = Cs::unit(cos5, s5abs, 0.0).unwrap_or(Cs { c: 1.0, s: 0.0 });
+                // ν's rounding and θ1's error through ν (|∂ν/∂θ1| ≤ |sα1|).
+                let s5_err = (ROUNDING + sa[1].abs() * t1.err) / sa[4].abs();
                 for (b5, sign) in [1.0, -1.0].iter().enumerate() {
                     out[2 * b1 + b5] = Some(Pair {
                         t1: *r1,
                         t5: t5.times(*sign),
                         free: t1.free,
                         clamped: t1.clamped || clamp5,
+                        t1_err: t1.err,
+                        s5_err,
                     });
                 }
             }
         } else {
-            // cos θ5 = X(θ1), sin θ5 = Y(θ1) as [const, cos θ1, sin θ1] forms.
-            let x = [
-                (ca[4] * ca[5] - c23 * ca[1] * w.z) / sa45,
-                c23 * sa[1] * w.y / sa45,
-                -c23 * sa[1] * w.x / sa45,
-            ];
-            let ka = c23 * a[5] * sa[4];
-            let y = [
-                (ca[1] * o.z - self.k0) / ka,
-                -sa[1] * o.y / ka,
-                sa[1] * o.x / ka,
-            ];
-            // X² + Y² − 1 = p0 + p1 cos + p2 sin + p3 cos 2θ + p4 sin 2θ.
-            let mut p = [-1.0, 0.0, 0.0, 0.0, 0.0];
-            for [al, be, ga] in [x, y] {
-                p[0] += al * al + 0.5 * (be * be + ga * ga);
-                p[1] += 2.0 * al * be;
-                p[2] += 2.0 * al * ga;
-                p[3] += 0.5 * (be * be - ga * ga);
-                p[4] += be * ga;
-            }
-            let mut roots = trig_quadratic_roots(&p, 1.0);
-            let mut clamped = false;
-            if approx && roots[0].is_none() {
-                // No real root: X² + Y² − 1 keeps one sign. Take the θ1 where |F| is
-                // locally smallest (critical points with F·F'' > 0), then θ5 from the
-                // direction of (X, Y): the nearest configurations to refine.
-                let dp = [0.0, p[2], -p[1], 2.0 * p[4], -2.0 * p[3]];
-                let crit = trig_quadratic_roots(&dp, 1.0);
-                roots = [None; 4];
-                let mut n = 0;
-                for (t, _) in crit.iter().flatten() {
-                    let (s, c) = t.sin_cos();
-                    let (s2, c2) = (2.0 * t).sin_cos();
-                    let f = p[0] + p[1] * c + p[2] * s + p[3] * c2 + p[4] * s2;
-                    let f2 = -p[1] * c - p[2] * s - 4.0 * p[3] * c2 - 4.0 * p[4] * s2;
-                    if f * f2 > 0.0 {
-                        roots[n] = Some((*t, false));
-                        n += 1;
-                    }
-                }
-                clamped = true;
-            }
-            for (k, (th1, _double)) in roots.iter().flatten().enumerate() {
-                let t1 = Cs::of(*th1);
-                let cos5 = x[0] + x[1] * t1.c + x[2] * t1.s;
-                let sin5 = y[0] + y[1] * t1.c + y[2] * t1.s;
-                out[k] = Some(Pair {
-                    t1,
-                    t5: Cs::unit(cos5, sin5, 0.0).unwrap_or(Cs { c: 1.0, s: 0.0 }),
-                    free: false,
-                    clamped,
-                });
-            }
+            out = self.quartic_pairs(rp, w, o, approx);
         }
         out
     }
@@ -360,6 +335,28 @@ impl ParallelArm {
     }
 }
 
+/// The θ6 to aim for near the UR wrist continuum: the pose's value `det6`, known to
+/// `±width` — where a reference is given (`with_ref`), the value in that interval
+/// nearest the reference `fb6`; where it is the whole circle (or `det6` is not
+/// defined), `fb6` (the reference, or the joint's zero).
+fn wrist_goal(det6: Option<Cs>, width: f64, fb6: Cs, with_ref: bool) -> Cs {
+    match det6 {
+        Some(d) if width < PI => {
+            if !with_ref {
+                return d;
+            }
+            let off = d.c * fb6.s - d.s * fb6.c;
+            let off = off.atan2(d.c * fb6.c + d.s * fb6.s);
+            if off.abs() <= width {
+                fb6
+            } else {
+                d.add(Cs::of(width.copysign(off)))
+            }
+        }
+        _ => fb6,
+    }
+}
+
 impl ClosedForm for ParallelArm {
     /// All candidates for the world pose `target`, lane = slot, each with its FK
     /// residual and Jacobian determinant; `q_ref` supplies representatives on
@@ -406,7 +403,8 @@ impl ClosedForm for ParallelArm {
             let (vx, vy) = (t5.s * sa[4], ca[5] * t5.c * sa[4] + sa[5] * ca[4]);
             let (nx, ny) = (c23 * nu.x, c23 * nu.y);
             let vn = (vx * vx + vy * vy).sqrt();
-            let t6 = if vn < FREE_TOL {
+            let near = vn < WRIST_NEAR;
+            let t6 = if near {
                 None
             } else {
                 Cs::unit(nx, ny, FREE_TOL).and_then(|nn| Cs::unit(vx, vy, 0.0).map(|v| v.sub(nn)))
@@ -423,17 +421,34 @@ impl ClosedForm for ParallelArm {
             let uy = -a[4] * ca[5] * s5 + sa[5] * d[4];
             let uz = a[4] * sa[5] * s5 + d[5] + ca[5] * d[4];
             let u_of = |c6: f64, s6: f64| -Vector3::new(c6 * ux + s6 * uy, -s6 * ux + c6 * uy, uz);
-            // On the wrist continuum θ6 is free only where the elbow has roots: the
-            // representative is the reference's value if feasible, else the nearest
-            // feasible one (diagnosis §1b).
+            // Near the wrist continuum θ6 is known to ±WIDTH·e6 (free where that is the
+            // whole circle) and exists only where the elbow has roots (diagnosis §1b).
             let t6 = match t6 {
                 Some(t) => t,
-                None => self.feasible_theta6(fb[5], |c6, s6| {
-                    let u = u_of(c6, s6);
-                    let x = dot(&r0, &pp) - a[1] + dot(&m0, &u);
-                    let y = dot(&r1, &pp) - sa[1] * d[0] + dot(&m1, &u);
-                    (x, y)
-                }),
+                None => {
+                    // e6: v's and ν's errors over their lengths (|ν_xy| ≈ |v_xy|).
+                    let nnorm = (nx * nx + ny * ny).sqrt();
+                    let ev = sa[4].abs() * pr.s5_err + ROUNDING;
+                    let enu = ROUNDING + sa[1].abs() * pr.t1_err;
+                    let e6 = ev / vn + enu / nnorm;
+                    let det6 = Cs::unit(nx, ny, 0.0)
+                        .and_then(|nn| Cs::unit(vx, vy, 0.0).map(|v| v.sub(nn)));
+                    // Turning θ6 all round changes the pose by about π·|v_xy|: below
+                    // the acceptance it is free (`FREE_TOL`, "numerically on a
+                    // continuum"), whatever its rounding.
+                    let width = if PI * vn <= FREE_TOL {
+                        f64::INFINITY
+                    } else {
+                        WIDTH * e6
+                    };
+                    let goal = wrist_goal(det6, width, fb[5], q_ref.is_some());
+                    self.feasible_theta6(goal, |c6, s6| {
+                        let u = u_of(c6, s6);
+                        let x = dot(&r0, &pp) - a[1] + dot(&m0, &u);
+                        let y = dot(&r1, &pp) - sa[1] * d[0] + dot(&m1, &u);
+                        (x, y)
+                    })
+                }
             };
             let (c6, s6) = (t6.c, t6.s);
             let u = u_of(c6, s6);
@@ -516,114 +531,5 @@ impl ClosedForm for ParallelArm {
         }
         out.theta[1].copy_from_slice(&angles[16..24]);
         out.theta[3].copy_from_slice(&angles[24..32]);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::fk::forward;
-    use crate::ik::polish;
-    use std::f64::consts::PI;
-
-    fn angle(t: Cs) -> f64 {
-        t.s.atan2(t.c)
-    }
-
-    #[test]
-    fn trig_solve_roots_and_edge_cases() {
-        let zero = Cs::of(0.0);
-        // 2 cos θ + 0 sin θ = 1: θ = ±π/3.
-        let t = trig_solve(2.0, 0.0, 1.0, 1.0, 0.0, zero, false).unwrap();
-        assert!((angle(t.roots[0]) - PI / 3.0).abs() < 1e-15);
-        assert!((angle(t.roots[1]) + PI / 3.0).abs() < 1e-15);
-        assert!(!t.free && !t.clamped);
-        // Random equations: the roots solve them and are unit vectors.
-        for (a, b, c) in [(0.3, -1.2, 0.5), (-2.0, 0.1, -1.9), (1e-3, 1e-3, 1e-3)] {
-            let t = trig_solve(a, b, c, 1.0, 0.0, zero, false).unwrap();
-            for r in t.roots {
-                assert!((a * r.c + b * r.s - c).abs() < 1e-15);
-                assert!((r.c * r.c + r.s * r.s - 1.0).abs() < 1e-15);
-            }
-        }
-        // Out of range: none, or clamped in approximate mode.
-        assert!(trig_solve(1.0, 1.0, 2.0, 1.0, 0.0, zero, false).is_none());
-        let t = trig_solve(1.0, 1.0, 2.0, 1.0, 0.0, zero, true).unwrap();
-        assert!(t.clamped && (angle(t.roots[0]) - PI / 4.0).abs() < 1e-15);
-        // Tangent: one double root.
-        let t = trig_solve(0.0, 3.0, 3.0, 1.0, 0.0, zero, false).unwrap();
-        assert!(!t.free && t.roots[0] == t.roots[1]);
-        // 0 = 0: every θ; the fallback, free.
-        let fb = Cs::of(0.7);
-        let t = trig_solve(0.0, 0.0, 0.0, 1.0, 0.0, fb, false).unwrap();
-        assert!(t.free && !t.clamped && t.roots == [fb, fb]);
-        // (≈ 0) cos + (≈ 0) sin = 1: none, or the fallback (clamped) when approximate.
-        assert!(trig_solve(1e-12, 0.0, 1.0, 1.0, 0.0, fb, false).is_none());
-        assert!(
-            trig_solve(1e-12, 0.0, 1.0, 1.0, 0.0, fb, true)
-                .unwrap()
-                .clamped
-        );
-    }
-
-    /// The lane-wise check equals FK + the full 6×6 determinant (polish's), for the
-    /// UR5 and random parallel arms with base and tool, α2, α3 ∈ {0, π}.
-    #[test]
-    fn lane_checks_match_fk_residual_and_full_determinant() {
-        let mut next = crate::ik::test_uniform(0x2545_F491_4F6C_DD1D);
-        let mut specs = vec![crate::models::ur5()];
-        for k in 0..6 {
-            let mut alpha = [0.0; 6];
-            let mut a = [0.0; 6];
-            let mut d = [0.0; 6];
-            for i in 0..6 {
-                alpha[i] = 3.0 * next();
-                a[i] = next();
-                d[i] = next();
-            }
-            alpha[2] = if k % 2 == 0 { 0.0 } else { PI };
-            alpha[3] = if k % 3 == 0 { PI } else { 0.0 };
-            let mut spec = crate::RobotSpec::new(crate::Convention::Modified, alpha, a, d);
-            spec.base = Frame::rot_z(next()) * Frame::translation(next(), next(), 0.3);
-            spec.tool = Frame::translation(0.1, next(), 0.2) * Frame::rot_x(next());
-            specs.push(spec);
-        }
-        for spec in specs {
-            let robot = Robot::new(spec).unwrap();
-            let links = *robot.links();
-            let model = crate::ik::IkModel::new(&robot);
-            let arm = model.parallel_arm().unwrap();
-            for _ in 0..50 {
-                let mut cth = [[0.0; 8]; 6];
-                let mut sth = [[0.0; 8]; 6];
-                let mut qs = [[0.0; 6]; 8];
-                for l in 0..8 {
-                    for j in 0..6 {
-                        qs[l][j] = 3.0 * next();
-                        let (s, c) = (qs[l][j] + links[j].offset).sin_cos();
-                        cth[j][l] = c;
-                        sth[j][l] = s;
-                    }
-                }
-                let target = forward(&robot, &qs[0]);
-                let mut ch = LaneCandidates::none();
-                ch.present = [true; 8];
-                check_lanes(&robot, &links, &cth, &sth, &target, arm.c3, &mut ch);
-                for l in 0..8 {
-                    let (res, det) = polish::residual_and_det(&robot, &target, &qs[l]);
-                    assert!(
-                        (ch.residual[l] - res).abs() <= 1e-12 * (1.0 + res),
-                        "{} {}",
-                        ch.residual[l],
-                        res
-                    );
-                    assert!(
-                        (ch.det[l] - det).abs() <= 1e-12,
-                        "lane {l}: det {} vs {det}",
-                        ch.det[l]
-                    );
-                }
-            }
-        }
     }
 }
