@@ -79,13 +79,10 @@ def _failures(arm: sc.Arm, results: list, fam: sc.Family) -> list[str]:
     return lines
 
 
-#: Known remaining failures of issue 16 (open), recorded as strict xfails so that a fix
-#: shows (XPASS fails the run) and the rest of the arms stay guarded. Counts are of
-#: the default run (`SIXR_SINGULAR_N` unset).
-KNOWN_FAILING = {
-    "random parallel (a5 ≠ 0, UR wrist)": "issue 16: the general solver at θ5 = 0 "
-    "calls 1 of 3 poses unreachable (the parallel solver passes)",
-}
+#: Known failures, recorded as strict xfails (arm name → reason) so that a fix shows
+#: (XPASS fails the run) and the rest of the arms stay guarded. None at present: every
+#: arm's families pass at the default `SIXR_SINGULAR_N` and at 10.
+KNOWN_FAILING: dict[str, str] = {}
 
 
 def _arm_params() -> list[object]:

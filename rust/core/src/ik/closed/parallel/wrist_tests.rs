@@ -220,3 +220,79 @@ fn a5_arm_wrist_near_its_continuum_keeps_q_and_the_reference() {
         }
     }
 }
+
+/// The general solver on the a5 ≠ 0 arm at its wrist continuum exactly (the harness
+/// pose that it called UNREACHABLE): the arm's pencil is regular, so the direct path
+/// alone ran, and at a pose on a continuum its eigenproblem gives no exact
+/// candidate. It now falls back to the closed form's solutions. Expected values: the
+/// generating q on the joints the pose fixes there (θ1, θ5), FK of every slot.
+#[test]
+fn general_solver_at_the_a5_arm_wrist_continuum_finds_a_representative() {
+    // The harness arm's base and tool (with them the direct path finds nothing).
+    let frame = |r: [f64; 9], p: [f64; 3]| {
+        crate::Frame::from_row_major(&[
+            r[0], r[1], r[2], p[0], r[3], r[4], r[5], p[1], r[6], r[7], r[8], p[2], 0.0, 0.0, 0.0,
+            1.0,
+        ])
+    };
+    let mut spec = a5_spec();
+    spec.base = frame(
+        [
+            0.7379981272823186,
+            -0.03212218929516933,
+            -0.6740377801597445,
+            -0.5300312690180768,
+            0.5906159119677987,
+            -0.608473251995133,
+            0.41764293121143303,
+            0.8063132204579873,
+            0.4188476722196167,
+        ],
+        [0.12959164269660217, -0.9967851205524441, 0.3185545833575387],
+    );
+    spec.tool = frame(
+        [
+            0.29546965114113377,
+            -0.7017460787251251,
+            -0.6482670177083263,
+            0.9436222993870662,
+            0.10836359412029345,
+            0.31278473039583987,
+            -0.14924691405185792,
+            -0.7041376090390592,
+            0.6942014017435822,
+        ],
+        [
+            -0.07435303128242587,
+            -0.2665615478890581,
+            -0.2514480400437467,
+        ],
+    );
+    let robot = Robot::new(spec).unwrap();
+    let q: Joints = [
+        1.0581660600372853,
+        0.15751539140405635,
+        -2.7052948127558043,
+        -0.5532851449604235,
+        -0.4183401881154465,
+        1.5162208291851158,
+    ];
+    let target = forward(&robot, &q);
+    let model = IkModel::new(&robot);
+    for q_ref in [None, Some(&q)] {
+        let Ok(general) = Solver::new(&model, SolverKind::General) else {
+            panic!("no general solver");
+        };
+        let sol = general.solve(&target, q_ref, &IkOptions::default());
+        assert!(sol.count() > 0, "q_ref {q_ref:?}: {:?}", sol.status);
+        for (k, qs) in sol.valid() {
+            let res = polish::residual(&robot, &target, qs);
+            assert!(res <= 1e-10 * robot.scale(), "slot {k}: residual {res:e}");
+        }
+        assert!(
+            sol.valid()
+                .any(|(_, s)| wrap(s[0] - q[0]).abs() < 1e-9 && wrap(s[4] - q[4]).abs() < 1e-9),
+            "q_ref {q_ref:?}: no slot with q's θ1 and θ5"
+        );
+    }
+}
