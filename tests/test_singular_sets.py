@@ -80,8 +80,9 @@ def _failures(arm: sc.Arm, results: list, fam: sc.Family) -> list[str]:
 
 
 #: Known failures, recorded as strict xfails (arm name → reason) so that a fix shows
-#: (XPASS fails the run) and the rest of the arms stay guarded. None at present: every
-#: arm's families pass at the default `SIXR_SINGULAR_N` and at 10.
+#: (XPASS fails the run) and the rest of the arms stay guarded. None at the default
+#: `SIXR_SINGULAR_N` (3 points per family); the larger sample of `SIXR_SINGULAR_N=10`
+#: still finds cases, mostly of the general solver on special arms (issue 16).
 KNOWN_FAILING: dict[str, str] = {}
 
 
