@@ -22,7 +22,8 @@
 //!   clamped cubic spline (C2), degree 5 the quintic spline (C4).
 
 use super::band::Band;
-use super::pp::{Pp, PpBuilder};
+use super::builder::PpBuilder;
+use super::pp::Pp;
 use super::{check_finite, check_points, check_times, check_vec, invalid};
 use crate::error::Result;
 

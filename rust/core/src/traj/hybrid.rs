@@ -36,7 +36,8 @@
 //! cubic's 6·Δ/T²) and the peak jerk `2VΔ/t_r² · max(1/σ, 1/(1 − σ))`.
 
 use super::bspline::BSpline;
-use super::pp::{Pp, PpBuilder};
+use super::builder::PpBuilder;
+use super::pp::Pp;
 use super::{check_duration, check_motion, check_span, check_vec, invalid};
 use crate::error::Result;
 

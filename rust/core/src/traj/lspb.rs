@@ -19,7 +19,8 @@
 //! `Δ / (T (1 − blend))` and the acceleration `Δ / (T² blend (1 − blend))`; `blend = 1/2`
 //! is the triangular (bang-bang) profile.
 
-use super::pp::{Pp, PpBuilder};
+use super::builder::PpBuilder;
+use super::pp::Pp;
 use super::{check_duration, check_motion, check_points, check_times, check_vec, invalid};
 use crate::error::Result;
 

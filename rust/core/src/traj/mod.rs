@@ -22,6 +22,7 @@
 
 mod band;
 pub mod bspline;
+mod builder;
 pub mod hybrid;
 pub mod limits;
 pub mod lspb;

@@ -21,7 +21,8 @@
 //! c5 = (12Δ − 6 (vf + v0) T + (afs − a0s) T²) / (2 T⁵).
 //! ```
 
-use super::pp::{Pp, PpBuilder};
+use super::builder::PpBuilder;
+use super::pp::Pp;
 use super::{check_duration, check_motion, check_vec};
 use crate::error::Result;
 

@@ -16,8 +16,9 @@
 //!   acceleration at both ends: `2v_0 + v_1 = 3d_0`, `v_{K−2} + 2v_{K−1} = 3d_{K−2}`).
 
 use super::band::Band;
+use super::builder::PpBuilder;
 use super::poly::hermite3;
-use super::pp::{Pp, PpBuilder};
+use super::pp::Pp;
 use super::{check_motion, check_points, check_times, check_vec, invalid};
 use crate::error::Result;
 
