@@ -41,7 +41,8 @@ IK_FIELDS = (
 #: Fields written to a directory/``.npz``/``.zarr`` output when ``fields`` is not given.
 DEFAULT_FIELDS = ("q", "valid", "count", "residual", "status")
 
-_FIELD_DTYPES: dict[str, npt.DTypeLike] = {
+#: The dtype of each field (shared by the stream writers and the Dask outputs).
+FIELD_DTYPES: dict[str, npt.DTypeLike] = {
     "q": np.float64,
     "valid": np.bool_,
     "count": np.int64,
@@ -328,7 +329,7 @@ def _zarr_arrays(path: Path, shapes: dict[str, tuple[int, ...]], chunk: int) -> 
             name=f,
             shape=shape,
             chunks=(min(chunk, max(shape[0], 1)), *shape[1:]),
-            dtype=_FIELD_DTYPES[f],
+            dtype=FIELD_DTYPES[f],
         )
         for f, shape in shapes.items()
     }
@@ -357,8 +358,7 @@ class IKWriter:
             if bad:
                 raise ValueError(f"out: unknown fields {bad}; expected some of {IK_FIELDS}")
             self.writers = {
-                f: _ArrayWriter(a, field_shape(f, n, k), _FIELD_DTYPES[f], f)
-                for f, a in out.items()
+                f: _ArrayWriter(a, field_shape(f, n, k), FIELD_DTYPES[f], f) for f, a in out.items()
             }
             return
         if not isinstance(out, str | os.PathLike):
@@ -371,7 +371,7 @@ class IKWriter:
         p = Path(out)
         if p.suffix == ".zarr":
             self.writers = {
-                f: _ArrayWriter(a, shapes[f], _FIELD_DTYPES[f], f)
+                f: _ArrayWriter(a, shapes[f], FIELD_DTYPES[f], f)
                 for f, a in _zarr_arrays(p, shapes, chunk).items()
             }
             return
@@ -384,7 +384,7 @@ class IKWriter:
             p.mkdir(parents=True, exist_ok=True)
             directory = p
         self.writers = {
-            f: _NpyWriter(directory / f"{f}.npy", shapes[f], _FIELD_DTYPES[f]) for f in chosen
+            f: _NpyWriter(directory / f"{f}.npy", shapes[f], FIELD_DTYPES[f]) for f in chosen
         }
 
     def write(self, start: int, stop: int, sol: IKSolutions) -> None:

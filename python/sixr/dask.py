@@ -45,6 +45,7 @@ try:
 except ImportError as e:  # pragma: no cover - the extra is installed in the test runs
     raise ImportError(f"sixr.dask needs the 'dask' extra: pip install 'sixr[dask]' ({e})") from e
 
+from ._stream_io import FIELD_DTYPES
 from ._threads import threads
 from .ik import IKSolutions
 from .stream import CHUNK, NpyRows, slots
@@ -104,19 +105,6 @@ def _rows(x: Any, tail: tuple[int, ...], name: str) -> da.Array:
     if x.dtype != np.float64:
         x = x.astype(np.float64)
     return x.rechunk({i + 1: -1 for i in range(len(tail))})
-
-
-_DTYPES: dict[str, npt.DTypeLike] = {
-    "q": np.float64,
-    "valid": np.bool_,
-    "count": np.intp,
-    "residual": np.float64,
-    "status": np.uint8,
-    "singular": np.bool_,
-    "within_limits": np.bool_,
-    "approximate": np.bool_,
-    "flags": np.uint8,
-}
 
 
 # ----------------------------------------------------------------- block functions
@@ -218,7 +206,7 @@ def ik(
         polish=polish,
         n_threads=threads.current(),
         **const,
-        output_dtypes=[_DTYPES[f] for f in ARRAY_FIELDS],
+        output_dtypes=[FIELD_DTYPES[f] for f in ARRAY_FIELDS],
         output_sizes={"k": k, "l": 6},
     )
     return DaskIKSolutions(**dict(zip(ARRAY_FIELDS, outs, strict=True)), solver=name)

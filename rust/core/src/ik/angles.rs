@@ -232,6 +232,22 @@ pub(crate) fn trig_solve(
             err: std::f64::consts::PI,
         });
     }
+    regular_roots(a, b, c, r, d, in_range, approx)
+}
+
+/// The two roots of an equation that fixes θ ([`trig_solve`]'s regular case, also
+/// used where a caller has decided "not free" itself): `r = √(A² + B²)`, `d` and
+/// `in_range` from [`trig_decide`]; `None` when out of range and `approx` is off.
+#[inline(always)]
+pub(crate) fn regular_roots(
+    a: f64,
+    b: f64,
+    c: f64,
+    r: f64,
+    d: f64,
+    in_range: bool,
+    approx: bool,
+) -> Option<TrigRoots> {
     if !in_range && !approx {
         return None;
     }

@@ -3,8 +3,8 @@
 
 use super::SphericalArm;
 use crate::ik::angles::{
-    root_error, trig_decide, trig_quadratic_roots, trig_roots_of, trig_roots_with_sin, trig_solve,
-    Cs, TrigRoots, FREE_TOL, ROUNDING,
+    regular_roots, trig_decide, trig_quadratic_roots, trig_roots_with_sin, trig_solve, Cs,
+    TrigRoots, FREE_TOL, ROUNDING,
 };
 use crate::ik::classify::ArmCase;
 use crate::ik::solutions::POLISH_ABOVE;
@@ -205,16 +205,7 @@ impl SphericalArm {
             return trig_solve(a, b, c, l, 0.0, fb, approx);
         }
         let (d, _, in_range) = trig_decide(r, c, l, 0.0);
-        if !in_range && !approx {
-            return None;
-        }
-        let (roots, sin_h) = trig_roots_of(a, b, c, r);
-        Some(TrigRoots {
-            roots,
-            free: false,
-            clamped: !in_range,
-            err: root_error(r, sin_h, d),
-        })
+        regular_roots(a, b, c, r, d, in_range, approx)
     }
 
     /// All (up to 4) solutions of the position part, by arm slot `2·b1 + b2`.
@@ -427,20 +418,22 @@ impl SphericalArm {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::fk::forward;
     use crate::ik::{polish, wrap, IkModel, IkOptions, Solver, SolverKind, ACCEPT};
     use crate::robot::{Joints, Robot};
     use crate::{models, RobotSpec};
 
-    fn solver_of(spec: RobotSpec) -> (Robot, IkModel) {
+    /// The robot of `spec` and its IK model (shared with polar.rs's tests).
+    pub(in crate::ik::closed::spherical) fn solver_of(spec: RobotSpec) -> (Robot, IkModel) {
         let robot = Robot::new(spec).unwrap();
         let model = IkModel::new(&robot);
         (robot, model)
     }
 
-    fn far(a: &Joints, b: &Joints, joints: &[usize]) -> f64 {
+    /// Largest wrapped difference of `a` and `b` over `joints`.
+    pub(in crate::ik::closed::spherical) fn far(a: &Joints, b: &Joints, joints: &[usize]) -> f64 {
         joints
             .iter()
             .map(|&j| wrap(a[j] - b[j]).abs())

@@ -192,22 +192,10 @@ impl SphericalArm {
 mod tests {
     use super::*;
     use crate::fk::forward;
-    use crate::ik::{polish, wrap, IkModel, IkOptions, Solver, SolverKind, ACCEPT};
-    use crate::robot::{Joints, Robot};
-    use crate::{models, RobotSpec};
-
-    fn solver_of(spec: RobotSpec) -> (Robot, IkModel) {
-        let robot = Robot::new(spec).unwrap();
-        let model = IkModel::new(&robot);
-        (robot, model)
-    }
-
-    fn far(a: &Joints, b: &Joints, joints: &[usize]) -> f64 {
-        joints
-            .iter()
-            .map(|&j| wrap(a[j] - b[j]).abs())
-            .fold(0.0, f64::max)
-    }
+    use crate::ik::closed::spherical::arm::tests::{far, solver_of};
+    use crate::ik::{polish, wrap, IkOptions, Solver, SolverKind, ACCEPT};
+    use crate::models;
+    use crate::robot::Joints;
 
     /// Issue 16 §1d: the seed robot with θ3 at and 1e-12 … 1e-4 from its double roots
     /// 0 and π (W on or near axis 2, a near-continuum θ2 ∓ θ4). Expected values: the
