@@ -19,6 +19,11 @@ pub(super) struct ArmLanes {
     pub(super) ok: [bool; 4],
     pub(super) free: [bool; 4],
     pub(super) clamped: [bool; 4],
+    /// A bound on the rotation error of frame 3 (radians) from the errors of θ1–θ3
+    /// where the equations give one (the sum of their roots' `err`; 0 where not
+    /// known): what the wrist's split may attribute to the arm's rounding
+    /// (`wrist::split_toward`).
+    pub(super) err: [f64; 4],
     /// The representative rule chose among solutions the pose cannot tell apart
     /// (see `LaneCandidates::reference_matters`).
     pub(super) reference_matters: bool,
@@ -32,6 +37,7 @@ impl ArmLanes {
             ok: [false; 4],
             free: [false; 4],
             clamped: [false; 4],
+            err: [0.0; 4],
             reference_matters: false,
         }
     }
@@ -265,6 +271,7 @@ impl SphericalArm {
                             t1.free || t3.free || free2,
                             t1.clamped || t3.clamped,
                         );
+                        out.err[2 * b1 + b2] = t1.err + t3.err;
                     }
                 }
             }
@@ -350,6 +357,7 @@ impl SphericalArm {
                             t3.free || t2.free || free1,
                             t3.clamped || t2.clamped,
                         );
+                        out.err[2 * b1 + b2] = t3.err + t2.err;
                     }
                 }
             }

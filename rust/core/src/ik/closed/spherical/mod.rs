@@ -276,7 +276,8 @@ impl ClosedForm for SphericalArm {
             }
         }
         // With a reference, a wrist near its continuum takes the split nearest it.
-        self.wrists(&m, arm_ok, &fb, q_ref.is_some(), approx, &mut slots);
+        let reference = q_ref.map(|_| &arms.err);
+        self.wrists(&m, arm_ok, &fb, reference, approx, &mut slots);
         let (cth, sth) = (&slots.cth, &slots.sth);
         out.present = slots.present;
         out.free = slots.free;

@@ -3,7 +3,7 @@
 
 use super::SphericalArm;
 use crate::ik::angles::{Cs, FREE_TOL, REACH_TOL};
-use crate::ik::solutions::POLISH_ABOVE;
+use crate::ik::solutions::{ACCEPT, POLISH_ABOVE};
 use crate::simd::{Mat3Lanes, L8};
 use crate::trig;
 use nalgebra::Matrix3;
@@ -28,6 +28,20 @@ const SPLIT_SPAN_MIN: f64 = 1e-9;
 /// solver (which alone sees a reference).
 pub(super) const SPLIT_ZONE: f64 = SPLIT_BUDGET / SPLIT_SPAN_MIN;
 
+/// The wrist is on its continuum (θ4 free, set to its representative) only where
+/// `|v_xy| ≤` this: where every split is exact. Derivation: a θ4 `Δ` (wrapped,
+/// `|Δ| ≤ π`) from the exact split, with θ6 from the rest of the rotation, adds at
+/// most `|Δ| |v_xy| L ≤ π |v_xy| L` to the residual (see [`split_toward`]), so any θ4
+/// keeps the candidate within [`SPLIT_BUDGET`] of the exact one exactly when
+/// `π |v_xy| ≤ SPLIT_BUDGET` — the range of exact splits, of half-width
+/// `SPLIT_BUDGET / |v_xy|`, is then the whole circle. Above it the pose still tells
+/// θ4 apart (to `~ε/|v_xy|`, below the half-width) and each wrist flip takes its own
+/// θ4 from the third column: a shared representative was exact for at most one of
+/// them and the polish moved the other onto it (issue 16, IRB 2400 at θ5 = π ± 1e-10,
+/// `π σ_min ≈ 1.2e-10`). (`FREE_TOL` = 1e-10 was the line before: at
+/// `|v_xy| = 1e-10` a representative is off by up to `π·1e-10·L`, above the acceptance.)
+pub(super) const WRIST_FREE: f64 = SPLIT_BUDGET / std::f64::consts::PI;
+
 /// Per-slot (cos, sin) of every joint and the slot flags, while a pose is solved.
 pub(super) struct Slots8 {
     pub(super) cth: [L8; 6],
@@ -42,7 +56,8 @@ pub(super) struct Slots8 {
 
 /// The split of a wrist near its continuum nearest the reference (diagnosis §1a):
 /// θ4 is `t4` (from the third column, with the error `~ε/|v_xy|`) moved toward the
-/// reference's θ4 `reference`, by at most the half-width of the range of exact splits.
+/// reference's θ4 `reference`, by at most the half-width of the range of exact splits;
+/// the reference itself where it is within `(SPLIT_BUDGET + slack) / |v_xy|` of `t4`.
 ///
 /// Derivation. In frame 4 axis 4 is e_z and axis 6 is `v = RotX(α4) RotZ(θ5) RotX(α5)
 /// e_z`. Turning θ4 by Δ and θ6 back (the best θ6 for the new θ4, as the continuum
@@ -56,16 +71,37 @@ pub(super) struct Slots8 {
 /// `SPLIT_BUDGET/|v_xy|`: the reference is still reached whenever it is itself an
 /// exact split (`q_ref = q` gives q), as the column's absolute error is below
 /// `SPLIT_BUDGET` (a few ε; ~90 ε measured after an ill-conditioned θ2 of the seed).
+///
+/// The arm's rounding. M (and with it `v_xy`'s image, hence `t4`) is that of the
+/// computed θ1–θ3, whose frame 3 is off the exact arm's by up to `slack` radians
+/// (the arm's error bound, [`super::arm::ArmLanes::err`]), and the wrist of the
+/// computed arm compensates: the reference's misfit `~|Δ| |v_xy|` may be that much
+/// larger than with the exact arm (Puma 560 near its elbow fold, θ3 off by 1.7e-13:
+/// at θ5 = 0 the computed `|v_xy|` = 8.5e-14 is rounding, `t4` arbitrary, and the
+/// reference q4 1.3 rad from it; at θ5 = 1e-8 `t4` is off by 1.7e-13/1e-8 = 1.7e-5,
+/// beyond the half-width 5e-6). So the reference is taken where
+/// `|Δ| |v_xy| ≤ SPLIT_BUDGET + slack`: the pose cannot tell it from an exact split.
+/// Its candidate is then within `SPLIT_BUDGET + slack` of exact (`slack` is capped
+/// at [`ARM_SLACK_MAX`]: below the acceptance) and polished if above the polish
+/// threshold (the polish corrects the arm too). Farther, the split stops at the
+/// edge of the range certainly exact for the computed arm (half-width
+/// `SPLIT_BUDGET / |v_xy|`).
 #[inline]
-pub(super) fn split_toward(t4: Cs, reference: Cs, v_len: f64) -> Cs {
+pub(super) fn split_toward(t4: Cs, reference: Cs, v_len: f64, slack: f64) -> Cs {
     let half = SPLIT_BUDGET / v_len;
     let d = reference.sub(t4);
     let delta = trig::atan2(d.s, d.c);
-    if delta.abs() <= half {
+    if delta.abs() * v_len <= SPLIT_BUDGET + slack.min(ARM_SLACK_MAX) {
         return reference;
     }
     t4.add(Cs::of(half.copysign(delta)))
 }
+
+/// The largest arm error [`split_toward`] attributes a reference's misfit to
+/// (radians, relative to L as a residual): half the acceptance, so that the
+/// candidate of a reference taken is accepted even where the polish cannot improve
+/// it (an error bound above it, e.g. a double root's `√(2δ/R)`, is capped).
+const ARM_SLACK_MAX: f64 = 0.5 * ACCEPT;
 
 impl SphericalArm {
     /// `(cos θ5, |sin θ5|, out of range)` of the wrist from M's third column
@@ -104,10 +140,11 @@ impl SphericalArm {
     /// The wrist solutions of `M = RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5) RotZ(θ6)` of
     /// the four arm solutions at once (lane = arm slot, `m[i][j][lane]` = M_ij), into
     /// the slots `2·arm + b3` of `out` (θ4–θ6 pairs; flip b3 = 0 first: θ5 = +acos).
-    /// Lanes whose wrist is on a continuum (θ5 = 0 or π: θ4 set to its
-    /// representative) get θ6 from the rest of the rotation, one by one; so do, with
-    /// a reference (`with_ref`; `fb` then holds its values), the lanes near it
-    /// ([`SPLIT_ZONE`]), their θ4 the exact split nearest the reference
+    /// Lanes whose wrist is on a continuum (`|v_xy| ≤` [`WRIST_FREE`]: θ4 set to its
+    /// representative) get θ6 from the rest of the rotation, one by one; so do the
+    /// lanes near it ([`SPLIT_ZONE`]), each flip with its own θ4 from the third
+    /// column, or with a reference (`reference`: the arm's error bounds; `fb` then
+    /// holds the reference's values) the exact split nearest the reference
     /// ([`split_toward`]).
     #[inline(always)]
     pub(super) fn wrists(
@@ -115,7 +152,7 @@ impl SphericalArm {
         m: &Mat3Lanes<4>,
         arm_ok: &[bool; 4],
         fb: &[Cs; 6],
-        with_ref: bool,
+        reference: Option<&[f64; 4]>,
         approx: bool,
         out: &mut Slots8,
     ) {
@@ -139,14 +176,17 @@ impl SphericalArm {
                 let vx = sa5 * s5;
                 let vy = -ca4 * sa5 * c - sa4 * ca5;
                 v2[l] = vx * vx + vy * vy;
-                (th4[l], ok4[l]) = Cs::between_lane(vx, vy, m[0][2][l], m[1][2][l], FREE_TOL);
+                (th4[l], ok4[l]) = Cs::between_lane(vx, vy, m[0][2][l], m[1][2][l], WRIST_FREE);
                 // θ6: the third row of M is (w1 c6 + w2 s6, −w1 s6 + w2 c6, ·) = R(−θ6)·w
                 // with w = (sα4 s5, sα4 c5 cα5 + cα4 sα5), so θ6 turns that row onto w.
                 let w1 = sa4 * s5;
                 let w2 = sa4 * c * ca5 + ca4 * sa5;
                 (th6[l], ok6[l]) = Cs::between_lane(m[2][0][l], m[2][1][l], w1, w2, FREE_TOL);
             }
-            // Every lane first (branch-free selects), then the rare continuum lanes.
+            // Every lane first (branch-free selects), then the rare continuum lanes and
+            // those near it: there θ4 carries the error ~ε/|v_xy| and θ6 from the rest
+            // of the rotation compensates it (θ4 ± θ6 is what the pose fixes to
+            // rounding); θ6 from the third row would not (error ~ε/|w| of its own).
             let mut slow = [false; 4];
             let mut split = [false; 4];
             for l in 0..4 {
@@ -154,8 +194,8 @@ impl SphericalArm {
                 let free = !ok4[l];
                 let near = keep & !free & (v2[l] <= SPLIT_ZONE * SPLIT_ZONE);
                 out.near_free |= near;
-                split[l] = near & with_ref;
-                slow[l] = (keep & (free | !ok6[l])) | split[l];
+                split[l] = near & reference.is_some();
+                slow[l] = (keep & (free | !ok6[l])) | near;
                 let t4 = if free { fb[3] } else { th4[l] };
                 let slot = 2 * l + b3;
                 out.cth[3][slot] = t4.c;
@@ -172,8 +212,8 @@ impl SphericalArm {
                 // On a continuum (w ≈ 0) θ6 comes from the rest of the rotation,
                 // N = (RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5))ᵀ M = RotZ(θ6).
                 let slot = 2 * l + b3;
-                if split[l] {
-                    let t4 = split_toward(th4[l], fb[3], v2[l].sqrt());
+                if let (true, Some(err)) = (split[l], reference) {
+                    let t4 = split_toward(th4[l], fb[3], v2[l].sqrt(), err[l]);
                     out.cth[3][slot] = t4.c;
                     out.sth[3][slot] = t4.s;
                 }
@@ -233,17 +273,17 @@ mod tests {
         let t4 = Cs::of(0.3);
         // |v_xy| = 2e-9: half-width 5e-14 / 2e-9 = 2.5e-5 rad.
         let inside = Cs::of(0.3 + 2e-5);
-        assert_eq!(split_toward(t4, inside, 2e-9), inside);
-        let got = angle(split_toward(t4, Cs::of(1.3), 2e-9));
+        assert_eq!(split_toward(t4, inside, 2e-9, 0.0), inside);
+        let got = angle(split_toward(t4, Cs::of(1.3), 2e-9, 0.0));
         assert!((got - (0.3 + 2.5e-5)).abs() < 1e-15, "{got}");
-        let got = angle(split_toward(t4, Cs::of(-0.7), 2e-9));
+        let got = angle(split_toward(t4, Cs::of(-0.7), 2e-9, 0.0));
         assert!((got - (0.3 - 2.5e-5)).abs() < 1e-15, "{got}");
         // Across ±π: from 3.1 toward −3.1 is +0.083 (mod 2π), not −6.2.
-        let got = angle(split_toward(Cs::of(3.1), Cs::of(-3.1), 1e-9));
+        let got = angle(split_toward(Cs::of(3.1), Cs::of(-3.1), 1e-9, 0.0));
         assert!((got - (3.1 + 5e-5)).abs() < 1e-14, "{got}");
         // |v_xy| = 1e-14: half-width 5 rad > π, every split is exact.
         let any = Cs::of(-2.0);
-        assert_eq!(split_toward(t4, any, 1e-14), any);
+        assert_eq!(split_toward(t4, any, 1e-14, 0.0), any);
     }
 
     fn solve(robot: &Robot, target: &Frame, q_ref: Option<&Joints>) -> Solutions {
@@ -305,6 +345,104 @@ mod tests {
             }
         }
         assert_eq!(checked, 2 * 2 * 24 + 4 * 24);
+    }
+
+    /// Nearest valid slot to `want`: (distance, slot).
+    fn nearest(sol: &Solutions, want: &Joints) -> (f64, usize) {
+        sol.valid()
+            .map(|(s, x)| (dist(x, want), s))
+            .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
+    }
+
+    /// Issue 16, IRB 2400 at θ5 = π ± 1e-10 (harness family "wrist θ5=π", N = 10):
+    /// |v_xy| ≈ 1e-10 is above [`WRIST_FREE`], so the pose tells θ4 apart (to
+    /// ~ε/1e-10 ≈ 2e-6 rad) and a shared representative θ4 was exact for at most one
+    /// wrist flip (π·σ_min ≈ 1.2e-10: a θ4 off by up to π costs up to 1.4e-10·L); the
+    /// polish moved the other flip onto it and q's own flip was lost. Expected
+    /// without a reference: q and its flip (θ4 + π, −θ5, θ6 + π) both within 1e-5
+    /// rad (the column's error, 2e-6, with margin), both exact by FK without the
+    /// polish.
+    #[test]
+    fn near_the_wrist_continuum_each_flip_takes_its_own_theta4() {
+        let robot = Robot::new(models::irb2400()).unwrap();
+        let accept = crate::ik::ACCEPT * robot.scale();
+        let cases: [Joints; 3] = [
+            [
+                -0.4746375597089809,
+                -0.9164804262309707,
+                -0.8897884370154923,
+                -2.8839947965587314,
+                3.141592653689793,
+                -2.4903139130832264,
+            ],
+            [
+                -2.5292463156652554,
+                0.6043486624439802,
+                0.537775075383063,
+                2.9471995825083726,
+                3.141592653489793,
+                -3.021422997293296,
+            ],
+            [
+                -0.540641219776925,
+                1.0014910909159098,
+                -0.6836292937525414,
+                2.919113156245034,
+                3.141592653689793,
+                0.4895386689619592,
+            ],
+        ];
+        let model = IkModel::new(&robot);
+        let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+        for q in cases {
+            let target = forward(&robot, &q);
+            let flip: Joints = [q[0], q[1], q[2], q[3] + PI, -q[4], q[5] + PI];
+            for polish in [true, false] {
+                let opts = IkOptions {
+                    polish,
+                    ..IkOptions::default()
+                };
+                let sol = solver.solve(&target, None, &opts);
+                for want in [&q, &flip] {
+                    let (d, slot) = nearest(&sol, want);
+                    assert!(d < 1e-5, "q {q:?} polish {polish}: {d:e} from {want:?}");
+                    let r = residual(&robot, &target, &sol.q[slot]);
+                    assert!(r <= accept, "residual {r:e}");
+                }
+            }
+        }
+    }
+
+    /// Issue 16, Puma 560 near its elbow fold (θ3 = −1.518, the two elbow roots
+    /// 0.012 apart: θ3 comes out 1.7e-13 off) with the wrist at θ5 = 0 and 1e-12 …
+    /// 1e-8 (harness family "wrist θ5=0", N = 20): M is the computed arm's, so at
+    /// θ5 = 0 its `|v_xy|` = 8.5e-14 is rounding and the column's θ4 arbitrary (1.3
+    /// rad from q4), at 1e-8 off by 1.7e-13/1e-8 = 1.7e-5 (beyond the exact range's
+    /// half-width 5e-6): the split stopped short of the reference. Expected with
+    /// `q_ref = q`: q within 1e-7 rad (σ_min ≤ 1e-8·L here: the pose determines no
+    /// more), exact by FK (the split may leave the arm's error to the polish).
+    #[test]
+    fn the_split_allows_for_the_arms_rounding() {
+        let robot = Robot::new(models::puma560()).unwrap();
+        let accept = crate::ik::ACCEPT * robot.scale();
+        let base: Joints = [
+            2.0189019506000547,
+            0.42613369563395453,
+            -1.517828187630943,
+            -1.315413053986242,
+            0.0,
+            -2.3930691677099007,
+        ];
+        for t5 in [0.0, -1e-12, 1e-10, -1e-8] {
+            let mut q = base;
+            q[4] = t5;
+            let target = forward(&robot, &q);
+            let sol = solve(&robot, &target, Some(&q));
+            let (d, slot) = nearest(&sol, &q);
+            assert!(d < 1e-7, "θ5 = {t5:e}: q off by {d:e}");
+            let r = residual(&robot, &target, &sol.q[slot]);
+            assert!(r <= accept, "residual {r:e}");
+        }
     }
 
     /// The seed (α4 = −α5 = −π/2: |v_xy| = |sin θ5|) at θ5 = 1e-8: a
