@@ -62,6 +62,19 @@ const HEIGHT_ZONE: f64 = 1e-3;
 /// candidate is exact as it stands (a polish could move it along the near-continuum).
 pub(super) const REP_BUDGET: f64 = 0.5 * POLISH_ABOVE;
 
+/// Where [`SphericalArm::theta1_from`] lets a representative choose θ1: the wrist
+/// centre so near axis 1 that the range of θ1 within [`REP_BUDGET`] (half-width
+/// `REP_BUDGET·L/|r_xy|`) is at least 1e-9 rad (narrower is not worth choosing: the
+/// 1e-9 rad to which solutions are compared), and inside the shoulder-height zone
+/// ([`SphericalArm::height_zone`], `|r_xy| < HEIGHT_ZONE |f_xy|`), which the
+/// four-pose kernel leaves to the per-pose solver.
+#[inline(always)]
+fn theta1_zone(r: &Vector3<f64>, f: &Vector3<f64>, l: f64) -> bool {
+    let rxy2 = r.x * r.x + r.y * r.y;
+    let reach = REP_BUDGET * l / 1e-9;
+    rxy2 <= reach * reach && SphericalArm::height_zone(rxy2, f.x * f.x + f.y * f.y)
+}
+
 /// The lever of θ1 on the parallel-23 θ3 equation (see the error model of
 /// [`crate::ik::angles`]): its C contains `dd = |g_xy|²`, g's planar part turning
 /// with θ1 at the radius `|r_xy|`, so `|∂dd/∂θ1| ≤ 2 |g_xy| |r_xy|`.
@@ -118,17 +131,42 @@ impl SphericalArm {
     /// θ1 from `r − d1 e_z = RotZ(θ1) g`; free when g (and r) lie on axis 1 (the
     /// shoulder singularity), where θ1 takes its representative made feasible for the
     /// wrist ([`SphericalArm::feasible_theta1`]).
+    ///
+    /// Near axis 1 (`f` the wrist centre in frame 2, see [`theta1_zone`]) the pose
+    /// fixes θ1 only to `~ε L/|r_xy|` (the angle between g_xy and r_xy, each exact to
+    /// rounding): there the representative `fallback` is taken when it places W within
+    /// [`REP_BUDGET`] of the pose (`|RotZ(fallback) g_xy − r_xy| ≤ REP_BUDGET·L`:
+    /// θ1 turns g_xy about axis 1), an exact θ1 the pose cannot tell from the computed
+    /// one, as [`SphericalArm::theta1_parallel23`] does for the parallel-23 case.
+    /// With `q_ref = q` this gives q's θ1 where the computed one is off by up to
+    /// that (a shoulder-intersecting arm with W 1e-8·L from axis 1: θ1 4e-8 off, and
+    /// the wrist 1.2e-5 from q's after the polish), and marks `reference_matters`.
     #[inline(always)]
     fn theta1_from(
         &self,
         r: &Vector3<f64>,
-        g: &Vector3<f64>,
+        (g, f): (&Vector3<f64>, &Vector3<f64>),
         th23: (Cs, Cs),
         z6: &Vector3<f64>,
         fallback: Cs,
+        reference_matters: &mut bool,
     ) -> (Cs, bool) {
-        match Cs::between(g.x, g.y, r.x, r.y, FREE_TOL * self.scale) {
-            Some(t) => (t, false),
+        let l = self.scale;
+        match Cs::between(g.x, g.y, r.x, r.y, FREE_TOL * l) {
+            Some(t) => {
+                if !theta1_zone(r, f, l) {
+                    return (t, false);
+                }
+                *reference_matters = true;
+                let ex = fallback.c * g.x - fallback.s * g.y - r.x;
+                let ey = fallback.s * g.x + fallback.c * g.y - r.y;
+                let budget = REP_BUDGET * l;
+                if ex * ex + ey * ey <= budget * budget {
+                    (fallback, false)
+                } else {
+                    (t, false)
+                }
+            }
             None => (self.feasible_theta1(th23.0, th23.1, z6, fallback), true),
         }
     }
@@ -350,7 +388,14 @@ impl SphericalArm {
                     }
                     for (b1, th2) in t2.roots.iter().enumerate() {
                         let g = self.g_of(*th2, &f);
-                        let (th1, free1) = self.theta1_from(r, &g, (*th2, *th3), z6, fb[0]);
+                        let (th1, free1) = self.theta1_from(
+                            r,
+                            (&g, &f),
+                            (*th2, *th3),
+                            z6,
+                            fb[0],
+                            &mut out.reference_matters,
+                        );
                         out.set(
                             2 * b1 + b2,
                             [th1, *th2, *th3],
@@ -375,7 +420,14 @@ impl SphericalArm {
                         None => (fb[1], true),
                     };
                     let g = self.g_of(th2, &f);
-                    let (th1, free1) = self.theta1_from(r, &g, (th2, th3), z6, fb[0]);
+                    let (th1, free1) = self.theta1_from(
+                        r,
+                        (&g, &f),
+                        (th2, th3),
+                        z6,
+                        fb[0],
+                        &mut out.reference_matters,
+                    );
                     out.set(slot, [th1, th2, th3], free1 || free2, false);
                 }
             }
@@ -480,6 +532,80 @@ pub(super) mod tests {
                 .fold(f64::INFINITY, f64::min);
             let tol = if q_ref.is_some() { 1e-9 } else { 1e-4 };
             assert!(best <= tol, "q_ref {}: q off by {best}", q_ref.is_some());
+        }
+    }
+
+    /// Issue 16 on a random shoulder-intersecting arm (harness family "wrist centre
+    /// on axis 1", δ = 1e-8; base and tool dropped, same failure): W ~1e-8·L from
+    /// axis 1, where θ1 from the plane angle is determined only to ~ε·L/|r_xy| and
+    /// came out 4e-8 off q's, so the wrist (polished) 1.2e-5 off with `q_ref = q`.
+    /// Expected with `q_ref = q`: q within 1e-7 rad (the harness's rule on a
+    /// numerical continuum), every slot exact by FK.
+    #[test]
+    fn shoulder_intersecting_wrist_centre_near_axis_1_takes_the_reference() {
+        let mut spec = RobotSpec::new(
+            crate::Convention::Modified,
+            [
+                2.634484359170079,
+                -0.44555732675458676,
+                1.8801828128029252,
+                1.4313418464684209,
+                2.0796614813008705,
+                -2.0796614813008705,
+            ],
+            [
+                0.41887681102198115,
+                0.0,
+                0.9579110167781743,
+                -0.5632414509525492,
+                0.0,
+                0.0,
+            ],
+            [
+                -0.5455936469290021,
+                -0.15708422088373158,
+                0.1491287309629099,
+                0.6058947118463724,
+                0.0,
+                0.686364276269027,
+            ],
+        );
+        spec.offset = [
+            -0.16496077877279786,
+            0.33980481000364055,
+            -0.8930620070257687,
+            0.7144744703087288,
+            0.23117964443091002,
+            -0.6438348114611758,
+        ];
+        let (robot, model) = solver_of(spec);
+        assert_eq!(
+            model.spherical_arm().unwrap().case,
+            ArmCase::ShoulderIntersecting
+        );
+        let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+        let accept = ACCEPT * robot.scale();
+        let base: Joints = [
+            2.0322160363825725,
+            1.3621726299058274,
+            0.8437383246567792,
+            2.104928800727344,
+            -0.22973016432185078,
+            -0.5968359409270585,
+        ];
+        for dq in [0.0, 1e-9, -1e-9, 5e-9] {
+            let mut q = base;
+            q[1] += dq;
+            let target = forward(&robot, &q);
+            let sol = solver.solve(&target, Some(&q), &IkOptions::default());
+            for (_, qs) in sol.valid() {
+                assert!(polish::residual(&robot, &target, qs) <= accept);
+            }
+            let best = sol
+                .valid()
+                .map(|(_, qs)| far(qs, &q, &[0, 1, 2, 3, 4, 5]))
+                .fold(f64::INFINITY, f64::min);
+            assert!(best <= 1e-7, "θ2 {dq:e} off: q off by {best:e}");
         }
     }
 
