@@ -1,0 +1,165 @@
+//! Tests of the position part of the spherical-wrist solver ([`super`]; a file of its
+//! own so that arm.rs stays within the line budget), and helpers shared with
+//! polar.rs's tests.
+
+use super::*;
+use crate::fk::forward;
+use crate::ik::{polish, wrap, IkModel, IkOptions, Solver, SolverKind, ACCEPT};
+use crate::robot::{Joints, Robot};
+use crate::{models, RobotSpec};
+
+/// The robot of `spec` and its IK model (shared with polar.rs's tests).
+pub(in crate::ik::closed::spherical) fn solver_of(spec: RobotSpec) -> (Robot, IkModel) {
+    let robot = Robot::new(spec).unwrap();
+    let model = IkModel::new(&robot);
+    (robot, model)
+}
+
+/// Largest wrapped difference of `a` and `b` over `joints`.
+pub(in crate::ik::closed::spherical) fn far(a: &Joints, b: &Joints, joints: &[usize]) -> f64 {
+    joints
+        .iter()
+        .map(|&j| wrap(a[j] - b[j]).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Issue 16 §1c on the IRB 2400 (harness family "shoulder: W on axis 1", δ =
+/// 1e-10): the wrist centre ~4.7e-11·L from axis 1, so θ1's equation (exact to
+/// rounding) fixes θ1 to ~1e-5 rad: it was called free below 1e-10·L and its
+/// representative θ1 = 0 left W ~1e-10·L off (q's branch lost). Expected: the
+/// generating q with `q_ref = q`, and without a reference a slot within 1e-4 rad
+/// of q (θ1's conditioning), every slot exact by FK.
+#[test]
+fn irb2400_wrist_centre_near_axis_1_keeps_q() {
+    let (robot, model) = solver_of(models::irb2400());
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+    let opts = IkOptions::default();
+    let q: Joints = [
+        -0.08449332108859275,
+        2.4996158538836744,
+        -0.00305655097569457,
+        -2.2708726735300178,
+        0.9295643882678419,
+        -0.7414766929946373,
+    ];
+    let target = forward(&robot, &q);
+    let accept = ACCEPT * robot.scale();
+    for q_ref in [Some(&q), None] {
+        let sol = solver.solve(&target, q_ref, &opts);
+        for (_, qs) in sol.valid() {
+            assert!(polish::residual(&robot, &target, qs) <= accept);
+        }
+        let best = sol
+            .valid()
+            .map(|(_, qs)| far(qs, &q, &[0, 1, 2, 3, 4, 5]))
+            .fold(f64::INFINITY, f64::min);
+        let tol = if q_ref.is_some() { 1e-9 } else { 1e-4 };
+        assert!(best <= tol, "q_ref {}: q off by {best}", q_ref.is_some());
+    }
+}
+
+/// Issue 16 on a random shoulder-intersecting arm (harness family "wrist centre
+/// on axis 1", δ = 1e-8; base and tool dropped, same failure): W ~1e-8·L from
+/// axis 1, where θ1 from the plane angle is determined only to ~ε·L/|r_xy| and
+/// came out 4e-8 off q's, so the wrist (polished) 1.2e-5 off with `q_ref = q`.
+/// Expected with `q_ref = q`: q within 1e-7 rad (the harness's rule on a
+/// numerical continuum), every slot exact by FK.
+#[test]
+fn shoulder_intersecting_wrist_centre_near_axis_1_takes_the_reference() {
+    let mut spec = RobotSpec::new(
+        crate::Convention::Modified,
+        [
+            2.634484359170079,
+            -0.44555732675458676,
+            1.8801828128029252,
+            1.4313418464684209,
+            2.0796614813008705,
+            -2.0796614813008705,
+        ],
+        [
+            0.41887681102198115,
+            0.0,
+            0.9579110167781743,
+            -0.5632414509525492,
+            0.0,
+            0.0,
+        ],
+        [
+            -0.5455936469290021,
+            -0.15708422088373158,
+            0.1491287309629099,
+            0.6058947118463724,
+            0.0,
+            0.686364276269027,
+        ],
+    );
+    spec.offset = [
+        -0.16496077877279786,
+        0.33980481000364055,
+        -0.8930620070257687,
+        0.7144744703087288,
+        0.23117964443091002,
+        -0.6438348114611758,
+    ];
+    let (robot, model) = solver_of(spec);
+    assert_eq!(
+        model.spherical_arm().unwrap().case,
+        ArmCase::ShoulderIntersecting
+    );
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+    let accept = ACCEPT * robot.scale();
+    let base: Joints = [
+        2.0322160363825725,
+        1.3621726299058274,
+        0.8437383246567792,
+        2.104928800727344,
+        -0.22973016432185078,
+        -0.5968359409270585,
+    ];
+    for dq in [0.0, 1e-9, -1e-9, 5e-9] {
+        let mut q = base;
+        q[1] += dq;
+        let target = forward(&robot, &q);
+        let sol = solver.solve(&target, Some(&q), &IkOptions::default());
+        for (_, qs) in sol.valid() {
+            assert!(polish::residual(&robot, &target, qs) <= accept);
+        }
+        let best = sol
+            .valid()
+            .map(|(_, qs)| far(qs, &q, &[0, 1, 2, 3, 4, 5]))
+            .fold(f64::INFINITY, f64::min);
+        assert!(best <= 1e-7, "θ2 {dq:e} off: q off by {best:e}");
+    }
+}
+
+/// θ1's equation near axis 1 (hand values, L = 1 after normalisation of the
+/// scale 1): `R = 5e-11` is above the rounding (64 ε) but below FREE_TOL: a
+/// representative satisfying the equation within the budget is taken (free);
+/// one that does not gets the computed roots, which satisfy it to rounding;
+/// below the rounding the equation is noise (free).
+#[test]
+fn theta1_near_axis_1_is_free_only_for_a_representative_the_pose_allows() {
+    let (_, model) = solver_of(models::irb2400());
+    let arm = model.spherical_arm().unwrap();
+    let l = arm.scale;
+    let (a, b, c) = (3e-11 * l, 4e-11 * l, 0.0);
+    let fits = Cs { c: 0.8, s: -0.6 }; // 0.8·3e-11 − 0.6·4e-11 = 0
+    let mut matters = false;
+    let t = arm
+        .theta1_parallel23((a, b, c), fits, false, &mut matters)
+        .unwrap();
+    assert!(t.free && t.roots == [fits, fits] && matters);
+    let off = Cs::of(0.0); // 3e-11 ≫ the budget
+    let t = arm
+        .theta1_parallel23((a, b, c), off, false, &mut matters)
+        .unwrap();
+    assert!(!t.free);
+    for root in t.roots {
+        assert!((a * root.c + b * root.s - c).abs() < 1e-25);
+    }
+    let mut matters = false;
+    let t = arm
+        .theta1_parallel23((1e-16, 0.0, 0.0), off, false, &mut matters)
+        .unwrap();
+    assert!(t.free && !matters);
+}
