@@ -17,6 +17,7 @@ from sixr.testing import (
     angle_diff,
     assert_ik_complete,
     assert_ik_sound,
+    calibrated_arm,
     random_general_arm,
     random_joints,
     random_parallel_arm,
@@ -181,3 +182,26 @@ def test_random_joints_respect_limits_and_mix_special_angles() -> None:
     assert np.all((q >= robot.lower) & (q <= robot.upper))
     special = np.isin(q, [0.0, np.pi / 2, -np.pi / 2, np.pi])
     assert 0.3 < special.mean() < 0.5  # half drawn special, fewer where out of limits
+
+
+def test_calibrated_arm_draws_its_documented_error() -> None:
+    """calibrated_arm moves α, a, d, offset by U(±dev) (lengths ×L) in that order,
+    keeps everything else, and a spherical-wrist arm becomes general."""
+    nominal = sixr.Robot.puma560()
+    dev = 1e-5
+    cal = calibrated_arm(nominal, dev, np.random.default_rng(4))
+    du = np.random.default_rng(4).uniform(-dev, dev, (4, 6))
+    s0, s1 = nominal.spec(), cal.spec()
+    L = nominal.scale
+    assert np.array_equal(s1["alpha"], np.asarray(s0["alpha"]) + du[0])
+    assert np.array_equal(s1["a"], np.asarray(s0["a"]) + du[1] * L)
+    assert np.array_equal(s1["d"], np.asarray(s0["d"]) + du[2] * L)
+    assert np.array_equal(s1["offset"], np.asarray(s0["offset"]) + du[3])
+    assert np.array_equal(s1["base"], s0["base"]) and s1["convention"] == s0["convention"]
+    assert nominal.solver == "spherical" and cal.solver == "general"
+    # Every solution found (the generating q among them), FK-checked.
+    q = np.random.default_rng(5).uniform(-np.pi, np.pi, (4, 6))
+    T = cal.fk(q)
+    sol = cal.ik(T)
+    assert_ik_sound(cal, T, sol)
+    assert_ik_complete(sol, q)

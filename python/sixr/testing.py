@@ -42,6 +42,7 @@ __all__ = [
     "angle_diff",
     "assert_ik_complete",
     "assert_ik_sound",
+    "calibrated_arm",
     "manocha_canny_case",
     "random_general_arm",
     "random_joints",
@@ -173,6 +174,36 @@ def random_general_arm(
     base = random_rigid(rng, scale) if base_tool else None
     tool = random_rigid(rng, 0.3 * scale) if base_tool else None
     return Robot.from_dh(alpha, a, d, offset, convention=convention, base=base, tool=tool)
+
+
+def calibrated_arm(nominal: Robot, deviation: float, rng: np.random.Generator) -> Robot:
+    """``nominal`` with a random DH error of size ``deviation``: a calibrated arm.
+
+    Parameters
+    ----------
+    nominal : Robot
+        The nominal arm (e.g. ``Robot.puma560()``); its convention, limits, base and
+        tool are kept.
+    deviation : float
+        Size of the error: every twist and joint offset moves by ``U(±deviation)``
+        rad, every length a, d by ``U(±deviation)·L`` (``L = nominal.scale``).
+    rng : numpy.random.Generator
+        Draws, in order: the α, a, d and offset errors (four arrays of shape (6,)).
+
+    Returns
+    -------
+    Robot
+        Nearly special for a special nominal arm (``solver == "general"`` for any
+        ``deviation`` above round-off).
+    """
+    spec = nominal.spec()
+    scale = nominal.scale
+    du = rng.uniform(-deviation, deviation, (4, 6))
+    spec["alpha"] = np.asarray(spec["alpha"], dtype=float) + du[0]
+    spec["a"] = np.asarray(spec["a"], dtype=float) + du[1] * scale
+    spec["d"] = np.asarray(spec["d"], dtype=float) + du[2] * scale
+    spec["offset"] = np.asarray(spec["offset"], dtype=float) + du[3]
+    return Robot.from_dh(**spec)
 
 
 def random_spherical_arm(

@@ -8,7 +8,8 @@ per row:
   vs the numpy reference;
 * ``ik_parallel``: :func:`bench_ik_parallel`, the UR-type closed form, Rust vs
   :func:`sixr.reference.ik_parallel`;
-* ``ik_general``: :func:`bench_ik_general`, the general 6R solver per pose;
+* ``ik_general``: :func:`bench_ik_general`, the general 6R solver per pose, and
+  ``bench_ik_calibrated``, the same on calibrated industrial arms;
 * ``timing``: :func:`measure` and the table formatting they share.
 
 The random arms and the Manocha–Canny case come from the public

@@ -106,3 +106,83 @@ def bench_ik_general(
         rows,
     )
     return f"IK, general 6R solver (one thread)\n{table}", records
+
+
+#: Arms and DH-error sizes of :func:`bench_ik_calibrated`.
+CALIBRATED_ARMS = ("seed", "puma560", "ur5", "irb2400")
+CALIBRATED_DEVIATIONS = (1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
+
+
+def bench_ik_calibrated(
+    n_poses: int = 64, *, min_time: float = 0.2, repeat: int = 3
+) -> tuple[str, list[dict[str, Any]]]:
+    """Time the general solver on calibrated arms per pose (one thread: batches
+    below 128 rows run on the calling thread).
+
+    Cases: the built-in seed, Puma 560, UR5 and IRB 2400 with a random DH error
+    (:func:`sixr.testing.calibrated_arm`) of each size in
+    :data:`CALIBRATED_DEVIATIONS` (fixed seeds), ``n_poses`` FK poses of random
+    joint vectors each, and a random general arm for scale. Per case: best and
+    median batch time per pose, the mean solution count, and how many generating
+    joint vectors did not come back (must be 0). Per-stage times (direct
+    candidates, snapped seeds, perturb-and-track, the certified route) come from
+    ``cargo bench -p sixr-core --bench ik_general -- ik_calibrated``.
+    """
+    from ..robot import Robot
+    from ..testing import calibrated_arm
+
+    rows = []
+    records: list[dict[str, Any]] = []
+
+    def record(name: str, robot: Robot, q: np.ndarray) -> None:
+        T = robot.fk(q)
+        t = measure(partial(robot.ik, T), min_time=min_time, repeat=repeat)
+        sol = robot.ik(T)
+        missing = 0
+        for i in range(q.shape[0]):
+            got = sol.q[i][sol.valid[i]]
+            d = np.abs((got - q[i] + np.pi) % (2 * np.pi) - np.pi).max(axis=-1)
+            missing += int(got.shape[0] == 0 or d.min() > 1e-7)
+        n = q.shape[0]
+        rec = {
+            "case": name,
+            "n": n,
+            "solver": robot.solver,
+            "s_per_pose": t.best / n,
+            "median_s_per_pose": t.median / n,
+            "mean_count": float(np.mean(sol.count)),
+            "generating_missing": missing,
+        }
+        records.append(rec)
+        rows.append(
+            [
+                name,
+                robot.solver,
+                f"{n}",
+                si_time(t.best / n),
+                si_time(t.median / n),
+                f"{rec['mean_count']:.2f}",
+                f"{missing}",
+            ]
+        )
+
+    rng = np.random.default_rng(20261221)
+    general = random_general_arm(rng)
+    record("random general arm", general, rng.uniform(-np.pi, np.pi, (n_poses, 6)))
+    for name in CALIBRATED_ARMS:
+        for dev in CALIBRATED_DEVIATIONS:
+            robot = calibrated_arm(Robot.builtin(name), dev, rng)
+            record(f"{name} ± {dev:.0e}", robot, rng.uniform(-np.pi, np.pi, (n_poses, 6)))
+    table = format_table(
+        [
+            "case",
+            "solver",
+            "N",
+            "batch best / pose",
+            "batch median / pose",
+            "mean count",
+            "q missing",
+        ],
+        rows,
+    )
+    return f"IK, calibrated arms (one thread)\n{table}", records

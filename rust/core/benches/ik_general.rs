@@ -2,12 +2,15 @@
 //! eigenproblem (roots), back-substitution (candidates), polish + finalize, and the
 //! whole solve — on random general arms, for each eigenvalue method (`auto`: the
 //! deflated shifted-eig route, `qz`: the deflated QZ route, `qz24`: QZ without the
-//! deflation), plus the Manocha–Canny 16-solution pose and a special arm (seed robot)
-//! through the perturb-and-track fallback.
+//! deflation), plus the Manocha–Canny 16-solution pose, a special arm (seed robot)
+//! through the perturb-and-track fallback, and calibrated arms (seed, Puma, UR5,
+//! IRB 2400 with DH errors of 1e-7…1e-3): the whole solve with and without the
+//! certified route of nearly special arms, and its stages (direct candidates of
+//! every root, snapped seeds, perturb-and-track, the route's polish).
 
 mod common;
 
-use common::arms::{manocha_canny, random_arm, Lcg};
+use common::arms::{calibrated_arm, manocha_canny, random_arm, Lcg};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use sixr_core::ik::general::{Candidates, Method, Path, Prepared};
 use sixr_core::ik::IkModel;
@@ -127,5 +130,83 @@ fn bench_general(c: &mut Criterion) {
     grp.finish();
 }
 
-criterion_group!(benches, bench_general);
+/// Calibrated arms: per pose, the whole solve with the certified route (`near`) and
+/// without it (`old`: direct candidates, snapped seeds and perturb-and-track on every
+/// pose), and the stages: `direct` (assembly, QZ, back-substitution of every root),
+/// `snapped` (the snapped arm's closed form), `fallback` (perturb-and-track's
+/// candidates), `route` (the route alone: seeds carried by Newton, unmatched roots,
+/// acceptance, certificate). Each iteration runs 8 poses.
+fn bench_calibrated(c: &mut Criterion) {
+    let mut grp = c.benchmark_group("ik_calibrated");
+    grp.sample_size(10)
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_secs(2));
+    for name in ["seed", "puma560", "ur5", "irb2400"] {
+        for eps in [1e-7, 1e-6, 1e-5, 1e-4, 1e-3] {
+            let mut g = Lcg(777);
+            let Some(r) = calibrated_arm(name, eps, &mut g) else {
+                continue;
+            };
+            let poses: Vec<Frame> = (0..8)
+                .map(|_| fk::forward(&r, &std::array::from_fn(|_| g.next() * PI)))
+                .collect();
+            let model = IkModel::new(&r);
+            let new = model.general_solver();
+            let old = model.general_solver().without_near_route();
+            let id = |s: &str| BenchmarkId::new(format!("{name}/{eps:e}"), s);
+            grp.bench_function(id("near"), |b| {
+                b.iter(|| {
+                    poses
+                        .iter()
+                        .map(|t| new.solve(black_box(t)).count())
+                        .sum::<usize>()
+                })
+            });
+            grp.bench_function(id("old"), |b| {
+                b.iter(|| {
+                    poses
+                        .iter()
+                        .map(|t| old.solve(black_box(t)).count())
+                        .sum::<usize>()
+                })
+            });
+            grp.bench_function(id("direct"), |b| {
+                b.iter(|| {
+                    for t in &poses {
+                        let mut c = Candidates::default();
+                        black_box(new.direct_candidates(black_box(t), &mut c));
+                    }
+                })
+            });
+            grp.bench_function(id("snapped"), |b| {
+                b.iter(|| {
+                    for t in &poses {
+                        let mut c = Candidates::default();
+                        new.snapped_seeds(black_box(t), &mut c);
+                        black_box(c);
+                    }
+                })
+            });
+            grp.bench_function(id("fallback"), |b| {
+                b.iter(|| {
+                    for t in &poses {
+                        let mut c = Candidates::default();
+                        new.fallback_candidates(black_box(t), &mut c);
+                        black_box(c);
+                    }
+                })
+            });
+            grp.bench_function(id("route"), |b| {
+                b.iter(|| {
+                    for t in &poses {
+                        black_box(new.near_route_set(black_box(t)));
+                    }
+                })
+            });
+        }
+    }
+    grp.finish();
+}
+
+criterion_group!(benches, bench_general, bench_calibrated);
 criterion_main!(benches);

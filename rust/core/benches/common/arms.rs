@@ -34,6 +34,22 @@ pub(crate) fn random_arm(g: &mut Lcg) -> Option<Robot> {
     Robot::new(s).ok()
 }
 
+/// A calibrated industrial arm: the built-in `name` (seed, puma560, ur5, irb2400)
+/// with every twist and joint offset moved by `eps·U(−1, 1)` rad and every length
+/// by `eps·U(−1, 1)·L` (nearly special: classified general).
+#[allow(dead_code)] // used by the bench, not by the profiling driver
+pub(crate) fn calibrated_arm(name: &str, eps: f64, g: &mut Lcg) -> Option<Robot> {
+    let mut s = sixr_core::models::by_name(name)?;
+    let l: f64 = s.a.iter().chain(&s.d).map(|x| x.abs()).sum();
+    for i in 0..6 {
+        s.alpha[i] += g.next() * eps;
+        s.offset[i] += g.next() * eps;
+        s.a[i] += g.next() * eps * l;
+        s.d[i] += g.next() * eps * l;
+    }
+    Robot::new(s).ok()
+}
+
 /// The Manocha–Canny arm and its pose with 16 real solutions.
 pub(crate) fn manocha_canny() -> Option<(Robot, Frame)> {
     let deg = PI / 180.0;

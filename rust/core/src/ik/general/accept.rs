@@ -103,6 +103,18 @@ impl Accept<'_> {
         path: Path,
         polish: bool,
     ) -> Found {
+        self.accept_counted(target, cands, path, polish).0
+    }
+
+    /// [`Accept::accept`], also returning the number of candidates Newton left
+    /// stalled below 1e-4·L (for the certificate of the nearly special route).
+    pub(crate) fn accept_counted(
+        &self,
+        target: &Frame,
+        cands: &Candidates,
+        path: Path,
+        polish: bool,
+    ) -> (Found, usize) {
         let mut acc = Found::empty(path);
         acc.floor = RESIDUAL_FLOOR * (self.robot.scale() + target.pos.norm());
         acc.accept = acceptance(self.robot, target);
@@ -117,7 +129,7 @@ impl Accept<'_> {
         if polish {
             self.settle_continua(target, &mut acc);
         }
-        acc
+        (acc, stalled.n)
     }
 
     /// Moves every solution numerically on a continuum (`σ_min(J̃) ≤`

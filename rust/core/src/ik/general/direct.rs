@@ -41,6 +41,12 @@ impl<'r> Direct<'r> {
         tp
     }
 
+    /// The joint offset of joint 3 (pencil roots θ3 are internal angles, joint value
+    /// + offset).
+    pub(crate) fn offset3(&self) -> f64 {
+        self.g.arm.offset[2]
+    }
+
     /// Stage 1, assembly: the normalised target and the eliminated equations.
     pub(crate) fn reduce(&self, target: &Frame) -> (Frame, Reduced) {
         let tp = self.normalised_target(target);

@@ -21,6 +21,9 @@ pub enum Path {
     Direct,
     /// Perturb-and-track (special arm, or singular pencil at this pose).
     Fallback,
+    /// A nearly special arm's certified route: snapped seeds and the pencil roots
+    /// they do not account for.
+    Near,
 }
 
 /// Raw joint-vector candidates.

@@ -48,9 +48,14 @@
 //! solved by perturb-and-track (`fallback`, QZ with ε = 1e-5, two perturbations,
 //! steps along t, all candidates carried), seeded in addition with the solutions of
 //! a closed form that applies to the arm (the fallback alone cannot follow solutions
-//! through near-singular poses). Nearly special arms (1e-13 ≤ ρ < 1e-6, e.g. an
-//! industrial arm with 1e-6…1e-4 calibration error) get both the direct QZ
-//! candidates and the fallback's.
+//! through near-singular poses). Nearly special arms (ρ < 1e-6 without being
+//! special, e.g. an industrial arm with 1e-7…1e-4 calibration error) first take
+//! the certified route of `near`: the closed-form solutions of the snapped arm
+//! carried to the arm by Newton, the pencil roots (QZ) they do not account for,
+//! the usual acceptance, and a certificate (every seed its own solution, nothing
+//! stalled, no solution with `σ_min(J̃) <` [`NEAR_SIGMA`]); where it fails they get
+//! the direct QZ candidates (for 1e-13 ≤ ρ), the snapped seeds and the fallback's,
+//! as without the route ([`Prepared::without_near_route`]).
 //!
 //! Options ([`Prepared::solve_opts`]): `polish = false` returns the raw eigenvalue
 //! candidates that already meet 1e-10·L (no Newton, no twin search; the fallback's
@@ -73,7 +78,8 @@
 //! `found`: candidates and the solution set ([`Candidates`], [`Found`]); `accept`:
 //! stage 4 and approximate mode; `twins`: the twin search of near-singular
 //! solutions; [`assembly`], `deflate`, `eigen`, [`qz`], `linalg`, `lanes4`,
-//! `recover`, `newton`, `fallback`: the numerical pieces; `params`: the tolerances
+//! `recover`, `newton`, `fallback`: the numerical pieces; `near`: the route of
+//! nearly special arms; `params`: the tolerances
 //! and limits (re-exported here).
 
 pub(crate) mod accept;
@@ -89,6 +95,7 @@ pub(crate) mod fallback;
 pub(crate) mod found;
 pub(crate) mod lanes4;
 pub(crate) mod linalg;
+pub(crate) mod near;
 pub(crate) mod newton;
 pub(crate) mod params;
 pub(crate) mod prepared;
@@ -106,6 +113,7 @@ pub use roots::{Method, PencilRoots};
 pub use twins::{sigma_ratio, twin_seeds};
 
 pub use fallback::{MU_FALLBACK, STEPS, TRIALS};
+pub use near::{NEAR_MATCH, NEAR_SIGMA};
 pub use params::*;
 
 #[cfg(test)]

@@ -11,6 +11,7 @@ use crate::ik::general::assembly::Reduced;
 use crate::ik::general::direct::Direct;
 use crate::ik::general::fallback;
 use crate::ik::general::found::{Candidates, Found, Path};
+use crate::ik::general::near;
 use crate::ik::general::params::{MAX_CANDIDATES, MU_MAX, RHO_EXACT};
 use crate::ik::general::roots::{Method, PencilRoots};
 use crate::ik::pose::flange_target;
@@ -32,6 +33,8 @@ pub struct Prepared<'r> {
     method: Method,
     cf_seeds: bool,
     twins: bool,
+    /// Nearly special arms: the certified route of [`near`] before the fallback.
+    near: bool,
 }
 
 impl<'r> Prepared<'r> {
@@ -52,6 +55,7 @@ impl<'r> Prepared<'r> {
             method,
             cf_seeds: true,
             twins: true,
+            near: true,
         }
     }
 
@@ -64,6 +68,14 @@ impl<'r> Prepared<'r> {
     /// Without the twin search of near-singular solutions (for cross-checks).
     pub fn without_twin_search(mut self) -> Self {
         self.twins = false;
+        self
+    }
+
+    /// Nearly special arms without the certified route (`near`): direct
+    /// candidates, snapped seeds and perturb-and-track for every pose, the reference
+    /// the route is checked against.
+    pub fn without_near_route(mut self) -> Self {
+        self.near = false;
         self
     }
 
@@ -134,6 +146,12 @@ impl<'r> Prepared<'r> {
         } else {
             self.snapped_seeds_with(target, q_ref, opts, out);
         }
+    }
+
+    /// The perturb-and-track candidates of the fallback (`fallback`; unpolished on
+    /// the true arm), for benches and cross-checks.
+    pub fn fallback_candidates(&self, target: &Frame, out: &mut Candidates) {
+        fallback::candidates(self.robot, target, self.method, out);
     }
 
     /// The eigenvalue method.
@@ -307,11 +325,16 @@ impl<'r> Prepared<'r> {
         q_ref: Option<&Joints>,
         opts: &IkOptions,
     ) -> Found {
+        let stage4 = self.stage4(q_ref);
+        if let Some((found, true)) = self.near_route(target, q_ref, &stage4) {
+            return found;
+        }
+        // Certificate failed (or no route): direct candidates, seeds and
+        // perturb-and-track, as for every pose without the route.
         let mut cands = Candidates::default();
         // Nearly special arms (RHO_EXACT ≤ ρ < RHO_MIN) get the direct candidates too.
         let direct =
             self.g.rho >= RHO_EXACT && self.direct_candidates(target, &mut cands).is_some();
-        let stage4 = self.stage4(q_ref);
         let found = if direct && !self.is_special() {
             let found = stage4.accept(target, &cands, Path::Direct, opts.polish);
             let closed = self.cf_seeds && self.closed.is_some_and(ClosedForms::any);
@@ -339,6 +362,18 @@ impl<'r> Prepared<'r> {
         if found.n > 0 || !opts.approximate {
             return found;
         }
+        self.approximate_set(target, q_ref, opts, &stage4)
+    }
+
+    /// Approximate mode of [`Prepared::solve_set_with`] for a pose without an exact
+    /// solution.
+    fn approximate_set(
+        &self,
+        target: &Frame,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+        stage4: &Accept<'r>,
+    ) -> Found {
         // Out of reach: seeds from every eigenvalue but the spurious ±i (start points
         // only, so also for a special arm, whose pencil is singular: whatever roots
         // it gives are tried), a special arm's closed-form approximations (the
@@ -353,6 +388,38 @@ impl<'r> Prepared<'r> {
             fallback::candidates(self.robot, target, self.method, &mut seeds);
         }
         stage4.approximate(target, &seeds, opts.max_deviation)
+    }
+
+    /// The certified route of a nearly special arm with a snapped arm (`near`): the
+    /// snapped seeds carried to the arm, the pencil roots they do not account for,
+    /// the acceptance. Returns its solution set, whether the certificate held (else
+    /// the caller adds perturb-and-track) and its candidates, or `None` where the
+    /// route does not apply.
+    fn near_route(
+        &self,
+        target: &Frame,
+        q_ref: Option<&Joints>,
+        stage4: &Accept<'r>,
+    ) -> Option<(Found, bool)> {
+        self.g.snapped.as_ref()?;
+        if !(self.near && self.cf_seeds && self.is_special()) {
+            return None;
+        }
+        let mut seeds = Candidates::default();
+        self.snapped_seeds_with(target, q_ref, &IkOptions::default(), &mut seeds);
+        let mut cands = Candidates::default();
+        let cert = near::candidates(self.robot, &self.direct, target, &seeds, &mut cands);
+        let (found, stalled) = stage4.accept_counted(target, &cands, Path::Near, true);
+        let holds = cert.holds(self.robot, &found, stalled);
+        Some((found, holds))
+    }
+
+    /// The certified route of a nearly special arm alone (see
+    /// [`Prepared::solve_set_with`]), for benches and cross-checks: its solution set
+    /// and whether its certificate held (the solver runs the fallback route when
+    /// not), or `None` for an arm it does not apply to.
+    pub fn near_route_set(&self, target: &Frame) -> Option<(Found, bool)> {
+        self.near_route(target, None, &self.stage4(None))
     }
 
     /// All solutions of one world pose of the tool, in slots.

@@ -1,0 +1,174 @@
+//! Nearly special arms (a calibrated industrial arm: DH errors of 1e-7…1e-4 from a
+//! spherical wrist or three parallel axes; pencil regularity
+//! [`RHO_EXACT`](super::RHO_EXACT) ≤ ρ < [`RHO_MIN`](super::RHO_MIN)) without the
+//! perturb-and-track fallback, when a certificate holds.
+//!
+//! 1. **Branches.** The closed-form solutions of the snapped arm are
+//!    carried to the true arm by Newton with line search. Kantorovich: with `δ` the
+//!    arm's deviation from the snapped one, the pose of every joint vector moves by
+//!    at most `c·δ·L`; a true solution `q*` with `σ_min(J̃(q*)) = s` and
+//!    `h = K c δ / s² ≤ 1/2` (`K` the Lipschitz constant of `J̃`) has a nominal
+//!    solution within `2cδ/s`, and each nominal solution with such an `s` has exactly
+//!    one true solution near it, which Newton from the nominal one reaches. So every
+//!    true solution is reached from a seed unless it is near-singular,
+//!    `σ_min ≲ √(2Kcδ)`: the extra solutions of a nearly special arm (10 instead of
+//!    8) are born at the nominal arm's singular sets.
+//! 2. **Extras.** The pencil of the true arm is regular; QZ still resolves its
+//!    roots, but the eigenvalues of its nearly singular part are ill-conditioned.
+//!    Every near-real root θ3 that is not accounted for by a branch solution (a
+//!    multiset match on θ3: two roots near one solution's θ3 leave one unmatched) is
+//!    back-substituted and polished like a direct candidate; the twin search of the
+//!    acceptance follows near-singular ones. Roots matched to a converged branch are
+//!    not back-substituted (their candidate would be that branch again): that is the
+//!    saving over the direct path, where every root of the nearly singular pencil
+//!    makes several candidates, most of which Newton cannot bring to a root.
+//! 3. **Certificate** ([`Certificate::holds`]): the eigenproblem succeeded, every
+//!    seed converged to its own solution (the branch count is the nominal one, so
+//!    the closed form saw no near-miss of its own), no candidate stalled (Newton
+//!    stalled below 1e-4·L: a close pair, or an extra that the search may have
+//!    split badly), and no solution is near-singular (`σ_min(J̃) ≥` [`NEAR_SIGMA`]).
+//!    Otherwise the caller runs the route the arm had without this one: direct
+//!    candidates, seeds and perturb-and-track (`fallback`) — a route's candidates
+//!    plus perturb-and-track's alone lost near-singular solutions at a singular
+//!    pose that the direct candidates of the matched roots give.
+//!
+//!    The last condition is where the bound of step 1 and the measurements part:
+//!    the bound `√(2Kcδ)` with the crude constants (`K ≈ c ≈ 6`) is 0.03 at
+//!    δ = 1e-5 and 0.1 at δ = 1e-4, which most ordinary poses fail (σ_min of a
+//!    normalised Jacobian is typically 0.02…0.3). [`NEAR_SIGMA`] = 1e-3 (the twin
+//!    search's threshold) is calibrated instead: over 6,000 oracle poses (seed, Puma,
+//!    UR5 and IRB 2400 with DH errors of 1e-7…1e-3, 300 poses each) the route with
+//!    it found every solution that the old route (direct candidates, seeds and
+//!    perturb-and-track on every pose) found, and every generating joint vector;
+//!    the certificate failed on 3–14% of the poses, nearly all of which the route
+//!    had solved completely anyway. It is a measured rule, not a proof: an extra
+//!    pair of a near-miss (a pose just outside the nominal arm's fold, where the
+//!    nominal arm has no solution but the true arm has two) is found only by the
+//!    pencil roots, which is where the route relies on QZ.
+
+use crate::frame::Frame;
+use crate::ik::general::direct::Direct;
+use crate::ik::general::found::{within, Candidates, Found};
+use crate::ik::general::newton::newton_ls;
+use crate::ik::general::params::{decomp_iters, MAX_CANDIDATES, MU_MAX, POLISH_TOL, SAME, SVD_EPS};
+use crate::ik::general::roots::PencilRoots;
+use crate::ik::general::twins::normalised_jacobian;
+use crate::ik::solutions::acceptance;
+use crate::ik::wrap::wrap;
+use crate::robot::Robot;
+
+/// `σ_min(J̃)` (the Jacobian with position rows ÷ L) below which a solution of a
+/// nearly special arm fails the certificate: an extra partner that neither a seed
+/// nor a root found could sit next to it (module docs: a measured threshold, the
+/// twin search's [`TWIN_SIGMA`](super::TWIN_SIGMA)).
+pub const NEAR_SIGMA: f64 = 1e-3;
+/// A root θ3 within this (rad) of a branch solution's θ3 is accounted for by it.
+pub const NEAR_MATCH: f64 = 1e-6;
+/// Newton iterations that carry a snapped seed to the true arm.
+const SEED_ITERS: usize = 12;
+
+/// What the route saw, for the certificate.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Certificate {
+    /// Snapped seeds.
+    pub(crate) seeds: usize,
+    /// Seeds that converged to distinct solutions.
+    pub(crate) branches: usize,
+    /// The eigenproblem of the true arm gave roots.
+    pub(crate) roots: bool,
+    /// `σ_min(J̃)` below which a solution fails the certificate.
+    pub(crate) sigma: f64,
+}
+
+impl Certificate {
+    /// True when the solution set `found` (after the acceptance) is certified
+    /// complete (see the module docs).
+    pub(crate) fn holds(&self, robot: &Robot, found: &Found, stalled: usize) -> bool {
+        self.roots
+            && self.seeds > 0
+            && self.branches == self.seeds
+            && stalled == 0
+            && (0..found.n).all(|k| self.strong(robot, found, k))
+    }
+
+    /// True when solution `k` has `σ_min(J̃) ≥` [`Certificate::sigma`]: by its
+    /// bound ([`Found::smin`]) where that suffices, else by an SVD.
+    fn strong(&self, robot: &Robot, found: &Found, k: usize) -> bool {
+        if found.smin[k] >= self.sigma {
+            return true;
+        }
+        if found.weak[k] {
+            return false; // smin is the SVD value
+        }
+        let j = normalised_jacobian(robot, &found.q[k]);
+        j.try_svd(false, false, SVD_EPS, decomp_iters(6))
+            .is_some_and(|s| s.singular_values.min() >= self.sigma)
+    }
+}
+
+/// The candidates of the route: the seeds carried to the true arm (converged ones
+/// first), then the back-substituted unmatched roots.
+pub(crate) fn candidates(
+    robot: &Robot,
+    direct: &Direct<'_>,
+    target: &Frame,
+    seeds: &Candidates,
+    out: &mut Candidates,
+) -> Certificate {
+    let l = robot.scale();
+    let accept = acceptance(robot, target);
+    let mut cert = Certificate {
+        seeds: seeds.n,
+        sigma: NEAR_SIGMA,
+        ..Certificate::default()
+    };
+    // The distinct converged branches (θ3 is their column 2).
+    let mut branch = [[0.0; 6]; MAX_CANDIDATES];
+    let mut nb = 0;
+    for q0 in &seeds.q[..seeds.n] {
+        let mut q = *q0;
+        let r = newton_ls(robot, target, &mut q, SEED_ITERS, POLISH_TOL * l);
+        if r <= accept {
+            let qw = q.map(wrap);
+            if nb < MAX_CANDIDATES && !branch[..nb].iter().any(|p| within(p, &qw, SAME)) {
+                branch[nb] = qw;
+                nb += 1;
+            }
+            out.push(qw);
+        }
+    }
+    cert.branches = nb;
+    let (tp, red) = direct.reduce(target);
+    if red.rank_ratio < 1e-9 {
+        return cert;
+    }
+    let Some(roots) = direct.roots_mu(&red, MU_MAX) else {
+        return cert;
+    };
+    cert.roots = true;
+    let offset = direct.offset3();
+    let mut used = [false; MAX_CANDIDATES];
+    let mut rest = PencilRoots {
+        theta3: [0.0; 24],
+        n: 0,
+        cond: roots.cond,
+    };
+    for &t3 in &roots.theta3[..roots.n] {
+        let q3 = t3 - offset;
+        // The nearest unused branch within NEAR_MATCH.
+        let best = (0..nb)
+            .filter(|&b| !used[b])
+            .map(|b| (wrap(q3 - branch[b][2]).abs(), b))
+            .filter(|&(d, _)| d <= NEAR_MATCH)
+            .min_by(|x, y| x.0.total_cmp(&y.0));
+        match best {
+            Some((_, b)) => used[b] = true,
+            None => {
+                rest.theta3[rest.n] = t3;
+                rest.n += 1;
+            }
+        }
+    }
+    direct.candidates(&red, &rest, &tp, out);
+    cert
+}

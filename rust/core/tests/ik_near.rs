@@ -1,0 +1,95 @@
+//! The certified route of nearly special (calibrated) arms against the route it
+//! replaces: every solution that the direct candidates, snapped seeds and
+//! perturb-and-track on every pose find ([`Prepared::without_near_route`]) is found
+//! (within 1e-9 rad), every solution is FK-checked, the generating joint vector
+//! comes back wherever that route returns it, and the route itself (not its
+//! fallback) solved most poses.
+//!
+//! Size knob: `SIXR_IK_GENERAL_N` (poses per arm and deviation; default 3, 300
+//! for the oracle-sized run), fixed seeds.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+use common::general::{builtin_spec, check_sound, knob, valid_q};
+use common::random_q;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use sixr_core::ik::general::{joint_distance, Path};
+use sixr_core::ik::IkModel;
+use sixr_core::{fk, Joints, Robot};
+
+/// `name` with every twist and offset moved by U(±eps) rad and every length by
+/// U(±eps)·L.
+fn calibrated(name: &str, eps: f64, rng: &mut ChaCha8Rng) -> Robot {
+    let mut spec = builtin_spec(name);
+    let l: f64 = spec.a.iter().chain(&spec.d).map(|x| x.abs()).sum();
+    for i in 0..6 {
+        spec.alpha[i] += rng.random_range(-eps..eps);
+        spec.offset[i] += rng.random_range(-eps..eps);
+        spec.a[i] += rng.random_range(-eps..eps) * l;
+        spec.d[i] += rng.random_range(-eps..eps) * l;
+    }
+    Robot::new(spec).unwrap()
+}
+
+#[test]
+fn near_route_finds_every_solution_of_the_fallback_route() {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let n = knob(3);
+    let (mut poses, mut by_route, mut both_miss) = (0, 0, 0);
+    for name in ["seed", "puma560", "ur5", "irb2400"] {
+        for eps in [1e-7, 1e-6, 1e-5, 1e-4] {
+            let robot = calibrated(name, eps, &mut rng);
+            let model = IkModel::new(&robot);
+            let new = model.general_solver();
+            let old = model.general_solver().without_near_route();
+            for j in 0..n + 3 {
+                let mut q = random_q(&mut rng);
+                if j >= n {
+                    // Wrist 1e-3, 1e-4 and 1e-5 rad from singular (θ5 = 0).
+                    q[4] = -robot.links()[4].offset + [1e-3, 1e-4, 1e-5][j - n];
+                }
+                let t = fk::forward(&robot, &q);
+                let what = format!("{name} eps {eps:e} pose {j}");
+                let found = new.solve_set(&t);
+                let sol = new.write(&found);
+                check_sound(&robot, &t, &sol, &what);
+                let got = valid_q(&sol);
+                let reference = valid_q(&old.solve(&t));
+                let has_q = |set: &[Joints]| set.iter().any(|g| joint_distance(g, &q) < 1e-7);
+                if !has_q(&got) {
+                    // Known: the fallback route itself loses the generating q at
+                    // a few near-singular poses (seed robot ± 1e-6, 1 pose in 40);
+                    // the route must not lose it where that route has it.
+                    assert!(!has_q(&reference), "{what}: generating q missing");
+                    eprintln!("{what}: generating q missing in both routes");
+                    both_miss += 1;
+                }
+                for x in &reference {
+                    assert!(
+                        got.iter().any(|g| joint_distance(g, x) < 1e-9),
+                        "{what}: {x:?} of the fallback route missing ({} vs {})",
+                        got.len(),
+                        reference.len()
+                    );
+                }
+                if j < n {
+                    poses += 1;
+                    by_route += (found.path == Path::Near) as usize;
+                }
+            }
+        }
+    }
+    assert!(
+        both_miss * 50 <= poses,
+        "{both_miss} poses lost q in both routes"
+    );
+    // Not vacuous: the route itself (certificate held) solved most random poses
+    // (the near-singular wrist poses fail its certificate by design).
+    assert!(
+        by_route * 4 >= poses * 3,
+        "the route solved {by_route} of {poses} random poses"
+    );
+}
