@@ -35,16 +35,23 @@
 //!    The last condition is where the bound of step 1 and the measurements part:
 //!    the bound `√(2Kcδ)` with the crude constants (`K ≈ c ≈ 6`) is 0.03 at
 //!    δ = 1e-5 and 0.1 at δ = 1e-4, which most ordinary poses fail (σ_min of a
-//!    normalised Jacobian is typically 0.02…0.3). [`NEAR_SIGMA`] = 1e-3 (the twin
-//!    search's threshold) is calibrated instead: over 6,000 oracle poses (seed, Puma,
-//!    UR5 and IRB 2400 with DH errors of 1e-7…1e-3, 300 poses each) the route with
-//!    it found every solution that the old route (direct candidates, seeds and
-//!    perturb-and-track on every pose) found, and every generating joint vector;
-//!    the certificate failed on 3–14% of the poses, nearly all of which the route
-//!    had solved completely anyway. It is a measured rule, not a proof: an extra
-//!    pair of a near-miss (a pose just outside the nominal arm's fold, where the
-//!    nominal arm has no solution but the true arm has two) is found only by the
-//!    pencil roots, which is where the route relies on QZ.
+//!    normalised Jacobian is typically 0.02…0.3). [`NEAR_SIGMA`] = 1e-5 is
+//!    calibrated instead. Solutions with `σ_min(J̃) <` [`TWIN_SIGMA`](super::TWIN_SIGMA)
+//!    = 1e-3 already get the twin search of the acceptance, which finds the partner
+//!    of a fold; below 1e-5 a pose is numerically on a singular set (a blob, a
+//!    continuum) and the old route's direct candidates are kept. Measured against
+//!    the old route (direct candidates, seeds and perturb-and-track on every pose):
+//!    6,000 oracle poses (seed, Puma, UR5 and IRB 2400 with DH errors of 1e-7…1e-3,
+//!    300 random poses each) and `tests/ik_near.rs` with `SIXR_IK_GENERAL_N=300`
+//!    (4,848 poses, a quarter of them with the wrist 1e-3, 1e-4 or 1e-5 rad from
+//!    singular): every solution of the old route found, every generating joint
+//!    vector the old route returns. With the threshold at 1e-3 instead, the
+//!    certificate failed on 4–12% of random poses (all of them for a solution
+//!    with σ_min(J̃) < 1e-3), each paying the fallback's milliseconds, and the
+//!    route alone had found every solution on nearly all of them. It is a measured
+//!    rule, not a proof: an extra pair of a near-miss (a pose just outside the
+//!    nominal arm's fold, where the nominal arm has no solution but the true arm has
+//!    two) is found only by the pencil roots, which is where the route relies on QZ.
 
 use crate::frame::Frame;
 use crate::ik::general::direct::Direct;
@@ -59,9 +66,10 @@ use crate::robot::Robot;
 
 /// `σ_min(J̃)` (the Jacobian with position rows ÷ L) below which a solution of a
 /// nearly special arm fails the certificate: an extra partner that neither a seed
-/// nor a root found could sit next to it (module docs: a measured threshold, the
-/// twin search's [`TWIN_SIGMA`](super::TWIN_SIGMA)).
-pub const NEAR_SIGMA: f64 = 1e-3;
+/// nor a root found could sit next to it (module docs: a measured threshold; the
+/// twin search already follows every solution below
+/// [`TWIN_SIGMA`](super::TWIN_SIGMA)).
+pub const NEAR_SIGMA: f64 = 1e-5;
 /// A root θ3 within this (rad) of a branch solution's θ3 is accounted for by it.
 pub const NEAR_MATCH: f64 = 1e-6;
 /// Newton iterations that carry a snapped seed to the true arm.
