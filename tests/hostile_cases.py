@@ -338,19 +338,25 @@ INTERRUPT_CODE = """
     robot = sixr.Robot.from_dh([0.3, -1.1, 0.7, 1.3, -0.6, 0.9], [0.2, 0.5, 0.4, 0.3, 0.2, 0.1],
                                [0.1, 0.2, 0.3, 0.2, 0.1, 0.3])
     T = robot.fk(np.random.default_rng(0).uniform(-3, 3, (__N__, 6)))
+    robot.ik(T[:64])  # the thread pool is up before the clock starts
     print("START", flush=True)
-    t = time.time()
+    t, calls = time.time(), 0
     try:
-        robot.ik(T)
-        print("COMPLETED", time.time() - t, flush=True)
+        # Calls back to back for up to a minute, so that the signal lands inside a
+        # batch however fast the machine is (one call takes about a second here).
+        while time.time() - t < 60:
+            robot.ik(T)
+            calls += 1
+        print("COMPLETED", calls, time.time() - t, flush=True)
     except KeyboardInterrupt:
-        print("INTERRUPTED", time.time() - t, flush=True)
+        print("INTERRUPTED", calls, time.time() - t, flush=True)
 """
 
 
 def interrupt_case(n: int = 50_000, after: float = 0.5, within: float = 1.5) -> Case:
     """Item 9: Ctrl-C (SIGINT) during a long general-solver batch raises
-    KeyboardInterrupt within ``within`` seconds (the batch takes several)."""
+    KeyboardInterrupt within ``within`` seconds. The child repeats the batch for up to
+    a minute, so the signal arrives during a batch on any machine."""
 
     def run() -> str | None:
         p = subprocess.Popen(
@@ -377,7 +383,9 @@ def interrupt_case(n: int = 50_000, after: float = 0.5, within: float = 1.5) -> 
         if "INTERRUPTED" in out and took <= within:
             return None
         if "INTERRUPTED" in out:
-            return f"KeyboardInterrupt only {took:.1f} s after SIGINT (when the call returned)"
+            return (
+                f"KeyboardInterrupt only {took:.1f} s after SIGINT (chunks should be about 0.1 s)"
+            )
         return f"no KeyboardInterrupt ({took:.1f} s after SIGINT): {out.strip()[-160:]!r}"
 
     return Case("9", "KeyboardInterrupt during a long batch", run)
