@@ -68,6 +68,40 @@ def test_reference_and_package_sample_the_same_path_with_blends() -> None:
         assert rotation_angle(a[:, :3, :3], b[:, :3, :3]).max() < 1e-10
 
 
+def test_sampling_clamps_s_and_handles_pure_moves_and_turns() -> None:
+    """Segments that only translate or only rotate (one of Δp, w zero), parameters
+    outside [0, 1] (clamped to the ends), scalar input, and the errors on bad ``s``;
+    expected values by hand and from the reference."""
+    rng = np.random.default_rng(6)
+    A = random_rigid(rng, 1.0)
+    B = A.copy()
+    B[:3, 3] += [0.3, -0.2, 0.1]  # translate only
+    C = B.copy()
+    C[:3, :3] = B[:3, :3] @ rotation_exp(np.array([0.0, 0.4, 0.0]))  # rotate only
+    T = np.stack([A, B, C])
+    for blend in (0.0, 0.05):
+        path = CartesianPath(T, rotation_length=0.5, blend=blend)
+        s = np.concatenate([[-0.5, 0.0], rng.uniform(0, 1, 300), [1.0, 2.0]])
+        P = path.sample(s)
+        b = ref.path_poses(T, s, 0.5, blend)
+        assert np.abs(P[:, :3, 3] - b[:, :3, 3]).max() < 1e-12
+        assert rotation_angle(P[:, :3, :3], b[:, :3, :3]).max() < 1e-12
+        assert np.abs(P[0] - A).max() < 1e-15 and np.abs(P[-1] - C).max() < 1e-12
+        one = path.sample(0.25)
+        assert one.shape == (4, 4)
+        assert np.array_equal(one, path.sample(np.array([0.1, 0.25]))[1])
+    # On the translate-only segment the orientation stays A's (to rounding: the
+    # poses are re-orthonormalised), on the rotate-only one the position C's.
+    path = CartesianPath(T, rotation_length=0.5)
+    first = path.sample(np.linspace(0, path.vertex_s[1], 50))
+    assert rotation_angle(first[:, :3, :3], A[:3, :3]).max() < 1e-15
+    second = path.sample(np.linspace(path.vertex_s[1], 1, 50))
+    assert np.abs(second[:, :3, 3] - C[:3, 3]).max() < 1e-15
+    for bad in (np.nan, np.inf, [[0.1, 0.2]]):
+        with pytest.raises(ValueError, match="s:"):
+            path.sample(bad)
+
+
 def test_blend_is_c1_and_stays_on_the_segments_outside_its_window() -> None:
     rng = np.random.default_rng(4)
     T = _poses(rng, 3)

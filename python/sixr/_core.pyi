@@ -197,6 +197,9 @@ def traj_hybrid_timing(
 ) -> tuple[float, float, float, float]: ...
 
 # --------------------------------------------------------------- Cartesian paths
+def cartesian_sample(
+    vertex_lam: _F, seg_len: _F, poses: _F, dp: _F, w: _F, blend: _F, s: _F
+) -> _F: ...
 def cartesian_follow(
     q: _F,
     valid: npt.NDArray[np.uint8],

@@ -1,12 +1,59 @@
-//! `sixr._core.cartesian_follow` and `sixr._core.cartesian_retime`: conversions only;
-//! the search and the re-timing live in `sixr_core::cartesian`.
+//! `sixr._core.cartesian_sample`, `sixr._core.cartesian_follow` and
+//! `sixr._core.cartesian_retime`: conversions only; the path sampling, the search and
+//! the re-timing live in `sixr_core::cartesian`.
 
-use crate::arrays::{borrow_nd, slice, to_numpy};
-use crate::run::detached;
+use crate::arrays::{borrow_nd, fresh_mut, fresh_rw, slice, to_numpy, zeros};
+use crate::run::{attached, detached};
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use sixr_core::cartesian as core;
+
+/// Poses (M, 4, 4) of a tool path at the parameters `s` (M,), from the segment data
+/// that `sixr.cartesian.CartesianPath` builds (all float64, C-contiguous):
+/// `vertex_lam` (P,), `seg_len` (P − 1,), `poses` (P, 4, 4), `dp` and `w` (P − 1, 3),
+/// `blend` (P − 2,). See `sixr_core::cartesian::sample_path`. On the calling thread:
+/// sampling costs tens of nanoseconds per pose.
+#[pyfunction(name = "cartesian_sample")]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sample_py<'py>(
+    py: Python<'py>,
+    vertex_lam: &Bound<'py, PyAny>,
+    seg_len: &Bound<'py, PyAny>,
+    poses: &Bound<'py, PyAny>,
+    dp: &Bound<'py, PyAny>,
+    w: &Bound<'py, PyAny>,
+    blend: &Bound<'py, PyAny>,
+    s: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let f = |obj, name, ndim, last, expected| {
+        borrow_nd::<f64>(obj, name, ndim, last, expected, "float64")
+    };
+    let (la, _) = f(vertex_lam, "vertex_lam", 1, None, "(P,)")?;
+    let (ga, _) = f(seg_len, "seg_len", 1, None, "(P - 1,)")?;
+    let (pa, _) = f(poses, "poses", 3, Some(4), "(P, 4, 4)")?;
+    let (da, _) = f(dp, "dp", 2, Some(3), "(P - 1, 3)")?;
+    let (wa, _) = f(w, "w", 2, Some(3), "(P - 1, 3)")?;
+    let (ba, _) = f(blend, "blend", 1, None, "(P - 2,)")?;
+    let (sa, sshape) = f(s, "s", 1, None, "(M,)")?;
+    let m = sshape.first().copied().unwrap_or(0);
+    let geometry = core::PathGeometry {
+        vertex_lam: slice(&la, "vertex_lam")?,
+        seg_len: slice(&ga, "seg_len")?,
+        poses: slice(&pa, "poses")?,
+        dp: slice(&da, "dp")?,
+        w: slice(&wa, "w")?,
+        blend: slice(&ba, "blend")?,
+    };
+    let ss = slice(&sa, "s")?;
+    let out = zeros(py, [m, 4, 4]);
+    {
+        let mut rw = fresh_rw(&out)?;
+        let o = fresh_mut(&mut rw)?;
+        attached("cartesian_sample", || core::sample_path(geometry, ss, o))?;
+    }
+    Ok(out)
+}
 
 /// Output of `cartesian_follow`: (q (M, 6), slot (M,), gap (M − 1,) uint8,
 /// step (M − 1,), cost, breaks, peak states per layer, truncated).

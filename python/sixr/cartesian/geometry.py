@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from .. import _core
 from .._validate import FloatArray, as_poses
 
 __all__ = ["CartesianPath", "rotation_angle", "rotation_exp", "rotation_log"]
@@ -213,8 +214,8 @@ class CartesianPath:
         self.vertex_s = lam / lam[-1]
         self._lam = lam
         self._seg_len = seg
-        self._dp = dp
-        self._w = w
+        self._dp = np.ascontiguousarray(dp)
+        self._w = np.ascontiguousarray(w)
         self._rates_p = dp / seg[:, None]
         self._rates_w = w / seg[:, None]
         self._blend_tau = tau  # per via pose 1 … P−2, in combined length
@@ -270,33 +271,15 @@ class CartesianPath:
         sa = np.atleast_1d(sa)
         if sa.ndim != 1 or not np.all(np.isfinite(sa)):
             raise ValueError(f"s: expected finite path parameters of shape (M,), got {sa.shape}")
-        lam = np.clip(sa, 0.0, 1.0) * self.length
-        seg = np.clip(np.searchsorted(self._lam, lam, side="right") - 1, 0, self.segments - 1)
-        u = (lam - self._lam[seg]) / self._seg_len[seg]
-        p = self.poses[seg, :3, 3] + u[:, None] * self._dp[seg]
-        R = self.poses[seg, :3, :3].copy()
-        turn = np.any(self._w[seg] != 0.0, axis=-1)
-        if np.any(turn):
-            R[turn] = R[turn] @ rotation_exp(u[turn, None] * self._w[seg[turn]])
-        if self._blend_tau.size and np.any(self._blend_tau > 0):
-            # Nearest via pose of each sample and whether it is inside that blend.
-            v = np.clip(
-                np.rint(np.interp(lam, self._lam, np.arange(self._lam.size))), 1, self.segments - 1
-            ).astype(np.intp)
-            tau = self._blend_tau[v - 1]
-            delta = lam - self._lam[v]
-            inside = (tau > 0) & (np.abs(delta) < tau)
-            if np.any(inside):
-                vi, d, t = v[inside], delta[inside], tau[inside]
-                q2 = ((d + t) ** 2 / (4 * t))[:, None]
-                a1, a2 = self._rates_p[vi - 1], self._rates_p[vi]
-                p[inside] = self.poses[vi, :3, 3] + a1 * d[:, None] + (a2 - a1) * q2
-                w1, w2 = self._rates_w[vi - 1], self._rates_w[vi]
-                R[inside] = self.poses[vi, :3, :3] @ rotation_exp(w1 * d[:, None] + (w2 - w1) * q2)
-        T = np.zeros((sa.shape[0], 4, 4))
-        T[:, :3, :3] = R
-        T[:, :3, 3] = p
-        T[:, 3, 3] = 1.0
+        T = _core.cartesian_sample(
+            self._lam,
+            self._seg_len,
+            self.poses,
+            self._dp,
+            self._w,
+            self._blend_tau,
+            np.ascontiguousarray(sa),
+        )
         return T[0] if single else T
 
     def grid(self, max_step: float, max_rot_step: float) -> FloatArray:

@@ -1,11 +1,12 @@
 //! Cartesian paths: the global branch choice along a sampled tool path, and
 //! time-optimal re-timing of the followed joint path.
 //!
-//! Both kernels take and return plain arrays and know nothing of the robot: the
-//! caller (the `sixr.cartesian` Python package) samples the path, solves the IK of
-//! every sample in one batch call and passes the solutions `q (M, K, 6)` (NaN-padded)
-//! with their validity here.
+//! The kernels take and return plain arrays and know nothing of the robot: the
+//! caller (the `sixr.cartesian` Python package) samples the path (with
+//! [`mod@path`]), solves the IK of every sample in one batch call and passes the
+//! solutions `q (M, K, 6)` (NaN-padded) with their validity here.
 //!
+//! * [`mod@path`]: the poses of a tool path (lines, slerp, blends) at many `s`.
 //! * [`mod@follow`]: a layered graph (layers = samples, nodes = IK slots × 2π-equivalents
 //!   inside the joint limits) searched by dynamic programming for the sequence with
 //!   the fewest discontinuities and, among those, the least weighted joint distance.
@@ -14,7 +15,9 @@
 //!   polynomial `q(t)` of the result.
 
 pub mod follow;
+pub mod path;
 pub mod topp;
 
 pub use follow::{follow, FollowParams, Followed, Gap, Layers};
+pub use path::{sample_path, PathGeometry};
 pub use topp::{retime, RetimeParams, Retimed};
