@@ -51,19 +51,17 @@ fn joints(row: &[f64]) -> Joints {
 }
 
 /// Runs `block` on runs of rows of `input` (width `wi`) writing the matching rows of
-/// `out` (width `wo`), in parallel chunks for large batches. Rows with a non-finite
-/// input are reported by index (the smallest), and no output is promised for the batch.
+/// `out` (width `wo`), in parallel chunks for large batches. `block` checks its rows
+/// and returns the index (in its run) of the first with a non-finite input, if any
+/// (it may stop there); such rows are reported by index (the smallest), and no output
+/// is promised for the batch.
 fn map_blocks<F>(input: &[f64], wi: usize, out: &mut [f64], wo: usize, block: F) -> Result<()>
 where
-    F: Fn(&[f64], &mut [f64]) + Sync,
+    F: Fn(&[f64], &mut [f64]) -> Option<usize> + Sync,
 {
     let n = input.len() / wi;
     let run = |inp: &[f64], o: &mut [f64], first_row: usize| -> Option<usize> {
-        if let Some(k) = inp.iter().position(|x| !x.is_finite()) {
-            return Some(first_row + k / wi);
-        }
-        block(inp, o);
-        None
+        block(inp, o).map(|k| first_row + k)
     };
     let bad = match pool::parallel(n >= PARALLEL_MIN) {
         Some(p) => p.install(|| {
@@ -99,7 +97,10 @@ pub fn jacobian_batch(robot: &Robot, q: &[f64], out: &mut [f64]) -> Result<()> {
     let n = rows("q", q, 6, "(N, 6)")?;
     check_out("jacobian output", out, n * 36)?;
     map_blocks(q, 6, out, 36, |qs, os| {
-        for (qi, o) in qs.chunks_exact(6).zip(os.chunks_exact_mut(36)) {
+        for (i, (qi, o)) in qs.chunks_exact(6).zip(os.chunks_exact_mut(36)).enumerate() {
+            if !fk::all_finite(qi) {
+                return Some(i);
+            }
             let j = fk::jacobian(robot, &joints(qi));
             for (r, row) in o.chunks_exact_mut(6).enumerate() {
                 for (c, v) in row.iter_mut().enumerate() {
@@ -107,6 +108,7 @@ pub fn jacobian_batch(robot: &Robot, q: &[f64], out: &mut [f64]) -> Result<()> {
                 }
             }
         }
+        None
     })
 }
 

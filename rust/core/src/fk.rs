@@ -158,31 +158,51 @@ fn forward_lanes(robot: &Robot, q: &[f64], out: &mut [f64]) {
 avx2_dispatch!(
     /// FK of consecutive rows: `q` holds N×6 joint values, `out` N×16 row-major
     /// poses (lengths are the caller's contract). Blocks of [`LANES`] rows run
-    /// lane-wise.
+    /// lane-wise. Returns the index of the first row with a non-finite joint value,
+    /// if any: the rows before its block are written, it and later ones are not (each
+    /// block is checked just before it is computed, while it is in the L1 cache,
+    /// instead of in a pass of its own over the input).
     ///
     /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (wider vectors,
     /// no FMA contraction), so results are bit-identical on every CPU.
-    pub fn forward_rows[](robot: &Robot, q: &[f64], out: &mut [f64]) = forward_rows_generic
+    pub fn forward_rows[](robot: &Robot, q: &[f64], out: &mut [f64]) -> Option<usize>
+        = forward_rows_generic
 );
 
+/// True when every value of `x` is finite (branch-free, so it vectorises).
 #[inline(always)]
-fn forward_rows_generic(robot: &Robot, q: &[f64], out: &mut [f64]) {
+pub(crate) fn all_finite(x: &[f64]) -> bool {
+    x.iter().fold(true, |ok, v| ok & v.is_finite())
+}
+
+#[inline(always)]
+fn forward_rows_generic(robot: &Robot, q: &[f64], out: &mut [f64]) -> Option<usize> {
     let mut qb = q.chunks_exact(6 * LANES);
     let mut ob = out.chunks_exact_mut(16 * LANES);
-    for (qi, oi) in (&mut qb).zip(&mut ob) {
+    for (b, (qi, oi)) in (&mut qb).zip(&mut ob).enumerate() {
+        if !all_finite(qi) {
+            let k = qi.chunks_exact(6).position(|r| !all_finite(r)).unwrap_or(0);
+            return Some(b * LANES + k);
+        }
         forward_lanes(robot, qi, oi);
     }
-    for (qi, oi) in qb
+    let first = q.len() / (6 * LANES) * LANES;
+    for (i, (qi, oi)) in qb
         .remainder()
         .chunks_exact(6)
         .zip(ob.into_remainder().chunks_exact_mut(16))
+        .enumerate()
     {
+        if !all_finite(qi) {
+            return Some(first + i);
+        }
         let mut j = [0.0; 6];
         j.copy_from_slice(qi);
         let mut m = [0.0; 16];
         forward(robot, &j).write_row_major(&mut m);
         oi.copy_from_slice(&m);
     }
+    None
 }
 
 /// Frames of all links: `frames[i]` is the world pose of frame i+1 (after joint i+1),
@@ -286,9 +306,9 @@ mod tests {
             let n = 4 * LANES + 3;
             let q: Vec<f64> = (0..n * 6).map(|k| (k as f64 * 0.731).sin() * 4.0).collect();
             let mut out = vec![0.0; n * 16];
-            forward_rows(&robot, &q, &mut out);
+            assert_eq!(forward_rows(&robot, &q, &mut out), None);
             let mut generic = vec![0.0; n * 16];
-            forward_rows_generic(&robot, &q, &mut generic);
+            assert_eq!(forward_rows_generic(&robot, &q, &mut generic), None);
             assert_eq!(out, generic, "dispatched and portable kernels differ");
             for i in 0..n {
                 let mut j = [0.0; 6];
@@ -297,6 +317,26 @@ mod tests {
                     &out[16 * i..16 * i + 16],
                     &forward(&robot, &j).to_row_major()[..]
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn first_non_finite_row_is_reported_in_blocks_and_the_remainder() {
+        let robot = Robot::new(models::seed()).unwrap();
+        let n = 3 * LANES + 5;
+        for (bad, also) in [
+            (0, n - 1),
+            (LANES + 3, LANES + 6),
+            (3 * LANES + 2, 3 * LANES + 4),
+        ] {
+            for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut q = vec![0.25; n * 6];
+                q[6 * bad + 5] = v;
+                q[6 * also] = f64::NAN;
+                let mut out = vec![0.0; n * 16];
+                assert_eq!(forward_rows(&robot, &q, &mut out), Some(bad));
+                assert_eq!(forward_rows_generic(&robot, &q, &mut out), Some(bad));
             }
         }
     }
