@@ -29,6 +29,7 @@ pub mod lspb;
 mod piece;
 pub mod poly;
 mod pp;
+mod sampler;
 pub mod via;
 
 pub use bspline::{bspline_control, bspline_interp, BSpline};
