@@ -109,4 +109,6 @@ pub use fallback::{MU_FALLBACK, STEPS, TRIALS};
 pub use params::*;
 
 #[cfg(test)]
+mod singular_tests;
+#[cfg(test)]
 mod tests;

@@ -313,19 +313,17 @@ impl<'r> Prepared<'r> {
             self.g.rho >= RHO_EXACT && self.direct_candidates(target, &mut cands).is_some();
         let stage4 = self.stage4(q_ref);
         let found = if direct && !self.is_special() {
-            let found = stage4.accept(target, &cands, Path::Direct, opts.polish);
-            let closed = self.cf_seeds && self.closed.is_some_and(ClosedForms::any);
-            if found.n > 0 || !closed {
-                found
-            } else {
-                // A regular pencil whose pose lies on a continuum gives no exact
-                // candidate (its eigenproblem degenerates there: the a5 ≠ 0 UR-type
-                // arm at its wrist continuum); where a closed form applies, its
-                // solutions (one closed-form solve, ~1 µs) seed the acceptance.
-                let mut seeds = Candidates::default();
-                self.closed_form_seeds(target, q_ref, &IkOptions::default(), &mut seeds);
-                stage4.accept(target, &seeds, Path::Fallback, true)
+            if self.cf_seeds && self.closed.is_some_and(ClosedForms::any) {
+                // Where a closed form applies, its solutions (one closed-form solve,
+                // ~1 µs) join the eigenvalue candidates: at and near a continuum the
+                // regular pencil's eigenproblem degenerates and gives the roots there
+                // only as candidates Newton does not bring back (the UR-type arms
+                // 1e-12…1e-6 from their wrist continuum θ5 = 0: candidates 1e-4·L
+                // off, status OK with q's branches missing; at it, no exact candidate
+                // at all).
+                self.closed_form_seeds(target, q_ref, &IkOptions::default(), &mut cands);
             }
+            stage4.accept(target, &cands, Path::Direct, opts.polish)
         } else {
             if !direct {
                 cands = Candidates::default();

@@ -1,0 +1,158 @@
+//! The general solver at and near the singular sets of special arms (issue 16): the
+//! failures `tests/test_singular_sets.py` found with `SIXR_SINGULAR_N=10`, one pose
+//! each. Expected values: the generating joint vector `q` (its branch, or on a
+//! continuum a representative with q's values on the joints the continuum fixes),
+//! every slot checked by FK.
+
+use crate::fk;
+use crate::frame::Frame;
+use crate::ik::polish;
+use crate::ik::{wrap, IkModel, IkOptions, Solutions, ACCEPT};
+use crate::robot::{Convention, Joints, Robot, RobotSpec};
+use std::f64::consts::PI;
+
+/// The harness's "random parallel (a5 = 0, UR wrist)" arm (tests/singular_cases.py):
+/// axes 2–4 parallel, axis 6 parallel to them at θ5 = 0 (a continuum fixing θ1, θ5),
+/// a regular pencil (the direct eigenvalue path), base and tool off the identity.
+fn random_parallel_ur_wrist() -> Robot {
+    let mut spec = RobotSpec::new(
+        Convention::Modified,
+        [
+            0.48222748922380043,
+            0.9246135765240635,
+            0.0,
+            PI,
+            -0.8385451486854785,
+            0.8385451486854785,
+        ],
+        [
+            0.2990313762678092,
+            0.7300077165473884,
+            -0.7493942405517049,
+            0.7623081108929797,
+            -0.9189102553051971,
+            0.0,
+        ],
+        [
+            -0.6230262876549428,
+            0.28065476675198975,
+            0.8246112394919369,
+            -0.804124940375431,
+            0.7818615498401043,
+            -0.7673670771593667,
+        ],
+    );
+    spec.offset = [
+        -0.9533836214283578,
+        0.6753496465126989,
+        -0.5942120610638287,
+        0.8272045872819442,
+        0.3359798033801391,
+        -0.8735812597294094,
+    ];
+    spec.base = Frame::from_row_major(&[
+        0.9462654948074214,
+        0.1669186711223182,
+        0.2769833398737646,
+        -0.14069758774091246,
+        0.3177832621759439,
+        -0.6387554456075013,
+        -0.7007176885077027,
+        -0.4804238241747083,
+        0.059961751289312276,
+        0.7510856395495269,
+        -0.6574761976260409,
+        0.2652991599010288,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
+    spec.tool = Frame::from_row_major(&[
+        0.3199323520578452,
+        -0.052298535660169246,
+        0.9459958526730111,
+        0.01575388499053293,
+        -0.17027865259981242,
+        -0.98539103972603,
+        0.003111156769725232,
+        0.1875685386144959,
+        0.9320131278987049,
+        -0.16207825886112984,
+        -0.32416379722143096,
+        -0.21621677359972097,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
+    Robot::new(spec).unwrap()
+}
+
+/// The general solver's solutions of `fk(q)` (with `q_ref` when given); every valid
+/// slot's FK residual within the acceptance.
+fn general(robot: &Robot, q: &Joints, q_ref: Option<&Joints>) -> Solutions {
+    let t = fk::forward(robot, q);
+    let model = IkModel::new(robot);
+    let sol = model
+        .general_solver()
+        .solve_with(&t, q_ref, &IkOptions::default());
+    for (_, s) in sol.valid() {
+        let r = polish::residual(robot, &t, s);
+        assert!(r <= ACCEPT * robot.scale(), "{s:?}: FK residual {r:e}");
+    }
+    sol
+}
+
+const ALL: [usize; 6] = [0, 1, 2, 3, 4, 5];
+
+/// True when a valid slot has q's values (modulo 2π) on the joints in `fixed` to
+/// `tol` rad.
+fn has_branch(sol: &Solutions, q: &Joints, fixed: &[usize], tol: f64) -> bool {
+    sol.valid()
+        .any(|(_, s)| fixed.iter().all(|&j| wrap(s[j] - q[j]).abs() <= tol))
+}
+
+/// The UR-type wrist 1e-12 and 1e-6 from its continuum θ5 = 0 (internal angle) on an
+/// arm with a regular pencil: the eigenproblem gave q's branches only as candidates
+/// 1e-4·L off that Newton did not bring back (or brought onto the other elbow
+/// branch), with or without `q_ref`, status OK at 1e-12.
+#[test]
+fn ur_wrist_near_its_continuum_keeps_q_branch() {
+    let robot = random_parallel_ur_wrist();
+    let theta5_zero = -robot.links()[4].offset;
+    let poses: [Joints; 2] = [
+        [
+            -1.140358969084144,
+            -0.07631926830970803,
+            1.5234989092237683,
+            -1.1880598658382788,
+            theta5_zero + 1e-12,
+            2.5785236242967002,
+        ],
+        [
+            -1.5998633742790136,
+            2.2587644995611615,
+            0.0901490964325955,
+            -1.887329260309744,
+            theta5_zero + 1e-6,
+            -0.19570186800357403,
+        ],
+    ];
+    for q in &poses {
+        // At 1e-12 a continuum (θ1, θ5 fixed); at 1e-6 isolated roots (q itself).
+        let fixed: &[usize] = if wrap(q[4] - theta5_zero).abs() < 1e-9 {
+            &[0, 4]
+        } else {
+            &ALL
+        };
+        let sol = general(&robot, q, None);
+        assert!(
+            has_branch(&sol, q, fixed, 1e-7),
+            "q = {q:?}: {:?}",
+            sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
+        );
+        let sol = general(&robot, q, Some(q));
+        assert!(has_branch(&sol, q, &ALL, 1e-7), "q_ref = q = {q:?}");
+    }
+}
