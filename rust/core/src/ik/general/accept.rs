@@ -151,10 +151,20 @@ impl Accept<'_> {
             }
         }
         if any {
-            acc.merge_continua(&self.reference, |a, b| {
-                continuum::nearest_on_continuum(robot, target, a, b)
-                    .is_some_and(|(p, _, _)| within(&p.map(wrap), b, SAME))
-            });
+            // As exact as an exact root: the level of `continuum::level`.
+            let exact = 2.0 * acc.floor;
+            // Points already within SAME need no move (the projection then reports
+            // none: `None`).
+            acc.merge_continua(
+                &self.reference,
+                exact,
+                |a, b| {
+                    within(a, b, SAME)
+                        || continuum::nearest_on_continuum(robot, target, a, b)
+                            .is_some_and(|(p, _, _)| within(&p.map(wrap), b, SAME))
+                },
+                |a, b| continuum::one_continuum(robot, a, b),
+            );
         }
     }
 

@@ -18,11 +18,25 @@
 //! corrections over the determined directions only (a full Newton step would move
 //! along the null direction by rounding noise ÷ σ_min), until the move is below
 //! [`SETTLED`]. A move is kept only when the corrected point is as exact as the start
-//! (residual ≤ [`level`]: 10× its own, at least 10·RESIDUAL_FLOOR·L): at a fold (also
-//! σ_min ≈ 0, but isolated roots) moving along the null direction by s raises the pose
-//! error by ~κ s²/2, which the corrections over the determined directions cannot
-//! remove, so the point stays (the acceptance ACCEPT·L as the limit let fold points
-//! drift by √(2·ACCEPT/κ) ~ 1e-5 toward the reference, away from their root).
+//! (residual ≤ [`level`]: 2× its own, at least 2·RESIDUAL_FLOOR·(L + |p|)); when no
+//! move (down to 1/16 of it) is, the point stays where it was — the projection is all
+//! or nothing:
+//! * at a fold (also σ_min ≈ 0, but isolated roots) moving along the null direction
+//!   by s raises the pose error by ~κ s²/2, which the corrections over the determined
+//!   directions cannot remove (the acceptance ACCEPT·L as the limit let fold points
+//!   drift by √(2·ACCEPT/κ) ~ 1e-5 toward the reference, away from their root);
+//! * near an exact continuum (δ off it) the null direction is only nearly free: moving
+//!   along it by t raises the error by σ_min·L·t (first order, not correctable) and
+//!   turns the joints the continuum leaves fixed by O(δ)·t. On the seed's elbow
+//!   (σ_min ≈ 0.05·δ² at most) the pose determines the point to the floor over only
+//!   `RESIDUAL_FLOOR·(L + |p|)/(σ_min·L)` rad (1e-6 from θ3 = 0: ~0.1 rad). A reference
+//!   within that radius is reached (`q_ref = q` gives q back); one beyond it is not,
+//!   and the point stays at its root, as the closed form returns it (a partial move
+//!   would leave a point neither exact nor nearest the reference). A projection that
+//!   turned a joint the null space at its start moves by less than [`NEARLY_FIXED`]
+//!   per radian by more than [`DRIFT`] is dropped too (also below the floor, 1e-8 from
+//!   θ3 = 0: θ3 turned by 1.4e-7 over 1.1 rad), as the representative of a continuum
+//!   differs from its root in the free joints only.
 //!
 //! **Continuum or fold** ([`is_continuum`]): a point that did not move (already nearest
 //! the reference, or a fold) is on a continuum when a probe move of [`PROBE`] rad along
@@ -106,13 +120,17 @@ fn free_part(svd: &SVD<f64, nalgebra::U6, nalgebra::U6>, d: &Vector6<f64>) -> Op
 /// [`level`]; on a continuum the corrected point is exact.
 const PROBE: f64 = 0.01;
 
-/// The residual a point moved along a continuum may end with: 10× the start's `r0`
-/// (the ridge test of `Found::merge_blobs`), at least 10·RESIDUAL_FLOOR·(L + |p|) (a point at
-/// the floor stays at the floor after the corrections, to within the FK rounding), at
-/// most the acceptance ACCEPT·L.
+/// The residual a point moved along a continuum may end with: twice the start's `r0`
+/// or the floor RESIDUAL_FLOOR·(L + |p|) (what FK shows for an exact root; a point at
+/// the floor stays there after the corrections, to within the FK rounding, measured
+/// ≤ 1.2e-15·L), at most the acceptance ACCEPT·L. Not more: near an exact continuum
+/// (the seed's elbow 1e-6 from θ3 = 0, σ_min(J̃) ≈ 5e-14) the null direction is only
+/// nearly free, moving along it by t raises the residual by σ_min·L·t, and a level of
+/// 10× the floor let the point drift 0.5 rad from its root to a point 30× less exact
+/// whose "determined" joints had moved by ~δ per radian (see [`nearest_on_continuum`]).
 fn level(r0: f64, l: f64, target: &Frame) -> f64 {
-    (10.0 * r0)
-        .max(10.0 * RESIDUAL_FLOOR * (l + target.pos.norm()))
+    (2.0 * r0)
+        .max(2.0 * RESIDUAL_FLOOR * (l + target.pos.norm()))
         .min(ACCEPT * l)
 }
 
@@ -179,8 +197,9 @@ fn correct(robot: &Robot, target: &Frame, q: &mut Joints) -> Option<(f64, Matrix
 
 /// The point of the continuum through the solution `q0` nearest `reference` (joint
 /// differences modulo 2π), with its residual and Jacobian; `None` when `q0` is not
-/// numerically on a continuum or no move toward the reference keeps it a solution
-/// (see the module docs).
+/// numerically on a continuum or a move toward the reference does not keep it as
+/// exact as it was (a fold, or a reference beyond what the pose leaves free: see the
+/// module docs).
 pub(crate) fn nearest_on_continuum(
     robot: &Robot,
     target: &Frame,
@@ -189,8 +208,12 @@ pub(crate) fn nearest_on_continuum(
 ) -> Option<(Joints, f64, Matrix6<f64>)> {
     let l = robot.scale();
     let mut q = *q0;
-    let (at, mut jac) = fk::forward_with_jacobian(robot, &q);
-    let keep = level(error_at(target, &at, l).1, l, target);
+    // From the corrected start: an entry Newton left above the floor (its full steps
+    // are ill-posed along the null direction) would otherwise set a loose level.
+    let (r0, mut jac) = correct(robot, target, &mut q)?;
+    let keep = level(r0, l, target);
+    let start = q;
+    let fixed = !free_mask(&svd6(scaled_jacobian(&jac, l))?, NEARLY_FIXED) & 0b11_1111;
     let mut r = None;
     for _ in 0..MAX_MOVES {
         let svd = svd6(scaled_jacobian(&jac, l))?;
@@ -218,11 +241,34 @@ pub(crate) fn nearest_on_continuum(
             delta *= 0.5;
         }
         if !kept {
-            break;
+            // The reference's point is farther along than the pose leaves free.
+            return None;
         }
+    }
+    // The joints the continuum leaves fixed must have stayed so (see the module docs).
+    let drifted = (0..6).any(|j| fixed & (1 << j) != 0 && (q[j] - start[j]).abs() > DRIFT);
+    if drifted {
+        return None;
     }
     r.map(|r| (q, r, jac))
 }
+
+/// How far (rad) the projection may move a joint that the null space at its start
+/// moves by less than [`NEARLY_FIXED`] per radian: near an exact continuum the nearly
+/// free direction also turns the joints the continuum fixes (the seed's elbow 1e-8
+/// from θ3 = 0: θ3 by ~1e-7 per radian; 1e-6 from θ3 = π: θ1, θ5, θ6 by ~3e-6, at
+/// residuals still below the floor, from one exact root to another 0.5 rad along),
+/// and a point moved that way is no longer a representative of its root's continuum
+/// (which differs from the root in the free joints only): it stays at its root. On an
+/// exact continuum those joints stay fixed to the rounding. Above 1e-8: 1e-8 from
+/// the Puma's elbow fold (σ_min ≈ 9e-13, numerically free) the move from the closed
+/// form's double-root point to `q_ref = q` changes θ3 by exactly that.
+const DRIFT: f64 = 3e-8;
+
+/// Null-vector components (of a unit vector) below this are checked by [`DRIFT`]: on
+/// an exact continuum a component is either rounding (~1e-15, a fixed joint) or of
+/// order 0.1 (a free one); between lie the joints a nearly free direction turns.
+const NEARLY_FIXED: f64 = 1e-4;
 
 /// A null-vector component below this (of a unit vector) does not move its joint: the
 /// rounding of the SVD leaves ~1e-15 in the components of a determined joint.
@@ -232,9 +278,30 @@ const MOVES: f64 = 1e-6;
 /// with Jacobian `jac` moves; 0 when the point is not numerically on a continuum (or
 /// the SVD does not converge).
 pub(crate) fn free_joints(robot: &Robot, jac: &Matrix6<f64>) -> u8 {
-    let Some(svd) = svd6(scaled_jacobian(jac, robot.scale())) else {
-        return 0;
+    svd6(scaled_jacobian(jac, robot.scale())).map_or(0, |svd| free_mask(&svd, MOVES))
+}
+
+/// Whether two exact points of continua that agree on the joints their null vectors
+/// leave fixed are on one continuum, not two roots along a nearly free direction:
+/// they also agree, to [`DRIFT`], on every joint that neither one's null space moves
+/// by [`NEARLY_FIXED`] per radian or more (on an exact continuum those joints are the
+/// fixed ones; near one, two roots 0.3–0.9 rad apart along the nearly free direction
+/// differ there by 2e-7…3e-6).
+pub(crate) fn one_continuum(robot: &Robot, a: &Joints, b: &Joints) -> bool {
+    let l = robot.scale();
+    let nearly_free = |q: &Joints| {
+        let jac = fk::forward_with_jacobian(robot, q).1;
+        svd6(scaled_jacobian(&jac, l)).map(|svd| free_mask(&svd, NEARLY_FIXED))
     };
+    let (Some(ma), Some(mb)) = (nearly_free(a), nearly_free(b)) else {
+        return false;
+    };
+    (0..6).all(|j| (ma | mb) & (1 << j) != 0 || wrap(a[j] - b[j]).abs() <= DRIFT)
+}
+
+/// The joints (bit j for joint j + 1) that the numerical null space (σ ≤
+/// [`FREE_SIGMA`]) of the SVD `svd` of `J̃` moves by at least `rate` (rad per rad).
+fn free_mask(svd: &SVD<f64, nalgebra::U6, nalgebra::U6>, rate: f64) -> u8 {
     let Some(vt) = svd.v_t.as_ref() else {
         return 0;
     };
@@ -242,7 +309,7 @@ pub(crate) fn free_joints(robot: &Robot, jac: &Matrix6<f64>) -> u8 {
     for (i, &s) in svd.singular_values.iter().enumerate() {
         if s <= FREE_SIGMA {
             for j in 0..6 {
-                if vt[(i, j)].abs() >= MOVES {
+                if vt[(i, j)].abs() >= rate {
                     mask |= 1 << j;
                 }
             }

@@ -194,20 +194,34 @@ impl Found {
     }
 
     /// One representative per continuum: two entries on continua are on the same one
-    /// when they agree (within [`SAME`]) on every joint that neither one's null vectors
-    /// move — the joints the pose determines (e.g. θ1, θ2, θ3, θ5 at a wrist continuum;
+    /// when they agree (within [`SAME`]) on every joint that neither one's null
+    /// vectors move — the joints the pose determines (e.g. θ1, θ2, θ3, θ5 at a wrist
+    /// continuum; when both are exact, also `connected`, see below;
     /// on the torus of joint angles a continuum θ4 + θ6 = c is one closed curve, on
     /// which the distance to the reference can have two local minima, so their
     /// projections need not coincide). Of each group the entry nearest `reference`
-    /// (Euclidean norm of the wrapped differences) is kept. Entries whose null vectors
-    /// together move every joint are one when `connected(a, b)` (the point of `a`'s
-    /// continuum nearest `b` is `b`).
+    /// (Euclidean norm of the wrapped differences) among the exact ones (residual ≤
+    /// `exact`) is kept, else the nearest: an entry that could not move to the
+    /// reference's point (near, not on, an exact continuum) and one that Newton left
+    /// above the floor are both farther from the root than the exact ones (see
+    /// [`continuum`](super::continuum)). Entries whose null vectors together move
+    /// every joint are one when `connected(a, b)` (the point of `a`'s continuum
+    /// nearest `b` is `b`), and two exact entries only when also `one(a, b)` (they
+    /// agree on the joints a nearly free direction turns; see
+    /// `continuum::one_continuum`).
     pub(crate) fn merge_continua(
         &mut self,
         reference: &Joints,
+        exact: f64,
         connected: impl Fn(&Joints, &Joints) -> bool,
+        one: impl Fn(&Joints, &Joints) -> bool,
     ) {
         let dist = |q: &Joints| -> f64 { (0..6).map(|i| wrap(q[i] - reference[i]).powi(2)).sum() };
+        let better = |a: (f64, &Joints), b: (f64, &Joints)| match (a.0 <= exact, b.0 <= exact) {
+            (true, false) => true,
+            (false, true) => false,
+            _ => dist(a.1) < dist(b.1),
+        };
         let mut i = 0;
         while i < self.n {
             let mut j = i + 1;
@@ -219,16 +233,21 @@ impl Found {
                 // the fixed joints says nothing (the two wrist flips there are
                 // different continua): `connected` tells, by moving along the
                 // continuum from one toward the other.
+                // Two exact entries that agree there may still be two roots (near an
+                // exact continuum the pose has exact roots along the nearly free
+                // direction, the seed's elbow 1e-6 from θ3 = π: 0.9 rad apart, all
+                // joints but θ3 turned by it, at 3e-6 per radian): `one` tells.
+                let exact_pair = self.r[i] <= exact && self.r[j] <= exact;
                 let same = both
                     && if fixed == 0 {
                         connected(&self.q[i], &self.q[j])
                     } else {
                         (0..6).all(|k| {
                             fixed & (1 << k) == 0 || wrap(self.q[i][k] - self.q[j][k]).abs() < SAME
-                        })
+                        }) && (!exact_pair || one(&self.q[i], &self.q[j]))
                     };
                 if same {
-                    if dist(&self.q[j]) < dist(&self.q[i]) {
+                    if better((self.r[j], &self.q[j]), (self.r[i], &self.q[i])) {
                         let (qj, ej, fj) = (self.q[j], self.eval(j), self.free[j]);
                         self.set_on_continuum(i, qj, &ej, fj);
                     }

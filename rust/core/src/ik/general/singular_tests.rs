@@ -11,6 +11,12 @@ use crate::ik::{wrap, IkModel, IkOptions, Solutions, ACCEPT};
 use crate::robot::{Convention, Joints, Robot, RobotSpec};
 use std::f64::consts::PI;
 
+/// The seed robot (spherical wrist, a1 = a2 = a3 = d3 = 0): elbow continuum at θ3 ∈
+/// {0, π} (θ2 ∓ θ4 free; θ1, θ3, θ5, θ6 fixed), wrist continuum at θ5 ∈ {0, π}.
+fn seed() -> Robot {
+    Robot::new(crate::models::seed()).unwrap()
+}
+
 /// The harness's "random parallel (a5 = 0, UR wrist)" arm (tests/singular_cases.py):
 /// axes 2–4 parallel, axis 6 parallel to them at θ5 = 0 (a continuum fixing θ1, θ5),
 /// a regular pencil (the direct eigenvalue path), base and tool off the identity.
@@ -104,13 +110,64 @@ fn general(robot: &Robot, q: &Joints, q_ref: Option<&Joints>) -> Solutions {
     sol
 }
 
-const ALL: [usize; 6] = [0, 1, 2, 3, 4, 5];
-
 /// True when a valid slot has q's values (modulo 2π) on the joints in `fixed` to
 /// `tol` rad.
 fn has_branch(sol: &Solutions, q: &Joints, fixed: &[usize], tol: f64) -> bool {
     sol.valid()
         .any(|(_, s)| fixed.iter().all(|&j| wrap(s[j] - q[j]).abs() <= tol))
+}
+
+const ALL: [usize; 6] = [0, 1, 2, 3, 4, 5];
+/// The joints the seed's elbow continuum fixes.
+const ELBOW_FIXED: [usize; 4] = [0, 2, 4, 5];
+
+/// 1e-6 from θ3 = 0 the elbow direction is only nearly free (σ_min(J̃) ≈ 5e-14):
+/// moving along it by t raises the residual by σ_min·L·t and turns θ1 and θ5 by
+/// ~6e-7 per radian. The continuum step moved q's root 0.5 rad toward the joint
+/// zeros, to a point 100× less exact whose θ1 and θ5 were 3e-7 off: q's branch was
+/// missing. Also 1e-8 from it (θ3 turned by 1.4e-7 over 1.1 rad, residual still
+/// below the floor) and 1e-6 from θ3 = π (two exact roots 0.9 rad apart along the
+/// nearly free direction, merged into one representative, the other one).
+#[test]
+fn seed_elbow_near_its_continuum_keeps_q_branch() {
+    let robot = seed();
+    let poses: [Joints; 3] = [
+        [
+            -1.2457540414301402,
+            -1.0490749045775887,
+            1e-6,
+            -2.0717328695890287,
+            1.73531718311032,
+            2.98794814217049,
+        ],
+        [
+            -2.4807941657533097,
+            -1.1746899074063297,
+            -1e-8,
+            1.0470636558488522,
+            1.8043445143727226,
+            0.431122527184987,
+        ],
+        [
+            -2.2607050760541707,
+            -2.038459838803301,
+            PI - 1e-6,
+            -1.464039686242212,
+            -2.694915170196347,
+            -0.6519812518067472,
+        ],
+    ];
+    for q in &poses {
+        let sol = general(&robot, q, None);
+        assert!(
+            has_branch(&sol, q, &ELBOW_FIXED, 1e-7),
+            "q = {q:?}: no slot with q's θ1, θ3, θ5, θ6: {:?}",
+            sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
+        );
+        // With the reference q the free direction takes q's value: q itself.
+        let sol = general(&robot, q, Some(q));
+        assert!(has_branch(&sol, q, &ALL, 1e-7), "q_ref = q = {q:?}");
+    }
 }
 
 /// The UR-type wrist 1e-12 and 1e-6 from its continuum θ5 = 0 (internal angle) on an
