@@ -13,6 +13,23 @@ use crate::ik::polish::{self, normalised_jacobian, pose_error, PerLength};
 use crate::ik::solutions::ACCEPT;
 use crate::ik::wrap::wrap;
 use crate::robot::{Joints, Robot};
+use std::f64::consts::PI;
+
+/// Wrapped joint values within this (rad) of ±π are written as π (see [`snap_pi`]).
+const AT_PI: f64 = 8.0 * f64::EPSILON;
+
+/// `x` (wrapped to (−π, π]) with the values within [`AT_PI`] of ±π replaced by π
+/// exactly: the pose determines such a joint only to its rounding, and −π + 2e-16 has
+/// no 2π-equivalent inside limits that end at ±π other than itself (π + 2e-16 is
+/// outside), so `ik_nearest` from a reference at π (the seed's wrist at θ5 = π, limits
+/// ±π) jumped by 2π. π's equivalents π and −π (= π − 2π exactly) are both inside.
+fn snap_pi(x: f64) -> f64 {
+    if PI - x.abs() <= AT_PI {
+        PI
+    } else {
+        x
+    }
+}
 
 /// How a pose was solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -178,7 +195,7 @@ impl Found {
     }
 
     fn set(&mut self, k: usize, q: Joints, e: &Eval) {
-        self.q[k] = q;
+        self.q[k] = q.map(snap_pi);
         self.r[k] = e.res;
         self.det[k] = e.det;
         self.weak[k] = e.weak;

@@ -213,3 +213,31 @@ fn ur_wrist_near_its_continuum_keeps_q_branch() {
         assert!(has_branch(&sol, q, &ALL, 1e-7), "q_ref = q = {q:?}");
     }
 }
+
+/// The seed's wrist exactly at θ5 = π, the upper limit: the general solver's slot had
+/// θ5 = −π + 2e-16 (π + 2e-16 wrapped), whose only equivalent inside the limits ±π is
+/// itself, so `ik_nearest(fk(q), q)` chose another solution, 2π away in θ5.
+#[test]
+fn seed_wrist_at_its_limit_pi_keeps_q_in_limits() {
+    let robot = seed();
+    let q: Joints = [
+        -0.8676111714372752,
+        -1.3046028010960518,
+        -1.8215578998068103,
+        1.7442766935455003,
+        PI,
+        -1.667289537689346,
+    ];
+    assert_eq!(robot.upper()[4], PI);
+    let sol = general(&robot, &q, Some(&q));
+    let limits = Some((robot.lower(), robot.upper()));
+    let near = sol.valid().any(|(_, s)| {
+        crate::select::equivalent_near(s, &q, limits)
+            .is_some_and(|e| (0..6).all(|j| (e[j] - q[j]).abs() <= 1e-7))
+    });
+    assert!(
+        near,
+        "no in-limits equivalent of q: {:?}",
+        sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
+    );
+}
