@@ -117,4 +117,6 @@ pub use near::{NEAR_MATCH, NEAR_SIGMA};
 pub use params::*;
 
 #[cfg(test)]
+mod singular_tests;
+#[cfg(test)]
 mod tests;

@@ -1,0 +1,243 @@
+//! The general solver at and near the singular sets of special arms (issue 16): the
+//! failures `tests/test_singular_sets.py` found with `SIXR_SINGULAR_N=10`, one pose
+//! each. Expected values: the generating joint vector `q` (its branch, or on a
+//! continuum a representative with q's values on the joints the continuum fixes),
+//! every slot checked by FK.
+
+use crate::fk;
+use crate::frame::Frame;
+use crate::ik::polish;
+use crate::ik::{wrap, IkModel, IkOptions, Solutions, ACCEPT};
+use crate::robot::{Convention, Joints, Robot, RobotSpec};
+use std::f64::consts::PI;
+
+/// The seed robot (spherical wrist, a1 = a2 = a3 = d3 = 0): elbow continuum at θ3 ∈
+/// {0, π} (θ2 ∓ θ4 free; θ1, θ3, θ5, θ6 fixed), wrist continuum at θ5 ∈ {0, π}.
+fn seed() -> Robot {
+    Robot::new(crate::models::seed()).unwrap()
+}
+
+/// The harness's "random parallel (a5 = 0, UR wrist)" arm (tests/singular_cases.py):
+/// axes 2–4 parallel, axis 6 parallel to them at θ5 = 0 (a continuum fixing θ1, θ5),
+/// a regular pencil (the direct eigenvalue path), base and tool off the identity.
+fn random_parallel_ur_wrist() -> Robot {
+    let mut spec = RobotSpec::new(
+        Convention::Modified,
+        [
+            0.48222748922380043,
+            0.9246135765240635,
+            0.0,
+            PI,
+            -0.8385451486854785,
+            0.8385451486854785,
+        ],
+        [
+            0.2990313762678092,
+            0.7300077165473884,
+            -0.7493942405517049,
+            0.7623081108929797,
+            -0.9189102553051971,
+            0.0,
+        ],
+        [
+            -0.6230262876549428,
+            0.28065476675198975,
+            0.8246112394919369,
+            -0.804124940375431,
+            0.7818615498401043,
+            -0.7673670771593667,
+        ],
+    );
+    spec.offset = [
+        -0.9533836214283578,
+        0.6753496465126989,
+        -0.5942120610638287,
+        0.8272045872819442,
+        0.3359798033801391,
+        -0.8735812597294094,
+    ];
+    spec.base = Frame::from_row_major(&[
+        0.9462654948074214,
+        0.1669186711223182,
+        0.2769833398737646,
+        -0.14069758774091246,
+        0.3177832621759439,
+        -0.6387554456075013,
+        -0.7007176885077027,
+        -0.4804238241747083,
+        0.059961751289312276,
+        0.7510856395495269,
+        -0.6574761976260409,
+        0.2652991599010288,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
+    spec.tool = Frame::from_row_major(&[
+        0.3199323520578452,
+        -0.052298535660169246,
+        0.9459958526730111,
+        0.01575388499053293,
+        -0.17027865259981242,
+        -0.98539103972603,
+        0.003111156769725232,
+        0.1875685386144959,
+        0.9320131278987049,
+        -0.16207825886112984,
+        -0.32416379722143096,
+        -0.21621677359972097,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
+    Robot::new(spec).unwrap()
+}
+
+/// The general solver's solutions of `fk(q)` (with `q_ref` when given); every valid
+/// slot's FK residual within the acceptance.
+fn general(robot: &Robot, q: &Joints, q_ref: Option<&Joints>) -> Solutions {
+    let t = fk::forward(robot, q);
+    let model = IkModel::new(robot);
+    let sol = model
+        .general_solver()
+        .solve_with(&t, q_ref, &IkOptions::default());
+    for (_, s) in sol.valid() {
+        let r = polish::residual(robot, &t, s);
+        assert!(r <= ACCEPT * robot.scale(), "{s:?}: FK residual {r:e}");
+    }
+    sol
+}
+
+/// True when a valid slot has q's values (modulo 2π) on the joints in `fixed` to
+/// `tol` rad.
+fn has_branch(sol: &Solutions, q: &Joints, fixed: &[usize], tol: f64) -> bool {
+    sol.valid()
+        .any(|(_, s)| fixed.iter().all(|&j| wrap(s[j] - q[j]).abs() <= tol))
+}
+
+const ALL: [usize; 6] = [0, 1, 2, 3, 4, 5];
+/// The joints the seed's elbow continuum fixes.
+const ELBOW_FIXED: [usize; 4] = [0, 2, 4, 5];
+
+/// 1e-6 from θ3 = 0 the elbow direction is only nearly free (σ_min(J̃) ≈ 5e-14):
+/// moving along it by t raises the residual by σ_min·L·t and turns θ1 and θ5 by
+/// ~6e-7 per radian. The continuum step moved q's root 0.5 rad toward the joint
+/// zeros, to a point 100× less exact whose θ1 and θ5 were 3e-7 off: q's branch was
+/// missing. Also 1e-8 from it (θ3 turned by 1.4e-7 over 1.1 rad, residual still
+/// below the floor) and 1e-6 from θ3 = π (two exact roots 0.9 rad apart along the
+/// nearly free direction, merged into one representative, the other one).
+#[test]
+fn seed_elbow_near_its_continuum_keeps_q_branch() {
+    let robot = seed();
+    let poses: [Joints; 3] = [
+        [
+            -1.2457540414301402,
+            -1.0490749045775887,
+            1e-6,
+            -2.0717328695890287,
+            1.73531718311032,
+            2.98794814217049,
+        ],
+        [
+            -2.4807941657533097,
+            -1.1746899074063297,
+            -1e-8,
+            1.0470636558488522,
+            1.8043445143727226,
+            0.431122527184987,
+        ],
+        [
+            -2.2607050760541707,
+            -2.038459838803301,
+            PI - 1e-6,
+            -1.464039686242212,
+            -2.694915170196347,
+            -0.6519812518067472,
+        ],
+    ];
+    for q in &poses {
+        let sol = general(&robot, q, None);
+        assert!(
+            has_branch(&sol, q, &ELBOW_FIXED, 1e-7),
+            "q = {q:?}: no slot with q's θ1, θ3, θ5, θ6: {:?}",
+            sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
+        );
+        // With the reference q the free direction takes q's value: q itself.
+        let sol = general(&robot, q, Some(q));
+        assert!(has_branch(&sol, q, &ALL, 1e-7), "q_ref = q = {q:?}");
+    }
+}
+
+/// The UR-type wrist 1e-12 and 1e-6 from its continuum θ5 = 0 (internal angle) on an
+/// arm with a regular pencil: the eigenproblem gave q's branches only as candidates
+/// 1e-4·L off that Newton did not bring back (or brought onto the other elbow
+/// branch), with or without `q_ref`, status OK at 1e-12.
+#[test]
+fn ur_wrist_near_its_continuum_keeps_q_branch() {
+    let robot = random_parallel_ur_wrist();
+    let theta5_zero = -robot.links()[4].offset;
+    let poses: [Joints; 2] = [
+        [
+            -1.140358969084144,
+            -0.07631926830970803,
+            1.5234989092237683,
+            -1.1880598658382788,
+            theta5_zero + 1e-12,
+            2.5785236242967002,
+        ],
+        [
+            -1.5998633742790136,
+            2.2587644995611615,
+            0.0901490964325955,
+            -1.887329260309744,
+            theta5_zero + 1e-6,
+            -0.19570186800357403,
+        ],
+    ];
+    for q in &poses {
+        // At 1e-12 a continuum (θ1, θ5 fixed); at 1e-6 isolated roots (q itself).
+        let fixed: &[usize] = if wrap(q[4] - theta5_zero).abs() < 1e-9 {
+            &[0, 4]
+        } else {
+            &ALL
+        };
+        let sol = general(&robot, q, None);
+        assert!(
+            has_branch(&sol, q, fixed, 1e-7),
+            "q = {q:?}: {:?}",
+            sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
+        );
+        let sol = general(&robot, q, Some(q));
+        assert!(has_branch(&sol, q, &ALL, 1e-7), "q_ref = q = {q:?}");
+    }
+}
+
+/// The seed's wrist exactly at θ5 = π, the upper limit: the general solver's slot had
+/// θ5 = −π + 2e-16 (π + 2e-16 wrapped), whose only equivalent inside the limits ±π is
+/// itself, so `ik_nearest(fk(q), q)` chose another solution, 2π away in θ5.
+#[test]
+fn seed_wrist_at_its_limit_pi_keeps_q_in_limits() {
+    let robot = seed();
+    let q: Joints = [
+        -0.8676111714372752,
+        -1.3046028010960518,
+        -1.8215578998068103,
+        1.7442766935455003,
+        PI,
+        -1.667289537689346,
+    ];
+    assert_eq!(robot.upper()[4], PI);
+    let sol = general(&robot, &q, Some(&q));
+    let limits = Some((robot.lower(), robot.upper()));
+    let near = sol.valid().any(|(_, s)| {
+        crate::select::equivalent_near(s, &q, limits)
+            .is_some_and(|e| (0..6).all(|j| (e[j] - q[j]).abs() <= 1e-7))
+    });
+    assert!(
+        near,
+        "no in-limits equivalent of q: {:?}",
+        sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
+    );
+}
