@@ -21,12 +21,12 @@ pub struct GeneralArm {
     pub(crate) rho: f64,
     pub(crate) defl: Option<deflate::Deflation>,
     /// For a nearly special arm without a closed form: the snapped special arm that
-    /// has one (see [`Prepared::snapped_seeds`]).
+    /// has one (see [`Prepared::snapped_seeds`](crate::ik::general::Prepared::snapped_seeds)).
     pub(crate) snapped: Option<Box<Snapped>>,
 }
 
 /// The special arm next to a nearly special one: its geometry and its closed forms
-/// (see [`Prepared::snapped_seeds`]).
+/// (see [`Prepared::snapped_seeds`](crate::ik::general::Prepared::snapped_seeds)).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Snapped {
     pub(crate) robot: Robot,

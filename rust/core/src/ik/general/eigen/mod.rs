@@ -239,9 +239,9 @@ avx2_dispatch!(
     ) -> bool = hqr_with::<N, true>, else hqr_with::<N, false>
 );
 
-/// [`hqr`]; `AVX` selects the AVX2 kernels ([`simd`]) and may be true only in code
-/// that runs after a check that the CPU has AVX2 (the AVX2 builds of [`hqr`] and
-/// [`eigenvalues`]).
+/// The body of `hqr` (a test-only entry point); `AVX` selects the AVX2 kernels
+/// ([`simd`]) and may be true only in code that runs after a check that the CPU has
+/// AVX2 (the AVX2 builds of `hqr` and [`eigenvalues`]).
 #[inline(always)]
 fn hqr_with<const N: usize, const AVX: bool>(
     a: &Square<N>,
@@ -279,7 +279,7 @@ fn padded<const N: usize, const R: usize, const P: usize>(
     })
 }
 
-/// [`hqr`] on the leading `n×n` block of `a` (destroyed): `n + 3 ≤ R` rows and
+/// `hqr` on the leading `n×n` block of `a` (destroyed): `n + 3 ≤ R` rows and
 /// `n + 3 ≤ P` columns (else `false`), rows n..R zero; entries right of the block are
 /// updated but never read. As in EISPACK the sweeps update rows and columns `l..=nn`
 /// of the active block only; the AVX2 kernels' chunks of four also update entries
@@ -578,7 +578,7 @@ fn hqr_avx2<const N: usize>(a: &Square<N>, n: usize, wr: &mut [f64; N], wi: &mut
     hqr_with::<N, true>(a, n, wr, wi)
 }
 
-/// AVX2 kernels of [`hqr`].
+/// AVX2 kernels of the Hessenberg QR iteration (`hqr_padded`).
 #[cfg(target_arch = "x86_64")]
 mod simd;
 

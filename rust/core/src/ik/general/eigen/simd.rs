@@ -1,5 +1,6 @@
-//! AVX2 kernels of [`hqr`](super::hqr): the double-shift reflector applied four
-//! columns at a time (the operations of the portable loop, in its order).
+//! AVX2 kernels of the Hessenberg QR iteration (`super::hqr_padded`): the
+//! double-shift reflector applied four columns at a time (the operations of the
+//! portable loop, in its order).
 
 use crate::simd::transpose4;
 use std::arch::x86_64::{
