@@ -8,7 +8,7 @@
 
 mod common;
 use common::general::{
-    assert_same_set, builtin, builtin_spec, check_sound, contains, knob, multistart,
+    assert_same_set, builtin, calibrated, check_sound, contains, knob, multistart,
     near_singular_configs, random_arm, same, valid_q,
 };
 use common::random_q;
@@ -230,15 +230,7 @@ fn calibrated_arms_keep_every_solution() {
     for name in ["seed", "puma560", "irb2400", "ur5"] {
         let nominal = builtin(name);
         for eps in [1e-6, 1e-5, 1e-4, 1e-3] {
-            let mut spec = builtin_spec(name);
-            let l: f64 = spec.a.iter().chain(&spec.d).map(|x| x.abs()).sum();
-            for i in 0..6 {
-                spec.alpha[i] += rng.random_range(-eps..eps);
-                spec.offset[i] += rng.random_range(-eps..eps);
-                spec.a[i] += rng.random_range(-eps..eps) * l;
-                spec.d[i] += rng.random_range(-eps..eps) * l;
-            }
-            let robot = Robot::new(spec).unwrap();
+            let robot = calibrated(name, eps, &mut rng);
             let model = IkModel::new(&robot);
             assert_eq!(model.auto_solver(), SolverKind::General, "{name} {eps}");
             let prep = model.general_solver();

@@ -11,28 +11,14 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
-use common::general::{builtin_spec, check_sound, knob, valid_q};
+use common::general::{calibrated, check_sound, knob, valid_q};
 use common::random_q;
 
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use sixr_core::ik::general::{joint_distance, Path};
 use sixr_core::ik::IkModel;
-use sixr_core::{fk, Joints, Robot};
-
-/// `name` with every twist and offset moved by U(±eps) rad and every length by
-/// U(±eps)·L.
-fn calibrated(name: &str, eps: f64, rng: &mut ChaCha8Rng) -> Robot {
-    let mut spec = builtin_spec(name);
-    let l: f64 = spec.a.iter().chain(&spec.d).map(|x| x.abs()).sum();
-    for i in 0..6 {
-        spec.alpha[i] += rng.random_range(-eps..eps);
-        spec.offset[i] += rng.random_range(-eps..eps);
-        spec.a[i] += rng.random_range(-eps..eps) * l;
-        spec.d[i] += rng.random_range(-eps..eps) * l;
-    }
-    Robot::new(spec).unwrap()
-}
+use sixr_core::{fk, Joints};
 
 #[test]
 fn near_route_finds_every_solution_of_the_fallback_route() {

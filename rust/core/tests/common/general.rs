@@ -158,6 +158,20 @@ pub(crate) fn builtin_spec(name: &str) -> RobotSpec {
     }
 }
 
+/// Built-in `name` with every twist and offset moved by U(±eps) rad and every length
+/// by U(±eps)·L (a calibrated arm).
+pub(crate) fn calibrated(name: &str, eps: f64, rng: &mut ChaCha8Rng) -> Robot {
+    let mut spec = builtin_spec(name);
+    let l: f64 = spec.a.iter().chain(&spec.d).map(|x| x.abs()).sum();
+    for i in 0..6 {
+        spec.alpha[i] += rng.random_range(-eps..eps);
+        spec.offset[i] += rng.random_range(-eps..eps);
+        spec.a[i] += rng.random_range(-eps..eps) * l;
+        spec.d[i] += rng.random_range(-eps..eps) * l;
+    }
+    Robot::new(spec).unwrap()
+}
+
 pub(crate) fn builtin(name: &str) -> Robot {
     Robot::new(builtin_spec(name)).unwrap()
 }
