@@ -478,7 +478,8 @@ impl PyRobot {
             Some(obj) => Some(fixed(obj, "q_ref", [6], "(6,)")?),
             None => None,
         };
-        let sol = single::ik_one(py, model, kind, &row, reference.as_ref(), &opts)?;
+        let mut sol = core::ik::Solutions::default();
+        single::ik_one(py, model, kind, &row, reference.as_ref(), &opts, &mut sol)?;
         single::pose_solutions(py, &sol, kind)
     }
 
@@ -518,7 +519,8 @@ impl PyRobot {
         let model = self.model()?;
         let kind = self.kind(solver)?;
         let opts = options(approximate, f64::INFINITY, polish)?;
-        let sol = single::ik_one(py, model, kind, &row, reference.as_ref(), &opts)?;
+        let mut sol = core::ik::Solutions::default();
+        single::ik_one(py, model, kind, &row, reference.as_ref(), &opts, &mut sol)?;
         single::pose_solutions(py, &sol, kind).map(Some)
     }
 

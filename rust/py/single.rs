@@ -16,7 +16,8 @@
 //!   rayon, and the GIL kept for the closed forms; the general solver and
 //!   approximate mode (tens of microseconds to milliseconds) release it.
 //! * the result is copied into fresh numpy arrays (new, so never borrowed elsewhere)
-//!   and the named tuple is made by `tuple.__new__(IKSolutions, fields)`.
+//!   and the named tuple is made as `tuple.__new__(IKSolutions, fields)` makes it
+//!   (the type's `tp_alloc`, then the items: [`solutions`]).
 //!
 //! The values are those of the batch path for the same row, bit for bit: the same
 //! core functions (the four-pose kernels equal the per-pose solver, a core test), the
@@ -26,6 +27,7 @@ use crate::errors::{KinematicsError, PyCoreError};
 use crate::run::{attached, detached};
 use numpy::ndarray::ArrayView2;
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods, ToPyArray};
+use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyTuple, PyType};
@@ -101,8 +103,8 @@ pub(crate) fn releases_gil(kind: core::ik::SolverKind, opts: &core::ik::IkOption
     opts.approximate || kind == core::ik::SolverKind::General
 }
 
-/// IK of one pose on the calling thread (see [`releases_gil`]), with the checks of
-/// `core::batch::ik_one`.
+/// IK of one pose into `sol` on the calling thread (see [`releases_gil`]), with the
+/// checks of `core::batch::ik_one`.
 pub(crate) fn ik_one(
     py: Python<'_>,
     model: &core::ik::IkModel,
@@ -110,8 +112,9 @@ pub(crate) fn ik_one(
     row: &[f64; 16],
     reference: Option<&[f64; 6]>,
     opts: &core::ik::IkOptions,
-) -> PyResult<core::ik::Solutions> {
-    let solve = || core::batch::ik_one(model, kind, row, reference, opts);
+    sol: &mut core::ik::Solutions,
+) -> PyResult<()> {
+    let solve = || core::batch::ik_one_into(model, kind, row, reference, opts, sol);
     if releases_gil(kind, opts) {
         detached(py, "ik", Some(1), solve)
     } else {
@@ -120,7 +123,6 @@ pub(crate) fn ik_one(
 }
 
 static IK_SOLUTIONS: PyOnceLock<Py<PyType>> = PyOnceLock::new();
-static TUPLE_NEW: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
 /// `sixr.ik.IKSolutions`, imported on first use, with its fields checked against
 /// [`FIELDS`] (a mismatch is a build error of the package: reported, not guessed).
@@ -132,10 +134,10 @@ fn solutions_type(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
                 .getattr("IKSolutions")?
                 .cast_into::<PyType>()?;
             let fields: Vec<String> = cls.getattr("_fields")?.extract()?;
-            if fields != FIELDS {
+            if fields != FIELDS || !cls.is_subclass_of::<PyTuple>()? {
                 return Err(KinematicsError::new_err(format!(
-                    "internal error: sixr.IKSolutions has fields {fields:?}, the binding \
-                     builds {FIELDS:?}; please report"
+                    "internal error: sixr.IKSolutions has fields {fields:?} (a tuple \
+                     subclass expected), the binding builds {FIELDS:?}; please report"
                 )));
             }
             Ok(cls.unbind())
@@ -143,17 +145,45 @@ fn solutions_type(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
         .map(|t| t.bind(py))
 }
 
-/// A `sixr.IKSolutions` from its fields in [`FIELDS`] order (`tuple.__new__`, what
-/// the named tuple's own constructor calls, without its per-call Python frame).
+/// A `sixr.IKSolutions` from its fields in [`FIELDS`] order, made as
+/// `tuple.__new__(IKSolutions, fields)` makes it (CPython's `tuple_subtype_new`:
+/// the type's `tp_alloc` for `FIELDS.len()` items, then each item set), without the
+/// call through `tuple.__new__`, its argument tuple and the temporary tuple (about
+/// 1,000 of the call's 18,000 instructions).
 pub(crate) fn solutions<'py>(
     py: Python<'py>,
     fields: [Bound<'py, PyAny>; 10],
 ) -> PyResult<Bound<'py, PyAny>> {
     let cls = solutions_type(py)?;
-    let new = TUPLE_NEW.get_or_try_init(py, || {
-        Ok::<_, PyErr>(py.get_type::<PyTuple>().getattr("__new__")?.unbind())
-    })?;
-    new.bind(py).call1((cls, PyTuple::new(py, fields)?))
+    let n = fields.len() as ffi::Py_ssize_t;
+    // SAFETY: `cls` is a live `type` object (held by `IK_SOLUTIONS` for the life of
+    // the interpreter) and a subclass of `tuple` (checked in `solutions_type`), so
+    // its `tp_alloc` slot (inherited from `tuple`: `PyType_GenericAlloc`; the slot is
+    // read with `PyType_GetSlot`, valid for heap types such as `NamedTuple` classes
+    // and, from 3.10, every type) allocates a tuple object of `n` items, all NULL,
+    // with reference count 1 and GC tracking as the type requires — a NULL item is
+    // allowed while it is filled (tuple traversal skips NULL). The pointer is owned
+    // by the `Bound` at once, so it is released on every exit. `PyTuple_SetItem`
+    // accepts a tuple subclass whose reference count is 1 (ours: it was not shared
+    // yet), steals the item's reference in all cases, and reports a bad index by
+    // returning -1 (then the error is fetched); indices are 0..n.
+    #[allow(unsafe_code)]
+    unsafe {
+        let alloc = ffi::PyType_GetSlot(cls.as_type_ptr(), ffi::Py_tp_alloc);
+        if alloc.is_null() {
+            return Err(KinematicsError::new_err(
+                "internal error: sixr.IKSolutions has no tp_alloc slot; please report",
+            ));
+        }
+        let alloc = std::mem::transmute::<*mut std::ffi::c_void, ffi::allocfunc>(alloc);
+        let obj = Bound::from_owned_ptr_or_err(py, alloc(cls.as_type_ptr(), n))?;
+        for (i, item) in fields.into_iter().enumerate() {
+            if ffi::PyTuple_SetItem(obj.as_ptr(), i as ffi::Py_ssize_t, item.into_ptr()) != 0 {
+                return Err(PyErr::fetch(py));
+            }
+        }
+        Ok(obj)
+    }
 }
 
 /// The solver's name as an interned Python string.
@@ -181,26 +211,22 @@ pub(crate) fn pose_solutions<'py>(
         sol.residual.get(..k).unwrap_or_default(),
         sol.flags.get(..k).unwrap_or_default(),
     );
+    // The four masks and the count of `core::batch::flag_masks`, for one row of `k`
+    // slots (its shape checks and chunking are for batches).
     let mut masks = [[false; core::ik::MAX_SOLUTIONS]; 4];
-    let mut count = [0isize];
-    let [va, si, li, ap] = &mut masks;
-    core::batch::flag_masks(
-        flags,
-        k.max(1),
-        core::batch::FlagMasks {
-            valid: va.get_mut(..k).unwrap_or_default(),
-            singular: si.get_mut(..k).unwrap_or_default(),
-            in_limits: li.get_mut(..k).unwrap_or_default(),
-            approximate: ap.get_mut(..k).unwrap_or_default(),
-            count: &mut count,
-        },
-    )
-    .map_err(PyCoreError)?;
+    let mut count = 0isize;
+    for (s, f) in flags.iter().enumerate() {
+        for (mask, bit) in masks.iter_mut().zip(core::batch::MASK_BITS) {
+            if let Some(m) = mask.get_mut(s) {
+                *m = f & bit != 0;
+            }
+        }
+        count += isize::from(f & core::ik::flags::VALID != 0);
+    }
     let mask = |m: &[bool; core::ik::MAX_SOLUTIONS]| {
         PyArray1::from_slice(py, m.get(..k).unwrap_or_default()).into_any()
     };
     let [va, si, li, ap] = &masks;
-    let [count] = count;
     solutions(
         py,
         [

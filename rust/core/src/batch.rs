@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::fk;
 use crate::ik::closed::rows::Refs;
 pub use crate::ik::solutions::IkBuffers;
-use crate::ik::{IkModel, IkOptions, SlotsMut, Solutions, Solver, SolverKind};
+use crate::ik::{IkModel, IkOptions, SlotsMut, Solutions, Solver, SolverKind, Status};
 use crate::pool;
 use crate::robot::{Joints, Robot};
 use rayon::prelude::*;
@@ -222,13 +222,30 @@ pub fn ik_one(
     q_ref: Option<&Joints>,
     opts: &IkOptions,
 ) -> Result<Solutions> {
+    let mut sol = Solutions::empty(Status::Unreachable);
+    ik_one_into(model, kind, row, q_ref, opts, &mut sol)?;
+    Ok(sol)
+}
+
+/// [`ik_one`] written into `sol` (every slot and the status), for callers that keep
+/// one [`Solutions`] in place (the binding's single-pose path: no copies of it).
+pub fn ik_one_into(
+    model: &IkModel,
+    kind: SolverKind,
+    row: &[f64; 16],
+    q_ref: Option<&Joints>,
+    opts: &IkOptions,
+    sol: &mut Solutions,
+) -> Result<()> {
     if q_ref.is_some_and(|r| r.iter().any(|x| !x.is_finite())) {
         return Err(Error::NonFinite {
             what: "q_ref",
             index: 0,
         });
     }
-    Ok(Solver::new(model, kind)?.solve_row(row, q_ref, opts))
+    let solver = Solver::new(model, kind)?;
+    sol.status = solver.solve_row_into(row, q_ref, opts, sol.slots_mut());
+    Ok(())
 }
 
 /// Boolean views of batch IK flags (`ik::flags` bits), one per slot, and the number
@@ -246,6 +263,15 @@ pub struct FlagMasks<'a> {
     /// Valid slots per pose (N).
     pub count: &'a mut [isize],
 }
+
+/// The flag bits of the four masks of [`FlagMasks`], in its field order (valid,
+/// singular, in limits, approximate).
+pub const MASK_BITS: [u8; 4] = [
+    crate::ik::flags::VALID,
+    crate::ik::flags::SINGULAR,
+    crate::ik::flags::IN_LIMITS,
+    crate::ik::flags::APPROXIMATE,
+];
 
 /// Fills `out` from `flags` (N·K bytes, K = `k` ≥ 1).
 pub fn flag_masks(flags: &[u8], k: usize, out: FlagMasks<'_>) -> Result<()> {
@@ -271,10 +297,11 @@ pub fn flag_masks(flags: &[u8], k: usize, out: FlagMasks<'_>) -> Result<()> {
                  ap: &mut [bool],
                  co: &mut [isize]| {
         for (i, x) in fl.iter().enumerate() {
-            va[i] = x & f::VALID != 0;
-            si[i] = x & f::SINGULAR != 0;
-            li[i] = x & f::IN_LIMITS != 0;
-            ap[i] = x & f::APPROXIMATE != 0;
+            let [v, s, l, a] = MASK_BITS;
+            va[i] = x & v != 0;
+            si[i] = x & s != 0;
+            li[i] = x & l != 0;
+            ap[i] = x & a != 0;
         }
         for (c, row) in co.iter_mut().zip(fl.chunks_exact(k)) {
             *c = row.iter().map(|x| isize::from(x & f::VALID)).sum();
