@@ -41,14 +41,29 @@ pub(crate) fn apply_link_cs(
 /// of the three rotation columns and `p` of the origin, in, and the new ones out, with
 /// the same operations in the same order (the lane kernels' link step).
 #[inline(always)]
-pub(crate) fn link_row(link: &Link, [c0, c1, c2, p]: [f64; 4], co: f64, s: f64) -> [f64; 4] {
+pub(crate) fn link_row(link: &Link, row: [f64; 4], co: f64, s: f64) -> [f64; 4] {
+    let [c0, c1x, c2x, pr] = link_row_twist(link, row);
+    let [n0, n1] = link_row_turn(c0, c1x, co, s);
+    [n0, n1, c2x, pr]
+}
+
+/// The part of [`link_row`] that does not depend on θ (`RotX(α) TransX(a) TransZ(d)`,
+/// TransZ commuting with RotZ): the row's entries `(c0, c1', c2', p')` of column 0,
+/// the twisted columns 1 and 2, and the new origin. Candidates that share a frame
+/// and differ in θ share it.
+#[inline(always)]
+pub(crate) fn link_row_twist(link: &Link, [c0, c1, c2, p]: [f64; 4]) -> [f64; 4] {
     let c1x = c1 * link.ca + c2 * link.sa;
     let c2x = c2 * link.ca - c1 * link.sa;
     let mut pr = p + c0 * link.a;
-    let n0 = c0 * co + c1x * s;
-    let n1 = c1x * co - c0 * s;
     pr += c2x * link.d;
-    [n0, n1, c2x, pr]
+    [c0, c1x, c2x, pr]
+}
+
+/// The rest of [`link_row`]: `RotZ(θ)` mixing column 0 and the twisted column 1.
+#[inline(always)]
+pub(crate) fn link_row_turn(c0: f64, c1x: f64, co: f64, s: f64) -> [f64; 2] {
+    [c0 * co + c1x * s, c1x * co - c0 * s]
 }
 
 #[inline(always)]

@@ -41,12 +41,13 @@ pub(crate) struct Cs4 {
 }
 
 /// The results of a group of four poses: `q[joint][4·slot + pose]` (wrapped, offsets
-/// removed), residuals, flags and statuses, and which poses are not regular (their
-/// results here are meaningless: solve them one by one).
+/// removed), residuals, flags (`flags[pose][slot]`: each pose's 8 bytes as the batch
+/// stores them) and statuses, and which poses are not regular (their results here are
+/// meaningless: solve them one by one).
 pub(crate) struct Group {
     pub q: [[f64; 32]; 6],
     pub residual: [L4; 8],
-    pub flags: [[u8; 4]; 8],
+    pub flags: [[u8; 8]; 4],
     pub status: [Status; 4],
     pub irregular: [bool; 4],
 }
@@ -167,16 +168,22 @@ pub(crate) fn finish4(
     mut irregular: Mask<4>,
     out: &mut Group,
 ) {
-    // Slot present per lane 4·slot + pose.
+    // Slot present per lane 4·slot + pose, and as a bit mask (all ones where present)
+    // for the joint loop: selecting by bits there keeps it in vector registers (bools
+    // are repacked for every joint).
     let mut present = [false; 32];
+    let mut keep = [0u64; 32];
     for l in 0..32 {
         present[l] = pair_present[l / 8][l % 4];
+        keep[l] = 0u64.wrapping_sub(u64::from(present[l]));
     }
+    let nan = f64::NAN.to_bits();
     let scale = robot.scale();
     let polish_above = POLISH_ABOVE * scale;
     let (limited, lower, upper) = (robot.limited(), robot.lower(), robot.upper());
     let mut in_limits = [true; 32];
-    let mut finite = [true; 32];
+    // Σ_j (q_j − q_j) per lane: 0 where every joint is finite, NaN otherwise.
+    let mut not_finite = [0.0; 32];
     for j in 0..6 {
         let off = links[j].offset;
         let fast = off.abs() < 0.5 * WRAP_FAST_BELOW;
@@ -195,9 +202,13 @@ pub(crate) fn finish4(
             }
         }
         for l in 0..32 {
-            finite[l] &= q[l].is_finite();
+            // q − q: 0 for a finite q, NaN for ±∞ and NaN (a float test, not a no-op).
+            #[allow(clippy::eq_op)]
+            {
+                not_finite[l] += q[l] - q[l];
+            }
             // An empty slot holds NaN joints (as `SlotsMut::clear_slot`).
-            q[l] = if present[l] { q[l] } else { f64::NAN };
+            q[l] = f64::from_bits((q[l].to_bits() & keep[l]) | (nan & !keep[l]));
         }
         if limited[j] {
             lanes_within_range(q, lower[j], upper[j], &mut in_limits);
@@ -211,20 +222,17 @@ pub(crate) fn finish4(
             out.residual[slot][p] = if present[l] { res } else { f64::NAN };
             // Above `polish_above` the per-pose solver polishes (above ACCEPT·L
             // it also drops the slot): irregular.
-            irregular[p] |= present[l] & (!finite[l] | (res > polish_above));
+            let finite = not_finite[l] == 0.0;
+            irregular[p] |= present[l] & (!finite | (res > polish_above));
             let singular = det[slot][p].abs() < SINGULAR_DET;
             let f = flags::VALID
                 | (u8::from(singular) * flags::SINGULAR)
                 | (u8::from(in_limits[l]) * flags::IN_LIMITS);
-            out.flags[slot][p] = u8::from(present[l]) * f;
+            out.flags[p][slot] = u8::from(present[l]) * f;
         }
     }
     for p in 0..4 {
-        let mut f = [0u8; 8];
-        for slot in 0..8 {
-            f[slot] = out.flags[slot][p];
-        }
-        out.status[p] = Status::of_slots(&f);
+        out.status[p] = Status::of_slots(&out.flags[p]);
     }
     out.irregular = irregular;
 }

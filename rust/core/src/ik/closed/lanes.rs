@@ -2,7 +2,7 @@
 //! lane by lane (lane = slot), shared by the closed-form solvers. The loops run over
 //! lanes and vectorise; the solvers dispatch their whole solve to an AVX2 build.
 
-use crate::fk::link_row;
+use crate::fk::{link_row, link_row_turn, link_row_twist};
 use crate::frame::Frame;
 use crate::ik::polish::{error_residual, pose_error};
 use crate::robot::{Link, Robot};
@@ -84,6 +84,41 @@ pub(crate) fn stepped<const N: usize>(
             [out.0[0][r][l], out.0[1][r][l], out.0[2][r][l], out.1[r][l]] =
                 link_row(link, row, c[l], s[l]);
         }
+    }
+    out
+}
+
+/// The θ-independent part of [`stepped`] (see `fk::link_row_twist`): frames whose
+/// column 0 is `src`'s, columns 1 and 2 twisted, and the new origins; [`turned`]
+/// completes them for any θ, so that candidates sharing `src` share this part
+/// (reading `src` in place, as [`stepped`]).
+#[inline(always)]
+pub(crate) fn twisted<const N: usize>(src: &Frames<N>, link: &Link) -> Frames<N> {
+    let (cols, p) = src;
+    let mut out: Frames<N> = ([[[0.0; N]; 3]; 3], [[0.0; N]; 3]);
+    for r in 0..3 {
+        for l in 0..N {
+            let row = [cols[0][r][l], cols[1][r][l], cols[2][r][l], p[r][l]];
+            [out.0[0][r][l], out.0[1][r][l], out.0[2][r][l], out.1[r][l]] =
+                link_row_twist(link, row);
+        }
+    }
+    out
+}
+
+/// [`stepped`] from its [`twisted`] part `tw` at angles `(c, s)`: equal to it bit for
+/// bit (the operations of `fk::link_row`).
+#[inline(always)]
+pub(crate) fn turned<const N: usize>(tw: &Frames<N>, c: &[f64; N], s: &[f64; N]) -> Frames<N> {
+    let (cols, p) = tw;
+    let mut out: Frames<N> = ([[[0.0; N]; 3]; 3], [[0.0; N]; 3]);
+    for r in 0..3 {
+        for l in 0..N {
+            [out.0[0][r][l], out.0[1][r][l]] =
+                link_row_turn(cols[0][r][l], cols[1][r][l], c[l], s[l]);
+        }
+        out.0[2][r] = cols[2][r];
+        out.1[r] = p[r];
     }
     out
 }

@@ -136,7 +136,7 @@ fn solve_rows_impl<S: FourPoses, const AVX: bool>(
     let mut group = Group {
         q: [[0.0; 32]; 6],
         residual: [[0.0; 4]; 8],
-        flags: [[0; 4]; 8],
+        flags: [[0; 8]; 4],
         status: [Status::Invalid; 4],
         irregular: [true; 4],
     };
@@ -170,9 +170,7 @@ fn solve_rows_impl<S: FourPoses, const AVX: bool>(
                 };
                 for p in 0..4 {
                     let r = i + p;
-                    for slot in 0..8 {
-                        flags[8 * r + slot] = group.flags[slot][p];
-                    }
+                    flags[8 * r..8 * r + 8].copy_from_slice(&group.flags[p]);
                     status[r] = group.status[p] as u8;
                 }
                 i += 4;
@@ -200,7 +198,7 @@ fn solve_rows_impl<S: FourPoses, const AVX: bool>(
                     qo[6 * slot + j] = group.q[j][4 * slot + p];
                 }
                 ro[slot] = group.residual[slot][p];
-                fo[slot] = group.flags[slot][p];
+                fo[slot] = group.flags[p][slot];
             }
             status[r] = group.status[p] as u8;
         }
@@ -391,7 +389,7 @@ pub(crate) mod testing {
                 let mut group = Group {
                     q: [[0.0; 32]; 6],
                     residual: [[0.0; 4]; 8],
-                    flags: [[0; 4]; 8],
+                    flags: [[0; 8]; 4],
                     status: [Status::Invalid; 4],
                     irregular: [true; 4],
                 };

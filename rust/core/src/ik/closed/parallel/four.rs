@@ -166,9 +166,17 @@ impl FourPoses for ParallelArm {
                 present[ip] = live;
             }
         }
-        let mut ys = [0.0; 128];
-        let mut xs = [1.0; 128];
-        let put = |v: &mut [f64; 128], i: usize, x: &L4| v[4 * i..4 * i + 4].copy_from_slice(x);
+        // The atan2 inputs, angle vector i at 4i..4i + 4: θ1 and θ5 per θ1 root b1 (the
+        // pair 2·b1 + 1 has the same θ1 and the negated θ5, see below), θ6 and θ3 per
+        // pair, θ2 and θ4 per slot.
+        let mut ys = [0.0; 112];
+        let mut xs = [1.0; 112];
+        let put = |v: &mut [f64; 112], i: usize, x: &L4| v[4 * i..4 * i + 4].copy_from_slice(x);
+        // Frame 1 (and its axis and point) of each θ1 root, shared by its pairs' slots:
+        // the chain's first step, computed once per root instead of once per slot.
+        let base = lanes::base_frames::<4>(robot);
+        let frame1: [Frames<4>; 2] =
+            std::array::from_fn(|b1| lanes::stepped(&base, &self.links[0], &t1s[b1].c, &t1s[b1].s));
         let mut det = [[0.0; 4]; 8];
         // Per pair: θ6 free, and the pair's presence before the elbow equation.
         let (mut live6, mut free6s) = ([[false; 4]; 4], [[false; 4]; 4]);
@@ -275,22 +283,32 @@ impl FourPoses for ParallelArm {
                     s: t4c.s.map(|s| c23 * s),
                 };
                 let th = [t1, &t2, &t3, &t4, t5, &t6];
-                // The atan2 inputs (the order of `solve_impl`'s 32-lane call).
+                // The atan2 inputs (the layout at `ys`).
                 if b3 == 0 {
-                    for (n, j) in [0, 4, 5, 2].into_iter().enumerate() {
-                        put(&mut ys, 4 * n + ip, &th[j].s);
-                        put(&mut xs, 4 * n + ip, &th[j].c);
+                    if ip % 2 == 0 {
+                        for (n, j) in [0, 4].into_iter().enumerate() {
+                            put(&mut ys, 2 * n + ip / 2, &th[j].s);
+                            put(&mut xs, 2 * n + ip / 2, &th[j].c);
+                        }
+                    }
+                    for (n, j) in [5, 2].into_iter().enumerate() {
+                        put(&mut ys, 4 + 4 * n + ip, &th[j].s);
+                        put(&mut xs, 4 + 4 * n + ip, &th[j].c);
                     }
                 }
-                put(&mut ys, 16 + slot, &t2.s);
-                put(&mut xs, 16 + slot, &t2.c);
-                put(&mut ys, 24 + slot, &t4.s);
-                put(&mut xs, 24 + slot, &t4.c);
-                // The check: the whole chain (axes and points for det J̃), the residual.
-                let mut f: Frames<4> = lanes::base_frames::<4>(robot);
+                put(&mut ys, 12 + slot, &t2.s);
+                put(&mut xs, 12 + slot, &t2.c);
+                put(&mut ys, 20 + slot, &t4.s);
+                put(&mut xs, 20 + slot, &t4.c);
+                // The check: the whole chain (axes and points for det J̃), the residual;
+                // frame 1 is the θ1 root's.
+                let f1 = &frame1[ip / 2];
                 let mut z = [[[0.0; 4]; 3]; 6];
                 let mut o = [[[0.0; 4]; 3]; 6];
-                for j in 0..6 {
+                (z[0], o[0]) = (f1.0[2], f1.1);
+                let mut f = lanes::stepped(f1, &self.links[1], &t2.c, &t2.s);
+                (z[1], o[1]) = (f.0[2], f.1);
+                for j in 2..6 {
                     lanes::step(&mut f, &self.links[j], &th[j].c, &th[j].s);
                     z[j] = f.0[2];
                     o[j] = f.1;
@@ -326,12 +344,15 @@ impl FourPoses for ParallelArm {
         for slot in 0..8 {
             let ip = slot / 2;
             let sign = if slot % 2 == 0 { 1.0 } else { -1.0 };
-            let (t1, t5, t6, t3) = (at(ip), at(4 + ip), at(8 + ip), at(12 + ip));
-            let (t2, t4) = (at(16 + slot), at(24 + slot));
+            // θ5 of pair 2·b1 + 1 is that of 2·b1 negated: atan2 is odd in y, so this
+            // is its atan2 exactly (its inputs are finite: `unit`'s or (1, 0)).
+            let sign5 = if ip % 2 == 0 { 1.0 } else { -1.0 };
+            let (t1, t5, t6, t3) = (at(ip / 2), at(2 + ip / 2), at(4 + ip), at(8 + ip));
+            let (t2, t4) = (at(12 + slot), at(20 + slot));
             for p in 0..4 {
                 let lane = 4 * slot + p;
                 theta[0][lane] = t1[p];
-                theta[4][lane] = t5[p];
+                theta[4][lane] = sign5 * t5[p];
                 theta[5][lane] = t6[p];
                 // θ3 = ±h (atan2 is odd in y: the negation, exactly).
                 theta[2][lane] = sign * t3[p];

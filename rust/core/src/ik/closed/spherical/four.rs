@@ -201,7 +201,10 @@ impl FourPoses for SphericalArm {
                 zj[j] = arm_frames.0[2];
                 oj[j] = arm_frames.1;
             }
-            let frame4 = lanes::stepped(&arm_frames, &links[3], &[1.0; 4], &[0.0; 4]);
+            // Joint 4's θ-independent part, shared by frame 4 at θ4 = 0 and the two
+            // flips' frames 4.
+            let twist4 = lanes::twisted(&arm_frames, &links[3]);
+            let frame4 = lanes::turned(&twist4, &[1.0; 4], &[0.0; 4]);
             let r3 = &frame4.0;
             // M = R3ᵀ R_world; the wrist reads its third row and column only (the
             // rest serves the continuum, which is irregular here).
@@ -232,12 +235,17 @@ impl FourPoses for SphericalArm {
             let bad = &mut bads[k];
             let mut c5 = [0.0; 4];
             let mut s5abs = [0.0; 4];
+            let mut clamped = [false; 4];
+            // Results and flags into separate arrays, merged after the loop: with the
+            // flag merged inside, the four poses' square roots and divisions ran
+            // scalar.
+            for p in 0..4 {
+                (c5[p], s5abs[p], clamped[p]) = self.theta5_abs(m[0][2][p], m[1][2][p], m[2][2][p]);
+            }
             for p in 0..4 {
                 // Out of range (possible for non-orthogonal wrists): the per-pose
                 // solver drops the slot; irregular (rare).
-                let clamped;
-                (c5[p], s5abs[p], clamped) = self.theta5_abs(m[0][2][p], m[1][2][p], m[2][2][p]);
-                bad[p] |= clamped;
+                bad[p] |= clamped[p];
             }
             for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let slot = 2 * k + b3;
@@ -269,7 +277,7 @@ impl FourPoses for SphericalArm {
                 (cth[3], sth[3]) = (th4.c, th4.s);
                 (cth[4], sth[4]) = (c5, s5);
                 (cth[5], sth[5]) = (th6.c, th6.s);
-                let mut f = lanes::stepped(&arm_frames, &links[3], &cth[3], &sth[3]);
+                let mut f = lanes::turned(&twist4, &cth[3], &sth[3]);
                 lanes::tool_frames_from(robot, links, 4, &mut f, &cth, &sth);
                 let (res, small) = goal.residuals(robot.scale(), &f);
                 out.residual[slot] = res;
