@@ -105,7 +105,6 @@ def plan(
         solver=solver,
         singular_sigma=singular_sigma,
     )
-    n0 = path.grid(cfg.max_step, cfg.max_rot_step).shape[0]
     smp, fol, planner = follow_samples(robot, path, q_start, cfg)
     if cfg.speed is not None and robot.vmax is not None and len(smp) > 1:
         limited = planner.search(smp, speed_limited=True)
@@ -129,7 +128,7 @@ def plan(
         slot=fol.slot,
         status=status,
         gap=fol.gap,
-        rates=joint_rates(smp.s, fol.q, fol.gap),
+        rates=planner.rates(smp, fol),
         cost=float(fol.cost),
         problems=tuple(problems),
         path=path,
@@ -140,7 +139,7 @@ def plan(
         stats={
             "ik_calls": planner.ik_calls,
             "rounds": planner.rounds,
-            "initial_samples": n0,
+            "initial_samples": planner.initial_samples,
             "peak_states": fol.peak_states,
         },
     )

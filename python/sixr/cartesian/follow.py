@@ -204,6 +204,10 @@ class _Planner:
         )
         self.notes: list[str] = []
         self.rounds = 0
+        #: Samples of the first grid (before refinement).
+        self.initial_samples = 0
+        self._rates_key: tuple[FloatArray, Search] | None = None
+        self._rates_memo: dict[str, Any] = {}
 
     # --------------------------------------------------------------------- pieces
     def ik(self, T: FloatArray, q_ref: FloatArray | None) -> Any:
@@ -250,8 +254,14 @@ class _Planner:
         qm = 0.5 * (fol.q[gaps] + fol.q[gaps + 1])
         F = self.robot.fk(qm)
         P = self.path.sample(0.5 * (smp.s[gaps] + smp.s[gaps + 1]))
-        dp = np.linalg.norm(F[:, :3, 3] - P[:, :3, 3], axis=-1)
-        da = rotation_angle(F[:, :3, :3], P[:, :3, :3])
+        # One difference of the top 3×4 blocks: the position column's norm and the
+        # rotation angle from ‖Ra − Rb‖_F (the formula of `rotation_angle`, the same
+        # operations in the same order, so the same numbers).
+        d = F[:, :3] - P[:, :3]
+        d *= d
+        dp = np.sqrt(d[:, :, 3].sum(-1))
+        f = np.sqrt(d[:, :, :3].sum((-2, -1))) / (2.0 * np.sqrt(2.0))
+        da = 2.0 * np.arcsin(np.minimum(f, 1.0))
         return dp + self.path.rotation_length * da
 
     def refine_gaps(self, smp: Samples, fol: Search) -> npt.NDArray[np.bool_]:
@@ -285,8 +295,9 @@ class _Planner:
         # The branch that ends at a break may continue at a high rate: follow it past
         # the break (nearest solution) and bisect every gap it needs, so that a fast
         # stretch is resolved in parallel rather than one gap per round.
-        bound = self.bound(smp)[:, 0]
-        for g in np.flatnonzero(fol.gap == 1):
+        breaks = np.flatnonzero(fol.gap == 1)
+        bound = self.bound(smp)[:, 0] if breaks.size else np.zeros(0)
+        for g in breaks:
             for k in self.track(smp, fol.q[g], int(g) + 1, bound):
                 if norm[k] > cfg.floor:
                     want[k] = True
@@ -319,15 +330,39 @@ class _Planner:
             v = w[i]
         return out
 
+    def _memo(self, smp: Samples, fol: Search) -> dict[str, Any]:
+        """Per-pair cache of the rates: the refinement, the diagnosis and the result
+        all need them for the final sequence. The arrays of :class:`Samples` are
+        replaced, never changed in place, when samples are added or removed, so the
+        identity of ``smp.s`` and ``fol`` is the key."""
+        key = self._rates_key
+        if key is None or key[0] is not smp.s or key[1] is not fol:
+            self._rates_key = (smp.s, fol)
+            self._rates_memo = {}
+        return self._rates_memo
+
+    def rates(self, smp: Samples, fol: Search) -> FloatArray:
+        """:func:`joint_rates` of the sequence ``fol`` on the samples ``smp`` (cached)."""
+        memo = self._memo(smp, fol)
+        if "rates" not in memo:
+            memo["rates"] = joint_rates(smp.s, fol.q, fol.gap)
+        out: FloatArray = memo["rates"]
+        return out
+
     def rate_ratio(self, smp: Samples, fol: Search) -> tuple[FloatArray, FloatArray]:
-        """Per sample and joint: ``|dq/ds|`` and the trigger ratio (≥ 1: flagged)."""
-        rates = np.abs(joint_rates(smp.s, fol.q, fol.gap))
-        ratio = rates * (self.L / self.path.length) / self.cfg.rate_threshold
-        vmax = self.robot.vmax
-        if self.cfg.speed is not None and vmax is not None:
-            v = rates * (self.cfg.speed / self.path.length) / vmax[None, :]
-            ratio = np.maximum(ratio, v)
-        return rates, np.nan_to_num(ratio)
+        """Per sample and joint: ``|dq/ds|`` and the trigger ratio (≥ 1: flagged),
+        cached like :meth:`rates`."""
+        memo = self._memo(smp, fol)
+        if "ratio" not in memo:
+            rates = np.abs(self.rates(smp, fol))
+            ratio = rates * (self.L / self.path.length) / self.cfg.rate_threshold
+            vmax = self.robot.vmax
+            if self.cfg.speed is not None and vmax is not None:
+                v = rates * (self.cfg.speed / self.path.length) / vmax[None, :]
+                ratio = np.maximum(ratio, v)
+            memo["ratio"] = (rates, np.nan_to_num(ratio))
+        out: tuple[FloatArray, FloatArray] = memo["ratio"]
+        return out
 
     def peak_gaps(self, smp: Samples, fol: Search) -> tuple[npt.NDArray[np.bool_], list[float]]:
         """Gaps next to the peak rate of each flagged stretch, and the peak values."""
@@ -378,6 +413,7 @@ class _Planner:
     def run(self) -> tuple[Samples, Search]:
         cfg = self.cfg
         s = self.path.grid(cfg.max_step, cfg.max_rot_step)
+        self.initial_samples = int(s.shape[0])
         T = self.path.sample(s)
         ref = None if self.q_start is None else self.q_start
         smp = Samples(s, T, self.ik(T, ref))
