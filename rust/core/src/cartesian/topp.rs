@@ -17,8 +17,11 @@
 //! stage. Per stage the constraints are half-planes `u ≥ p − r x` / `u ≤ p′ − r′ x`;
 //! every lower-upper pair with `r′ > r` bounds `x ≤ (p′ − p)/(r′ − r)`, and the
 //! smallest of these bounds (with the velocity bounds) is `X_i` — a closed form, 90
-//! pairs for six joints, O(N) overall. `x = 0` is always admissible, so `K_i` starts
-//! at 0 and the problem is always feasible.
+//! pairs for six joints, O(N) overall. Written as bands `u ∈ [−c − d x, c − d x]`,
+//! a constraint's pairs are skipped when a test with the stage's smallest `c` and
+//! largest `|d|` shows that none can bind (exact: rounding is monotone, so the skip
+//! never changes `X_i`). `x = 0` is always
+//! admissible, so `K_i` starts at 0 and the problem is always feasible.
 //!
 //! The result is exact in time: on each stage `s(τ) = s_i + ṡ_i τ + u τ²/2`, so the
 //! cubic `q(s)` composed with it is a polynomial of degree 6 in `τ`, and the stage
@@ -289,44 +292,73 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
             }
         }
     }
-    // Backward pass: X_i.
+    // Backward pass: X_i. The 2n acceleration constraints of every stage, kept for
+    // the forward pass as `u ∈ [−c − d x, c − d x]` in two flat arrays (`c = ∞`,
+    // `d = 0` for a joint whose constraint is not a band: no bound on `u`).
+    let m = 2 * n;
     let mut x_max = vec![0.0; stages + 1];
-    // The 2n acceleration bands of every stage (kept for the forward pass).
-    let mut all_bands: Vec<Accel> = vec![Accel::Free; 2 * n * stages];
+    let mut band_c = vec![f64::INFINITY; m * stages];
+    let mut band_d = vec![0.0; m * stages];
+    // Per stage: the direct bounds on x (`Accel::Bound`, ∞ otherwise) and which
+    // constraints are bands.
+    let mut direct = vec![f64::INFINITY; m];
+    let mut is_band = vec![false; m];
     for i in (0..stages).rev() {
         let delta = grid[i + 1] - grid[i];
         let e = 0.5 / delta;
         let next = x_max[i + 1];
         let mut bound = x_vel[i];
-        let bands = &mut all_bands[2 * n * i..2 * n * (i + 1)];
+        let cs = &mut band_c[m * i..m * (i + 1)];
+        let ds = &mut band_d[m * i..m * (i + 1)];
         for j in 0..n {
             let (s, t) = (&start[i * n + j], &end[i * n + j]);
-            bands[j] = accel(s[1], 2.0 * s[2], p.amax[j], tiny);
             // At s_{i+1}: q′′ u + q″′ (x + 2Δu) = (q′′ + 2Δ q″′) u + q″′ x.
-            bands[n + j] = accel(t[1] + 2.0 * delta * 2.0 * t[2], 2.0 * t[2], p.amax[j], tiny);
+            let pair = [
+                accel(s[1], 2.0 * s[2], p.amax[j], tiny),
+                accel(t[1] + 2.0 * delta * 2.0 * t[2], 2.0 * t[2], p.amax[j], tiny),
+            ];
+            for (k, ba) in [j, n + j].into_iter().zip(pair) {
+                (cs[k], ds[k], direct[k], is_band[k]) = match ba {
+                    Accel::Band { c, d } => (c, d, f64::INFINITY, true),
+                    Accel::Bound(b) => (f64::INFINITY, 0.0, b, false),
+                    Accel::Free => (f64::INFINITY, 0.0, f64::INFINITY, false),
+                };
+            }
         }
-        let bands = &all_bands[2 * n * i..2 * n * (i + 1)];
-        for (a, ba) in bands.iter().enumerate() {
-            match *ba {
-                Accel::Free => {}
-                Accel::Bound(b) => bound = bound.min(b),
-                Accel::Band { c, d } => {
-                    // With the link constraint 0 ≤ x + 2Δu ≤ X_{i+1}:
-                    // (link lower, this upper): x ≤ c / (d − e) when d > e;
-                    // (this lower, link upper): x ≤ (X e + c) / (e − d) when e > d.
-                    if d > e {
-                        bound = bound.min(c / (d - e));
-                    } else if e > d {
-                        bound = bound.min((next * e + c) / (e - d));
-                    }
-                    for bb in &bands[a + 1..] {
-                        if let Accel::Band { c: c2, d: d2 } = *bb {
-                            let gap = (d - d2).abs();
-                            if gap > 0.0 && c + c2 < bound * gap {
-                                bound = (c + c2) / gap;
-                            }
-                        }
-                    }
+        // For the exact skip of a constraint's pairs below: the smallest `c` and the
+        // largest `|d|` of the stage's bands.
+        let (c_min, d_max) = cs
+            .iter()
+            .zip(ds.iter())
+            .fold((f64::INFINITY, 0.0f64), |(c0, d0), (&c, &d)| {
+                (c0.min(c), d0.max(d.abs()))
+            });
+        let (cs, ds) = (&band_c[m * i..m * (i + 1)], &band_d[m * i..m * (i + 1)]);
+        for a in 0..m {
+            if !is_band[a] {
+                bound = bound.min(direct[a]);
+                continue;
+            }
+            let (c, d) = (cs[a], ds[a]);
+            // With the link constraint 0 ≤ x + 2Δu ≤ X_{i+1}:
+            // (link lower, this upper): x ≤ c / (d − e) when d > e;
+            // (this lower, link upper): x ≤ (X e + c) / (e − d) when e > d.
+            if d > e {
+                bound = bound.min(c / (d - e));
+            } else if e > d {
+                bound = bound.min((next * e + c) / (e - d));
+            }
+            // Every later band: x ≤ (c + c₂)/|d − d₂|, taken where
+            // `c + c₂ < bound·|d − d₂|` (a non-band has c₂ = ∞: never). Skipped
+            // exactly when no pair can pass: rounding is monotone, so
+            // fl(c + c₂) ≥ fl(c + c_min) and fl(|d − d₂|) ≤ fl(|d| + d_max).
+            if c + c_min >= bound * (d.abs() + d_max) {
+                continue;
+            }
+            for (&c2, &d2) in cs[a + 1..].iter().zip(&ds[a + 1..]) {
+                let gap = (d - d2).abs();
+                if gap > 0.0 && c + c2 < bound * gap {
+                    bound = (c + c2) / gap;
                 }
             }
         }
@@ -342,16 +374,17 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         }
         x_max[i] = bound.max(0.0);
     }
-    // Forward pass from rest.
+    // Forward pass from rest (a non-band has c = ∞, d = 0: no bound on u).
     let mut x = vec![0.0; stages + 1];
     for i in 0..stages {
         let delta = grid[i + 1] - grid[i];
         let xi = x[i];
         let mut u = (x_max[i + 1] - xi) / (2.0 * delta);
-        for ba in &all_bands[2 * n * i..2 * n * (i + 1)] {
-            if let Accel::Band { c, d } = *ba {
-                u = u.min(c - d * xi);
-            }
+        for (&c, &d) in band_c[m * i..m * (i + 1)]
+            .iter()
+            .zip(&band_d[m * i..m * (i + 1)])
+        {
+            u = u.min(c - d * xi);
         }
         x[i + 1] = (xi + 2.0 * delta * u).clamp(0.0, x_max[i + 1]);
     }
@@ -359,7 +392,11 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
     let mut times = Vec::with_capacity(stages + 1);
     times.push(0.0);
     let mut coefs = vec![0.0; stages * n * ORDER];
-    let (mut speed_ratio, mut accel_ratio) = (0.0f64, 0.0f64);
+    // Per joint, the largest squared speed and |q̈| over the motion (the ratios to
+    // the limits follow at the end: √ and division by a positive limit are
+    // monotone, so the maximum of the ratios is the ratio of the maxima).
+    let mut v_peaks = vec![0.0f64; n];
+    let mut a_peaks = vec![0.0f64; n];
     for i in 0..stages {
         let delta = grid[i + 1] - grid[i];
         let (r0, r1) = (x[i].sqrt(), x[i + 1].sqrt());
@@ -407,8 +444,8 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
                     a_peak = a_peak.max(acc(v));
                 }
             }
-            speed_ratio = speed_ratio.max(v_peak.sqrt() / p.vmax[j]);
-            accel_ratio = accel_ratio.max(a_peak / p.amax[j]);
+            v_peaks[j] = v_peaks[j].max(v_peak);
+            a_peaks[j] = a_peaks[j].max(a_peak);
             let out = &mut coefs[(i * n + j) * ORDER..(i * n + j + 1) * ORDER];
             out[0] = c0;
             out[1] = c1 * e1;
@@ -418,6 +455,11 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
             out[5] = 3.0 * c3 * e1 * e2 * e2;
             out[6] = c3 * e2 * e2 * e2;
         }
+    }
+    let (mut speed_ratio, mut accel_ratio) = (0.0f64, 0.0f64);
+    for j in 0..n {
+        speed_ratio = speed_ratio.max(v_peaks[j].sqrt() / p.vmax[j]);
+        accel_ratio = accel_ratio.max(a_peaks[j] / p.amax[j]);
     }
     // Uniform slow-down by k so that the exact peaks respect the limits: time × k,
     // coefficient of τ^m × k^(−m), ṡ² × k^(−2).
@@ -532,6 +574,124 @@ mod tests {
                 assert!(qd.abs() <= 2.0 * (1.0 + 1e-9));
             }
         }
+    }
+
+    /// The controllable-set bound of one stage by every pair of constraints in turn
+    /// (the kernel's order, without its skip): the kernel must give the same `X_i`.
+    /// Also counts the pairs that set the bound.
+    fn all_pairs_bound(
+        s: &[Cubic],
+        t: &[Cubic],
+        amax: &[f64],
+        delta: f64,
+        x_vel: f64,
+        next: f64,
+        tiny: f64,
+    ) -> (f64, usize) {
+        let n = s.len();
+        let e = 0.5 / delta;
+        let mut bands = Vec::with_capacity(2 * n);
+        for j in 0..n {
+            bands.push(accel(s[j][1], 2.0 * s[j][2], amax[j], tiny));
+        }
+        for j in 0..n {
+            bands.push(accel(
+                t[j][1] + 2.0 * delta * 2.0 * t[j][2],
+                2.0 * t[j][2],
+                amax[j],
+                tiny,
+            ));
+        }
+        let mut bound = x_vel;
+        let mut binding = 0;
+        for (a, ba) in bands.iter().enumerate() {
+            match *ba {
+                Accel::Free => {}
+                Accel::Bound(b) => bound = bound.min(b),
+                Accel::Band { c, d } => {
+                    if d > e {
+                        bound = bound.min(c / (d - e));
+                    } else if e > d {
+                        bound = bound.min((next * e + c) / (e - d));
+                    }
+                    for bb in &bands[a + 1..] {
+                        if let Accel::Band { c: c2, d: d2 } = *bb {
+                            let gap = (d - d2).abs();
+                            if gap > 0.0 && c + c2 < bound * gap {
+                                bound = (c + c2) / gap;
+                                binding += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        (bound.max(0.0), binding)
+    }
+
+    #[test]
+    fn controllable_sets_equal_the_all_pairs_bound() {
+        // Random cubic pieces (a fixed LCG), four joints, two stages per piece,
+        // uneven limits: every X_i bit for bit as the plain all-pairs procedure.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (pieces, n) = (300, 4);
+        let breaks: Vec<f64> = (0..=pieces).map(|i| i as f64 / pieces as f64).collect();
+        let coefs: Vec<f64> = (0..pieces * n * 4)
+            .map(|k| rnd() * [1.0, 3.0, 20.0, 200.0][k % 4])
+            .collect();
+        let (vmax, amax) = ([1.0, 2.0, INF, 0.5], [3.0, 1.0, 8.0, INF]);
+        let sub = vec![2; pieces];
+        let r = retime(RetimeParams {
+            breaks: &breaks,
+            coefs: &coefs,
+            n,
+            sub: &sub,
+            vmax: &vmax,
+            amax: &amax,
+            sd_max: INF,
+        })
+        .unwrap();
+        // The kernel's scale of q′: the largest |q′| at the stage starts.
+        let stage_start = |i: usize, j: usize| {
+            let (p, k) = (i / 2, i % 2);
+            let h = breaks[p + 1] - breaks[p];
+            shift(
+                &coefs[(p * n + j) * 4..(p * n + j) * 4 + 4],
+                h * k as f64 / 2.0,
+            )
+        };
+        let qscale = (0..2 * pieces)
+            .flat_map(|i| (0..n).map(move |j| (i, j)))
+            .map(|(i, j)| stage_start(i, j)[1].abs())
+            .fold(0.0f64, f64::max);
+        let tiny = 1e-12 * qscale;
+        let mut pair_bound = 0;
+        for i in 0..2 * pieces {
+            let (p, k) = (i / 2, i % 2);
+            let h = breaks[p + 1] - breaks[p];
+            let (d0, d1) = (h * k as f64 / 2.0, if k == 1 { h } else { h / 2.0 });
+            let c = &coefs[p * n * 4..(p + 1) * n * 4];
+            let s: Vec<Cubic> = (0..n).map(|j| shift(&c[4 * j..4 * j + 4], d0)).collect();
+            let t: Vec<Cubic> = (0..n).map(|j| shift(&c[4 * j..4 * j + 4], d1)).collect();
+            let delta = r.grid[i + 1] - r.grid[i];
+            let (want, binding) =
+                all_pairs_bound(&s, &t, &amax, delta, r.x_vel[i], r.x_max[i + 1], tiny);
+            pair_bound += usize::from(binding > 0);
+            assert_eq!(
+                r.x_max[i].to_bits(),
+                want.to_bits(),
+                "stage {i}: {} vs {want}",
+                r.x_max[i]
+            );
+        }
+        // The pairwise bounds bind on some stages, not on all.
+        assert!(pair_bound > 0 && pair_bound < 2 * pieces, "{pair_bound}");
     }
 
     #[test]
