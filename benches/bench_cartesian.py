@@ -10,7 +10,8 @@ The line: 150 mm straight down from q0 = (10, 20, 40, 30, 50, 20)° on the seed 
 * ``IK``: ``robot.ik`` of all samples (one batch call);
 * ``search``: the Rust graph search (``_core.cartesian_follow``) on those solutions;
 * ``cartesian_path``: the whole planner (sampling, IK, search, midpoint checks,
-  diagnosis) as a user calls it;
+  diagnosis) as a user calls it, and its own layer (best times: the whole minus the
+  IK and search rows);
 * ``retime``: time-optimal re-timing of the result (natural spline, TOPP-RA on the
   10,000-stage grid, exact peaks) and its Rust kernel alone;
 * ``solver="general"``: on the seed robot itself (its special geometry sends the
@@ -174,9 +175,14 @@ def main(argv: list[str] | None = None) -> int:
         ("retime kernel (Rust)", kernel, f"{samples - 1:,} stages"),
     ]
     rows = []
+    best: dict[str, float] = {}
     for name, fn, note in timed:
         t = measure(fn, min_time=min_time, repeat=repeat)
+        best[name] = t.best
         rows.append([name, si_time(t.best), f"median {si_time(t.median)}; {note}".rstrip("; ")])
+        if name.startswith("cartesian_path"):
+            own = t.best - best["IK, all samples (spherical)"] - best["search (Rust)"]
+            rows.append(["planner's own layer (that − IK − search)", si_time(own), ""])
     # The general solver: on the seed robot (timed on a tenth of the line, scaled),
     # and on a generic arm for the full sample count.
     part = max(11, samples // 10)
