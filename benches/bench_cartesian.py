@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 import sixr
-from sixr import _core, traj
+from sixr import _core
 from sixr._bench import format_table, machine, measure, si_time
 from sixr.cartesian import CartesianPath
 from sixr.testing import random_general_arm
@@ -155,12 +155,10 @@ def main(argv: list[str] | None = None) -> int:
     vmax, amax = np.full(6, 2.0), np.full(6, 8.0)
     tp = res.retime(vmax=vmax, amax=amax, min_stages=1)
     assert tp.check(vmax=vmax, amax=amax).ok
-    spline = traj.via_cubic(res.q, res.s, "continuous", bc="natural")
-    coefs = np.ascontiguousarray(spline.coefficients[:, :, :4])
     ones = np.ones(samples - 1, np.uint64)
 
     def kernel() -> Any:
-        return _core.cartesian_retime(res.s, coefs, ones, list(vmax), list(amax), np.inf)
+        return _core.cartesian_retime(res.s, res.q, ones, list(vmax), list(amax), np.inf)
 
     timed = [
         ("sample (grid + poses)", lambda: path.sample(path.grid(step, 0.01)), ""),
@@ -172,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
             lambda: res.retime(vmax=vmax, amax=amax, min_stages=1),
             f"{tp.duration:.6g} s",
         ),
-        ("retime kernel (Rust)", kernel, f"{samples - 1:,} stages"),
+        ("retime in Rust (spline, TOPP-RA, trajectory)", kernel, f"{samples - 1:,} stages"),
     ]
     rows = []
     best: dict[str, float] = {}

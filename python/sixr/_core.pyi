@@ -211,10 +211,10 @@ def cartesian_follow(
     start_tolerance: float = 1e-6,
 ) -> tuple[_F, npt.NDArray[np.int64], npt.NDArray[np.uint8], _F, float, int, int, bool]: ...
 def cartesian_retime(
-    breaks: _F,
-    coefs: _F,
+    s: _F,
+    q: _F,
     sub: npt.NDArray[np.uint64],
     vmax: list[float],
     amax: list[float],
     sd_max: float,
-) -> tuple[_F, _F, _F, _F, _F, _F, float, float, float]: ...
+) -> tuple[_F, _F, _F, _F, Trajectory, Trajectory, float]: ...

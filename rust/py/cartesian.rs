@@ -4,6 +4,7 @@
 
 use crate::arrays::{borrow_nd, fresh_mut, fresh_rw, slice, to_numpy, zeros};
 use crate::run::{attached, detached};
+use crate::traj::PyTrajectory;
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -128,46 +129,44 @@ pub(crate) fn follow_py<'py>(
     ))
 }
 
-/// Output of `cartesian_retime`: (grid (N + 1,), x, x_max, x_vel, times (N + 1,),
-/// coefs (N, n, 7), peak speed ratio, peak acceleration ratio, correction).
+/// Output of `cartesian_retime`: (grid (N + 1,), x, x_vel, times (N + 1,), the
+/// re-timed trajectory, the path spline, correction).
 type RetimeOut<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray3<f64>>,
-    f64,
-    f64,
+    Bound<'py, PyTrajectory>,
+    Bound<'py, PyTrajectory>,
     f64,
 );
 
-/// Time-optimal re-timing of a piecewise cubic path: `breaks` (S + 1,) and `coefs`
-/// (S, n, 4) float64 (ascending powers of `s − breaks[p]`), `sub` (S,) uint64 grid
-/// stages per piece. See `sixr_core::cartesian::retime`.
+/// Time-optimal re-timing of the natural cubic spline through joint samples: `s`
+/// (M,) and `q` (M, n) float64, `sub` (M − 1,) uint64 grid stages per piece. See
+/// `sixr_core::cartesian::retime_samples`.
 #[pyfunction(name = "cartesian_retime")]
 pub(crate) fn retime_py<'py>(
     py: Python<'py>,
-    breaks: &Bound<'py, PyAny>,
-    coefs: &Bound<'py, PyAny>,
+    s: &Bound<'py, PyAny>,
+    q: &Bound<'py, PyAny>,
     sub: &Bound<'py, PyAny>,
     vmax: Vec<f64>,
     amax: Vec<f64>,
     sd_max: f64,
 ) -> PyResult<RetimeOut<'py>> {
-    let (ba, _) = borrow_nd::<f64>(breaks, "breaks", 1, None, "(S + 1,)", "float64")?;
-    let (ca, cshape) = borrow_nd::<f64>(coefs, "coefs", 3, Some(4), "(S, n, 4)", "float64")?;
-    let n = cshape.get(1).copied().unwrap_or(0);
-    let (sa, _) = borrow_nd::<u64>(sub, "sub", 1, None, "(S,)", "uint64")?;
-    let (bs, cs) = (slice(&ba, "breaks")?, slice(&ca, "coefs")?);
-    let subs: Vec<usize> = slice(&sa, "sub")?
+    let (sarr, _) = borrow_nd::<f64>(s, "s", 1, None, "(M,)", "float64")?;
+    let (qarr, qshape) = borrow_nd::<f64>(q, "q", 2, None, "(M, n)", "float64")?;
+    let n = qshape.get(1).copied().unwrap_or(0);
+    let (suba, _) = borrow_nd::<u64>(sub, "sub", 1, None, "(M - 1,)", "uint64")?;
+    let (ss, qs) = (slice(&sarr, "s")?, slice(&qarr, "q")?);
+    let subs: Vec<usize> = slice(&suba, "sub")?
         .iter()
         .map(|&k| usize::try_from(k).unwrap_or(usize::MAX))
         .collect();
-    let r = detached(py, "cartesian_retime", None, || {
-        core::retime(core::RetimeParams {
-            breaks: bs,
-            coefs: cs,
+    let (r, spline) = detached(py, "cartesian_retime", None, || {
+        core::retime_samples(core::SampledPath {
+            s: ss,
+            q: qs,
             n,
             sub: &subs,
             vmax: &vmax,
@@ -176,16 +175,18 @@ pub(crate) fn retime_py<'py>(
         })
     })?;
     let pts = r.grid.len();
-    let stages = pts.saturating_sub(1);
     Ok((
         to_numpy(py, r.grid, pts)?,
         to_numpy(py, r.x, pts)?,
-        to_numpy(py, r.x_max, pts)?,
         to_numpy(py, r.x_vel, pts)?,
         to_numpy(py, r.times, pts)?,
-        to_numpy(py, r.coefs, (stages, n, core::topp::ORDER))?,
-        r.speed_ratio,
-        r.accel_ratio,
+        Bound::new(
+            py,
+            PyTrajectory {
+                inner: r.trajectory,
+            },
+        )?,
+        Bound::new(py, PyTrajectory { inner: spline })?,
         r.correction,
     ))
 }

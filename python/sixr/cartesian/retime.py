@@ -267,24 +267,21 @@ def retime(
         if not (np.isfinite(v) and v > 0):
             raise ValueError(f"tool_speed: expected a speed > 0, got {tool_speed!r}")
         sd_max = v / length
-    spline = traj.via_cubic(qa, sa - sa[0], "continuous", bc="natural")
     # Stages per spline piece: about uniform in s, at least min_stages in all.
     h = np.diff(sa)
     sub = np.maximum(1, np.ceil(h * (int(min_stages) / (sa[-1] - sa[0])) - 1e-9)).astype(np.uint64)
-    grid, x, _x_max, x_vel, times, coefs, _vr, _ar, correction = _core.cartesian_retime(
-        np.ascontiguousarray(sa),
-        np.ascontiguousarray(spline.coefficients[:, :, :4]),
-        sub,
-        vl,
-        al,
-        sd_max,
-    )
+    # One call: the natural spline through the samples (at s − s[0]), TOPP-RA on its
+    # pieces and the re-timed trajectory, built once in Rust (no coefficient copies).
     # The kernel has already slowed the motion uniformly by `correction` (≥ 1) so that
     # the exact peaks between grid points respect the limits.
-    tr = traj.Trajectory.from_pieces(times, coefs, "topp-ra")
+    grid, x, x_vel, times, tr_core, spline_core, correction = _core.cartesian_retime(
+        sa, np.ascontiguousarray(qa), sub, vl, al, sd_max
+    )
+    tr = traj.Trajectory(tr_core, "topp-ra")
     path_speed = np.sqrt(np.maximum(x, 0.0))
     slow: tuple[Slowdown, ...] = ()
     if tool_speed is not None:
+        spline = traj.Trajectory(spline_core, "via_cubic[continuous]")
         dq = spline.sample(grid - sa[0]).qd
         slow = _slowdowns(
             grid,

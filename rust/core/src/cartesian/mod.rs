@@ -20,4 +20,4 @@ pub mod topp;
 
 pub use follow::{follow, FollowParams, Followed, Gap, Layers};
 pub use path::{sample_path, PathGeometry};
-pub use topp::{retime, RetimeParams, Retimed};
+pub use topp::{retime, retime_samples, RetimeParams, Retimed, SampledPath};

@@ -29,9 +29,15 @@
 //! any TOPP-RA); the caller checks the exact peaks of the result.
 
 use crate::error::{Error, Result};
+use crate::traj::{via_cubic, EndCondition, Pp, ViaVelocities};
 
 /// Coefficients per joint and stage of the re-timed polynomials (degree 6).
 pub const ORDER: usize = 7;
+
+/// Coefficients per joint and stage as the trajectory stores them: [`ORDER`] padded
+/// to the next order [`Pp`] keeps (8; the last is 0), so the coefficients are
+/// written once, in place, and moved into the trajectory without a copy.
+const STRIDE: usize = 8;
 
 /// Inputs of [`retime`].
 #[derive(Debug, Clone, Copy)]
@@ -67,9 +73,9 @@ pub struct Retimed {
     pub x_vel: Vec<f64>,
     /// Time of each grid point (s), from 0.
     pub times: Vec<f64>,
-    /// N·n·[`ORDER`] coefficients of `q(t)`: stage `i`, joint `j`, ascending powers
-    /// of `t − times[i]`.
-    pub coefs: Vec<f64>,
+    /// `q(t)`: one polynomial of degree 6 per stage and joint on the breakpoints
+    /// `times` (ascending powers of `t − times[i]`, order padded to 8).
+    pub trajectory: Pp,
     /// `max |q̇_j| / v_j` over the whole motion (not only at the grid points),
     /// exact: see [`retime`]'s code (per stage, `q̈` is a quadratic in `s` and the
     /// speed peaks where it vanishes).
@@ -391,7 +397,7 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
     // Times and the composed polynomials.
     let mut times = Vec::with_capacity(stages + 1);
     times.push(0.0);
-    let mut coefs = vec![0.0; stages * n * ORDER];
+    let mut coefs = vec![0.0; stages * n * STRIDE];
     // Per joint, the largest squared speed and |q̈| over the motion (the ratios to
     // the limits follow at the end: √ and division by a positive limit are
     // monotone, so the maximum of the ratios is the ratio of the maxima).
@@ -446,7 +452,7 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
             }
             v_peaks[j] = v_peaks[j].max(v_peak);
             a_peaks[j] = a_peaks[j].max(a_peak);
-            let out = &mut coefs[(i * n + j) * ORDER..(i * n + j + 1) * ORDER];
+            let out = &mut coefs[(i * n + j) * STRIDE..(i * n + j) * STRIDE + ORDER];
             out[0] = c0;
             out[1] = c1 * e1;
             out[2] = c1 * e2 + c2 * e1 * e1;
@@ -470,7 +476,8 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         for t in &mut times {
             *t *= correction;
         }
-        for c in coefs.chunks_exact_mut(ORDER) {
+        for c in coefs.chunks_exact_mut(STRIDE) {
+            // The zip stops at ORDER: the padding stays 0.
             for (v, f) in c.iter_mut().zip(&scale) {
                 *v *= f;
             }
@@ -479,17 +486,75 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
             *v *= inv * inv;
         }
     }
+    let trajectory = Pp::new(n, STRIDE, times.clone(), coefs)?;
     Ok(Retimed {
         grid,
         x,
         x_max,
         x_vel,
         times,
-        coefs,
+        trajectory,
         speed_ratio,
         accel_ratio,
         correction,
     })
+}
+
+/// Inputs of [`retime_samples`].
+#[derive(Debug, Clone, Copy)]
+pub struct SampledPath<'a> {
+    /// Path parameters of the samples, M ≥ 2 values, strictly increasing.
+    pub s: &'a [f64],
+    /// Joint samples, M·n values (sample-major).
+    pub q: &'a [f64],
+    /// Joints n.
+    pub n: usize,
+    /// Grid stages of each of the M − 1 spline pieces (each ≥ 1).
+    pub sub: &'a [usize],
+    /// Joint speed limits (n values, > 0, `inf` for none).
+    pub vmax: &'a [f64],
+    /// Joint acceleration limits (n values, > 0, `inf` for none).
+    pub amax: &'a [f64],
+    /// Largest path speed `ṡ` (> 0, `inf` for none).
+    pub sd_max: f64,
+}
+
+/// [`retime`] of the natural cubic spline through joint samples, and that spline.
+///
+/// The spline is [`via_cubic`] of `q` at `s − s[0]` with continuous acceleration,
+/// zero at the ends (its time axis is `s − s[0]`); its pieces go to [`retime`] as
+/// they are, on the breakpoints `s`, without a copy.
+pub fn retime_samples(p: SampledPath<'_>) -> Result<(Retimed, Pp)> {
+    let s0 = p.s.first().copied().unwrap_or(0.0);
+    let t: Vec<f64> = p.s.iter().map(|&v| v - s0).collect();
+    let zeros = vec![0.0; p.n];
+    let spline = via_cubic(
+        p.q,
+        p.n,
+        &t,
+        ViaVelocities::Continuous(EndCondition::Natural),
+        &zeros,
+        &zeros,
+    )?;
+    if spline.order() != 4 {
+        return Err(invalid(
+            "q",
+            format!(
+                "internal: the path spline has order {}, not 4",
+                spline.order()
+            ),
+        ));
+    }
+    let r = retime(RetimeParams {
+        breaks: p.s,
+        coefs: spline.coefs(),
+        n: p.n,
+        sub: p.sub,
+        vmax: p.vmax,
+        amax: p.amax,
+        sd_max: p.sd_max,
+    })?;
+    Ok((r, spline))
 }
 
 #[cfg(test)]
@@ -537,15 +602,71 @@ mod tests {
         assert!((t - 4.25).abs() < 1e-3, "{t}");
         // The composed polynomial of each stage ends where the next begins.
         for i in 0..r.times.len() - 2 {
-            let c = &r.coefs[i * ORDER..(i + 1) * ORDER];
+            let c = r.trajectory.coef(i, 0);
             let dt = r.times[i + 1] - r.times[i];
             let q_end: f64 = c.iter().rev().fold(0.0, |acc, &v| acc * dt + v);
-            let q_next = r.coefs[(i + 1) * ORDER];
+            let q_next = r.trajectory.coef(i + 1, 0)[0];
             assert!(
                 (q_end - q_next).abs() < 1e-12,
                 "stage {i}: {q_end} vs {q_next}"
             );
         }
+    }
+
+    #[test]
+    fn sampled_path_passes_its_samples_at_the_grid_times() {
+        // Samples of q1 = sin(3s), q2 = s² on s ∈ [0.5, 1.5]: the re-timed
+        // trajectory is at every sample when the clock reaches its grid point, and it
+        // equals the re-timing of the spline built on its own.
+        let m = 41;
+        let s: Vec<f64> = (0..m).map(|i| 0.5 + i as f64 / (m - 1) as f64).collect();
+        let q: Vec<f64> = s.iter().flat_map(|&v| [(3.0 * v).sin(), v * v]).collect();
+        let sub = vec![3usize; m - 1];
+        let (r, spline) = retime_samples(SampledPath {
+            s: &s,
+            q: &q,
+            n: 2,
+            sub: &sub,
+            vmax: &[2.0, 3.0],
+            amax: &[5.0, 4.0],
+            sd_max: INF,
+        })
+        .unwrap();
+        assert_eq!(r.trajectory.order(), 8);
+        assert_eq!(r.trajectory.breaks(), &r.times[..]);
+        for i in 0..m {
+            let (qt, _, _, _) = r.trajectory.eval(r.times[3 * i]);
+            for j in 0..2 {
+                assert!((qt[j] - q[2 * i + j]).abs() < 1e-12, "sample {i} joint {j}");
+            }
+        }
+        for seg in 0..r.times.len() - 1 {
+            for j in 0..2 {
+                assert_eq!(r.trajectory.coef(seg, j)[7], 0.0);
+            }
+        }
+        let t: Vec<f64> = s.iter().map(|&v| v - s[0]).collect();
+        let alone = via_cubic(
+            &q,
+            2,
+            &t,
+            ViaVelocities::Continuous(EndCondition::Natural),
+            &[0.0; 2],
+            &[0.0; 2],
+        )
+        .unwrap();
+        assert_eq!(spline, alone);
+        let direct = retime(RetimeParams {
+            breaks: &s,
+            coefs: alone.coefs(),
+            n: 2,
+            sub: &sub,
+            vmax: &[2.0, 3.0],
+            amax: &[5.0, 4.0],
+            sd_max: INF,
+        })
+        .unwrap();
+        assert_eq!(r, direct);
     }
 
     #[test]
@@ -564,7 +685,7 @@ mod tests {
         .unwrap();
         for i in 0..500 {
             for j in 0..2 {
-                let c = &r.coefs[(i * 2 + j) * ORDER..(i * 2 + j + 1) * ORDER];
+                let c = r.trajectory.coef(i, j);
                 let qdd = 2.0 * c[2];
                 assert!(
                     qdd.abs() <= [1.0, 1.5][j] * (1.0 + 1e-9),
