@@ -13,7 +13,8 @@ The line: 150 mm straight down from q0 = (10, 20, 40, 30, 50, 20)° on the seed 
   diagnosis) as a user calls it, and its own layer (best times: the whole minus the
   IK and search rows);
 * ``retime``: time-optimal re-timing of the result (natural spline, TOPP-RA on the
-  10,000-stage grid, exact peaks) and its Rust kernel alone;
+  10,000-stage grid, exact peaks) and its Rust call alone (spline, TOPP-RA and the
+  re-timed trajectory: ``_core.cartesian_retime``);
 * ``solver="general"``: on the seed robot itself (its special geometry sends the
   general solver down its slow degenerate-case path, ~2.7 ms per pose), and on a
   generic 6R arm (random DH, no special geometry: the solver's usual ~50 µs per pose)
