@@ -10,9 +10,11 @@ The line: 150 mm straight down from q0 = (10, 20, 40, 30, 50, 20)° on the seed 
 * ``IK``: ``robot.ik`` of all samples (one batch call);
 * ``search``: the Rust graph search (``_core.cartesian_follow``) on those solutions;
 * ``cartesian_path``: the whole planner (sampling, IK, search, midpoint checks,
-  diagnosis) as a user calls it;
+  diagnosis) as a user calls it, and its own layer (best times: the whole minus the
+  IK and search rows);
 * ``retime``: time-optimal re-timing of the result (natural spline, TOPP-RA on the
-  10,000-stage grid, exact peaks) and its Rust kernel alone;
+  10,000-stage grid, exact peaks) and its Rust call alone (spline, TOPP-RA and the
+  re-timed trajectory: ``_core.cartesian_retime``);
 * ``solver="general"``: on the seed robot itself (its special geometry sends the
   general solver down its slow degenerate-case path, ~2.7 ms per pose), and on a
   generic 6R arm (random DH, no special geometry: the solver's usual ~50 µs per pose)
@@ -36,7 +38,7 @@ from typing import Any
 import numpy as np
 
 import sixr
-from sixr import _core, traj
+from sixr import _core
 from sixr._bench import format_table, machine, measure, si_time
 from sixr.cartesian import CartesianPath
 from sixr.testing import random_general_arm
@@ -154,12 +156,10 @@ def main(argv: list[str] | None = None) -> int:
     vmax, amax = np.full(6, 2.0), np.full(6, 8.0)
     tp = res.retime(vmax=vmax, amax=amax, min_stages=1)
     assert tp.check(vmax=vmax, amax=amax).ok
-    spline = traj.via_cubic(res.q, res.s, "continuous", bc="natural")
-    coefs = np.ascontiguousarray(spline.coefficients[:, :, :4])
     ones = np.ones(samples - 1, np.uint64)
 
     def kernel() -> Any:
-        return _core.cartesian_retime(res.s, coefs, ones, list(vmax), list(amax), np.inf)
+        return _core.cartesian_retime(res.s, res.q, ones, list(vmax), list(amax), np.inf)
 
     timed = [
         ("sample (grid + poses)", lambda: path.sample(path.grid(step, 0.01)), ""),
@@ -171,12 +171,17 @@ def main(argv: list[str] | None = None) -> int:
             lambda: res.retime(vmax=vmax, amax=amax, min_stages=1),
             f"{tp.duration:.6g} s",
         ),
-        ("retime kernel (Rust)", kernel, f"{samples - 1:,} stages"),
+        ("retime in Rust (spline, TOPP-RA, trajectory)", kernel, f"{samples - 1:,} stages"),
     ]
     rows = []
+    best: dict[str, float] = {}
     for name, fn, note in timed:
         t = measure(fn, min_time=min_time, repeat=repeat)
+        best[name] = t.best
         rows.append([name, si_time(t.best), f"median {si_time(t.median)}; {note}".rstrip("; ")])
+        if name.startswith("cartesian_path"):
+            own = t.best - best["IK, all samples (spherical)"] - best["search (Rust)"]
+            rows.append(["planner's own layer (that − IK − search)", si_time(own), ""])
     # The general solver: on the seed robot (timed on a tenth of the line, scaled),
     # and on a generic arm for the full sample count.
     part = max(11, samples // 10)
