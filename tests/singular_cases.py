@@ -54,9 +54,10 @@ A valid slot q' (residual ≤ 1e-10·L by the reference) matches the generating 
 
 * it is ``q`` to the accuracy the pose's conditioning allows:
   ``|wrap(q' − q)|∞ ≤ max(1e-9, 1e-13 / σ_min(J̃(q)))``, and, when q' is more than 1e-7
-  away, the straight segment from q to q' stays a solution (reference residual ≤ 1e-10·L
-  at 1/4, 1/2, 3/4) — two roots of a near-double pair closer than their conditioning count
-  as one; or
+  away, q and q' are joined by solutions (``on_valley``: the points at 1/4, 1/2, 3/4 of
+  the segment, carried back onto the pose within their hyperplane orthogonal to it,
+  reach a reference residual ≤ 1e-10·L) — two roots of a near-double pair closer than
+  their conditioning count as one; or
 * it is a **representative** of q's continuum: the family is a continuum, q is
   numerically on it (``π·σ_min(J̃(q)) ≤ 1e-10``: moving along the free direction by any
   amount changes the pose by at most the acceptance, to first order), and q' has q's
@@ -588,15 +589,40 @@ def near_mask(
         tol = np.where(strict, 1e-7, tol)
     ok = np.isfinite(dist) & (dist <= tol[:, None])
     far = ok & (dist > 1e-7)
-    if far.any():
-        i, k = np.nonzero(far)
-        seg_ok = np.ones(i.shape[0], bool)
-        for t in (0.25, 0.5, 0.75):
-            qs = Q[i] + t * dq[i, k]
-            r = ref_residual(robot, T[i], qs)
-            seg_ok &= r <= ACCEPT * robot.scale
-        ok[i, k] = seg_ok
+    for i, k in zip(*np.nonzero(far), strict=True):
+        ok[i, k] = on_valley(robot, T[i], Q[i], dq[i, k])
     return ok
+
+
+def on_valley(robot: sixr.Robot, T: FloatArray, q: FloatArray, dq: FloatArray) -> bool:
+    """True when q and q + dq are joined by solutions of the pose T: at 1/4, 1/2 and
+    3/4 of the segment, Gauss–Newton steps orthogonal to dq (at most |dq| in all)
+    reach a reference residual ≤ 1e-10·L.
+
+    Two roots of a near-double pair (a fold, or a nearly continuous valley) closer
+    than the pose determines them are one: between them the pose error along the
+    pair is at most the acceptance. The valley is curved (the other joints move
+    nonlinearly along it: the Puma's folded elbow at δ = 1e-8 leaves a slot 1e-4 from
+    q whose straight-segment midpoint is 1.1e-10·L off the pose), so each point of the
+    segment is carried back onto the solution set within its orthogonal hyperplane; a
+    genuinely distinct root keeps the fold's depth there (the hyperplane holds no
+    solution) and fails."""
+    L = robot.scale
+    n = float(np.linalg.norm(dq))
+    basis = np.linalg.svd(dq[None] / n)[2][1:]  # (5, 6), orthogonal to dq
+    for t in (0.25, 0.5, 0.75):
+        x = q + t * dq
+        for _ in range(8):
+            if ref_residual(robot, T, x) <= ACCEPT * L:
+                break
+            J = ref_jacobian(robot, x).copy()
+            J[:3] /= L
+            step = np.linalg.lstsq(J @ basis.T, pose_error(robot, T, x), rcond=None)[0]
+            x = x + basis.T @ step
+        moved = np.linalg.norm(x - (q + t * dq))
+        if not (ref_residual(robot, T, x) <= ACCEPT * L and moved <= n):
+            return False
+    return True
 
 
 def rep_mask(Q: FloatArray, cand: FloatArray, determined: Iterable[int]) -> BoolArray:

@@ -332,6 +332,49 @@ fn solve_step(jac: &Matrix6<f64>, e: &Vector6<f64>, scale: f64) -> Option<Vector
     Some(step)
 }
 
+/// True when `q` and `q + dq` are joined by solutions of `target` (the rule of
+/// `tests/singular_cases.py`, `on_valley`): the points at 1/4, 1/2 and 3/4 of the
+/// segment, carried back onto the pose by Gauss–Newton steps orthogonal to `dq` (at
+/// most `|dq|` in all), reach a residual ≤ `ACCEPT·L`. Two roots of a near-double pair
+/// closer than the pose determines them are one; the valley between them is curved,
+/// so the straight segment alone can leave it. A distinct root keeps the fold's depth
+/// on the orthogonal hyperplane (no solution there) and fails.
+#[cfg(test)]
+pub(crate) fn on_valley(robot: &Robot, target: &Frame, q: &Joints, dq: &Joints) -> bool {
+    let scale = robot.scale();
+    let accept = crate::ik::solutions::ACCEPT * scale;
+    let d = Vector6::from_column_slice(dq);
+    let n = d.norm();
+    let u = d / n;
+    let proj = Matrix6::identity() - u * u.transpose();
+    [0.25, 0.5, 0.75].iter().all(|t| {
+        let start = Vector6::from_column_slice(q) + d * *t;
+        let mut x = start;
+        for _ in 0..8 {
+            let xj: Joints = std::array::from_fn(|j| x[j]);
+            let (at, jac) = forward_with_jacobian(robot, &xj);
+            let e = pose_error(target, &at);
+            if error_residual(&e, scale) <= accept {
+                break;
+            }
+            let jp = scaled_jacobian(&jac, scale) * proj;
+            let Ok(s) = jp.svd(true, true).solve(&scaled_error(&e, scale), 1e-14) else {
+                return false;
+            };
+            x += proj * s;
+        }
+        let xj: Joints = std::array::from_fn(|j| x[j]);
+        residual(robot, target, &xj) <= accept && (x - start).norm() <= n
+    })
+}
+
+/// σ_min of J̃ (position rows over L) at q.
+#[cfg(test)]
+pub(crate) fn sigma_min(robot: &Robot, q: &Joints) -> f64 {
+    let (_, jac) = forward_with_jacobian(robot, q);
+    scaled_jacobian(&jac, robot.scale()).singular_values().min()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

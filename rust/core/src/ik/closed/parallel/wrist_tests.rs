@@ -91,30 +91,14 @@ fn at(robot: &Robot, q: Joints, t5: f64, delta: f64) -> Joints {
 }
 
 /// Two roots of a near-double pair closer than their conditioning are one (the
-/// harness's rule): beyond 1e-7 the straight segment from q to `qs` stays a solution.
+/// harness's rule): beyond 1e-7, `qs` and q are joined by solutions
+/// ([`polish::on_valley`]).
 fn segment_ok(robot: &Robot, q: &Joints, qs: &Joints) -> bool {
-    let target = forward(robot, q);
     let dq: Joints = std::array::from_fn(|j| wrap(qs[j] - q[j]));
-    if dq.iter().all(|x| x.abs() <= 1e-7) {
-        return true;
-    }
-    [0.25, 0.5, 0.75].iter().all(|t| {
-        let qt: Joints = std::array::from_fn(|j| q[j] + t * dq[j]);
-        polish::residual_and_det(robot, &target, &qt).0 <= 1e-10 * robot.scale()
-    })
+    dq.iter().all(|x| x.abs() <= 1e-7) || polish::on_valley(robot, &forward(robot, q), q, &dq)
 }
 
-/// σ_min of J̃ (position rows over L) at q.
-fn sigma_min(robot: &Robot, q: &Joints) -> f64 {
-    let mut j = crate::fk::jacobian(robot, q);
-    for r in 0..3 {
-        for c in 0..6 {
-            j[(r, c)] /= robot.scale();
-        }
-    }
-    let svd = nalgebra::linalg::SVD::try_new(j, false, false, f64::EPSILON, 1000).unwrap();
-    svd.singular_values.min()
-}
+use polish::sigma_min;
 
 /// The checks of `tests/singular_cases.py` for the pose `fk(q)`: with `q_ref = q`, q
 /// to its conditioning (`max(1e-9, 1e-13/σ_min)`; 1e-7 where q is numerically on

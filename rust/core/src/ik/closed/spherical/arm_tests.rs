@@ -163,3 +163,84 @@ fn theta1_near_axis_1_is_free_only_for_a_representative_the_pose_allows() {
         .unwrap();
     assert!(t.free && !matters);
 }
+
+/// q's branch is among the valid slots of `fk(q)` by the harness's rule
+/// (`tests/singular_cases.py`): a slot within `max(1e-9, 1e-13/σ_min(J̃(q)))` of q and,
+/// beyond 1e-7, joined to q by solutions ([`polish::on_valley`]); every valid slot
+/// exact by FK. With and without `q_ref = q`.
+fn assert_branch_present(robot: &Robot, model: &IkModel, q: &Joints, label: &str) {
+    let solver = Solver::new(model, SolverKind::Spherical).unwrap();
+    let target = forward(robot, q);
+    let tol = (1e-13 / polish::sigma_min(robot, q)).max(1e-9);
+    for q_ref in [None, Some(q)] {
+        let sol = solver.solve(&target, q_ref, &IkOptions::default());
+        let mut found = false;
+        for (k, qs) in sol.valid() {
+            let res = polish::residual(robot, &target, qs);
+            assert!(
+                res <= ACCEPT * robot.scale(),
+                "{label}: slot {k} residual {res:e}"
+            );
+            let dq: Joints = std::array::from_fn(|j| wrap(qs[j] - q[j]));
+            let d = dq.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            found |= d <= tol && (d <= 1e-7 || polish::on_valley(robot, &target, q, &dq));
+        }
+        assert!(
+            found,
+            "{label} (q_ref {}): q's branch missing",
+            q_ref.is_some()
+        );
+    }
+}
+
+/// Issue 16 at the elbow folds of parallel-23 arms (θ3 = −atan2(u'_y, u'_x) and + π,
+/// the planar 2R chain (a2, u'_xy) stretched or folded). At a fold the pose fixes the
+/// pair only to where the pose error along it, `~κ t²`, reaches the acceptance: the
+/// Puma 560's folded elbow leaves the wrist centre 0.5 mm from axis 2 (κ ~ 3e-7), so at
+/// δ = 1e-8 the pose determines q only to ~1e-4 and the solver's one (flagged) slot
+/// for the near-double pair lies 9.9e-5 from q, exact to 3e-14; the valley between is
+/// curved, and the straight segment's midpoint is 1.1e-10·L off the pose (the harness
+/// counted q's branch missing). Expected: q's branch by the rule above, at the
+/// harness's pose and on random fold poses of the Puma, the IRB 2400 and a random
+/// parallel-23 arm (δ = 0 … 1e-6 from each fold).
+#[test]
+fn parallel23_elbow_folds_keep_q_to_what_the_pose_determines() {
+    let (puma, puma_model) = solver_of(models::puma560());
+    let example: Joints = [
+        -2.42359615913476,
+        0.8819105647394558,
+        1.6177742331429796,
+        1.5506276260790082,
+        0.09167468935533973,
+        -0.5793725856391565,
+    ];
+    assert_branch_present(&puma, &puma_model, &example, "Puma example");
+    let mut random = RobotSpec::new(
+        crate::Convention::Modified,
+        [0.9, -1.3, 0.0, 2.1, -0.7, 1.9],
+        [0.2, 0.35, 0.6, -0.15, 0.0, 0.0],
+        [0.3, -0.25, 0.4, 0.5, 0.0, 0.2],
+    );
+    random.offset = [0.1, -0.3, 0.25, 0.6, -0.4, 0.2];
+    let mut next = crate::ik::test_uniform(0x6E1B_0D93_47AC_25F8);
+    for spec in [models::puma560(), models::irb2400(), random] {
+        let (robot, model) = solver_of(spec);
+        let arm = model.spherical_arm().unwrap();
+        assert_eq!(arm.case, ArmCase::Parallel23);
+        let fold = -arm.up.y.atan2(arm.up.x);
+        for i in 0..12 {
+            let q0: Joints = std::array::from_fn(|_| 3.0 * next());
+            for t3 in [fold, fold + std::f64::consts::PI] {
+                for delta in [0.0, 1e-10, -1e-8, 1e-8, -1e-6] {
+                    let mut q = q0;
+                    q[2] = wrap(t3 + delta - robot.links()[2].offset);
+                    if delta == 0.0 {
+                        let (_, det) = polish::residual_and_det(&robot, &forward(&robot, &q), &q);
+                        assert!(det.abs() < 1e-12, "{i}: not a fold (det {det:e})");
+                    }
+                    assert_branch_present(&robot, &model, &q, &format!("{i}: {t3} + {delta:e}"));
+                }
+            }
+        }
+    }
+}
