@@ -98,6 +98,10 @@ ACCEPT = 1e-10
 SINGULAR_DET = 1e-7
 #: Distances from the singular value (radians; 0 = exactly on it).
 DELTAS = (0.0, 1e-12, 1e-10, 1e-8, 1e-6, 1e-3)
+#: The band between the near-continuum route and the ordinary one of the wrist
+#: (θ5 1e-5 … 1e-4 from its singular set; issue 16), sampled for the wrist families
+#: with a generator of their own so that the other draws keep their points.
+WRIST_BAND = (1e-5, 3e-5, 1e-4)
 #: The special joint values of the issue.
 SPECIAL = (0.0, np.pi / 2, -np.pi / 2, np.pi)
 ALL = (0, 1, 2, 3, 4, 5)

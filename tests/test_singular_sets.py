@@ -15,7 +15,9 @@ poses ``fk(q)`` with q on a singular set or 1e-12 … 1e-3 from it, and q at and
 Also: out-of-reach poses are approximated by every solver, and degenerate arms are
 solved (flagged) or refused at construction. ``SIXR_SINGULAR_N`` sets the points per
 family (default 3, each at 6 distances; the general solver on the closed-form arms,
-~3 ms per pose, gets 1 point at 3 distances unless it is set).
+~3 ms per pose, gets 1 point at 3 distances unless it is set). The wrist families also
+get that many points in the band θ5 1e-5 … 1e-4 from their set (``WRIST_BAND``; the
+closed form only on closed-form arms unless ``SIXR_SINGULAR_N`` is set).
 """
 
 from __future__ import annotations
@@ -121,6 +123,11 @@ def _assert_families_come_back(arm: sc.Arm, which: Callable[[sc.Family], bool]) 
             runs.append(sc.run_family(arm, fam, 1, rng, GENERAL_DELTAS))
         else:
             runs.append(sc.run_family(arm, fam, N, rng))
+        if fam.joint == 4 and fam.kind != "regular":
+            # The wrist band, from its own generator (the draws above keep their points).
+            band = _rng("wrist band", arm.name, fam.name)
+            solvers = [arm.robot.solver] if special and not FULL else None
+            runs.append(sc.run_family(arm, fam, N, band, sc.WRIST_BAND, solvers))
         for res in runs:
             for row in res:
                 key = f"{fam.name} [{row[0]}]"

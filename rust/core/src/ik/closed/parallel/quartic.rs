@@ -20,6 +20,26 @@
 //! acceptance (a double root lost to rounding), seed a local quadratic model of G at
 //! its critical point θc: the pair `θc ± √(−2 G(θc)/G''(θc))`, each polished by Newton
 //! on G, or the double root θc itself where `G(θc)` is within its rounding of 0.
+//!
+//! # Small θ5 (`|sin θ5| ≤ NEWTON_Y`, outside the near pairs above)
+//! G ≡ sα4² F for every θ1 (with `ν_z = n·w = c23 (cα4 cα5 − sα4 sα5 X)`, `|ν_xy|² =
+//! 1 − ν_z²` and `ν_z² + t² = cα4² + sα4² X²`), so both have the same roots; they differ
+//! in rounding. Near the pair of a wrist flip (θ5 = ±δ, θ1 roots `θc ± h`, `h ∝ δ`),
+//! `|F'| ≈ |F''| h` while F's rounding stays `ε |p|`: F's root carries `ε |p| /
+//! (|F''| h)` — 5e-10 rad at δ = 3e-5 on the harness arm, which θ6 (error `/δ`) and the
+//! planar joints cannot absorb. G's rounding there is `O(ε δ)` and `|G'| = O(δ)`, so
+//! its root is exact to `O(ε)`. F's root is far inside the basin of G's root (its
+//! error over h is `ε |p| / (|F''| h²)`, below 1e-5 for δ ≥ NEAR_Y), so a few Newton
+//! steps on G from it converge quadratically; each step is kept only when it is
+//! shorter than a quarter of the distance to the pair's centre (`|Y / Y'|`, Y ≈ 0
+//! there) and does not increase |G|, so no root can jump to its twin. The crossover
+//! at NEAR_Y is where the quadratic model takes over (below it F's pair can merge
+//! into a complex pair); above NEWTON_Y F's own error (`≲ 1e-12·|p|`) is below what
+//! the downstream joints need, and ordinary poses are left untouched. A simple root
+//! of F that merely has `|sin θ5| ≤ NEAR_Y` (no critical point of G within reach:
+//! Newton on G' from it does not converge) is not a pair's centre; it is refined
+//! here too (before, its quadratic model replaced it by two spurious roots and the
+//! pose could come back UNREACHABLE).
 
 use super::{Pair, ParallelArm};
 use crate::ik::angles::{trig_quadratic_roots, Cs, ROUNDING};
@@ -36,6 +56,17 @@ const NEAR_X: f64 = 1e-9;
 const DOUBLE_F: f64 = 1e-9;
 /// Seeds whose critical points of G are closer than this are one pair.
 const SAME_PAIR: f64 = 1e-6;
+/// A Newton step on G' at most this: the seed's critical point is found (a pair's
+/// centre, quadratic convergence from ~h ≤ 1e-5 makes the last steps ≲ 1e-10).
+const CENTRE_STEP: f64 = 1e-9;
+/// Roots of F with `|sin θ5|` up to this (and not a near pair's) are refined by Newton on G
+/// (module docs, "Small θ5").
+const NEWTON_Y: f64 = 1e-2;
+/// `1 − |X|` below which X's range reaches a root with `|sin θ5| ≤ NEWTON_Y`
+/// (`NEWTON_Y²/2` = 5e-5, with room for X's rounding).
+const NEWTON_X: f64 = 1e-4;
+/// Newton steps on G from a root of F.
+const NEWTON_STEPS: usize = 3;
 
 /// `[c, cos θ, sin θ]` form `f0 + f1 cos θ + f2 sin θ` and its two derivatives.
 #[inline]
@@ -106,6 +137,7 @@ impl ParallelArm {
         let norm = p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut errs = [f64::NAN; 4];
         self.refine_near_wrist(rp, &x, &y, &p, norm, &mut roots, &mut errs);
+        self.newton_small_wrist(rp, &x, &y, &mut roots, &mut errs);
         let mut clamped = false;
         if approx && roots[0].is_none() {
             // No real root: X² + Y² − 1 keeps one sign. Take the θ1 where |F| is
@@ -187,6 +219,71 @@ impl ParallelArm {
         (g, g1, g2, dg)
     }
 
+    /// Refines by Newton on G the roots of F with `|sin θ5| ≤ NEWTON_Y` (module docs,
+    /// "Small θ5"), setting their error bounds `errs[k]`; the roots of near pairs
+    /// (`errs[k]` not NaN, from `refine_near_wrist`) and ordinary poses (X's range far
+    /// from ±1) are left untouched. Roots stay sorted ascending.
+    fn newton_small_wrist(
+        &self,
+        rp: &Matrix3<f64>,
+        x: &[f64; 3],
+        y: &[f64; 3],
+        roots: &mut [Option<(f64, bool)>; 4],
+        errs: &mut [f64; 4],
+    ) {
+        let r = x[1].hypot(x[2]);
+        if 1.0 - (x[0] + r).max(r - x[0]) > NEWTON_X {
+            return;
+        }
+        let mut moved = false;
+        for (k, root) in roots.iter_mut().enumerate() {
+            let Some((t0, double)) = *root else { continue };
+            if !errs[k].is_nan() {
+                continue;
+            }
+            let (yv, y1, _) = affine(y, Cs::of(t0));
+            if yv.abs() > NEWTON_Y {
+                continue;
+            }
+            // Steps shorter than a quarter of the distance to the pair's centre.
+            let limit = 0.25 * (yv / y1).abs();
+            let mut t = t0;
+            let (mut g, mut g1, mut g2, mut dg) = self.g_derivs(rp, x, y, Cs::of(t));
+            for _ in 0..NEWTON_STEPS {
+                let step = g / g1;
+                if step.is_nan() || step.abs() > limit || step == 0.0 {
+                    break;
+                }
+                let tn = t - step;
+                let next = self.g_derivs(rp, x, y, Cs::of(tn));
+                if next.0.abs() > g.abs() {
+                    break;
+                }
+                t = tn;
+                (g, g1, g2, dg) = next;
+            }
+            *root = Some((wrap(t), double));
+            errs[k] = root_error(dg.max(g.abs()), g1, g2).min(1.0);
+            moved = true;
+        }
+        if moved {
+            // A step may cross ±π: restore the ascending order (with the errors).
+            let mut list = [(f64::INFINITY, f64::NAN, false); 4];
+            let mut n = 0;
+            for (k, root) in roots.iter().enumerate() {
+                if let Some((t, dbl)) = root {
+                    list[n] = (*t, errs[k], *dbl);
+                    n += 1;
+                }
+            }
+            list[..n].sort_by(|a, b| a.0.total_cmp(&b.0));
+            for (k, (t, e, dbl)) in list[..n].iter().enumerate() {
+                roots[k] = Some((*t, *dbl));
+                errs[k] = *e;
+            }
+        }
+    }
+
     /// Replaces the roots of F near the UR wrist continuum (`|sin θ5| ≤ NEAR_Y`) by
     /// those of G, adding double roots rounding turned into a complex pair (module
     /// docs); `errs[k]` is then root k's error bound (NaN where F's root stays).
@@ -232,11 +329,15 @@ impl ParallelArm {
         if ns == 0 {
             return;
         }
-        // Critical points of G from the seeds (Newton on G'), one per pair.
+        // Critical points of G from the seeds (Newton on G'), one per pair. A seed
+        // whose Newton does not converge is a simple root of F that merely has a small
+        // sin θ5 (no critical point of G near it): it stays F's root (refined by
+        // `newton_small_wrist`), not a pair's centre.
         let mut centres = [0.0; 8];
         let mut nc = 0;
         for &s0 in &seeds[..ns] {
             let mut t = s0;
+            let mut converged = false;
             for _ in 0..4 {
                 let (_, g1, g2, _) = self.g_derivs(rp, x, y, Cs::of(t));
                 let step = g1 / g2;
@@ -244,6 +345,10 @@ impl ParallelArm {
                     break;
                 }
                 t -= step;
+                converged |= step.abs() <= CENTRE_STEP;
+            }
+            if !converged {
+                continue;
             }
             if nc < centres.len() && centres[..nc].iter().all(|c| wrap(c - t).abs() > SAME_PAIR) {
                 centres[nc] = t;

@@ -280,3 +280,48 @@ fn general_solver_at_the_a5_arm_wrist_continuum_finds_a_representative() {
         );
     }
 }
+
+/// The a5 ≠ 0 arm at small θ5 (1e-5 … 1e-3), issue 16: outside the near-continuum
+/// route (`|sin θ5| ≤ NEAR_Y`) θ1 came from the squared quartic F, whose roots carry
+/// ~ε/|F'| (5e-10 rad at θ5 = 3e-5), more than the downstream joints allow; 31 of
+/// 1,000 random poses lost q's branch at 3e-5. Expected values: the generating q (to
+/// its conditioning) and FK of every slot.
+#[test]
+fn a5_arm_wrist_at_small_angles_keeps_q_and_the_reference() {
+    let robot = a5_arm();
+    let example = [
+        -2.682564321938356,
+        -0.8168303054806447,
+        0.1873516787592493,
+        -0.38716568063978896,
+        -0.4183101881154466,
+        1.9290027937800627,
+    ];
+    check(&robot, &example, "example (θ5 = 3e-5)");
+    // A simple root of F with sin θ5 = −5e-6 beside two others (sin θ5 = 3.8e-3,
+    // −1.1e-3), taken for a near pair's and replaced by two spurious roots:
+    // UNREACHABLE at θ5 = −5e-6 and −1e-5.
+    let lone = [
+        -3.014331396681517,
+        -2.4261385570277945,
+        -3.1018063809525622,
+        0.5201929004765407,
+        0.0,
+        0.7233926110410227,
+    ];
+    for delta in [-5e-6, -1e-5] {
+        check(
+            &robot,
+            &at(&robot, lone, 0.0, delta),
+            &format!("lone root, δ = {delta:e}"),
+        );
+    }
+    let mut next = crate::ik::test_uniform(0x3C5E_91A7_D20F_6B48);
+    for i in 0..60 {
+        let q0: Joints = std::array::from_fn(|_| 3.0 * next());
+        for delta in [1e-5, -2e-5, 3e-5, -5e-5, 1e-4, -3e-4, 1e-3] {
+            let q = at(&robot, q0, 0.0, delta);
+            check(&robot, &q, &format!("{i}: δ = {delta:e}"));
+        }
+    }
+}
