@@ -303,9 +303,17 @@ impl SphericalArm {
                             Some(t) => (t, false),
                             None => (fb[1], true),
                         };
+                        // A free θ1 (W on axis 1) leaves (gx, gy) unchanged to the
+                        // acceptance; its representative must let the wrist reach
+                        // axis 6, as in the other cases.
+                        let th1 = if t1.free {
+                            self.feasible_theta1(th2, *th3, z6, *th1)
+                        } else {
+                            *th1
+                        };
                         out.set(
                             2 * b1 + b2,
-                            [*th1, th2, *th3],
+                            [th1, th2, *th3],
                             t1.free || t3.free || free2,
                             t1.clamped || t3.clamped,
                         );

@@ -244,3 +244,94 @@ fn parallel23_elbow_folds_keep_q_to_what_the_pose_determines() {
         }
     }
 }
+
+/// Joint values θ2, θ3 (internal, offsets zero) that put the wrist centre (frame 4's
+/// origin) on axis 1, by Newton on its coordinates across axis 1 from `q`'s; `None`
+/// when that does not converge.
+fn wrist_on_axis_1(robot: &Robot, q: &Joints) -> Option<Joints> {
+    let across = |q: &Joints| {
+        let f = crate::fk::forward_all(robot, q);
+        let w = f[0].rot.transpose() * (f[3].pos - f[0].pos);
+        (w.x, w.y)
+    };
+    let mut q = *q;
+    for _ in 0..40 {
+        let (x, y) = across(&q);
+        if x.hypot(y) < 1e-15 * robot.scale() {
+            return Some(q);
+        }
+        let h = 1e-7;
+        let mut j = [[0.0; 2]; 2];
+        for (c, joint) in [1, 2].into_iter().enumerate() {
+            let mut qh = q;
+            qh[joint] += h;
+            let (xh, yh) = across(&qh);
+            j[0][c] = (xh - x) / h;
+            j[1][c] = (yh - y) / h;
+        }
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        let s2 = (j[1][1] * x - j[0][1] * y) / det;
+        let s3 = (j[0][0] * y - j[1][0] * x) / det;
+        if !(s2.is_finite() && s3.is_finite()) {
+            return None;
+        }
+        q[1] -= s2.clamp(-0.3, 0.3);
+        q[2] -= s3.clamp(-0.3, 0.3);
+    }
+    None
+}
+
+/// Issue 16 on parallel-23 arms without a lateral offset (`h = cos α2 u'_z + d2 = 0`)
+/// and with a non-orthogonal wrist: with the wrist centre on axis 1 θ1 is free, and
+/// its representative (the joint's zero without a reference) was not checked: the
+/// wrist reaches axis 6 from axis 4 only where `z4 · z6 ∈ [cos(α4 + α5), cos(α4 −
+/// α5)]`, an interval of θ1 (`SphericalArm::feasible_theta1`), and the zero could lie
+/// outside it: no slot at all. Expected, for poses `fk(q)` with W on axis 1: without a
+/// reference a valid slot with q's θ2, θ3 (the joints the pose determines, 1e-7);
+/// with `q_ref = q`, q itself (1e-7); every slot exact by FK.
+#[test]
+fn parallel23_free_theta1_representative_reaches_the_wrist() {
+    let mut spec = RobotSpec::new(
+        crate::Convention::Modified,
+        [0.9, -1.3, 0.0, 2.1, -0.7, 1.9],
+        [0.2, 0.35, 0.6, -0.15, 0.0, 0.0],
+        [0.3, 0.0, 0.4, 0.5, 0.0, 0.2],
+    );
+    // h = 0: d2 = −(cos α3 d4 + d3).
+    spec.d[1] = -(spec.alpha[3].cos() * spec.d[3] + spec.d[2]);
+    let (robot, model) = solver_of(spec);
+    assert_eq!(model.spherical_arm().unwrap().case, ArmCase::Parallel23);
+    let solver = Solver::new(&model, SolverKind::Spherical).unwrap();
+    let opts = IkOptions::default();
+    let accept = ACCEPT * robot.scale();
+    let mut next = crate::ik::test_uniform(0x2F84_C1E6_5B09_D3A7);
+    let mut tried = 0;
+    for i in 0..40 {
+        let q0: Joints = std::array::from_fn(|_| 3.0 * next());
+        let Some(q) = wrist_on_axis_1(&robot, &q0) else {
+            continue;
+        };
+        tried += 1;
+        let target = forward(&robot, &q);
+        for q_ref in [None, Some(&q)] {
+            let sol = solver.solve(&target, q_ref, &opts);
+            for (k, qs) in sol.valid() {
+                let res = polish::residual(&robot, &target, qs);
+                assert!(res <= accept, "{i}: slot {k} residual {res:e}");
+            }
+            let best = sol
+                .valid()
+                .map(|(_, qs)| match q_ref {
+                    Some(_) => far(qs, &q, &[0, 1, 2, 3, 4, 5]),
+                    None => far(qs, &q, &[1, 2]),
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                best <= 1e-7,
+                "{i} (q_ref {}): q's branch off by {best:e}, q = {q:?}",
+                q_ref.is_some()
+            );
+        }
+    }
+    assert!(tried >= 20, "only {tried} poses with W on axis 1");
+}
