@@ -9,7 +9,16 @@
 //! per stage, and the five slowest poses of the whole solve; then the Manocha–Canny
 //! solve and its stages, best of 20 and 200)
 //! or `dump` (every solution, for comparing two builds, and the worst FK residual),
-//! `mcres` (the raw back-substitution residuals ÷ L of the Manocha–Canny pose). `mc`
+//! `mcres` (the raw back-substitution residuals ÷ L of the Manocha–Canny pose),
+//! `calib [POSES]` (calibrated arms — seed, Puma, UR5, IRB 2400 with DH errors of
+//! 1e-7…1e-3 — every solution of POSES random poses and three near-singular wrist
+//! poses per arm and error, for comparing two builds; then per arm and error how
+//! many poses the near route certified, how many lost the generating joint vector,
+//! and the worst FK residual; `calibold`: the same without the near route),
+//! `elbow [POSES]` (the calibrated seed robot with the elbow 1e-4…3e-2 rad from
+//! stretched, θ3 = 0, where the snapped arm misses the pose or reaches it at its
+//! fold: per error and distance, how many poses the near route certified and how
+//! many lost the generating joint vector; `elbowold` without the near route). `mc`
 //! repeats its solve `SIXR_MC_REPS` times (default 1; e.g. 20000 for `perf record`).
 //! Under callgrind the instruction count of stage k minus that of stage k − 1, divided
 //! by the number of poses, is the cost of stage k per pose.
@@ -17,7 +26,7 @@
 #[path = "../benches/common/arms.rs"]
 mod arms;
 
-use arms::{manocha_canny, random_arm, Lcg};
+use arms::{calibrated_arm, manocha_canny, random_arm, Lcg};
 use sixr_core::ik::general::{Candidates, Path, Prepared};
 use sixr_core::ik::IkModel;
 use sixr_core::{fk, Frame};
@@ -68,6 +77,14 @@ fn main() {
                 }
             }
         }
+        return;
+    }
+    if mode == "calib" || mode == "calibold" {
+        calib(arms, mode == "calibold");
+        return;
+    }
+    if mode == "elbow" || mode == "elbowold" {
+        elbow(arms, mode == "elbowold");
         return;
     }
     if mode == "mc" {
@@ -195,4 +212,89 @@ fn main() {
         }
     }
     println!("{npose} poses, stage {stage}: {count} solutions");
+}
+
+/// The `calib` / `calibold` modes (see the module docs): `poses` random poses per
+/// calibrated arm and error, plus the wrist 1e-3, 1e-5 and 1e-7 rad from θ5 = 0.
+fn calib(poses: usize, old: bool) {
+    let mut g = Lcg(2026);
+    let mut summary = Vec::new();
+    for name in ["seed", "puma560", "ur5", "irb2400"] {
+        for eps in [1e-7, 1e-6, 1e-5, 1e-4, 1e-3] {
+            let Some(r) = calibrated_arm(name, eps, &mut g) else {
+                continue;
+            };
+            let model = IkModel::new(&r);
+            let p = if old {
+                model.general_solver().without_near_route()
+            } else {
+                model.general_solver()
+            };
+            let (mut near, mut lost, mut worst) = (0, 0, 0.0f64);
+            for k in 0..poses + 3 {
+                let mut q: [f64; 6] = std::array::from_fn(|_| g.next() * PI);
+                if k >= poses {
+                    q[4] = -r.links()[4].offset + [1e-3, 1e-5, 1e-7][k - poses];
+                }
+                let t = fk::forward(&r, &q);
+                let found = p.solve_set(&t);
+                near += usize::from(found.path == Path::Near);
+                let sol = p.write(&found);
+                let mut has = false;
+                for (_, x) in sol.valid() {
+                    let at = fk::forward(&r, x);
+                    let dp = (at.pos - t.pos).norm() / r.scale();
+                    let dr = (at.rot - t.rot).abs().max();
+                    worst = worst.max(dp.max(dr));
+                    has |= sixr_core::ik::general::joint_distance(x, &q) < 1e-7;
+                    let qs: Vec<String> = x.iter().map(|v| format!("{v:.9}")).collect();
+                    println!("{name} {eps:e} {k} {}", qs.join(" "));
+                }
+                if !has {
+                    lost += 1;
+                    eprintln!("{name} {eps:e} pose {k}: generating q missing ({q:?})");
+                }
+            }
+            summary.push(format!(
+                "{name} {eps:e}: {} poses, near route {near}, q lost {lost}, worst FK {worst:.1e}",
+                poses + 3
+            ));
+        }
+    }
+    for line in summary {
+        eprintln!("{line}");
+    }
+}
+
+/// The `elbow` / `elbowold` modes (see the module docs).
+fn elbow(poses: usize, old: bool) {
+    let mut g = Lcg(99);
+    for eps in [1e-7, 1e-6, 1e-5, 1e-4] {
+        let Some(r) = calibrated_arm("seed", eps, &mut g) else {
+            continue;
+        };
+        let model = IkModel::new(&r);
+        let p = if old {
+            model.general_solver().without_near_route()
+        } else {
+            model.general_solver()
+        };
+        for d3 in [1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2] {
+            let (mut near, mut lost) = (0, 0);
+            for k in 0..poses {
+                let mut q: [f64; 6] = std::array::from_fn(|_| g.next() * PI);
+                let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+                q[2] = -r.links()[2].offset + side * d3;
+                let t = fk::forward(&r, &q);
+                let found = p.solve_set(&t);
+                near += usize::from(found.path == Path::Near);
+                let sol = p.write(&found);
+                let has = sol
+                    .valid()
+                    .any(|(_, x)| sixr_core::ik::general::joint_distance(x, &q) < 1e-7);
+                lost += usize::from(!has);
+            }
+            println!("seed {eps:e} |θ3| {d3:e}: {poses} poses, near route {near}, q lost {lost}");
+        }
+    }
 }
