@@ -17,8 +17,10 @@
 //! and the worst FK residual; `calibold`: the same without the near route),
 //! `elbow [POSES]` (the calibrated seed robot with the elbow 1e-4…3e-2 rad from
 //! stretched, θ3 = 0, where the snapped arm misses the pose or reaches it at its
-//! fold: per error and distance, how many poses the near route certified and how
-//! many lost the generating joint vector; `elbowold` without the near route). `mc`
+//! fold: per error and distance, how many poses the near route certified, how many
+//! lost the generating joint vector (within 1e-7 rad), how many have no solution
+//! that is the same as it (within 1e-6 rad, or on one blob within 1e-3 rad), and
+//! how many got no solution at all; `elbowold` without the near route). `mc`
 //! repeats its solve `SIXR_MC_REPS` times (default 1; e.g. 20000 for `perf record`).
 //! Under callgrind the instruction count of stage k minus that of stage k − 1, divided
 //! by the number of poses, is the cost of stage k per pose.
@@ -280,7 +282,7 @@ fn elbow(poses: usize, old: bool) {
             model.general_solver()
         };
         for d3 in [1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2] {
-            let (mut near, mut lost) = (0, 0);
+            let (mut near, mut lost, mut unsolved, mut empty) = (0, 0, 0, 0);
             for k in 0..poses {
                 let mut q: [f64; 6] = std::array::from_fn(|_| g.next() * PI);
                 let side = if k % 2 == 0 { 1.0 } else { -1.0 };
@@ -289,12 +291,26 @@ fn elbow(poses: usize, old: bool) {
                 let found = p.solve_set(&t);
                 near += usize::from(found.path == Path::Near);
                 let sol = p.write(&found);
-                let has = sol
-                    .valid()
-                    .any(|(_, x)| sixr_core::ik::general::joint_distance(x, &q) < 1e-7);
-                lost += usize::from(!has);
+                let l = r.scale();
+                // Strictly (1e-7 rad), and as the same solution: within 1e-6 rad, or
+                // within 1e-3 rad on one near-singular blob (residual ≤ 1e-10·L along
+                // the segment, as the solver's blob merge).
+                let (mut strict, mut same) = (false, false);
+                for (_, x) in sol.valid() {
+                    let d = sixr_core::ik::general::joint_distance(x, &q);
+                    strict |= d < 1e-7;
+                    same |= d < 1e-6
+                        || (d < 1e-3
+                            && sixr_core::ik::general::same_solution(&r, &t, x, &q, 1e-10 * l));
+                }
+                lost += usize::from(!strict);
+                unsolved += usize::from(!same);
+                empty += usize::from(sol.count() == 0);
             }
-            println!("seed {eps:e} |θ3| {d3:e}: {poses} poses, near route {near}, q lost {lost}");
+            println!(
+                "seed {eps:e} |θ3| {d3:e}: {poses} poses, near route {near}, q lost {lost} \
+                 (no same solution {unsolved}, no solution at all {empty})"
+            );
         }
     }
 }

@@ -323,6 +323,23 @@ impl Found {
         }
     }
 
+    /// Adds the entries of `other` that are not the same solution as one of these
+    /// (the radius of [`Found::insert`]), leaving the entries already here as they
+    /// are; returns how many were added.
+    pub(crate) fn add_new(&mut self, other: &Found, l: f64) -> usize {
+        let n0 = self.n;
+        for j in 0..other.n {
+            let e = other.eval(j);
+            let known = (0..self.n).any(|k| within(&self.q[k], &other.q[j], self.radius(k, &e, l)));
+            if !known && self.n < MAX_CANDIDATES {
+                self.set(self.n, other.q[j], &e);
+                self.free[self.n] = other.free[j];
+                self.n += 1;
+            }
+        }
+        self.n - n0
+    }
+
     fn remove(&mut self, k: usize) {
         for j in k..self.n - 1 {
             self.q[j] = self.q[j + 1];

@@ -54,8 +54,12 @@
 //! carried to the arm by Newton, the pencil roots (QZ) they do not account for,
 //! the usual acceptance, and a certificate (every seed its own solution, nothing
 //! stalled, no solution with `σ_min(J̃) <` [`NEAR_SIGMA`]); where it fails they get
-//! the direct QZ candidates (for 1e-13 ≤ ρ), the snapped seeds and the fallback's,
-//! as without the route ([`Prepared::without_near_route`]).
+//! the route's own solutions, the direct QZ candidates (for 1e-13 ≤ ρ), the snapped
+//! seeds and the fallback's, then the snapped arm's images of the solutions found
+//! (its closed-form solutions at its own pose of each; of its nearest
+//! configurations where nothing was found), two rounds (without the route,
+//! [`Prepared::without_near_route`]: the fallback route alone, no route solutions,
+//! no images).
 //!
 //! Options ([`Prepared::solve_opts`]): `polish = false` returns the raw eigenvalue
 //! candidates that already meet 1e-10·L (no Newton, no twin search; the fallback's

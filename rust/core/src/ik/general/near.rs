@@ -30,7 +30,10 @@
 //!    Otherwise the caller runs the route the arm had without this one: direct
 //!    candidates, seeds and perturb-and-track (`fallback`) — a route's candidates
 //!    plus perturb-and-track's alone lost near-singular solutions at a singular
-//!    pose that the direct candidates of the matched roots give.
+//!    pose that the direct candidates of the matched roots give — with the route's
+//!    own solutions as the first candidates (exact already): perturb-and-track
+//!    (ε = 1e-5, above the arm's deviation) loses near-singular solutions that the
+//!    route's twin search found.
 //!
 //!    The last condition is where the bound of step 1 and the measurements part:
 //!    the bound `√(2Kcδ)` with the crude constants (`K ≈ c ≈ 6`) is 0.03 at
@@ -52,17 +55,36 @@
 //!    rule, not a proof: an extra pair of a near-miss (a pose just outside the
 //!    nominal arm's fold, where the nominal arm has no solution but the true arm has
 //!    two) is found only by the pencil roots, which is where the route relies on QZ.
+//! 4. **Images** ([`images`]), after that route: near a singular set of the
+//!    snapped arm (the calibrated seed robot within ~3e-3 rad of its stretched
+//!    elbow θ3 = 0) the snapped arm misses the pose or reaches it at its fold, so
+//!    there are no seeds; every solution has `σ_min(J̃)` ~ 1e-7, the pencil's
+//!    back-substitution is garbage (candidates 1e-2…1 L off although the roots θ3
+//!    are right to 1e-7), and perturb-and-track finds about half of them (on 92 of
+//!    1,440 such poses none of its solutions was the generating joint vector, 27
+//!    got no solution at all). But each solution found is a solution of the
+//!    snapped arm for a pose within `c·δ·L` of the target, and the snapped arm's
+//!    closed form at that pose gives its other branches: those images, Newton
+//!    (stalled ones start the twin search), the new solutions added, then their
+//!    images once more. Where nothing was found, the snapped arm's nearest configurations
+//!    (approximate mode) and their images. Measured (`ik_general_profile elbow
+//!    60`, 1,440 poses at DH errors 1e-7…1e-4): poses whose generating joint
+//!    vector is not among the solutions (within 1e-6 rad or on its blob) 92 → 4,
+//!    poses with no solution 27 → 1; such poses cost ~40% more (they already pay
+//!    perturb-and-track's milliseconds).
 
+use crate::fk;
 use crate::frame::Frame;
+use crate::ik::general::arm::Snapped;
 use crate::ik::general::direct::Direct;
 use crate::ik::general::found::{within, Candidates, Found};
 use crate::ik::general::newton::newton_ls;
 use crate::ik::general::params::{decomp_iters, MAX_CANDIDATES, MU_MAX, POLISH_TOL, SAME, SVD_EPS};
 use crate::ik::general::roots::PencilRoots;
 use crate::ik::general::twins::normalised_jacobian;
-use crate::ik::solutions::acceptance;
+use crate::ik::solutions::{acceptance, IkOptions};
 use crate::ik::wrap::wrap;
-use crate::robot::Robot;
+use crate::robot::{Joints, Robot};
 
 /// `σ_min(J̃)` (the Jacobian with position rows ÷ L) below which a solution of a
 /// nearly special arm fails the certificate: an extra partner that neither a seed
@@ -179,4 +201,27 @@ pub(crate) fn candidates(
     }
     direct.candidates(&red, &rest, &tp, out);
     cert
+}
+
+/// The snapped arm's images of the joint vectors `from`, for the fallback route of
+/// a pose whose certificate failed: for each `q`, the closed-form solutions of the
+/// snapped arm at its own pose `FK_snapped(q)` (which it reaches, `q` being one of
+/// them), those not within [`SAME`] of an entry of `skip`. From a solution `q`, the
+/// snapped arm's pose of `q` is within `c·δ·L` of the target, so each image starts
+/// near a true solution of another branch, also where the snapped arm misses the
+/// target itself (near its singular sets: there the route has no seeds, and
+/// perturb-and-track, with ε above the arm's deviation, loses most of the
+/// near-singular solutions).
+pub(crate) fn images(snapped: &Snapped, from: &[Joints], skip: &[Joints], out: &mut Candidates) {
+    let opts = IkOptions::default();
+    for q in from {
+        let pose = fk::forward(&snapped.robot, q);
+        snapped
+            .closed
+            .for_each_solution(&snapped.robot, &pose, None, &opts, |x| {
+                if !skip.iter().any(|p| within(p, x, SAME)) {
+                    out.push(*x);
+                }
+            });
+    }
 }

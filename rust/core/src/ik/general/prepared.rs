@@ -6,7 +6,7 @@
 use crate::frame::Frame;
 use crate::ik::closed::ClosedForms;
 use crate::ik::general::accept::Accept;
-use crate::ik::general::arm::GeneralArm;
+use crate::ik::general::arm::{GeneralArm, Snapped};
 use crate::ik::general::assembly::Reduced;
 use crate::ik::general::direct::Direct;
 use crate::ik::general::fallback;
@@ -326,12 +326,22 @@ impl<'r> Prepared<'r> {
         opts: &IkOptions,
     ) -> Found {
         let stage4 = self.stage4(q_ref);
-        if let Some((found, true)) = self.near_route(target, q_ref, &stage4) {
+        let near = self.near_route(target, q_ref, &stage4);
+        if let Some((found, true)) = near {
             return found;
         }
         // Certificate failed (or no route): direct candidates, seeds and
-        // perturb-and-track, as for every pose without the route.
+        // perturb-and-track, as for every pose without the route; the route's own
+        // solutions first (exact already, they need no polish), so that nothing it
+        // found is lost (perturb-and-track loses near-singular pairs the route's
+        // twin search found).
         let mut cands = Candidates::default();
+        if let Some((found, false)) = &near {
+            for q in &found.q[..found.n] {
+                cands.push(*q);
+            }
+        }
+        let from_near = cands.n;
         // Nearly special arms (RHO_EXACT ≤ ρ < RHO_MIN) get the direct candidates too.
         let direct =
             self.g.rho >= RHO_EXACT && self.direct_candidates(target, &mut cands).is_some();
@@ -349,18 +359,86 @@ impl<'r> Prepared<'r> {
             stage4.accept(target, &cands, Path::Direct, opts.polish)
         } else {
             if !direct {
-                cands = Candidates::default();
+                cands.n = from_near;
             }
             if self.cf_seeds && self.is_special() {
                 self.special_seeds(target, q_ref, &IkOptions::default(), &mut cands);
             }
             fallback::candidates(self.robot, target, self.method, &mut cands);
-            stage4.accept(target, &cands, Path::Fallback, true)
+            let found = stage4.accept(target, &cands, Path::Fallback, true);
+            match (&near, self.g.snapped.as_deref()) {
+                (Some(_), Some(snapped)) => self.with_images(target, snapped, found, &stage4),
+                _ => found,
+            }
         };
         if found.n > 0 || !opts.approximate {
             return found;
         }
         self.approximate_set(target, q_ref, opts, &stage4)
+    }
+
+    /// The fallback route's solution set `found` of a nearly special arm whose
+    /// certificate failed, completed from the snapped arm's images of its solutions
+    /// ([`near::images`]; with no solution, of the snapped arm's nearest
+    /// configurations): the images through the acceptance (an image near a pair
+    /// Newton cannot split stalls, and the twin search starts from it), the new
+    /// solutions added (those of `found` are kept as they are), then once more from
+    /// the images of the new ones.
+    fn with_images(
+        &self,
+        target: &Frame,
+        snapped: &Snapped,
+        mut found: Found,
+        stage4: &Accept<'r>,
+    ) -> Found {
+        let l = self.robot.scale();
+        let mut cands = Candidates::default();
+        if found.n > 0 {
+            let sols = &found.q[..found.n];
+            near::images(snapped, sols, sols, &mut cands);
+        } else {
+            // Nothing found (the snapped arm misses the pose, and perturb-and-track
+            // lost every near-singular solution): the snapped arm's nearest
+            // configurations (at its fold; they can all lie on one branch) and
+            // their images on every branch.
+            let approx = IkOptions {
+                approximate: true,
+                ..IkOptions::default()
+            };
+            let flange = flange_target(self.robot, target);
+            let mut start = Candidates::default();
+            snapped
+                .closed
+                .for_each_solution(&snapped.robot, &flange, None, &approx, |q| start.push(*q));
+            for q in &start.q[..start.n] {
+                cands.push(*q);
+            }
+            near::images(snapped, &start.q[..start.n], &[], &mut cands);
+        }
+        // Two rounds: the images of the first round's new solutions are the second's.
+        for _ in 0..2 {
+            if cands.n == 0 {
+                break;
+            }
+            let extra = stage4.accept(target, &cands, Path::Fallback, true);
+            let n0 = found.n;
+            if found.add_new(&extra, l) == 0 {
+                break;
+            }
+            let mut added = Candidates::default();
+            for q in &found.q[n0..found.n] {
+                added.push(*q);
+            }
+            found.merge_blobs(self.robot, target);
+            cands = Candidates::default();
+            near::images(
+                snapped,
+                &added.q[..added.n],
+                &found.q[..found.n],
+                &mut cands,
+            );
+        }
+        found
     }
 
     /// Approximate mode of [`Prepared::solve_set_with`] for a pose without an exact
