@@ -355,15 +355,13 @@ impl ParallelArm {
                 nc += 1;
             }
         }
-        // The new root list: F's roots away from every pair, then each pair's roots.
+        // The new root list: each pair's roots, then F's roots away from every pair —
+        // farther than 1e-4 from its centre and than h/2 from each of its roots (the
+        // pair's roots are 2h apart, and h can exceed 1e-4: F's copy of a pair root
+        // kept beside G's took a slot, and the fifth root, q's, was dropped).
         let mut list = [(0.0, f64::NAN, false); 8];
+        let mut halves = [0.0; 8];
         let mut n = 0;
-        for (t, _) in roots.iter().flatten() {
-            if centres[..nc].iter().all(|c| wrap(c - t).abs() > 1e-4) {
-                list[n] = (*t, f64::NAN, false);
-                n += 1;
-            }
-        }
         for &c in &centres[..nc] {
             let (g, _, g2, dg) = self.g_derivs(rp, x, y, Cs::of(c));
             let h2 = -2.0 * g / g2;
@@ -391,8 +389,18 @@ impl ParallelArm {
                 }
                 if n < list.len() {
                     list[n] = (wrap(t), err, false);
+                    halves[n] = 0.5 * h;
                     n += 1;
                 }
+            }
+        }
+        let paired = n;
+        for (t, _) in roots.iter().flatten() {
+            let off_centres = centres[..nc].iter().all(|c| wrap(c - t).abs() > 1e-4);
+            let off_roots = (0..paired).all(|k| wrap(list[k].0 - t).abs() > halves[k]);
+            if off_centres && off_roots && n < list.len() {
+                list[n] = (*t, f64::NAN, false);
+                n += 1;
             }
         }
         let list = &mut list[..n];

@@ -325,3 +325,35 @@ fn a5_arm_wrist_at_small_angles_keeps_q_and_the_reference() {
         }
     }
 }
+
+/// θ5 = ±5e-6 from the a5 ≠ 0 arm's wrist continuum (the harness's random arm, 2 of
+/// 1,000 random poses of its "wrist θ5=0" family, seed 5): a near pair of G with
+/// half-width h > 1e-4 (here 1.75e-4, 1.33e-4: one root at θ5 = ∓5e-6, its twin at
+/// sin θ5 ≈ 2e-4). F's copy of the twin lay more than 1e-4 from the centre and was
+/// kept beside G's; of the five roots q's came last and was dropped — UNREACHABLE
+/// (no slot passed the checks). Expected: the generating q and FK of every slot.
+#[test]
+fn a5_arm_wrist_wide_near_pairs_keep_q_and_the_reference() {
+    let robot = a5_arm();
+    let wide = [
+        [
+            -0.8787254696698814,
+            2.1635960293795167,
+            -0.10155898442906164,
+            0.24592806936931844,
+            -0.41834518811544646,
+            0.3135779862217447,
+        ],
+        [
+            2.914245113385605,
+            -2.1539093259746016,
+            -1.7749688301105324,
+            -1.3223816345080754,
+            -0.4183351881154465,
+            -0.33740333695526203,
+        ],
+    ];
+    for (i, q) in wide.iter().enumerate() {
+        check(&robot, q, &format!("wide pair {i}"));
+    }
+}
