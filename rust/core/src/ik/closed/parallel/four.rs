@@ -2,7 +2,7 @@
 //! for arms with a5 = 0 (every UR arm); the quartic case (a5 ≠ 0) takes the per-pose
 //! solver.
 
-use super::{ParallelArm, WRIST_NEAR};
+use super::{ParallelArm, WRIST_REF};
 use crate::frame::Frame;
 use crate::ik::angles::{Cs, FREE_TOL, REACH_TOL};
 use crate::ik::closed::four::{finish4, trig_roots, Cs4, FourPoses, Group, Targets4};
@@ -187,14 +187,14 @@ impl FourPoses for ParallelArm {
             let (nn, ok_n) = unit(&nx, &ny, FREE_TOL);
             let (v, _) = unit(&vx, &vy, 0.0);
             let t6 = sub(&v, &nn);
-            // θ6 free or near the wrist continuum (the per-pose solver's rule, see
-            // `WRIST_NEAR`): irregular wherever the pair exists — the elbow equation
-            // below depends on the representative's value, so its range test must not
-            // mask this.
+            // θ6 free or near the wrist continuum (the per-pose solver's rules, see
+            // `WRIST_NEAR` and, with a reference, `WRIST_REF`): irregular wherever the
+            // pair exists — the elbow equation below depends on the representative's
+            // value, so its range test must not mask this.
             let mut free6 = [false; 4];
             for p in 0..4 {
                 let vn = (vx[p] * vx[p] + vy[p] * vy[p]).sqrt();
-                free6[p] = (vn < WRIST_NEAR) | !ok_n[p];
+                free6[p] = (vn < WRIST_REF) | !ok_n[p];
             }
             (live6[ip], free6s[ip]) = (present[ip], free6);
             let (c5, s5, c6, s6) = (&t5.c, &t5.s, &t6.c, &t6.s);

@@ -69,6 +69,8 @@
 //! reference (so `q_ref = q` returns q); it is free where turning it all round moves
 //! the pose by less than the acceptance (`π |v_xy| ≤ FREE_TOL`) or where `e6` spans
 //! the circle. Such slots are marked free (the reference is then used).
+//! With `q_ref`, the same rule holds up to `|v_xy| < WRIST_REF` (slots not marked free):
+//! near an elbow fold the pose is numerically on the continuum there too.
 //!
 //! # Evaluation and checks
 //! The solver works on `(cos, sin)` pairs throughout (roots of `A cos θ + B sin θ = C`
@@ -111,6 +113,15 @@ const A5_ZERO: f64 = 1e-10;
 /// poses to the per-pose solver. det J̃ is below `|v_xy|/4` there, so such slots are
 /// flagged singular whatever the rule.
 pub(super) const WRIST_NEAR: f64 = 1e-7;
+/// `|v_xy|` below this with `q_ref`: θ6 is the value within `±WIDTH·e6` of the pose's
+/// nearest the reference (the `WRIST_NEAR` rule without marking the slot free).
+/// Near a wrist continuum that is also near an elbow fold, σ_min(J̃) is ~|v_xy| times
+/// the fold's, so the pose can be numerically on the continuum (`π σ_min ≤ FREE_TOL`)
+/// with `|v_xy|` ≈ 1e-6 ≫ `WRIST_NEAR`: the other joints of the continuum then move
+/// ~1e3× θ6's error `e6` (~1e-9 there), and `q_ref = q` came back 1.4e-6 from q. The
+/// reference is adopted only within `WIDTH·e6`, a change the pose does not resolve;
+/// the four-pose kernel leaves these poses to the per-pose solver.
+pub(super) const WRIST_REF: f64 = 1e-4;
 /// θ6 is known to `±WIDTH·e6` (e6 its error bound).
 const WIDTH: f64 = 4.0;
 
@@ -410,6 +421,16 @@ impl ClosedForm for ParallelArm {
                 Cs::unit(nx, ny, FREE_TOL).and_then(|nn| Cs::unit(vx, vy, 0.0).map(|v| v.sub(nn)))
             };
             let wrist_free = t6.is_none();
+            // With a reference, θ6 is also taken within its error of the pose's value
+            // up to `WRIST_REF` (the slot stays regular: θ6 is determined there); the
+            // reference matters there, so the dispatcher solves again with it.
+            let ref_wrist = vn < WRIST_REF;
+            out.reference_matters |= ref_wrist;
+            let t6 = if q_ref.is_some() && ref_wrist {
+                None
+            } else {
+                t6
+            };
             let (c5, s5) = (t5.c, t5.s);
             // Planar part in frame P: rows r0, r1 of (RotZ(θ1) RotX(α1))ᵀ.
             let r0 = Vector3::new(t1.c, t1.s, 0.0);

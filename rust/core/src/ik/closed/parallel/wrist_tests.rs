@@ -357,3 +357,22 @@ fn a5_arm_wrist_wide_near_pairs_keep_q_and_the_reference() {
         check(&robot, q, &format!("wide pair {i}"));
     }
 }
+
+/// θ5 = −1e-6 beside an elbow fold (internal θ3 ≈ 6e-3; 1 of 500 random poses of the
+/// same family, seed 5): σ_min(J̃) = 1.3e-11, q is numerically on the continuum, but
+/// |v_xy| ≈ 1e-6 > `WRIST_NEAR` took θ6 from the pose (1.6e-9 off, which the pose
+/// does not resolve), and the continuum's joints moved 1.4e-6: `q_ref = q` did not
+/// return q. Expected: q with `q_ref = q` (1e-7) and FK of every slot.
+#[test]
+fn a5_arm_wrist_beside_an_elbow_fold_keeps_the_reference() {
+    let robot = a5_arm();
+    let fold = [
+        -1.8137400394760226,
+        -1.5860003520763777,
+        0.22555294464544673,
+        -1.8034657313449178,
+        -0.41834118811544646,
+        2.025793859815721,
+    ];
+    check(&robot, &fold, "θ5 = −1e-6 beside an elbow fold");
+}
