@@ -23,7 +23,7 @@
 //! core functions (the four-pose kernels equal the per-pose solver, a core test), the
 //! same flag masks (`core::batch::flag_masks`); tests/test_single.py compares them.
 
-use crate::errors::{KinematicsError, PyCoreError};
+use crate::errors::KinematicsError;
 use crate::run::{attached, detached};
 use numpy::ndarray::ArrayView2;
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods, ToPyArray};
