@@ -181,3 +181,41 @@ def test_bad_paths_raise_naming_the_argument() -> None:
         path.grid(0.0, 0.1)
     with pytest.raises(ValueError, match="s:"):
         path.sample([np.nan])
+
+
+def test_pose_deviation_kernel_matches_the_numpy_formula() -> None:
+    # sixr._core.cartesian_deviation (the planner's midpoint check) against the
+    # numpy formula (np.linalg.norm + rotation_angle) and the quaternion angle of
+    # sixr.reference.cartesian: tiny, mid-size and near-π rotations, large offsets.
+    from sixr import _core
+
+    rng = np.random.default_rng(7)
+    n = 3000
+    A = _poses(rng, n, 500.0)
+    B = A.copy()
+    ang = np.concatenate([rng.uniform(0, 1e-7, n // 3), rng.uniform(0, 3, n // 3)])
+    ang = np.concatenate([ang, np.pi - rng.uniform(0, 1e-3, n - ang.shape[0])])
+    axis = rng.normal(size=(n, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    B[:, :3, :3] = A[:, :3, :3] @ rotation_exp(axis * ang[:, None])
+    B[:, :3, 3] += rng.normal(0, 1.0, (n, 3)) * rng.uniform(0, 1, (n, 1)) ** 4
+    L = 700.0
+    got = _core.cartesian_deviation(A, B, L)
+    dp = np.linalg.norm(A[:, :3, 3] - B[:, :3, 3], axis=-1)
+    want = dp + L * rotation_angle(A[:, :3, :3], B[:, :3, :3])
+    # Same formula, other summation order and arcsin: a few ulps where the angle is
+    # well conditioned (below 2 rad; the planner checks angles of ~1e-3); towards π
+    # arcsin near 1 amplifies an ulp of ‖Ra − Rb‖ (up to ~√ulp of angle), in
+    # either implementation.
+    err = np.abs(got - want)
+    well = ang < 2.0
+    assert np.all(err[well] <= 8 * np.spacing(want[well]))
+    assert np.all(err[~well] <= L * 1e-7)
+    assert np.mean(err == 0) > 0.5
+    # The angle itself, independently: the quaternions' relative angle.
+    qa, qb = ref.quat_from_matrix(A[:, :3, :3]), ref.quat_from_matrix(B[:, :3, :3])
+    th = 2 * np.arccos(np.minimum(np.abs(np.sum(qa * qb, -1)), 1.0))
+    mid = (ang > 1e-3) & (ang < 3)
+    assert np.allclose((got - dp)[mid] / L, th[mid], atol=1e-9)
+    with pytest.raises(ValueError, match="a, b"):
+        _core.cartesian_deviation(A, B[:-1], L)

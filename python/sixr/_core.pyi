@@ -200,6 +200,7 @@ def traj_hybrid_timing(
 def cartesian_sample(
     vertex_lam: _F, seg_len: _F, poses: _F, dp: _F, w: _F, blend: _F, s: _F
 ) -> _F: ...
+def cartesian_deviation(a: _F, b: _F, rotation_length: float) -> _F: ...
 def cartesian_follow(
     q: _F,
     valid: npt.NDArray[np.uint8],

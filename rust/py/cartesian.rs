@@ -1,6 +1,7 @@
-//! `sixr._core.cartesian_sample`, `sixr._core.cartesian_follow` and
-//! `sixr._core.cartesian_retime`: conversions only; the path sampling, the search and
-//! the re-timing live in `sixr_core::cartesian`.
+//! `sixr._core.cartesian_sample`, `sixr._core.cartesian_deviation`,
+//! `sixr._core.cartesian_follow` and `sixr._core.cartesian_retime`: conversions
+//! only; the path sampling, the deviations, the search and the re-timing live in
+//! `sixr_core::cartesian`.
 
 use crate::arrays::{borrow_nd, fresh_mut, fresh_rw, slice, to_numpy, zeros};
 use crate::run::{attached, detached};
@@ -52,6 +53,36 @@ pub(crate) fn sample_py<'py>(
         let mut rw = fresh_rw(&out)?;
         let o = fresh_mut(&mut rw)?;
         attached("cartesian_sample", || core::sample_path(geometry, ss, o))?;
+    }
+    Ok(out)
+}
+
+/// Combined distance (position + `rotation_length` · angle) of pose pairs `a`, `b`
+/// (M, 4, 4) float64: (M,). See `sixr_core::cartesian::pose_deviation`. On the
+/// calling thread (tens of nanoseconds per pair).
+#[pyfunction(name = "cartesian_deviation")]
+pub(crate) fn deviation_py<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    b: &Bound<'py, PyAny>,
+    rotation_length: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (aa, ashape) = borrow_nd::<f64>(a, "a", 3, Some(4), "(M, 4, 4)", "float64")?;
+    let (ba, bshape) = borrow_nd::<f64>(b, "b", 3, Some(4), "(M, 4, 4)", "float64")?;
+    if ashape != bshape {
+        return Err(PyValueError::new_err(format!(
+            "a, b: expected the same shape (M, 4, 4), got {ashape:?} and {bshape:?}"
+        )));
+    }
+    let m = ashape.first().copied().unwrap_or(0);
+    let (sa, sb) = (slice(&aa, "a")?, slice(&ba, "b")?);
+    let out = zeros(py, [m]);
+    {
+        let mut rw = fresh_rw(&out)?;
+        let o = fresh_mut(&mut rw)?;
+        attached("cartesian_deviation", || {
+            core::pose_deviation(sa, sb, rotation_length, o)
+        })?;
     }
     Ok(out)
 }

@@ -254,15 +254,10 @@ class _Planner:
         qm = 0.5 * (fol.q[gaps] + fol.q[gaps + 1])
         F = self.robot.fk(qm)
         P = self.path.sample(0.5 * (smp.s[gaps] + smp.s[gaps + 1]))
-        # One difference of the top 3×4 blocks: the position column's norm and the
-        # rotation angle from ‖Ra − Rb‖_F (the formula of `rotation_angle`, the same
-        # operations in the same order, so the same numbers).
-        d = F[:, :3] - P[:, :3]
-        d *= d
-        dp = np.sqrt(d[:, :, 3].sum(-1))
-        f = np.sqrt(d[:, :, :3].sum((-2, -1))) / (2.0 * np.sqrt(2.0))
-        da = 2.0 * np.arcsin(np.minimum(f, 1.0))
-        return dp + self.path.rotation_length * da
+        # The position distance and the angle from ‖Ra − Rb‖_F (the formula of
+        # `rotation_angle`) in one pass in Rust; within a few ulps of numpy's.
+        out: FloatArray = _core.cartesian_deviation(F, P, self.path.rotation_length)
+        return out
 
     def refine_gaps(self, smp: Samples, fol: Search) -> npt.NDArray[np.bool_]:
         """Gaps to bisect for structural reasons (breaks, boundaries, crossings,

@@ -19,5 +19,5 @@ pub mod path;
 pub mod topp;
 
 pub use follow::{follow, FollowParams, Followed, Gap, Layers};
-pub use path::{sample_path, PathGeometry};
+pub use path::{pose_deviation, sample_path, PathGeometry};
 pub use topp::{retime, retime_samples, RetimeParams, Retimed, SampledPath};

@@ -194,6 +194,47 @@ pub fn sample_path(g: PathGeometry<'_>, s: &[f64], out: &mut [f64]) -> Result<()
     Ok(())
 }
 
+/// Combined distance of pose pairs: `‖p_a − p_b‖ + rotation_length · θ`, with `θ`
+/// the angle of `R_aᵀ R_b` from `‖R_a − R_b‖_F = 2√2 sin(θ/2)` (elementwise,
+/// accurate for small angles where the trace formula loses half the digits). `a`
+/// and `b` are M × 16 (4 × 4 row-major), `out` M values. The formula of the Python
+/// `sixr.cartesian.geometry.rotation_angle` and `np.linalg.norm`, summed in row-major
+/// order: the last bit may differ from numpy's reductions (its summation order and
+/// `arcsin`), within a few ulps (tested against them).
+pub fn pose_deviation(a: &[f64], b: &[f64], rotation_length: f64, out: &mut [f64]) -> Result<()> {
+    if a.len() != 16 * out.len() || b.len() != a.len() {
+        return Err(invalid(
+            "poses",
+            format!(
+                "expected two arrays of {} values (M = {} poses of 4 × 4), got {} and {}",
+                16 * out.len(),
+                out.len(),
+                a.len(),
+                b.len()
+            ),
+        ));
+    }
+    let scale = 2.0 * 2f64.sqrt();
+    for ((pa, pb), o) in a
+        .chunks_exact(16)
+        .zip(b.chunks_exact(16))
+        .zip(out.iter_mut())
+    {
+        let (mut pos, mut rot) = (0.0, 0.0);
+        for r in 0..3 {
+            for c in 0..3 {
+                let d = pa[4 * r + c] - pb[4 * r + c];
+                rot += d * d;
+            }
+            let d = pa[4 * r + 3] - pb[4 * r + 3];
+            pos += d * d;
+        }
+        let f = rot.sqrt() / scale;
+        *o = pos.sqrt() + rotation_length * (2.0 * f.min(1.0).asin());
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
