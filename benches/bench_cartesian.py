@@ -12,9 +12,12 @@ The line: 150 mm straight down from q0 = (10, 20, 40, 30, 50, 20)° on the seed 
 * ``cartesian_path``: the whole planner (sampling, IK, search, midpoint checks,
   diagnosis) as a user calls it, and its own layer (best times: the whole minus the
   IK and search rows);
-* ``retime``: time-optimal re-timing of the result (natural spline, TOPP-RA on the
-  10,000-stage grid, exact peaks) and its Rust call alone (spline, TOPP-RA and the
-  re-timed trajectory: ``_core.cartesian_retime``);
+* ``retime``: time-optimal re-timing of the result (natural spline, TOPP-RA, exact
+  peaks) on the default grid (2,000 stages of five samples each, every sample's
+  limits imposed: ``max_stages=2000``) and on the fine grid (every sample a grid
+  point, 10,000 stages: ``max_stages=None``), with their durations, and the Rust
+  call alone (spline, TOPP-RA and the re-timed trajectory:
+  ``_core.cartesian_retime``);
 * ``solver="general"``: on the seed robot itself (its special geometry sends the
   general solver down its slow degenerate-case path, ~2.7 ms per pose), and on a
   generic 6R arm (random DH, no special geometry: the solver's usual ~50 µs per pose)
@@ -122,7 +125,7 @@ def toppra_row(
     t0 = time.perf_counter()
     dur = run()
     dt = time.perf_counter() - t0
-    return ["toppra (same spline and grid)", si_time(dt), f"duration {dur:.6g} s"]
+    return ["toppra (same spline, fine grid)", si_time(dt), f"duration {dur:.6g} s"]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -154,12 +157,17 @@ def main(argv: list[str] | None = None) -> int:
     res = robot.cartesian_path(T, **plan)  # type: ignore[arg-type]
     assert res.ok and res.s.shape[0] == samples, res.summary()
     vmax, amax = np.full(6, 2.0), np.full(6, 8.0)
-    tp = res.retime(vmax=vmax, amax=amax, min_stages=1)
-    assert tp.check(vmax=vmax, amax=amax).ok
+    tp = res.retime(vmax=vmax, amax=amax, min_stages=1, max_stages=None)
+    tg = res.retime(vmax=vmax, amax=amax, min_stages=1)
+    assert tp.check(vmax=vmax, amax=amax).ok and tg.check(vmax=vmax, amax=amax).ok
     ones = np.ones(samples - 1, np.uint64)
+    stages = tg.grid.shape[0] - 1
 
     def kernel() -> Any:
         return _core.cartesian_retime(res.s, res.q, ones, list(vmax), list(amax), np.inf)
+
+    def kernel_grouped() -> Any:
+        return _core.cartesian_retime(res.s, res.q, None, list(vmax), list(amax), np.inf, 2000)
 
     timed = [
         ("sample (grid + poses)", lambda: path.sample(path.grid(step, 0.01)), ""),
@@ -169,9 +177,16 @@ def main(argv: list[str] | None = None) -> int:
         (
             "retime (spline + TOPP-RA + exact peaks)",
             lambda: res.retime(vmax=vmax, amax=amax, min_stages=1),
-            f"{tp.duration:.6g} s",
+            f"{stages:,} stages, {tg.duration:.6g} s "
+            f"({tg.duration / tp.duration - 1:+.2e} vs the fine grid)",
         ),
-        ("retime in Rust (spline, TOPP-RA, trajectory)", kernel, f"{samples - 1:,} stages"),
+        ("retime in Rust (spline, TOPP-RA, trajectory)", kernel_grouped, f"{stages:,} stages"),
+        (
+            "retime, fine grid (max_stages=None)",
+            lambda: res.retime(vmax=vmax, amax=amax, min_stages=1, max_stages=None),
+            f"{samples - 1:,} stages, {tp.duration:.6g} s",
+        ),
+        ("retime in Rust, fine grid", kernel, f"{samples - 1:,} stages"),
     ]
     rows = []
     best: dict[str, float] = {}
@@ -205,7 +220,7 @@ def main(argv: list[str] | None = None) -> int:
     rows.append(["cartesian_path, solver='general', generic arm", si_time(dt), note])
     for extra in (
         rtb_row(robot, T, q0, 20 if args.quick else 200, samples),
-        toppra_row(res.s, res.q, vmax, amax, tp.grid),
+        toppra_row(res.s, res.q, vmax, amax, tp.grid),  # the fine grid
     ):
         if extra is not None:
             rows.append(extra)

@@ -151,3 +151,88 @@ def test_retime_rejects_bad_input() -> None:
         retime(s, bad, 1.0, 1.0)
     with pytest.raises(ValueError, match="tool_speed"):
         retime(s, q, 1.0, 1.0, tool_speed=0.0)
+
+
+def _wavy(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """A smooth 6-joint path with a fast stretch (joint 2 turns near s = 0.6)."""
+    s = np.linspace(0.0, 1.0, m)
+    q = np.stack(
+        [
+            np.sin(2 * s),
+            np.arctan(40 * (s - 0.6)),
+            0.3 * s**2 - 0.5 * s,
+            0.2 * np.cos(5 * s),
+            s,
+            -0.4 * s**3,
+        ],
+        1,
+    )
+    return s, q
+
+
+def test_grouped_grid_keeps_the_limits_at_every_sample_and_between() -> None:
+    # 6,001 samples > max_stages: runs of samples as stages, the limits of every
+    # sample imposed; checked at the samples, at the exact peaks (polynomial roots
+    # in sixr.traj) and densely.
+    s, q = _wavy(6001)
+    vmax, amax = np.array([2.0, 3.0, 1.0, 1.5, 2.5, 1.0]), np.array([5.0, 4.0, 3.0, 6.0, 8.0, 2.0])
+    fine = retime(s, q, vmax, amax, max_stages=None)
+    assert np.array_equal(fine.grid, s)
+    for stages in (500, 2000):
+        tp = retime(s, q, vmax, amax, max_stages=stages)
+        assert tp.grid.shape[0] - 1 <= stages and np.all(np.isin(tp.grid, s))
+        rep = tp.check(vmax=vmax, amax=amax)
+        assert rep.ok, rep
+        worst = max(rep.velocity.ratio, rep.acceleration.ratio)  # type: ignore[union-attr]
+        assert worst > 0.995
+        t = np.linspace(0, tp.duration, 40001)
+        smp = tp.sample(t)
+        assert np.all(np.abs(smp.qd) <= vmax * (1 + 1e-9))
+        assert np.all(np.abs(smp.qdd) <= amax * (1 + 1e-9))
+        # One polynomial per sample gap: at the samples' times the motion is at the
+        # samples, and within the limits there.
+        tk = tp.trajectory.breakpoints
+        assert tk.shape == s.shape
+        at = tp.sample(tk)
+        assert np.abs(at.q - q).max() < 1e-9
+        assert np.all(np.abs(at.qd) <= vmax * (1 + 1e-9))
+        assert np.all(np.abs(at.qdd) <= amax * (1 + 1e-9))
+        # The path parameter at the grid times is the grid.
+        assert np.allclose(tp.path_parameter(tp.times)[0], tp.grid, atol=1e-12)
+        # Fewer switching points: slower than the fine grid, by little.
+        assert fine.duration * (1 - 1e-9) <= tp.duration <= fine.duration * 1.02
+
+
+def test_grouped_grid_default_and_fine_grid_argument() -> None:
+    s, q = _wavy(2500)
+    vmax, amax = np.full(6, 2.0), np.full(6, 6.0)
+    default = retime(s, q, vmax, amax)
+    assert default.grid.shape[0] - 1 <= 2000
+    same = retime(s, q, vmax, amax, max_stages=2000)
+    assert default.duration == same.duration
+    fine = retime(s, q, vmax, amax, max_stages=None)
+    assert fine.grid.shape[0] == 2500
+    # At most max_stages pieces: the fine grid unchanged (bit for bit).
+    small_s, small_q = s[::2], q[::2]
+    a = retime(small_s, small_q, vmax, amax)
+    b = retime(small_s, small_q, vmax, amax, max_stages=None)
+    assert a.duration == b.duration and np.array_equal(a.times, b.times)
+    with pytest.raises(ValueError, match="max_stages"):
+        retime(s, q, vmax, amax, max_stages=0)
+    tp = retime(s, q, vmax, amax, max_stages=10)
+    assert tp.grid.shape[0] - 1 <= 10 and tp.check(vmax=vmax, amax=amax).ok
+    # Fewer pieces than max_stages: split to at most max_stages (min_stages = 2000).
+    few = retime(s[::250], q[::250], vmax, amax, max_stages=100)
+    assert 100 <= few.grid.shape[0] - 1 <= 110
+
+
+def test_grouped_grid_against_toppra() -> None:
+    # toppra on the same spline and the same (coarse) grid enforces the limits at
+    # the grid points only: the grouped grid, which keeps every sample's, is slower.
+    s, q = _wavy(3001)
+    vmax, amax = np.full(6, 2.0), np.full(6, 6.0)
+    tp = retime(s, q, vmax, amax, max_stages=300)
+    ref = _toppra_duration(s, q, vmax, amax, tp.grid)
+    fine = retime(s, q, vmax, amax, max_stages=None)
+    assert tp.duration >= ref * (1 - 1e-4) and tp.duration >= fine.duration
+    assert tp.duration == pytest.approx(fine.duration, rel=2e-2)

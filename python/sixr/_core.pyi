@@ -214,8 +214,9 @@ def cartesian_follow(
 def cartesian_retime(
     s: _F,
     q: _F,
-    sub: npt.NDArray[np.uint64],
+    sub: npt.NDArray[np.uint64] | None,
     vmax: list[float],
     amax: list[float],
     sd_max: float,
+    stages: int | None = None,
 ) -> tuple[_F, _F, _F, _F, Trajectory, Trajectory, float]: ...

@@ -173,33 +173,52 @@ type RetimeOut<'py> = (
 );
 
 /// Time-optimal re-timing of the natural cubic spline through joint samples: `s`
-/// (M,) and `q` (M, n) float64, `sub` (M − 1,) uint64 grid stages per piece. See
+/// (M,) and `q` (M, n) float64; the grid either `sub` (M − 1,) uint64 grid stages
+/// per piece or, with `sub=None`, at most `stages` stages grouping the samples. See
 /// `sixr_core::cartesian::retime_samples`.
 #[pyfunction(name = "cartesian_retime")]
+#[pyo3(signature = (s, q, sub, vmax, amax, sd_max, stages=None))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn retime_py<'py>(
     py: Python<'py>,
     s: &Bound<'py, PyAny>,
     q: &Bound<'py, PyAny>,
-    sub: &Bound<'py, PyAny>,
+    sub: Option<&Bound<'py, PyAny>>,
     vmax: Vec<f64>,
     amax: Vec<f64>,
     sd_max: f64,
+    stages: Option<usize>,
 ) -> PyResult<RetimeOut<'py>> {
     let (sarr, _) = borrow_nd::<f64>(s, "s", 1, None, "(M,)", "float64")?;
     let (qarr, qshape) = borrow_nd::<f64>(q, "q", 2, None, "(M, n)", "float64")?;
     let n = qshape.get(1).copied().unwrap_or(0);
-    let (suba, _) = borrow_nd::<u64>(sub, "sub", 1, None, "(M - 1,)", "uint64")?;
     let (ss, qs) = (slice(&sarr, "s")?, slice(&qarr, "q")?);
-    let subs: Vec<usize> = slice(&suba, "sub")?
-        .iter()
-        .map(|&k| usize::try_from(k).unwrap_or(usize::MAX))
-        .collect();
+    let subs: Vec<usize> = match (sub, stages) {
+        (Some(sub), None) => {
+            let (suba, _) = borrow_nd::<u64>(sub, "sub", 1, None, "(M - 1,)", "uint64")?;
+            slice(&suba, "sub")?
+                .iter()
+                .map(|&k| usize::try_from(k).unwrap_or(usize::MAX))
+                .collect()
+        }
+        (None, Some(_)) => Vec::new(),
+        _ => {
+            return Err(PyValueError::new_err(
+                "sub, stages: expected exactly one of them (stages per piece, or the \
+                 largest stage count of a grouped grid)",
+            ))
+        }
+    };
+    let grid = match stages {
+        Some(k) => core::SampleGrid::Group(k),
+        None => core::SampleGrid::Split(&subs),
+    };
     let (r, spline) = detached(py, "cartesian_retime", None, || {
         core::retime_samples(core::SampledPath {
             s: ss,
             q: qs,
             n,
-            sub: &subs,
+            grid,
             vmax: &vmax,
             amax: &amax,
             sd_max,

@@ -108,6 +108,7 @@ class CartesianResult:
         *,
         tool_speed: float | None = None,
         min_stages: int = 2000,
+        max_stages: int | None = 2000,
     ) -> TimedPath:
         """Time-optimal motion along the followed path (TOPP-RA, see
         :func:`sixr.cartesian.retime`).
@@ -120,8 +121,9 @@ class CartesianResult:
             Keep this constant tool speed (combined length unit/s: position length +
             L·angle per second) where the joints allow it; ``slowdowns`` of the result
             say where they do not.
-        min_stages : int
-            Smallest TOPP-RA grid.
+        min_stages, max_stages : int
+            Smallest and largest TOPP-RA grid (``max_stages=None``: every sample a
+            grid point); see :func:`sixr.cartesian.retime`.
 
         Returns
         -------
@@ -156,6 +158,7 @@ class CartesianResult:
             tool_speed=tool_speed,
             path_length=self.path.length,
             min_stages=min_stages,
+            max_stages=max_stages,
         )
 
     def summary(self) -> str:

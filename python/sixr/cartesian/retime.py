@@ -4,9 +4,15 @@
 natural cubic spline through them (:func:`sixr.traj.via_cubic`, ``bc="natural"``:
 the same interpolant as scipy's and toppra's ``bc_type="natural"``) and computes the
 fastest rest-to-rest motion along it under box joint speed and acceleration limits
-(``sixr._core.cartesian_retime``: TOPP by reachability analysis on a grid of at least
-``min_stages`` stages, toppra's interpolation discretisation). The result is an exact
-piecewise polynomial of degree 6 in time, wrapped as a :class:`sixr.traj.Trajectory`.
+(``sixr._core.cartesian_retime``: TOPP by reachability analysis, toppra's
+interpolation discretisation). The grid: every sample a grid point, with pieces split
+to at least ``min_stages`` stages; or, for paths of more than ``max_stages`` pieces
+(default 2,000), ``max_stages`` stages that are runs of samples, each with a constant
+path acceleration and the speed and acceleration limits of every one of its samples
+imposed (``sixr_core::cartesian::retime_grouped``: the constraints at a sample are
+linear in the stage's start speed and acceleration). The result is an exact
+piecewise polynomial of degree 6 in time (one piece per stage or per sample gap),
+wrapped as a :class:`sixr.traj.Trajectory`.
 
 TOPP-RA enforces the limits at the grid points only. The Rust kernel then computes
 each joint's exact peak speed and acceleration over every stage (in ``s``, ``q̈`` is a
@@ -217,6 +223,7 @@ def retime(
     tool_speed: float | None = None,
     path_length: float = 1.0,
     min_stages: int = 2000,
+    max_stages: int | None = 2000,
 ) -> TimedPath:
     """The fastest rest-to-rest motion along the joint path ``q(s)`` within the limits.
 
@@ -237,8 +244,17 @@ def retime(
         Combined length per unit of ``s`` (``path.length``), to convert
         ``tool_speed``.
     min_stages : int
-        Smallest TOPP-RA grid (stages), spread about uniformly in ``s`` (every sample is
-        a grid point).
+        Smallest TOPP-RA grid (stages): a path with fewer pieces (M − 1) has its pieces
+        split, about uniformly in ``s`` (every sample is a grid point).
+    max_stages : int or None
+        Largest TOPP-RA grid: a path with more pieces is re-timed on this many stages,
+        each a run of consecutive samples (shorter where the joint-space tangent turns
+        fast), with the speed and acceleration limits of every sample still imposed
+        (in the stage's constant path acceleration: see
+        ``sixr_core::cartesian::retime_grouped``). The motion is then slightly slower
+        than on the fine grid (by design: fewer switching points) and cheaper to
+        compute. ``None``: every sample a grid point (the fine grid). A path with
+        fewer pieces is split to ``min(min_stages, max_stages)`` stages.
 
     Returns
     -------
@@ -260,6 +276,8 @@ def retime(
     vl, al = _limit_vector(vmax, "vmax", n), _limit_vector(amax, "amax", n)
     if int(min_stages) < 1:
         raise ValueError(f"min_stages: expected an integer ≥ 1, got {min_stages!r}")
+    if max_stages is not None and int(max_stages) < 1:
+        raise ValueError(f"max_stages: expected None or an integer ≥ 1, got {max_stages!r}")
     length = float(path_length)
     sd_max = np.inf
     if tool_speed is not None:
@@ -267,16 +285,22 @@ def retime(
         if not (np.isfinite(v) and v > 0):
             raise ValueError(f"tool_speed: expected a speed > 0, got {tool_speed!r}")
         sd_max = v / length
-    # Stages per spline piece: about uniform in s, at least min_stages in all.
-    h = np.diff(sa)
-    sub = np.maximum(1, np.ceil(h * (int(min_stages) / (sa[-1] - sa[0])) - 1e-9)).astype(np.uint64)
     # One call: the natural spline through the samples (at s − s[0]), TOPP-RA on its
     # pieces and the re-timed trajectory, built once in Rust (no coefficient copies).
     # The kernel has already slowed the motion uniformly by `correction` (≥ 1) so that
     # the exact peaks between grid points respect the limits.
-    grid, x, x_vel, times, tr_core, spline_core, correction = _core.cartesian_retime(
-        sa, np.ascontiguousarray(qa), sub, vl, al, sd_max
-    )
+    q_c = np.ascontiguousarray(qa)
+    if max_stages is not None and sa.shape[0] - 1 > int(max_stages):
+        # Runs of samples as stages, the limits of every sample imposed.
+        out = _core.cartesian_retime(sa, q_c, None, vl, al, sd_max, int(max_stages))
+    else:
+        # Stages per spline piece: about uniform in s, at least min_stages in all
+        # (at most max_stages).
+        least = int(min_stages) if max_stages is None else min(int(min_stages), int(max_stages))
+        h = np.diff(sa)
+        sub = np.maximum(1, np.ceil(h * (least / (sa[-1] - sa[0])) - 1e-9))
+        out = _core.cartesian_retime(sa, q_c, sub.astype(np.uint64), vl, al, sd_max)
+    grid, x, x_vel, times, tr_core, spline_core, correction = out
     tr = traj.Trajectory(tr_core, "topp-ra")
     path_speed = np.sqrt(np.maximum(x, 0.0))
     slow: tuple[Slowdown, ...] = ()

@@ -6,7 +6,10 @@
 //! and seven others far from it, started at the smooth branch; the re-timing a
 //! 6-joint natural-cubic-like path with M − 1 pieces, one stage each.
 
-use sixr_core::cartesian::{follow, retime, FollowParams, Layers, RetimeParams};
+use sixr_core::cartesian::{
+    follow, grid_knots, retime, retime_grouped, retime_samples, FollowParams, GroupedParams,
+    Layers, RetimeParams, SampleGrid, SampledPath,
+};
 use std::time::Instant;
 
 fn main() {
@@ -39,7 +42,7 @@ fn main() {
     };
     let t0 = Instant::now();
     let mut breaks = 0;
-    for _ in 0..reps * usize::from(only != "retime") {
+    for _ in 0..reps * usize::from(only.is_empty() || only == "follow") {
         let out = follow(
             Layers {
                 q: &q,
@@ -73,7 +76,7 @@ fn main() {
     let sub = vec![1usize; m - 1];
     let t0 = Instant::now();
     let mut total = 0.0;
-    for _ in 0..reps * usize::from(only != "follow") {
+    for _ in 0..reps * usize::from(only.is_empty() || only == "retime") {
         let r = retime(RetimeParams {
             breaks: &breaks_s,
             coefs: &coefs,
@@ -94,4 +97,78 @@ fn main() {
         dt * 1e9 / (m - 1) as f64,
         total / reps as f64
     );
+    if only == "grouped" {
+        let stages: usize = std::env::args()
+            .nth(3)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(2000);
+        let d1: Vec<f64> = (0..m)
+            .flat_map(|k| {
+                let piece = k.min(m - 2);
+                let h = if k == m - 1 {
+                    breaks_s[k] - breaks_s[k - 1]
+                } else {
+                    0.0
+                };
+                let c = &coefs[piece * n * 4..(piece + 1) * n * 4];
+                (0..n)
+                    .map(move |j| c[4 * j + 1] + h * (2.0 * c[4 * j + 2] + 3.0 * h * c[4 * j + 3]))
+            })
+            .collect();
+        let knots = grid_knots(&breaks_s, &d1, n, stages);
+        let t0 = Instant::now();
+        let r = retime_grouped(GroupedParams {
+            breaks: &breaks_s,
+            coefs: &coefs,
+            n,
+            knots: &knots,
+            vmax: &[2.0; 6],
+            amax: &[8.0; 6],
+            sd_max: inf,
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        let dt = t0.elapsed().as_secs_f64();
+        println!(
+            "retime_grouped: {} pieces, {} stages: {:.3} ms ({:.1} ns per piece), duration {:.4} s",
+            m - 1,
+            knots.len() - 1,
+            dt * 1e3,
+            dt * 1e9 / (m - 1) as f64,
+            r.times[r.times.len() - 1]
+        );
+    }
+    if only == "samples" {
+        let stages: usize = std::env::args()
+            .nth(3)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(2000);
+        let qs: Vec<f64> = breaks_s
+            .iter()
+            .flat_map(|&v| (0..n).map(move |j| (v * (j + 1) as f64).sin()))
+            .collect();
+        let ones = vec![1usize; m - 1];
+        let grid = if stages == 0 {
+            SampleGrid::Split(&ones)
+        } else {
+            SampleGrid::Group(stages)
+        };
+        let t0 = Instant::now();
+        let (r, _) = retime_samples(SampledPath {
+            s: &breaks_s,
+            q: &qs,
+            n,
+            grid,
+            vmax: &[2.0; 6],
+            amax: &[8.0; 6],
+            sd_max: inf,
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        let dt = t0.elapsed().as_secs_f64();
+        println!(
+            "retime_samples: {m} samples, {} stages: {:.3} ms, duration {:.4} s",
+            r.grid.len() - 1,
+            dt * 1e3,
+            r.times[r.times.len() - 1]
+        );
+    }
 }

@@ -20,4 +20,7 @@ pub mod topp;
 
 pub use follow::{follow, FollowParams, Followed, Gap, Layers};
 pub use path::{pose_deviation, sample_path, PathGeometry};
-pub use topp::{retime, retime_samples, RetimeParams, Retimed, SampledPath};
+pub use topp::{
+    grid_knots, retime, retime_grouped, retime_samples, GroupedParams, RetimeParams, Retimed,
+    SampleGrid, SampledPath,
+};

@@ -28,10 +28,18 @@
 //! lasts `2Δ/(ṡ_i + ṡ_{i+1})`. Between grid points the limits are not enforced (as in
 //! any TOPP-RA); the caller checks the exact peaks of the result.
 //!
+//! [`retime_grouped`] (`topp/grouped.rs`) is the same on a grid coarser than the
+//! spline's knots, with the constraints of every knot of a stage.
+//!
 //! The unit tests are in `topp/tests.rs`.
 
 use crate::error::{Error, Result};
 use crate::traj::{via_cubic, EndCondition, Pp, ViaVelocities};
+
+mod compose;
+mod grouped;
+use compose::{compose, peak_ratios, slow_down};
+pub use grouped::{grid_knots, retime_grouped, GroupedParams};
 
 /// Coefficients per joint and stage of the re-timed polynomials (degree 6).
 pub const ORDER: usize = 7;
@@ -76,7 +84,8 @@ pub struct Retimed {
     /// Time of each grid point (s), from 0.
     pub times: Vec<f64>,
     /// `q(t)`: one polynomial of degree 6 per stage and joint on the breakpoints
-    /// `times` (ascending powers of `t − times[i]`, order padded to 8).
+    /// `times` (ascending powers of `t − times[i]`, order padded to 8); with
+    /// [`retime_grouped`], one per spline piece, on the times of every knot.
     pub trajectory: Pp,
     /// `max |q̇_j| / v_j` over the whole motion (not only at the grid points),
     /// exact: see [`retime`]'s code (per stage, `q̈` is a quadratic in `s` and the
@@ -95,33 +104,8 @@ fn invalid(param: &'static str, reason: String) -> Error {
 }
 
 fn validate(p: &RetimeParams<'_>) -> Result<usize> {
-    let n = p.n;
-    if n == 0 || p.breaks.len() < 2 {
-        return Err(invalid(
-            "path",
-            format!(
-                "needs n ≥ 1 joints and ≥ 2 knots, got n = {n} and {} knots",
-                p.breaks.len()
-            ),
-        ));
-    }
+    validate_path(p.breaks, p.coefs, p.n, p.vmax, p.amax, p.sd_max)?;
     let s = p.breaks.len() - 1;
-    if p.coefs.len() != s * n * 4 {
-        return Err(Error::ShapeMismatch {
-            what: "coefs",
-            expected: format!("{} values (shape ({s}, {n}, 4))", s * n * 4),
-            found: format!("{} values", p.coefs.len()),
-        });
-    }
-    if p.breaks.iter().any(|b| !b.is_finite()) || p.breaks.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(invalid(
-            "breaks",
-            "must be finite and strictly increasing".into(),
-        ));
-    }
-    if p.coefs.iter().any(|c| !c.is_finite()) {
-        return Err(invalid("coefs", "contain NaN or inf".into()));
-    }
     if p.sub.len() != s {
         return Err(Error::ShapeMismatch {
             what: "sub",
@@ -142,7 +126,47 @@ fn validate(p: &RetimeParams<'_>) -> Result<usize> {
             format!("at most 2^26 stages in all, got {stages}"),
         ));
     }
-    for (name, v) in [("vmax", p.vmax), ("amax", p.amax)] {
+    Ok(stages)
+}
+
+/// The checks of the spline and the limits shared by [`retime`] and
+/// [`retime_grouped`].
+fn validate_path(
+    breaks: &[f64],
+    coefs: &[f64],
+    n: usize,
+    vmax: &[f64],
+    amax: &[f64],
+    sd_max: f64,
+) -> Result<()> {
+    if n == 0 || breaks.len() < 2 {
+        return Err(invalid(
+            "path",
+            format!(
+                "needs n ≥ 1 joints and ≥ 2 knots, got n = {n} and {} knots",
+                breaks.len()
+            ),
+        ));
+    }
+    let s = breaks.len() - 1;
+    if coefs.len() != s * n * 4 {
+        return Err(Error::ShapeMismatch {
+            what: "coefs",
+            expected: format!("{} values (shape ({s}, {n}, 4))", s * n * 4),
+            found: format!("{} values", coefs.len()),
+        });
+    }
+    if breaks.iter().any(|b| !b.is_finite()) || breaks.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(invalid(
+            "breaks",
+            "must be finite and strictly increasing".into(),
+        ));
+    }
+    // One pass without an early exit (vectorised): the path is finite but for errors.
+    if coefs.iter().fold(false, |bad, c| bad | !c.is_finite()) {
+        return Err(invalid("coefs", "contain NaN or inf".into()));
+    }
+    for (name, v) in [("vmax", vmax), ("amax", amax)] {
         if v.len() != n {
             return Err(Error::ShapeMismatch {
                 what: name,
@@ -157,13 +181,13 @@ fn validate(p: &RetimeParams<'_>) -> Result<usize> {
             ));
         }
     }
-    if p.sd_max.is_nan() || p.sd_max <= 0.0 {
+    if sd_max.is_nan() || sd_max <= 0.0 {
         return Err(invalid(
             "sd_max",
-            format!("must be > 0 (inf for none), got {}", p.sd_max),
+            format!("must be > 0 (inf for none), got {}", sd_max),
         ));
     }
-    Ok(stages)
+    Ok(())
 }
 
 /// One two-sided acceleration constraint `|α u + β x| ≤ a` in the pair form:
@@ -417,77 +441,16 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         }
         let prev = times[i];
         times.push(prev + dt);
-        let e1 = r0;
         let e2 = 0.5 * (x[i + 1] - x[i]) / (2.0 * delta);
-        let u = 2.0 * e2;
         for j in 0..n {
-            let c = &start[i * n + j];
-            let (c0, c1, c2, c3) = (c[0], c[1], c[2], c[3]);
-            // Exact peaks over the stage. In σ = s − s_i ∈ [0, Δ]: q′ is a parabola,
-            // q″ linear and x = ṡ² = x_i + 2uσ linear, so q̈ = q′u + q″x is the
-            // quadratic A0 + A1 σ + A2 σ² (peak at the ends or its vertex), and the
-            // squared speed g = q′² x has dg/ds = 2 q′ q̈: its interior maxima are at
-            // the roots of that quadratic (q′ = 0 are minima).
-            let (q0, q1, q2) = (
-                u * c1 + 2.0 * c2 * x[i],
-                6.0 * u * c2 + 6.0 * c3 * x[i],
-                15.0 * u * c3,
-            );
-            let acc = |sg: f64| (q0 + sg * (q1 + sg * q2)).abs();
-            let speed2 = |sg: f64| {
-                let d = c1 + sg * (2.0 * c2 + 3.0 * c3 * sg);
-                d * d * (x[i] + 2.0 * u * sg).max(0.0)
-            };
-            let mut a_peak = acc(0.0).max(acc(delta));
-            let mut v_peak = speed2(0.0).max(speed2(delta));
-            let (roots, count) = quadratic_roots(q0, q1, q2);
-            for &r in &roots[..count] {
-                if r > 0.0 && r < delta {
-                    v_peak = v_peak.max(speed2(r));
-                }
-            }
-            if q2 != 0.0 {
-                let v = -q1 / (2.0 * q2);
-                if v > 0.0 && v < delta {
-                    a_peak = a_peak.max(acc(v));
-                }
-            }
+            let out = &mut coefs[(i * n + j) * STRIDE..(i * n + j) * STRIDE + ORDER];
+            let (v_peak, a_peak) = compose(&start[i * n + j], x[i], r0, e2, delta, out);
             v_peaks[j] = v_peaks[j].max(v_peak);
             a_peaks[j] = a_peaks[j].max(a_peak);
-            let out = &mut coefs[(i * n + j) * STRIDE..(i * n + j) * STRIDE + ORDER];
-            out[0] = c0;
-            out[1] = c1 * e1;
-            out[2] = c1 * e2 + c2 * e1 * e1;
-            out[3] = 2.0 * c2 * e1 * e2 + c3 * e1 * e1 * e1;
-            out[4] = c2 * e2 * e2 + 3.0 * c3 * e1 * e1 * e2;
-            out[5] = 3.0 * c3 * e1 * e2 * e2;
-            out[6] = c3 * e2 * e2 * e2;
         }
     }
-    let (mut speed_ratio, mut accel_ratio) = (0.0f64, 0.0f64);
-    for j in 0..n {
-        speed_ratio = speed_ratio.max(v_peaks[j].sqrt() / p.vmax[j]);
-        accel_ratio = accel_ratio.max(a_peaks[j] / p.amax[j]);
-    }
-    // Uniform slow-down by k so that the exact peaks respect the limits: time × k,
-    // coefficient of τ^m × k^(−m), ṡ² × k^(−2).
-    let correction = speed_ratio.max(accel_ratio.sqrt()).max(1.0);
-    if correction > 1.0 {
-        let inv = 1.0 / correction;
-        let scale: [f64; ORDER] = std::array::from_fn(|m| inv.powi(m as i32));
-        for t in &mut times {
-            *t *= correction;
-        }
-        for c in coefs.chunks_exact_mut(STRIDE) {
-            // The zip stops at ORDER: the padding stays 0.
-            for (v, f) in c.iter_mut().zip(&scale) {
-                *v *= f;
-            }
-        }
-        for v in &mut x {
-            *v *= inv * inv;
-        }
-    }
+    let (speed_ratio, accel_ratio, correction) = peak_ratios(&v_peaks, &a_peaks, p.vmax, p.amax);
+    slow_down(correction, &mut [&mut times], &mut coefs, &mut x);
     let trajectory = Pp::new(n, STRIDE, times.clone(), coefs)?;
     Ok(Retimed {
         grid,
@@ -502,6 +465,18 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
     })
 }
 
+/// The grid of [`retime_samples`].
+#[derive(Debug, Clone, Copy)]
+pub enum SampleGrid<'a> {
+    /// Grid stages of each of the M − 1 spline pieces (each ≥ 1): every sample is
+    /// a grid point ([`retime`]).
+    Split(&'a [usize]),
+    /// At most this many stages (≥ 1), each a run of consecutive pieces chosen by
+    /// [`grid_knots`], with the constraints of every sample ([`retime_grouped`]);
+    /// every sample is a grid point when M − 1 is not larger.
+    Group(usize),
+}
+
 /// Inputs of [`retime_samples`].
 #[derive(Debug, Clone, Copy)]
 pub struct SampledPath<'a> {
@@ -511,8 +486,8 @@ pub struct SampledPath<'a> {
     pub q: &'a [f64],
     /// Joints n.
     pub n: usize,
-    /// Grid stages of each of the M − 1 spline pieces (each ≥ 1).
-    pub sub: &'a [usize],
+    /// The TOPP-RA grid.
+    pub grid: SampleGrid<'a>,
     /// Joint speed limits (n values, > 0, `inf` for none).
     pub vmax: &'a [f64],
     /// Joint acceleration limits (n values, > 0, `inf` for none).
@@ -521,10 +496,11 @@ pub struct SampledPath<'a> {
     pub sd_max: f64,
 }
 
-/// [`retime`] of the natural cubic spline through joint samples, and that spline.
+/// [`retime`] (or [`retime_grouped`]) of the natural cubic spline through joint
+/// samples, and that spline.
 ///
 /// The spline is [`via_cubic`] of `q` at `s − s[0]` with continuous acceleration,
-/// zero at the ends (its time axis is `s − s[0]`); its pieces go to [`retime`] as
+/// zero at the ends (its time axis is `s − s[0]`); its pieces go to the kernel as
 /// they are, on the breakpoints `s`, without a copy.
 pub fn retime_samples(p: SampledPath<'_>) -> Result<(Retimed, Pp)> {
     let s0 = p.s.first().copied().unwrap_or(0.0);
@@ -547,15 +523,29 @@ pub fn retime_samples(p: SampledPath<'_>) -> Result<(Retimed, Pp)> {
             ),
         ));
     }
-    let r = retime(RetimeParams {
-        breaks: p.s,
-        coefs: spline.coefs(),
-        n: p.n,
-        sub: p.sub,
-        vmax: p.vmax,
-        amax: p.amax,
-        sd_max: p.sd_max,
-    })?;
+    let r = match p.grid {
+        SampleGrid::Split(sub) => retime(RetimeParams {
+            breaks: p.s,
+            coefs: spline.coefs(),
+            n: p.n,
+            sub,
+            vmax: p.vmax,
+            amax: p.amax,
+            sd_max: p.sd_max,
+        })?,
+        SampleGrid::Group(stages) => grouped::retime_auto(
+            GroupedParams {
+                breaks: p.s,
+                coefs: spline.coefs(),
+                n: p.n,
+                knots: &[],
+                vmax: p.vmax,
+                amax: p.amax,
+                sd_max: p.sd_max,
+            },
+            stages,
+        )?,
+    };
     Ok((r, spline))
 }
 

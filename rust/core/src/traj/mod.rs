@@ -51,6 +51,11 @@ fn invalid(param: &'static str, reason: impl Into<String>) -> Error {
 
 /// All values finite, or an error naming `param` and the first bad index.
 pub(crate) fn check_finite(param: &'static str, x: &[f64]) -> Result<()> {
+    // One pass without an early exit first (it vectorises: several times faster on
+    // the large coefficient arrays of a re-timed path), the index only on failure.
+    if !x.iter().fold(false, |bad, v| bad | !v.is_finite()) {
+        return Ok(());
+    }
     match x.iter().position(|v| !v.is_finite()) {
         Some(i) => Err(invalid(
             param,

@@ -67,7 +67,7 @@ fn sampled_path_passes_its_samples_at_the_grid_times() {
         s: &s,
         q: &q,
         n: 2,
-        sub: &sub,
+        grid: SampleGrid::Split(&sub),
         vmax: &[2.0, 3.0],
         amax: &[5.0, 4.0],
         sd_max: INF,
@@ -289,4 +289,240 @@ fn bad_inputs() {
         ..ok
     })
     .is_err());
+}
+
+/// The natural spline through `m` samples of a smooth 3-joint path with a fast
+/// stretch (joint 2 turns quickly near s = 0.6): knots, coefficients.
+fn wavy_spline(m: usize) -> (Vec<f64>, Pp) {
+    let s: Vec<f64> = (0..m).map(|i| i as f64 / (m - 1) as f64).collect();
+    let q: Vec<f64> = s
+        .iter()
+        .flat_map(|&v| {
+            [
+                (2.0 * v).sin(),
+                (40.0 * (v - 0.6)).atan(),
+                0.3 * v * v - 0.5 * v,
+            ]
+        })
+        .collect();
+    let spline = via_cubic(
+        &q,
+        3,
+        &s,
+        ViaVelocities::Continuous(EndCondition::Natural),
+        &[0.0; 3],
+        &[0.0; 3],
+    )
+    .unwrap();
+    (s, spline)
+}
+
+const WAVY_V: [f64; 3] = [2.0, 3.0, 1.0];
+const WAVY_A: [f64; 3] = [5.0, 4.0, 3.0];
+
+fn wavy_grouped(s: &[f64], spline: &Pp, knots: &[usize]) -> Retimed {
+    retime_grouped(GroupedParams {
+        breaks: s,
+        coefs: spline.coefs(),
+        n: 3,
+        knots,
+        vmax: &WAVY_V,
+        amax: &WAVY_A,
+        sd_max: INF,
+    })
+    .unwrap()
+}
+
+#[test]
+fn grouped_kernel_with_every_knot_equals_the_one_piece_kernel() {
+    // With every knot a grid point the constraints are the one-piece kernel's (the
+    // bands at both ends of each stage), solved by Newton's method instead of all
+    // pairs: the same X_i, x and times up to rounding.
+    let (s, spline) = wavy_spline(301);
+    let knots: Vec<usize> = (0..s.len()).collect();
+    let g = wavy_grouped(&s, &spline, &knots);
+    let f = retime(RetimeParams {
+        breaks: &s,
+        coefs: spline.coefs(),
+        n: 3,
+        sub: &vec![1; s.len() - 1],
+        vmax: &WAVY_V,
+        amax: &WAVY_A,
+        sd_max: INF,
+    })
+    .unwrap();
+    assert_eq!(g.grid, f.grid);
+    let xs = f.x_max.iter().fold(0.0f64, |a, &v| a.max(v));
+    for i in 0..s.len() {
+        assert!((g.x_max[i] - f.x_max[i]).abs() <= 1e-9 * xs, "X_{i}");
+        assert!((g.x[i] - f.x[i]).abs() <= 1e-9 * xs, "x_{i}");
+        assert!((g.times[i] - f.times[i]).abs() <= 1e-9 * f.times[s.len() - 1]);
+    }
+    assert_eq!(g.trajectory.breaks(), &g.times[..]);
+}
+
+#[test]
+fn grouped_kernel_keeps_every_knots_limits_and_approaches_the_fine_grid() {
+    let (s, spline) = wavy_spline(2001);
+    let pieces = s.len() - 1;
+    let d1: Vec<f64> = (0..=pieces)
+        .flat_map(|k| {
+            let (p, h) = if k < pieces {
+                (k, 0.0)
+            } else {
+                (k - 1, s[k] - s[k - 1])
+            };
+            (0..3).map(move |j| (p, j, h))
+        })
+        .map(|(p, j, h)| shift(spline.coef(p, j), h)[1])
+        .collect();
+    let fine = retime(RetimeParams {
+        breaks: &s,
+        coefs: spline.coefs(),
+        n: 3,
+        sub: &vec![1; pieces],
+        vmax: &WAVY_V,
+        amax: &WAVY_A,
+        sd_max: INF,
+    })
+    .unwrap();
+    let t_fine = fine.times[pieces];
+    let mut excess = Vec::new();
+    for stages in [50, 200, 800] {
+        let knots = grid_knots(&s, &d1, 3, stages);
+        assert_eq!((knots[0], knots[knots.len() - 1]), (0, pieces));
+        assert!(knots.len() - 1 <= stages && knots.windows(2).all(|w| w[1] > w[0]));
+        let r = wavy_grouped(&s, &spline, &knots);
+        let tr = &r.trajectory;
+        assert_eq!(tr.segments(), pieces);
+        // At every sample (the trajectory's breakpoints, in order) the motion is at
+        // the sample, and within the limits (before the uniform correction too: the
+        // correction only slows down).
+        for (k, &t) in tr.breaks().iter().enumerate() {
+            let (q, qd, qdd, _) = tr.eval(t);
+            let (qs, _, _, _) = spline.eval(s[k]);
+            for j in 0..3 {
+                assert!((q[j] - qs[j]).abs() < 1e-9, "sample {k} joint {j}");
+                assert!(qd[j].abs() <= WAVY_V[j] * (1.0 + 1e-9), "speed at {k}");
+                assert!(qdd[j].abs() <= WAVY_A[j] * (1.0 + 1e-9), "accel at {k}");
+            }
+        }
+        // Between the samples: the exact peaks are within the limits after the
+        // correction (dense check, independent of the kernel's peak formulas).
+        let total = tr.duration();
+        for i in 0..=20_000 {
+            let (_, qd, qdd, _) = tr.eval(total * i as f64 / 20_000.0);
+            for j in 0..3 {
+                assert!(qd[j].abs() <= WAVY_V[j] * (1.0 + 1e-9));
+                assert!(qdd[j].abs() <= WAVY_A[j] * (1.0 + 1e-9));
+            }
+        }
+        assert!(r.correction >= 1.0 && r.correction < 1.01);
+        // Fewer switching points: never faster than the fine grid, and closer to it
+        // on a finer grid.
+        let t = r.times[r.times.len() - 1];
+        assert!(
+            t >= t_fine * (1.0 - 1e-9),
+            "{stages} stages: {t} < {t_fine}"
+        );
+        excess.push(t / t_fine - 1.0);
+    }
+    // First order in the stage length (the best constant s̈ of a stage is held back
+    // by its worst sample): 5.4%, 1.2%, 0.20% here.
+    assert!(
+        excess[0] > excess[1] && excess[1] > excess[2] && excess[2] < 3e-3,
+        "{excess:?}"
+    );
+}
+
+#[test]
+fn grid_knots_follow_the_turning_of_the_tangent() {
+    let (s, spline) = wavy_spline(2001);
+    let pieces = s.len() - 1;
+    let d1: Vec<f64> = (0..=pieces)
+        .flat_map(|k| (0..3).map(move |j| (k.min(pieces - 1), j, if k == pieces { 1 } else { 0 })))
+        .map(|(p, j, end)| shift(spline.coef(p, j), end as f64 * (s[p + 1] - s[p]))[1])
+        .collect();
+    let knots = grid_knots(&s, &d1, 3, 100);
+    assert!(knots.len() > 60 && knots.len() <= 101, "{}", knots.len());
+    // Joint 2's tangent turns fast around s = 0.6: stages are shorter there than on
+    // average.
+    let near = knots
+        .windows(2)
+        .filter(|w| (s[w[0]] - 0.6).abs() < 0.05)
+        .count();
+    assert!(near as f64 > 3.0 * 0.1 * (knots.len() - 1) as f64, "{near}");
+    // At least as many stages as pieces: every knot.
+    assert_eq!(
+        grid_knots(&s, &d1, 3, pieces),
+        (0..=pieces).collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn grouped_bad_inputs() {
+    let (s, spline) = wavy_spline(11);
+    let ok = GroupedParams {
+        breaks: &s,
+        coefs: spline.coefs(),
+        n: 3,
+        knots: &[0, 5, 10],
+        vmax: &WAVY_V,
+        amax: &WAVY_A,
+        sd_max: INF,
+    };
+    assert!(retime_grouped(ok).is_ok());
+    for knots in [&[0usize][..], &[1, 10], &[0, 9], &[0, 5, 5, 10], &[0, 11]] {
+        assert!(
+            retime_grouped(GroupedParams { knots, ..ok }).is_err(),
+            "{knots:?}"
+        );
+    }
+    assert!(retime_grouped(GroupedParams {
+        amax: &[1.0, 0.0, 1.0],
+        ..ok
+    })
+    .is_err());
+    // A straight joint line without any limit: nothing bounds the path speed (with
+    // acceleration limits alone the stop at the end does).
+    let q: Vec<f64> = s.iter().flat_map(|&v| [v, 0.0, 0.0]).collect();
+    let line = via_cubic(
+        &q,
+        3,
+        &s,
+        ViaVelocities::Continuous(EndCondition::Natural),
+        &[0.0; 3],
+        &[0.0; 3],
+    )
+    .unwrap();
+    let free = GroupedParams {
+        coefs: line.coefs(),
+        vmax: &[INF; 3],
+        amax: &[INF; 3],
+        ..ok
+    };
+    assert!(retime_grouped(GroupedParams {
+        amax: &WAVY_A,
+        ..free
+    })
+    .is_ok());
+    assert!(retime_grouped(free).is_err());
+    assert!(retime_grouped(GroupedParams {
+        sd_max: 1.0,
+        ..free
+    })
+    .is_ok());
+    let grouped = |stages| {
+        retime_samples(SampledPath {
+            s: &s,
+            q: &q,
+            n: 3,
+            grid: SampleGrid::Group(stages),
+            vmax: &WAVY_V,
+            amax: &WAVY_A,
+            sd_max: INF,
+        })
+    };
+    assert!(grouped(0).is_err());
+    assert_eq!(grouped(3).unwrap().0.grid.len(), 4);
 }
