@@ -15,7 +15,7 @@
 //!   closed by the end condition: clamped (`v_0`, `v_{K−1}` given) or natural (zero
 //!   acceleration at both ends: `2v_0 + v_1 = 3d_0`, `v_{K−2} + 2v_{K−1} = 3d_{K−2}`).
 
-use super::band::Band;
+use super::band::solve_tridiagonal;
 use super::builder::PpBuilder;
 use super::poly::hermite3;
 use super::pp::Pp;
@@ -153,7 +153,13 @@ pub fn via_cubic(
     b.finish(times[k - 1], "times")
 }
 
-/// Velocities of the C2 cubic spline (see the module docs), all joints at once.
+/// Velocities of the C2 cubic spline (see the module docs), all joints at once: the
+/// tridiagonal system (strictly diagonally dominant by rows: `2(h_{i−1} + h_i)`
+/// against `h_i + h_{i−1}`, 2 against 1 at natural ends, 1 against 0 at clamped
+/// ends) solved by [`solve_tridiagonal`], which gives [`Band::solve`]'s result bit for
+/// bit.
+///
+/// [`Band::solve`]: super::band::Band::solve
 fn spline_velocities(
     points: &[f64],
     n: usize,
@@ -163,38 +169,49 @@ fn spline_velocities(
     vf: &[f64],
 ) -> Result<Vec<f64>> {
     let k = h.len() + 1;
-    let d = |i: usize, j: usize| (points[(i + 1) * n + j] - points[i * n + j]) / h[i];
-    let mut a = Band::new(k, 1, 1);
+    // Slopes d_i = (p_{i+1} − p_i) / h_i, (K − 1) × n.
+    let mut d = vec![0.0; (k - 1) * n];
+    for (i, row) in d.chunks_exact_mut(n).enumerate() {
+        let (a, b) = (
+            &points[i * n..(i + 1) * n],
+            &points[(i + 1) * n..(i + 2) * n],
+        );
+        for ((x, &pa), &pb) in row.iter_mut().zip(a).zip(b) {
+            *x = (pb - pa) / h[i];
+        }
+    }
+    let mut lower = vec![0.0; k];
+    let mut diag = vec![0.0; k];
+    let mut upper = vec![0.0; k];
     let mut rhs = vec![0.0; k * n];
     match ends {
         EndCondition::Clamped => {
-            a.set(0, 0, 1.0)?;
-            a.set(k - 1, k - 1, 1.0)?;
-            for j in 0..n {
-                rhs[j] = v0[j];
-                rhs[(k - 1) * n + j] = vf[j];
-            }
+            diag[0] = 1.0;
+            diag[k - 1] = 1.0;
+            rhs[..n].copy_from_slice(&v0[..n]);
+            rhs[(k - 1) * n..].copy_from_slice(&vf[..n]);
         }
         EndCondition::Natural => {
-            a.set(0, 0, 2.0)?;
-            a.set(0, 1, 1.0)?;
-            a.set(k - 1, k - 2, 1.0)?;
-            a.set(k - 1, k - 1, 2.0)?;
+            diag[0] = 2.0;
+            upper[0] = 1.0;
+            lower[k - 1] = 1.0;
+            diag[k - 1] = 2.0;
             for j in 0..n {
-                rhs[j] = 3.0 * d(0, j);
-                rhs[(k - 1) * n + j] = 3.0 * d(k - 2, j);
+                rhs[j] = 3.0 * d[j];
+                rhs[(k - 1) * n + j] = 3.0 * d[(k - 2) * n + j];
             }
         }
     }
     for i in 1..k - 1 {
-        a.set(i, i - 1, h[i])?;
-        a.set(i, i, 2.0 * (h[i - 1] + h[i]))?;
-        a.set(i, i + 1, h[i - 1])?;
-        for j in 0..n {
-            rhs[i * n + j] = 3.0 * (h[i] * d(i - 1, j) + h[i - 1] * d(i, j));
+        lower[i] = h[i];
+        diag[i] = 2.0 * (h[i - 1] + h[i]);
+        upper[i] = h[i - 1];
+        let (dl, dr) = (&d[(i - 1) * n..i * n], &d[i * n..(i + 1) * n]);
+        for ((x, &a), &b) in rhs[i * n..(i + 1) * n].iter_mut().zip(dl).zip(dr) {
+            *x = 3.0 * (h[i] * a + h[i - 1] * b);
         }
     }
-    a.solve(&mut rhs, n)?;
+    solve_tridiagonal(&lower, &diag, &upper, &mut rhs, n)?;
     Ok(rhs)
 }
 
