@@ -78,6 +78,20 @@ fn twin_known(acc: &Found, k: usize, from: &Joints, twin: &Joints) -> bool {
     (0..acc.n).any(|j| j != k && within(&acc.q[j], twin, near))
 }
 
+/// True when solution `k` does not determine its root to [`SAME`]: its uncertainty
+/// radius `(r + floor)/(L·σ_min(J̃))` is larger. Back-substitution at a fold whose
+/// roots share θ3 can return the point between the two roots (the minimum of the pose
+/// error along the singular direction, where Newton makes no progress), and that
+/// point passes the acceptance: 1e-6 from a θ3 fold of a general arm, a point 2e-6
+/// from both roots at residual 1.2e-11·L, σ_min 7.6e-8, radius 2.5e-5 — a twin search
+/// that took it for a root stopped at the first root it reached (which replaced it in
+/// the set) and lost the other. A point at the rounding floor (2× [`Found::floor`])
+/// is a root itself, however weak (an exact point of a continuum: its radius is
+/// unbounded), and keeps the one-twin search.
+fn unresolved(acc: &Found, k: usize, l: f64) -> bool {
+    acc.r[k] > 2.0 * acc.floor && acc.uncertainty_of(k, l) > SAME
+}
+
 /// Stage 4 for one robot (see [`Prepared::polish`](super::Prepared::polish)).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Accept<'r> {
@@ -316,7 +330,10 @@ impl Accept<'_> {
         let robot = self.robot;
         let l = robot.scale();
         let tol = POLISH_TOL * l;
-        let need = if k < n0 { 1 } else { 2 };
+        // A source that is not its own root to SAME lies between the two roots of
+        // its pair (see `unresolved`): both are searched, as from a stalled point.
+        let between = k >= n0 || unresolved(acc, k, l);
+        let need = if between { 2 } else { 1 };
         let mut got = [[0.0; 6]; 2];
         let mut n_got = 0;
         for s in seeds {
@@ -334,7 +351,7 @@ impl Accept<'_> {
             }
             // Newton's residual and Jacobian are those at `qs`.
             acc.insert(qw, &Eval::from_jacobian(robot, r, jac), l);
-            let new = (k >= n0 || !within(from, &qw, SAME))
+            let new = (between || !within(from, &qw, SAME))
                 && got[..n_got].iter().all(|g| !within(g, &qw, SAME));
             if new {
                 got[n_got] = qw;

@@ -290,6 +290,12 @@ impl Found {
         }
     }
 
+    /// How far (rad) entry `k` (robot scale `l`) can be from its root: its residual
+    /// plus the floor over `L·σ_min(J̃)` ([`Eval::uncertainty`]).
+    pub(crate) fn uncertainty_of(&self, k: usize, l: f64) -> f64 {
+        Eval::uncertainty(self.r[k], self.smin[k], l, self.floor)
+    }
+
     /// The joint-space radius (rad) within which entry `k` and a point evaluated as
     /// `e` (with the robot scale `l`) are one solution: [`SAME`] when both are
     /// well-conditioned (distinct roots with `σ_min ≥ TWIN_SIGMA` are ≳ 2σ_min/κ ~

@@ -241,3 +241,112 @@ fn seed_wrist_at_its_limit_pi_keeps_q_in_limits() {
         sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
     );
 }
+
+/// The harness's "random general 0" arm (tests/singular_cases.py): every twist,
+/// length and offset generic, base and tool off the identity (the direct path).
+fn random_general_0() -> Robot {
+    let mut spec = RobotSpec::new(
+        Convention::Modified,
+        [
+            2.6408040562336197,
+            0.8220317283337621,
+            -2.3260848481695096,
+            1.7828209668718846,
+            -0.9749865960678579,
+            -1.889692436210609,
+        ],
+        [
+            0.6290453397352068,
+            -0.11798954607424388,
+            -0.559654261023674,
+            -0.8656909055379735,
+            -0.7923717142790971,
+            0.2995127352243142,
+        ],
+        [
+            0.5600426448596417,
+            0.3031335473587065,
+            0.1549417605630245,
+            -0.35587507338651136,
+            -0.7169272831950477,
+            0.32970939035186503,
+        ],
+    );
+    spec.offset = [
+        -0.4724800840791308,
+        0.6888684514583436,
+        -0.5650831213512874,
+        0.69212091764941,
+        -0.9691021678276623,
+        -0.38318332884073414,
+    ];
+    spec.base = Frame::from_row_major(&[
+        -0.5058110858213603,
+        0.5411261294629979,
+        0.671816684425604,
+        -0.8316714482310743,
+        -0.7793429234518895,
+        0.04723598936578616,
+        -0.6248146677008293,
+        0.62134653411378,
+        -0.36983746852594435,
+        -0.8396137643708745,
+        0.3978303326209437,
+        0.48252213942315625,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
+    spec.tool = Frame::from_row_major(&[
+        -0.24526610158147588,
+        0.7213109417456236,
+        -0.6477307038677937,
+        -0.01681351191002911,
+        0.9683126948241704,
+        0.21470819614441594,
+        -0.12755749899854762,
+        -0.2650511694910476,
+        0.04706447128544791,
+        -0.6584913938894366,
+        -0.7511151840537963,
+        -0.23623173272442596,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
+    Robot::new(spec).unwrap()
+}
+
+/// 1e-6 from a θ3 fold of a general arm (σ_min(J̃) 7.6e-8, the two roots 4e-6
+/// apart): back-substitution gave one candidate 2e-6 from both, at residual
+/// 1.2e-11·L, where Newton makes no progress (the minimum of the pose error along
+/// the singular direction). It passed the acceptance; the twin search took it for a
+/// root, stopped at the first root it reached (which replaced it) and lost q.
+#[test]
+fn general_fold_candidate_between_the_roots_keeps_both() {
+    let robot = random_general_0();
+    let q: Joints = [
+        1.3112040313140243,
+        -1.404921746401523,
+        -0.880989083221193,
+        -1.1772275461089312,
+        2.964616467115923,
+        -0.25878845448352283,
+    ];
+    for q_ref in [None, Some(&q)] {
+        let sol = general(&robot, &q, q_ref);
+        assert!(
+            has_branch(&sol, &q, &ALL, 1e-8),
+            "q_ref {q_ref:?}: q missing from {:?}",
+            sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
+        );
+        // Its fold twin (4e-6 away, an exact root too) stays a solution of its own.
+        let near_q = sol
+            .valid()
+            .filter(|(_, s)| (0..6).all(|j| wrap(s[j] - q[j]).abs() < 1e-4))
+            .count();
+        assert_eq!(near_q, 2, "q_ref {q_ref:?}: the fold pair");
+    }
+}
