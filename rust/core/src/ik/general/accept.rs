@@ -143,6 +143,7 @@ impl Accept<'_> {
         if polish {
             self.settle_continua(target, &mut acc);
         }
+        acc.merge_valleys(self.robot, target);
         (acc, stalled.n)
     }
 

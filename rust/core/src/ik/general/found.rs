@@ -312,6 +312,18 @@ impl Found {
         u.min(BLOB)
     }
 
+    /// How far apart (rad) entries `i` and `j` can be and still approximate one root:
+    /// the sum of their uncertainties, not capped at [`BLOB`] (at most [`VALLEY_MAX`]).
+    /// Near an exact continuum (a UR wrist 1e-10 from θ5 = π: σ_min(J̃) ≈ 3e-11) the
+    /// solution set is a valley along which the pose error rises only by σ_min·L per
+    /// radian: Newton leaves points on it at 1e-12·L, 0.01–0.2 rad from the exact root
+    /// they approximate (their radius r/(L·σ_min) says as much), and the blob merge,
+    /// capped at BLOB, kept nine of them beside the four exact roots — 18 entries for
+    /// 16 slots, and a regular solution was dropped.
+    fn reach(&self, i: usize, j: usize, l: f64) -> f64 {
+        (self.uncertainty_of(i, l) + self.uncertainty_of(j, l)).min(VALLEY_MAX)
+    }
+
     /// Inserts unless a solution within the radius of [`Found::radius`] exists
     /// (then keeps the better one); `l` is the robot scale.
     pub(crate) fn insert(&mut self, q: Joints, e: &Eval, l: f64) {
@@ -375,19 +387,64 @@ impl Found {
             let mut j = i + 1;
             while j < self.n {
                 let one = within(&self.q[i], &self.q[j], BLOB)
-                    && (within(&self.q[i], &self.q[j], self.radius(i, &self.eval(j), l)) || {
-                        // Never looser than the acceptance (the old tolerance): at a
-                        // far base the residuals are ~1e-10·L of input rounding.
-                        let level = (10.0 * self.r[i].max(self.r[j]))
-                            .max(self.floor.max(RESIDUAL_FLOOR * l))
-                            .min(ACCEPT * l);
-                        same_solution(robot, target, &self.q[i], &self.q[j], level)
-                    });
+                    && (within(&self.q[i], &self.q[j], self.radius(i, &self.eval(j), l))
+                        || same_solution(
+                            robot,
+                            target,
+                            &self.q[i],
+                            &self.q[j],
+                            self.level(i, j, l),
+                        ));
                 if one {
                     if self.r[j] < self.r[i] {
                         let (qj, ej, fj) = (self.q[j], self.eval(j), self.free[j]);
                         self.set(i, qj, &ej);
                         self.free[i] = fj;
+                    }
+                    self.remove(j);
+                } else {
+                    j += 1;
+                }
+            }
+            i += 1;
+        }
+    }
+
+    /// The pose-error level two entries must not rise above between them to be one
+    /// solution: 10× the larger residual, at least the floor, never looser than the
+    /// acceptance (the old tolerance: at a far base the residuals are ~1e-10·L of
+    /// input rounding).
+    fn level(&self, i: usize, j: usize, l: f64) -> f64 {
+        (10.0 * self.r[i].max(self.r[j]))
+            .max(self.floor.max(RESIDUAL_FLOOR * l))
+            .min(ACCEPT * l)
+    }
+
+    /// The blob merge of [`Found::merge_blobs`] beyond [`BLOB`], after the continuum
+    /// step: two entries not on a continuum (`free` 0), at least one of them above
+    /// the exact level (2× the floor), farther apart than BLOB but within
+    /// [`Found::reach`], are one solution when the valley of the pose error joins
+    /// them at their level ([`on_valley`]); the one with the smaller residual stays.
+    /// Two exact entries joined by a valley are points of a continuum (the continuum
+    /// step keeps the one nearest the reference), so they are left alone, as are the
+    /// representatives of continua.
+    pub(crate) fn merge_valleys(&mut self, robot: &Robot, target: &Frame) {
+        let l = robot.scale();
+        let exact = 2.0 * self.floor.max(RESIDUAL_FLOOR * l);
+        let mut i = 0;
+        while i < self.n {
+            let mut j = i + 1;
+            while j < self.n {
+                let one = self.free[i] == 0
+                    && self.free[j] == 0
+                    && self.r[i].max(self.r[j]) > exact
+                    && !within(&self.q[i], &self.q[j], BLOB)
+                    && within(&self.q[i], &self.q[j], self.reach(i, j, l))
+                    && on_valley(robot, target, &self.q[i], &self.q[j], self.level(i, j, l));
+                if one {
+                    if self.r[j] < self.r[i] {
+                        let (qj, ej) = (self.q[j], self.eval(j));
+                        self.set(i, qj, &ej);
                     }
                     self.remove(j);
                 } else {
@@ -405,6 +462,66 @@ pub fn same_solution(robot: &Robot, target: &Frame, a: &Joints, b: &Joints, tol:
     [0.25, 0.5, 0.75].iter().all(|&t| {
         let q: Joints = std::array::from_fn(|i| a[i] + t * wrap(b[i] - a[i]));
         polish::residual(robot, target, &q) < tol
+    })
+}
+
+/// Largest distance (rad, max over joints) the valley test of [`Found::merge_valleys`]
+/// spans: a move along a continuum by up to π is what the pose leaves free; beyond
+/// that the chord is no guide to the valley.
+const VALLEY_MAX: f64 = PI;
+
+/// Gauss–Newton steps per point of [`on_valley`].
+const VALLEY_STEPS: usize = 8;
+
+/// True when `a` and `b` are joined by points of residual below `tol`: at 1/4, 1/2
+/// and 3/4 of the chord a → b (differences modulo 2π), Gauss–Newton steps within the
+/// hyperplane orthogonal to the chord (at most [`VALLEY_STEPS`], moving at most the
+/// chord's length in all) reach a residual below `tol` — [`same_solution`] on a
+/// curved valley (along a continuum the other joints move nonlinearly, so the
+/// chord's midpoint of two points 0.1 rad apart is ~1e-3·L off the pose). Two
+/// distinct roots keep their ridge: the hyperplane between them holds no point of
+/// the pose error's valley floor below it.
+pub(crate) fn on_valley(robot: &Robot, target: &Frame, a: &Joints, b: &Joints, tol: f64) -> bool {
+    let l = robot.scale();
+    let d = nalgebra::Vector6::from_fn(|i, _| wrap(b[i] - a[i]));
+    let len = d.norm();
+    if !(len.is_finite() && len > 0.0) {
+        return false;
+    }
+    let dir = d / len;
+    // Projector onto the hyperplane orthogonal to the chord.
+    let proj = nalgebra::Matrix6::identity() - dir * dir.transpose();
+    [0.25, 0.5, 0.75].iter().all(|&t| {
+        let x0: Joints = std::array::from_fn(|i| a[i] + t * d[i]);
+        let mut x = x0;
+        for _ in 0..=VALLEY_STEPS {
+            let (at, jac) = fk::forward_with_jacobian(robot, &x);
+            let mut e = pose_error(target, &at);
+            if polish::error_residual(&e, l) < tol {
+                return true;
+            }
+            for r in 0..3 {
+                e[r] /= l;
+            }
+            let jp = normalised_jacobian(&jac, PerLength::DivideBy(l)) * proj;
+            let Some(svd) = jp.try_svd(true, true, SVD_EPS, decomp_iters(6)) else {
+                return false;
+            };
+            let Ok(step) = svd.solve(&e, 1e-9 * svd.singular_values.max()) else {
+                return false;
+            };
+            let step = proj * step;
+            let next: Joints = std::array::from_fn(|i| x[i] + step[i]);
+            let moved = (0..6)
+                .map(|i| (next[i] - x0[i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if moved.is_nan() || moved > len {
+                return false;
+            }
+            x = next;
+        }
+        false
     })
 }
 

@@ -350,3 +350,85 @@ fn general_fold_candidate_between_the_roots_keeps_both() {
         assert_eq!(near_q, 2, "q_ref {q_ref:?}: the fold pair");
     }
 }
+
+/// UR5 1e-10 and 3e-10 from its wrist continuum θ5 = π (and θ5 = 0): σ_min(J̃) ≈
+/// 3e-11, just above the continuum threshold, so the solution set near each of the
+/// four near-continuum roots is a valley along which the pose error rises by only
+/// σ_min·L per radian. Newton left fallback candidates on it at 1e-12·L, 0.01–0.2 rad
+/// from the exact roots (within their own uncertainty r/(L·σ_min)), and the blob
+/// merge, capped at 1e-3 rad, kept them: 16 or more entries, and at 18 a regular
+/// solution (σ_min 1.5e-2) fell out of the 16 slots. Expected: every regular solution
+/// of the closed form (another solver) and q's branch.
+#[test]
+fn ur_wrist_near_its_continuum_keeps_every_regular_solution() {
+    let robot = Robot::new(crate::models::ur5()).unwrap();
+    let poses: [Joints; 4] = [
+        [
+            0.4608949090966483,
+            1.1154706866392585,
+            3.0229816808566223,
+            2.1567185042299233,
+            PI - 1e-10,
+            -1.5430047506411564,
+        ],
+        [
+            -2.9832760451812703,
+            -0.8030836174594742,
+            -2.950896129846968,
+            -2.3694388026468665,
+            PI - 1e-10,
+            0.9912399010279191,
+        ],
+        [
+            1.3807201640711453,
+            -0.2826334889367992,
+            -2.7848688139781292,
+            3.1124491002643717,
+            PI + 3e-10,
+            2.6158404312520753,
+        ],
+        [
+            1.3807201640711453,
+            -0.2826334889367992,
+            -2.7848688139781292,
+            3.1124491002643717,
+            3e-10,
+            2.6158404312520753,
+        ],
+    ];
+    let model = IkModel::new(&robot);
+    let closed = crate::ik::Solver::new(&model, crate::ik::SolverKind::Parallel).unwrap();
+    for q in &poses {
+        let t = fk::forward(&robot, q);
+        let cf = closed.solve(&t, None, &IkOptions::default());
+        let sol = general(&robot, q, None);
+        let got = || sol.valid().map(|(_, s)| *s).collect::<Vec<_>>();
+        for (_, c) in cf.valid() {
+            if crate::ik::general::sigma_ratio(&robot, c) > 1e-6 {
+                assert!(
+                    has_branch(&sol, c, &ALL, 1e-8),
+                    "q = {q:?}: closed-form {c:?} missing from {:?}",
+                    got()
+                );
+            }
+        }
+        // q's root to the accuracy the pose determines it (the harness's rule: σ_min(J̃)
+        // ≈ 1.5e-11 at q, the closed form's own root is 5e-7 from q).
+        let tol = (1e-13 / sigma_min(&robot, q)).max(1e-9);
+        assert!(has_branch(&sol, q, &ALL, tol), "q = {q:?}: {:?}", got());
+        // Near the continuum, no more solutions than the closed form's (a root each)
+        // and the representatives of the continuum itself.
+        assert!(sol.count() <= cf.count() + 2, "q = {q:?}: {:?}", got());
+        // With the reference: the same (q is not numerically on the continuum,
+        // π·σ_min > 1e-10, so the reference does not fix a free joint).
+        let sol = general(&robot, q, Some(q));
+        assert!(has_branch(&sol, q, &ALL, tol), "q_ref = q = {q:?}");
+    }
+}
+
+/// σ_min of the normalised Jacobian J̃ at `q` (its SVD).
+fn sigma_min(robot: &Robot, q: &Joints) -> f64 {
+    let j = crate::ik::general::twins::normalised_jacobian(robot, q);
+    let svd = j.try_svd(false, false, f64::EPSILON, 600).unwrap();
+    svd.singular_values.min()
+}
