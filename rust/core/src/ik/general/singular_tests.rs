@@ -241,3 +241,194 @@ fn seed_wrist_at_its_limit_pi_keeps_q_in_limits() {
         sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
     );
 }
+
+/// The harness's "random general 0" arm (tests/singular_cases.py): every twist,
+/// length and offset generic, base and tool off the identity (the direct path).
+fn random_general_0() -> Robot {
+    let mut spec = RobotSpec::new(
+        Convention::Modified,
+        [
+            2.6408040562336197,
+            0.8220317283337621,
+            -2.3260848481695096,
+            1.7828209668718846,
+            -0.9749865960678579,
+            -1.889692436210609,
+        ],
+        [
+            0.6290453397352068,
+            -0.11798954607424388,
+            -0.559654261023674,
+            -0.8656909055379735,
+            -0.7923717142790971,
+            0.2995127352243142,
+        ],
+        [
+            0.5600426448596417,
+            0.3031335473587065,
+            0.1549417605630245,
+            -0.35587507338651136,
+            -0.7169272831950477,
+            0.32970939035186503,
+        ],
+    );
+    spec.offset = [
+        -0.4724800840791308,
+        0.6888684514583436,
+        -0.5650831213512874,
+        0.69212091764941,
+        -0.9691021678276623,
+        -0.38318332884073414,
+    ];
+    spec.base = Frame::from_row_major(&[
+        -0.5058110858213603,
+        0.5411261294629979,
+        0.671816684425604,
+        -0.8316714482310743,
+        -0.7793429234518895,
+        0.04723598936578616,
+        -0.6248146677008293,
+        0.62134653411378,
+        -0.36983746852594435,
+        -0.8396137643708745,
+        0.3978303326209437,
+        0.48252213942315625,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
+    spec.tool = Frame::from_row_major(&[
+        -0.24526610158147588,
+        0.7213109417456236,
+        -0.6477307038677937,
+        -0.01681351191002911,
+        0.9683126948241704,
+        0.21470819614441594,
+        -0.12755749899854762,
+        -0.2650511694910476,
+        0.04706447128544791,
+        -0.6584913938894366,
+        -0.7511151840537963,
+        -0.23623173272442596,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
+    Robot::new(spec).unwrap()
+}
+
+/// 1e-6 from a θ3 fold of a general arm (σ_min(J̃) 7.6e-8, the two roots 4e-6
+/// apart): back-substitution gave one candidate 2e-6 from both, at residual
+/// 1.2e-11·L, where Newton makes no progress (the minimum of the pose error along
+/// the singular direction). It passed the acceptance; the twin search took it for a
+/// root, stopped at the first root it reached (which replaced it) and lost q.
+#[test]
+fn general_fold_candidate_between_the_roots_keeps_both() {
+    let robot = random_general_0();
+    let q: Joints = [
+        1.3112040313140243,
+        -1.404921746401523,
+        -0.880989083221193,
+        -1.1772275461089312,
+        2.964616467115923,
+        -0.25878845448352283,
+    ];
+    for q_ref in [None, Some(&q)] {
+        let sol = general(&robot, &q, q_ref);
+        assert!(
+            has_branch(&sol, &q, &ALL, 1e-8),
+            "q_ref {q_ref:?}: q missing from {:?}",
+            sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
+        );
+        // Its fold twin (4e-6 away, an exact root too) stays a solution of its own.
+        let near_q = sol
+            .valid()
+            .filter(|(_, s)| (0..6).all(|j| wrap(s[j] - q[j]).abs() < 1e-4))
+            .count();
+        assert_eq!(near_q, 2, "q_ref {q_ref:?}: the fold pair");
+    }
+}
+
+/// UR5 1e-10 and 3e-10 from its wrist continuum θ5 = π (and θ5 = 0): σ_min(J̃) ≈
+/// 3e-11, just above the continuum threshold, so the solution set near each of the
+/// four near-continuum roots is a valley along which the pose error rises by only
+/// σ_min·L per radian. Newton left fallback candidates on it at 1e-12·L, 0.01–0.2 rad
+/// from the exact roots (within their own uncertainty r/(L·σ_min)), and the blob
+/// merge, capped at 1e-3 rad, kept them: 16 or more entries, and at 18 a regular
+/// solution (σ_min 1.5e-2) fell out of the 16 slots. Expected: every regular solution
+/// of the closed form (another solver) and q's branch.
+#[test]
+fn ur_wrist_near_its_continuum_keeps_every_regular_solution() {
+    let robot = Robot::new(crate::models::ur5()).unwrap();
+    let poses: [Joints; 4] = [
+        [
+            0.4608949090966483,
+            1.1154706866392585,
+            3.0229816808566223,
+            2.1567185042299233,
+            PI - 1e-10,
+            -1.5430047506411564,
+        ],
+        [
+            -2.9832760451812703,
+            -0.8030836174594742,
+            -2.950896129846968,
+            -2.3694388026468665,
+            PI - 1e-10,
+            0.9912399010279191,
+        ],
+        [
+            1.3807201640711453,
+            -0.2826334889367992,
+            -2.7848688139781292,
+            3.1124491002643717,
+            PI + 3e-10,
+            2.6158404312520753,
+        ],
+        [
+            1.3807201640711453,
+            -0.2826334889367992,
+            -2.7848688139781292,
+            3.1124491002643717,
+            3e-10,
+            2.6158404312520753,
+        ],
+    ];
+    let model = IkModel::new(&robot);
+    let closed = crate::ik::Solver::new(&model, crate::ik::SolverKind::Parallel).unwrap();
+    for q in &poses {
+        let t = fk::forward(&robot, q);
+        let cf = closed.solve(&t, None, &IkOptions::default());
+        let sol = general(&robot, q, None);
+        let got = || sol.valid().map(|(_, s)| *s).collect::<Vec<_>>();
+        for (_, c) in cf.valid() {
+            if crate::ik::general::sigma_ratio(&robot, c) > 1e-6 {
+                assert!(
+                    has_branch(&sol, c, &ALL, 1e-8),
+                    "q = {q:?}: closed-form {c:?} missing from {:?}",
+                    got()
+                );
+            }
+        }
+        // q's root to the accuracy the pose determines it (the harness's rule: σ_min(J̃)
+        // ≈ 1.5e-11 at q, the closed form's own root is 5e-7 from q).
+        let tol = (1e-13 / sigma_min(&robot, q)).max(1e-9);
+        assert!(has_branch(&sol, q, &ALL, tol), "q = {q:?}: {:?}", got());
+        // Near the continuum, no more solutions than the closed form's (a root each)
+        // and the representatives of the continuum itself.
+        assert!(sol.count() <= cf.count() + 2, "q = {q:?}: {:?}", got());
+        // With the reference: the same (q is not numerically on the continuum,
+        // π·σ_min > 1e-10, so the reference does not fix a free joint).
+        let sol = general(&robot, q, Some(q));
+        assert!(has_branch(&sol, q, &ALL, tol), "q_ref = q = {q:?}");
+    }
+}
+
+/// σ_min of the normalised Jacobian J̃ at `q` (its SVD).
+fn sigma_min(robot: &Robot, q: &Joints) -> f64 {
+    let j = crate::ik::general::twins::normalised_jacobian(robot, q);
+    let svd = j.try_svd(false, false, f64::EPSILON, 600).unwrap();
+    svd.singular_values.min()
+}
