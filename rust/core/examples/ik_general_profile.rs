@@ -14,7 +14,10 @@
 //! 1e-7…1e-3 — every solution of POSES random poses and three near-singular wrist
 //! poses per arm and error, for comparing two builds; then per arm and error how
 //! many poses the near route certified, how many lost the generating joint vector,
-//! and the worst FK residual; `calibold`: the same without the near route),
+//! the worst FK residual, and the mean solve time of the certified poses and of the
+//! others (one solve each, wall time: compare within a run); `calibold`: the same
+//! without the near route; `SIXR_CALIB_ARM` and `SIXR_CALIB_EPS` restrict both to
+//! one arm and error, the random stream unchanged),
 //! `elbow [POSES]` (the calibrated seed robot with the elbow 1e-4…3e-2 rad from
 //! stretched, θ3 = 0, where the snapped arm misses the pose or reaches it at its
 //! fold: per error and distance, how many poses the near route certified, how many
@@ -221,11 +224,18 @@ fn main() {
 fn calib(poses: usize, old: bool) {
     let mut g = Lcg(2026);
     let mut summary = Vec::new();
+    // Optional filters (for callgrind runs of one case): SIXR_CALIB_ARM, SIXR_CALIB_EPS.
+    let only_arm = std::env::var("SIXR_CALIB_ARM").ok();
+    let only_eps: Option<f64> = std::env::var("SIXR_CALIB_EPS")
+        .ok()
+        .and_then(|s| s.parse().ok());
     for name in ["seed", "puma560", "ur5", "irb2400"] {
         for eps in [1e-7, 1e-6, 1e-5, 1e-4, 1e-3] {
             let Some(r) = calibrated_arm(name, eps, &mut g) else {
                 continue;
             };
+            let skip = only_arm.as_deref().is_some_and(|a| a != name)
+                || only_eps.is_some_and(|e| e != eps);
             let model = IkModel::new(&r);
             let p = if old {
                 model.general_solver().without_near_route()
@@ -233,13 +243,25 @@ fn calib(poses: usize, old: bool) {
                 model.general_solver()
             };
             let (mut near, mut lost, mut worst) = (0, 0, 0.0f64);
+            // Solve time (s) of the poses the route certified and of the others.
+            let (mut t_near, mut t_other) = (0.0, 0.0);
             for k in 0..poses + 3 {
                 let mut q: [f64; 6] = std::array::from_fn(|_| g.next() * PI);
                 if k >= poses {
                     q[4] = -r.links()[4].offset + [1e-3, 1e-5, 1e-7][k - poses];
                 }
+                if skip {
+                    continue;
+                }
                 let t = fk::forward(&r, &q);
-                let found = p.solve_set(&t);
+                let t0 = Instant::now();
+                let found = black_box(p.solve_set(black_box(&t)));
+                let dt = t0.elapsed().as_secs_f64();
+                if found.path == Path::Near {
+                    t_near += dt;
+                } else {
+                    t_other += dt;
+                }
                 near += usize::from(found.path == Path::Near);
                 let sol = p.write(&found);
                 let mut has = false;
@@ -257,9 +279,17 @@ fn calib(poses: usize, old: bool) {
                     eprintln!("{name} {eps:e} pose {k}: generating q missing ({q:?})");
                 }
             }
+            if skip {
+                continue;
+            }
+            let others = poses + 3 - near;
             summary.push(format!(
-                "{name} {eps:e}: {} poses, near route {near}, q lost {lost}, worst FK {worst:.1e}",
-                poses + 3
+                "{name} {eps:e}: {} poses, near route {near}, q lost {lost}, worst FK {worst:.1e}; \
+                 time certified {:.0} µs/pose, others {:.0} µs/pose ({others} poses, {:.0}% of the time)",
+                poses + 3,
+                t_near * 1e6 / near.max(1) as f64,
+                t_other * 1e6 / others.max(1) as f64,
+                100.0 * t_other / (t_near + t_other)
             ));
         }
     }
@@ -305,6 +335,13 @@ fn elbow(poses: usize, old: bool) {
                 }
                 lost += usize::from(!strict);
                 unsolved += usize::from(!same);
+                if !same {
+                    eprintln!(
+                        "seed {eps:e} |θ3| {d3:e} pose {k}: no same solution ({} found, path {:?}, q {q:?})",
+                        sol.count(),
+                        found.path
+                    );
+                }
                 empty += usize::from(sol.count() == 0);
             }
             println!(

@@ -57,7 +57,9 @@
 //! the route's own solutions, the direct QZ candidates (for 1e-13 ≤ ρ), the snapped
 //! seeds and the fallback's, then the snapped arm's images of the solutions found
 //! (its closed-form solutions at its own pose of each; of its nearest
-//! configurations where nothing was found), two rounds (without the route,
+//! configurations where nothing was found), with the roots along the nearly free
+//! curves through them (`curve`: near the seed-type elbow's continuum), two rounds
+//! (without the route,
 //! [`Prepared::without_near_route`]: the fallback route alone, no route solutions,
 //! no images).
 //!
@@ -83,7 +85,8 @@
 //! stage 4 and approximate mode; `twins`: the twin search of near-singular
 //! solutions; [`assembly`], `deflate`, `eigen`, [`qz`], `linalg`, `lanes4`,
 //! `recover`, `newton`, `fallback`: the numerical pieces; `near`: the route of
-//! nearly special arms; `params`: the tolerances
+//! nearly special arms, `curve` its walk along nearly free curves; `params`: the
+//! tolerances
 //! and limits (re-exported here).
 
 pub(crate) mod accept;
@@ -92,6 +95,7 @@ pub(crate) mod arm;
 #[doc(hidden)]
 pub mod assembly;
 pub(crate) mod continuum;
+pub(crate) mod curve;
 pub(crate) mod deflate;
 pub(crate) mod direct;
 pub(crate) mod eigen;
@@ -116,6 +120,7 @@ pub use prepared::Prepared;
 pub use roots::{Method, PencilRoots};
 pub use twins::{sigma_ratio, twin_seeds};
 
+pub use curve::CURVE_SIGMA;
 pub use fallback::{MU_FALLBACK, STEPS, TRIALS};
 pub use near::{NEAR_MATCH, NEAR_SIGMA};
 pub use params::*;

@@ -72,6 +72,20 @@
 //!    vector is not among the solutions (within 1e-6 rad or on its blob) 92 → 4,
 //!    poses with no solution 27 → 1; such poses cost ~40% more (they already pay
 //!    perturb-and-track's milliseconds).
+//! 5. **Curves** ([`curve`](super::curve)), with the images: within ~3e-4 rad of the
+//!    stretched elbow axes 2 and 4 are nearly collinear, and the true arm's
+//!    solutions are isolated roots (`σ_min(J̃)` 1e-11…1e-8) along a curve of
+//!    near-solutions on which only θ2 ∓ θ4 is well determined, 0.05…3 rad apart
+//!    along it, each with a Newton basin below 1e-4 rad; the snapped arm's closed
+//!    form puts the free joint of its continuum anywhere, so neither its images
+//!    nor the pencil's candidates nor perturb-and-track reach them reliably (the 4
+//!    poses above; one of them had no solution at all). From every solution with
+//!    `σ_min(J̃) <` [`CURVE_SIGMA`](super::CURVE_SIGMA), every image and every
+//!    pencil candidate that lies near such a curve, the curve is walked (each
+//!    curve once) and the sign changes of its uncorrectable error bracket its
+//!    roots, which go through the acceptance with the images. `elbow 60`: poses
+//!    with no solution the same as the generating one 4 → 0, no solution at all
+//!    1 → 0.
 
 use crate::fk;
 use crate::frame::Frame;

@@ -1,0 +1,296 @@
+//! The roots along a nearly free curve: near an exact continuum of the snapped arm
+//! (the calibrated seed robot with its elbow within ~3e-4 rad of stretched, θ3 = 0,
+//! where axes 2 and 4 are nearly collinear and only θ2 ∓ θ4 is well determined) the
+//! true arm's solutions are isolated points on a curve of near-solutions, several
+//! of them per wrist branch, 0.05…3 rad apart along the curve, each with
+//! `σ_min(J̃)` ~ 1e-11…1e-8 and a Newton basin narrower than 1e-4 rad (measured on
+//! `ik_general_profile elbow` poses: Newton from 1e-4 off the generating joint
+//! vector converged elsewhere or nowhere). Neither the pencil's back-substitution
+//! (the roots θ3 are right, the candidates 1e-3…1 rad off along the curve) nor the
+//! snapped arm's images (its closed form puts the free joint of its continuum at
+//! an arbitrary value) nor perturb-and-track reach them reliably.
+//!
+//! So from one point near the curve ([`walk`]): corrections over the five
+//! determined directions of `J̃` (the truncated pseudo-inverse without the smallest
+//! singular value) put it on the curve, where the pose error is `g·u` (`u` the left
+//! singular vector of `σ_min`, `g` a scalar); steps of [`STEP`] rad along the right
+//! singular vector `n` (its sign kept continuous, which fixes the sign of `g`), each
+//! corrected, follow the curve around (it closes on the torus of joint angles, the
+//! free joints turning by 2π) or until the error leaves it; every sign change of
+//! `g` between two steps brackets a root, refined by regula falsi (Illinois) on the
+//! corrected points and handed to the acceptance as a candidate. Roots closer along
+//! the curve than one step (a fold of the curve's `g`) can be missed (the
+//! acceptance's twin search starts from the weak solutions found), and a walk stops
+//! where the curve turns back sharply (its two branches, the two elbow values θ3 of
+//! the same free-joint values 1e-4…1e-3 rad apart, meet): the other branch is
+//! walked from its own start points (the snapped arm's images give the elbow
+//! partner of every point).
+
+use crate::fk;
+use crate::frame::Frame;
+use crate::ik::general::found::{within, Candidates};
+use crate::ik::general::params::{decomp_iters, POLISH_TOL, SVD_EPS};
+use crate::ik::polish::{error_residual, normalised_jacobian, pose_error, PerLength};
+use crate::ik::wrap::wrap;
+use crate::robot::{Joints, Robot};
+use nalgebra::Vector6;
+
+/// `σ_min(J̃)` below which a solution of a nearly special arm's fallback route (or
+/// a corrected start point) starts a walk: the roots near the seed's stretched elbow
+/// (1e-4…3e-4 rad from it) have 1e-11…1e-8; the elbow fold at 3e-3 rad and most
+/// near-singular wrists have more (a wrist 1e-7 rad from θ5 = 0 is walked too, along
+/// its θ4/θ6 curve, and adds nothing there: `ik_general_profile calib 300` gives the
+/// same output as without the walk).
+pub const CURVE_SIGMA: f64 = 1e-7;
+/// Step along the curve (rad, 2-norm of the joint move).
+pub(crate) const STEP: f64 = 0.05;
+/// Steps per direction: 8 rad, more than one turn of the free joints (2π·√2 for
+/// θ2 and θ4 turning together).
+const STEPS: usize = 180;
+/// Corrections over the determined directions after each step.
+const CORRECTIONS: usize = 4;
+/// Regula falsi iterations per bracket.
+const REFINE: usize = 12;
+/// The walk stops where the corrected residual exceeds this (× L): the point has
+/// left the curve of near-solutions.
+const OFF_CURVE: f64 = 1e-6;
+
+/// `σ_min(J̃)` at a start point (before the corrections) above which it is taken
+/// as not near a curve: one evaluation instead of five. Most start points are
+/// images of near-singular solutions that are not nearly free (σ_min 1e-6…1e-3);
+/// `elbow 60` and `calib 300` find the same solutions with 1e-3 here.
+const GATE: f64 = 1e-5;
+/// Correction tolerances (rad): the start and the refined roots, the steps along.
+const EXACT: f64 = 1e-14;
+const ALONG: f64 = 1e-7;
+/// Capacity of [`Walked`]: every third point of a few walks.
+const WALKED: usize = 256;
+/// A start point is on a walked curve when it is within 2·[`STEP`] of one of its
+/// points (max over joints) and within this (rad) of the curve's tangent line there:
+/// the elbow partner of a point (the other θ3 of the same free-joint values) is
+/// 1e-4…1e-3 rad off the curve.
+const ON_WALKED: f64 = 1e-5;
+
+/// The points (and tangents) of the curves walked so far, for [`walk`].
+#[derive(Debug, Clone)]
+pub(crate) struct Walked {
+    q: [Joints; WALKED],
+    n: [Vector6<f64>; WALKED],
+    len: usize,
+}
+
+impl Default for Walked {
+    fn default() -> Self {
+        Self {
+            q: [[0.0; 6]; WALKED],
+            n: [Vector6::zeros(); WALKED],
+            len: 0,
+        }
+    }
+}
+
+impl Walked {
+    fn push(&mut self, p: &OnCurve) {
+        if self.len < WALKED {
+            self.q[self.len] = p.q;
+            self.n[self.len] = p.n;
+            self.len += 1;
+        }
+    }
+
+    /// True when `q` lies on a walked curve (see [`ON_WALKED`]).
+    fn has(&self, q: &Joints) -> bool {
+        (0..self.len).any(|k| {
+            within(&self.q[k], q, 2.0 * STEP) && {
+                let d = Vector6::from_fn(|i, _| wrap(q[i] - self.q[k][i]));
+                let n = &self.n[k];
+                (d - n * n.dot(&d)).norm() <= ON_WALKED
+            }
+        })
+    }
+}
+
+/// A point on the curve: the joints, the signed error `g` along `u`, the tangent
+/// `n` (unit), `σ_min` and the residual.
+#[derive(Debug, Clone, Copy)]
+struct OnCurve {
+    q: Joints,
+    g: f64,
+    n: Vector6<f64>,
+    u: Vector6<f64>,
+    sigma: f64,
+    r: f64,
+}
+
+/// Corrects `q` over the five determined directions of `J̃` (until the correction
+/// is below `tol` rad: the sign of `g` does not depend on a remaining offset across
+/// the curve to first order) and returns the point with the signs of its singular
+/// vectors continuous from `prev`, or `None` when an SVD fails, the values are not
+/// finite, or (a start point, `prev = None`) `σ_min(J̃)` at `q` is at least
+/// [`GATE`]: far from every curve.
+fn settle(
+    robot: &Robot,
+    target: &Frame,
+    q: Joints,
+    prev: Option<&OnCurve>,
+    tol: f64,
+) -> Option<OnCurve> {
+    let l = robot.scale();
+    let mut q = q;
+    let mut last = None;
+    for it in 0..=CORRECTIONS {
+        let (at, jac) = fk::forward_with_jacobian(robot, &q);
+        let e0 = pose_error(target, &at);
+        let r = error_residual(&e0, l);
+        let mut e = e0;
+        for k in 0..3 {
+            e[k] /= l;
+        }
+        let svd = normalised_jacobian(&jac, PerLength::DivideBy(l)).try_svd(
+            true,
+            true,
+            SVD_EPS,
+            decomp_iters(6),
+        )?;
+        let (u, vt) = (svd.u.as_ref()?, svd.v_t.as_ref()?);
+        let k = svd.singular_values.imin();
+        if it == 0 && prev.is_none() && svd.singular_values[k] >= GATE {
+            return None;
+        }
+        let mut n: Vector6<f64> = vt.row(k).transpose();
+        let mut uk: Vector6<f64> = u.column(k).into_owned();
+        if let Some(p) = prev {
+            if n.dot(&p.n) < 0.0 {
+                n = -n;
+            }
+            if uk.dot(&p.u) < 0.0 {
+                uk = -uk;
+            }
+        }
+        let g = uk.dot(&e);
+        if !(r.is_finite() && g.is_finite()) {
+            return None;
+        }
+        last = Some(OnCurve {
+            q,
+            g,
+            n,
+            u: uk,
+            sigma: svd.singular_values[k],
+            r,
+        });
+        if it == CORRECTIONS {
+            break;
+        }
+        let mut step = Vector6::zeros();
+        for (i, &s) in svd.singular_values.iter().enumerate() {
+            if i != k && s > 0.0 {
+                step += vt.row(i).transpose() * (u.column(i).dot(&e) / s);
+            }
+        }
+        let m = step.amax();
+        if !m.is_finite() || m <= tol || r <= POLISH_TOL * l {
+            break;
+        }
+        if m > STEP {
+            step *= STEP / m;
+        }
+        q = std::array::from_fn(|i| q[i] + step[i]);
+    }
+    last
+}
+
+/// The root between `a` and `b` (signs of `g` opposite): regula falsi (Illinois) on
+/// the segment, each trial corrected onto the curve.
+fn refine(robot: &Robot, target: &Frame, a: OnCurve, b: OnCurve) -> Joints {
+    let (mut a, mut b) = (a, b);
+    let (mut ga, mut gb) = (a.g, b.g);
+    let mut best = if a.g.abs() <= b.g.abs() { a } else { b };
+    let mut side = 0i8;
+    for _ in 0..REFINE {
+        let t = ga / (ga - gb);
+        if !t.is_finite() {
+            break;
+        }
+        let q: Joints = std::array::from_fn(|i| a.q[i] + t * (b.q[i] - a.q[i]));
+        let Some(c) = settle(robot, target, q, Some(&a), EXACT) else {
+            break;
+        };
+        if c.g.abs() < best.g.abs() {
+            best = c;
+        }
+        if c.g == 0.0 {
+            break;
+        }
+        if (c.g < 0.0) == (ga < 0.0) {
+            a = c;
+            ga = c.g;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = c;
+            gb = c.g;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    best.q
+}
+
+/// The roots along the nearly free curve through (or near) `start`, as candidates
+/// in `out`; the corrected points of the walk are appended to `visited` (up to its
+/// capacity), and the walk is skipped when the corrected start lies on a curve
+/// already there ([`ON_WALKED`]). Returns false when `start` is not near such
+/// a curve (`σ_min(J̃) ≥` [`CURVE_SIGMA`] after the corrections).
+pub(crate) fn walk(
+    robot: &Robot,
+    target: &Frame,
+    start: &Joints,
+    visited: &mut Walked,
+    out: &mut Candidates,
+) -> bool {
+    let l = robot.scale();
+    let Some(p0) = settle(robot, target, *start, None, ALONG) else {
+        return false;
+    };
+    if visited.has(&p0.q) {
+        return true;
+    }
+    if p0.sigma >= CURVE_SIGMA || p0.r > OFF_CURVE * l {
+        return false;
+    }
+    visited.push(&p0);
+    for sense in [1.0, -1.0] {
+        let mut p = p0;
+        p.n *= sense;
+        let mut closed = false;
+        for k in 0..STEPS {
+            let q: Joints = std::array::from_fn(|i| p.q[i] + STEP * p.n[i]);
+            let Some(next) = settle(robot, target, q, Some(&p), ALONG) else {
+                break;
+            };
+            if next.r > OFF_CURVE * l {
+                break;
+            }
+            if (next.g < 0.0) != (p.g < 0.0) {
+                out.push(refine(robot, target, p, next));
+            }
+            if k % 3 == 2 {
+                visited.push(&next);
+            }
+            if k > 2 && within(&next.q, &p0.q, 0.5 * STEP) {
+                closed = true;
+                break;
+            }
+            p = next;
+        }
+        if closed {
+            break;
+        }
+    }
+    true
+}
