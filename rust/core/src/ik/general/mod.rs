@@ -52,7 +52,8 @@
 //! special, e.g. an industrial arm with 1e-7…1e-4 calibration error) first take
 //! the certified route of `near`: the closed-form solutions of the snapped arm
 //! carried to the arm by Newton, the pencil roots (QZ) they do not account for,
-//! the usual acceptance, and a certificate (every seed its own solution, nothing
+//! the usual acceptance, and a certificate (every seed its own solution or, at a
+//! fold, left far off: its pair went complex, nothing
 //! stalled, no solution with `σ_min(J̃) <` [`NEAR_SIGMA`]); where it fails they get
 //! the route's own solutions, the direct QZ candidates (for 1e-13 ≤ ρ), the snapped
 //! seeds and the fallback's, then the snapped arm's images of the solutions found

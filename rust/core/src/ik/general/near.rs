@@ -24,9 +24,19 @@
 //!    makes several candidates, most of which Newton cannot bring to a root.
 //! 3. **Certificate** ([`Certificate::holds`]): the eigenproblem succeeded, every
 //!    seed converged to its own solution (the branch count is the nominal one, so
-//!    the closed form saw no near-miss of its own), no candidate stalled (Newton
-//!    stalled below 1e-4·L: a close pair, or an extra that the search may have
-//!    split badly), and no solution is near-singular (`σ_min(J̃) ≥` [`NEAR_SIGMA`]).
+//!    the closed form saw no near-miss of its own) or is **absent**: a seed at a
+//!    fold of the arm (`σ_min/σ_max <` [`TWIN_SIGMA`] there) that Newton left
+//!    above 1e-4·L, where the snapped arm's pair at its fold has no real
+//!    counterpart (the pair went complex on the true arm; a real pair there would
+//!    have near-real roots θ3 that no branch matched, which are back-substituted
+//!    and polished like every unmatched root — the route relies on QZ there as for
+//!    near-miss extras). Measured: `calib 300` gives byte-identical output with
+//!    and without the absent clause, which certifies 14 more of its 6,060 poses
+//!    (seed ± 1e-3 272 → 279, Puma ± 1e-4 292 → 295 and ± 1e-3 275 → 277, UR5
+//!    ± 1e-4 293 → 295: larger deviations, where such pairs go complex), and
+//!    `tests/ik_near.rs` passes with `SIXR_IK_GENERAL_N=300`. No candidate
+//!    stalled (Newton stalled below 1e-4·L: a close pair, or an extra that the
+//!    search may have split badly), and no solution is near-singular (`σ_min(J̃) ≥` [`NEAR_SIGMA`]).
 //!    Otherwise the caller runs the route the arm had without this one: direct
 //!    candidates, seeds and perturb-and-track (`fallback`) — a route's candidates
 //!    plus perturb-and-track's alone lost near-singular solutions at a singular
@@ -93,9 +103,11 @@ use crate::ik::general::arm::Snapped;
 use crate::ik::general::direct::Direct;
 use crate::ik::general::found::{within, Candidates, Found};
 use crate::ik::general::newton::newton_ls;
-use crate::ik::general::params::{decomp_iters, MAX_CANDIDATES, MU_MAX, POLISH_TOL, SAME, SVD_EPS};
+use crate::ik::general::params::{
+    decomp_iters, MAX_CANDIDATES, MU_MAX, POLISH_TOL, SAME, SVD_EPS, TWIN_SIGMA,
+};
 use crate::ik::general::roots::PencilRoots;
-use crate::ik::general::twins::normalised_jacobian;
+use crate::ik::general::twins::{normalised_jacobian, sigma_ratio};
 use crate::ik::solutions::{acceptance, IkOptions};
 use crate::ik::wrap::wrap;
 use crate::robot::{Joints, Robot};
@@ -108,6 +120,8 @@ use crate::robot::{Joints, Robot};
 pub const NEAR_SIGMA: f64 = 1e-5;
 /// A root θ3 within this (rad) of a branch solution's θ3 is accounted for by it.
 pub const NEAR_MATCH: f64 = 1e-6;
+/// A seed that Newton leaves above this (× L) has no real counterpart nearby.
+const FAR: f64 = 1e-4;
 /// Newton iterations that carry a snapped seed to the true arm.
 const SEED_ITERS: usize = 12;
 
@@ -118,6 +132,9 @@ pub(crate) struct Certificate {
     pub(crate) seeds: usize,
     /// Seeds that converged to distinct solutions.
     pub(crate) branches: usize,
+    /// Seeds at a fold of the arm (`σ_min/σ_max <` [`TWIN_SIGMA`]) that Newton left
+    /// above [`FAR`]·L: the pair there went complex on the true arm.
+    pub(crate) absent: usize,
     /// The eigenproblem of the true arm gave roots.
     pub(crate) roots: bool,
     /// `σ_min(J̃)` below which a solution fails the certificate.
@@ -130,7 +147,7 @@ impl Certificate {
     pub(crate) fn holds(&self, robot: &Robot, found: &Found, stalled: usize) -> bool {
         self.roots
             && self.seeds > 0
-            && self.branches == self.seeds
+            && self.branches + self.absent == self.seeds
             && stalled == 0
             && (0..found.n).all(|k| self.strong(robot, found, k))
     }
@@ -179,6 +196,8 @@ pub(crate) fn candidates(
                 nb += 1;
             }
             out.push(qw);
+        } else if r > FAR * l && sigma_ratio(robot, q0) < TWIN_SIGMA {
+            cert.absent += 1;
         }
     }
     cert.branches = nb;
