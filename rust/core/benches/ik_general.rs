@@ -1,7 +1,8 @@
 //! Criterion benches of the general 6R solver, per stage: assembly (reduce),
 //! eigenproblem (roots), back-substitution (candidates), polish + finalize, and the
-//! whole solve — on random general arms, for each eigenvalue method (`auto`: the
-//! deflated shifted-eig route, `qz`: the deflated QZ route, `qz24`: QZ without the
+//! whole solve (one pose at a time, and four at a time with the eigenproblems
+//! interleaved, `solve_fours`, as the batch driver) — on random general arms, for
+//! each eigenvalue method (`auto`: the deflated shifted-eig route, `qz`: the deflated QZ route, `qz24`: QZ without the
 //! deflation), plus the Manocha–Canny 16-solution pose, a special arm (seed robot)
 //! through the perturb-and-track fallback, and calibrated arms (seed, Puma, UR5,
 //! IRB 2400 with DH errors of 1e-7…1e-3): the whole solve with and without the
@@ -62,6 +63,19 @@ fn bench_general(c: &mut Criterion) {
                 n
             })
         });
+        // Four poses at a time (eigenproblems interleaved), as the batch driver.
+        grp.bench_function(id("solve_fours"), |b| {
+            b.iter(|| {
+                let mut n = 0;
+                for (p, poses) in &preps {
+                    for w in poses.chunks_exact(4) {
+                        let sols = p.solve_many(black_box([&w[0], &w[1], &w[2], &w[3]]));
+                        n += sols.iter().map(|s| s.count()).sum::<usize>();
+                    }
+                }
+                n
+            })
+        });
         grp.bench_function(id("1_assembly"), |b| {
             b.iter(|| {
                 for (p, poses) in &preps {
@@ -116,6 +130,10 @@ fn bench_general(c: &mut Criterion) {
         let p = model.general_solver();
         grp.bench_function("manocha_canny_solve", |b| {
             b.iter(|| p.solve(black_box(&t)).count())
+        });
+        // Four copies at a time (as a batch of copies): divide by 4.
+        grp.bench_function("manocha_canny_solve_fours", |b| {
+            b.iter(|| p.solve_many(black_box([&t; 4])).map(|s| s.count()))
         });
     }
     if let Ok(seed) = Robot::new(sixr_core::models::seed()) {

@@ -7,7 +7,9 @@
 //! `4` (+ polish: the whole solve), `mc` (Manocha–Canny, whole solve), `time`
 //! (native wall time per pose: best of 7 per pose, then mean, median, p90 and worst
 //! per stage, and the five slowest poses of the whole solve; then the Manocha–Canny
-//! solve and its stages, best of 20 and 200)
+//! solve and its stages, best of 20 and 200; and the whole solve four poses at a
+//! time, `solve_many`, per pose), `fours` (the whole solve four poses at a time, as
+//! the batch driver runs it, for `perf` and callgrind)
 //! or `dump` (every solution, for comparing two builds, and the worst FK residual),
 //! `mcres` (the raw back-substitution residuals ÷ L of the Manocha–Canny pose),
 //! `calib [POSES]` (calibrated arms — seed, Puma, UR5, IRB 2400 with DH errors of
@@ -154,9 +156,47 @@ fn main() {
                 println!("slowest: {}", top.join(", "));
             }
         }
+        // The whole solve four poses at a time (`solve_many`, eigenproblems
+        // interleaved; what the batch driver runs): a quarter of the group's time per
+        // pose.
+        let mut per = Vec::with_capacity(npose);
+        for (r, ts) in &data {
+            let model = IkModel::new(r);
+            let p = model.general_solver();
+            for w in ts.chunks_exact(4) {
+                let mut best = f64::INFINITY;
+                for _ in 0..7 {
+                    let t0 = Instant::now();
+                    black_box(p.solve_many(black_box([&w[0], &w[1], &w[2], &w[3]])));
+                    best = best.min(t0.elapsed().as_secs_f64());
+                }
+                per.extend([best / 4.0; 4]);
+            }
+        }
+        if !per.is_empty() {
+            per.sort_by(f64::total_cmp);
+            let m = per.len();
+            println!(
+                "whole solve in fours, per pose: mean {:.1} µs, median {:.1} µs, p90 {:.1} µs, worst {:.1} µs",
+                per.iter().sum::<f64>() / m as f64 * 1e6,
+                per[m / 2] * 1e6,
+                per[m * 9 / 10] * 1e6,
+                per[m - 1] * 1e6
+            );
+        }
         if let Some((r, t)) = manocha_canny() {
             let model = IkModel::new(&r);
             let p = model.general_solver();
+            let mut best = f64::INFINITY;
+            for _ in 0..20 {
+                let t0 = Instant::now();
+                black_box(p.solve_many(black_box([&t; 4])));
+                best = best.min(t0.elapsed().as_secs_f64());
+            }
+            println!(
+                "Manocha-Canny solve in fours, per pose: {:.1} µs",
+                best / 4.0 * 1e6
+            );
             let mut best = f64::INFINITY;
             for _ in 0..20 {
                 let t0 = Instant::now();
@@ -200,6 +240,28 @@ fn main() {
             }
         }
         println!("worst FK residual (÷ L, rotation entries): {worst:.3e}");
+        return;
+    }
+    if mode == "fours" {
+        // The whole solve four poses at a time (as the batch driver), for perf.
+        let mut count = 0;
+        for (r, ts) in &data {
+            let model = IkModel::new(r);
+            let p = model.general_solver();
+            for w in ts.chunks(4) {
+                match w {
+                    [a, b, c, d] => {
+                        count += p
+                            .solve_many(black_box([a, b, c, d]))
+                            .iter()
+                            .map(|s| s.count())
+                            .sum::<usize>();
+                    }
+                    _ => count += w.iter().map(|t| run(&p, black_box(t), 4)).sum::<usize>(),
+                }
+            }
+        }
+        println!("{npose} poses in fours: {count} solutions");
         return;
     }
     let stage: u32 = mode.parse().unwrap_or(4);

@@ -115,6 +115,9 @@ pub fn jacobian_batch(robot: &Robot, q: &[f64], out: &mut [f64]) -> Result<()> {
 /// Poses per parallel IK task.
 pub const IK_CHUNK: usize = 64;
 
+/// Rows per call of the general solver in a batch ([`Solver::solve_rows_many_into`]).
+const GROUP: usize = 4;
+
 /// Batch IK with the solver `kind` of `model`: `poses` holds N row-major 4×4 world
 /// poses of the tool; `q_ref` is
 /// `None`, one joint vector (6 values, for every pose) or N·6 values: references for
@@ -177,16 +180,55 @@ pub fn ik_batch(
                 kernel.solve_rows(p, refs, opts, out);
                 return;
             }
-            for (i, row) in p.chunks_exact(16).enumerate() {
+            // Rows four at a time (the general solver solves their eigenproblems
+            // together; same results as one at a time), the last n mod 4 alone.
+            let row = |i: usize| -> [f64; 16] {
                 let mut m = [0.0; 16];
-                m.copy_from_slice(row);
-                let slots = SlotsMut {
-                    q: &mut q[i * k * 6..(i + 1) * k * 6],
-                    residual: &mut res[i * k..(i + 1) * k],
-                    flags: &mut fl[i * k..(i + 1) * k],
-                };
-                let reference = refs.of(i);
-                st[i] = solver.solve_row_into(&m, reference.as_ref(), opts, slots) as u8;
+                m.copy_from_slice(&p[i * 16..(i + 1) * 16]);
+                m
+            };
+            let n = p.len() / 16;
+            let groups = q
+                .chunks_mut(GROUP * k * 6)
+                .zip(res.chunks_mut(GROUP * k))
+                .zip(fl.chunks_mut(GROUP * k))
+                .zip(st.chunks_mut(GROUP))
+                .take(n.div_ceil(GROUP))
+                .enumerate();
+            for (j, (((qg, rg), fg), sg)) in groups {
+                let first = GROUP * j;
+                let mut slots = qg
+                    .chunks_mut(k * 6)
+                    .zip(rg.chunks_mut(k))
+                    .zip(fg.chunks_mut(k))
+                    .map(|((q, residual), flags)| SlotsMut { q, residual, flags });
+                if sg.len() == GROUP {
+                    let m: [[f64; 16]; GROUP] = std::array::from_fn(|l| row(first + l));
+                    let refs: [Option<Joints>; GROUP] = std::array::from_fn(|l| refs.of(first + l));
+                    // `slots` has GROUP entries here (the chunk of GROUP rows).
+                    let outs: [SlotsMut<'_>; GROUP] = std::array::from_fn(|_| {
+                        slots.next().unwrap_or(SlotsMut {
+                            q: &mut [],
+                            residual: &mut [],
+                            flags: &mut [],
+                        })
+                    });
+                    let status = solver.solve_rows_many_into(
+                        m.each_ref(),
+                        refs.each_ref().map(Option::as_ref),
+                        opts,
+                        outs,
+                    );
+                    for (s, st) in sg.iter_mut().zip(status) {
+                        *s = st as u8;
+                    }
+                } else {
+                    for ((l, s), out) in sg.iter_mut().enumerate().zip(slots) {
+                        let reference = refs.of(first + l);
+                        *s = solver.solve_row_into(&row(first + l), reference.as_ref(), opts, out)
+                            as u8;
+                    }
+                }
             }
         };
     let IkBuffers {

@@ -134,6 +134,47 @@ impl<'a> Solver<'a> {
         }
     }
 
+    /// [`Solver::solve_row_into`] of `M` input rows: the general solver solves their
+    /// eigenproblems together (`Prepared::solve_many_with`, where every row is a
+    /// valid pose), bit-identical to one row at a time; the closed forms row by row.
+    pub fn solve_rows_many_into<const M: usize>(
+        &self,
+        rows: [&[f64; 16]; M],
+        q_refs: [Option<&Joints>; M],
+        opts: &IkOptions,
+        mut outs: [SlotsMut<'_>; M],
+    ) -> [Status; M] {
+        let Family::General(g) = self.family else {
+            let mut it = outs.into_iter().enumerate();
+            return std::array::from_fn(|_| match it.next() {
+                Some((i, out)) => self.solve_row_into(rows[i], q_refs[i], opts, out),
+                None => Status::Invalid,
+            });
+        };
+        let targets: [Option<Frame>; M] = std::array::from_fn(|i| read_row(rows[i], &mut outs[i]));
+        if targets.iter().any(Option::is_none) {
+            let mut it = outs.into_iter().zip(targets).enumerate();
+            return std::array::from_fn(|_| match it.next() {
+                Some((i, (out, Some(t)))) => self.solve_into(&t, q_refs[i], opts, out),
+                _ => Status::Invalid,
+            });
+        }
+        let identity = Frame::default();
+        // Every entry is `Some` (checked above).
+        let t: [&Frame; M] = std::array::from_fn(|i| targets[i].as_ref().unwrap_or(&identity));
+        let prepared = Prepared::from_parts(
+            self.robot(),
+            g,
+            Some(self.model.closed_forms()),
+            Method::Auto,
+        );
+        let sols = prepared.solve_many_with(t, q_refs, opts);
+        for (out, sol) in outs.iter_mut().zip(&sols) {
+            out.copy_from(sol);
+        }
+        sols.map(|s| s.status)
+    }
+
     /// All solutions of one world pose of the tool.
     pub fn solve(&self, target: &Frame, q_ref: Option<&Joints>, opts: &IkOptions) -> Solutions {
         let mut sol = Solutions::empty(Status::Unreachable);

@@ -9,9 +9,20 @@ use crate::ik::general::assembly::{Reduced, Rhs};
 use crate::ik::general::found::Candidates;
 use crate::ik::general::params::RHO_QZ;
 use crate::ik::general::recover;
-use crate::ik::general::roots::{roots_eig, roots_qz, Method, PencilRoots};
+use crate::ik::general::roots::{roots_eig, roots_eig_many, roots_qz, Method, PencilRoots};
 use crate::ik::pose::flange_target;
 use crate::robot::{Joints, Robot};
+
+/// Stages 1–2 of one pose, done elsewhere (by [`Direct::stage_many`]): the
+/// normalised target, the eliminated equations, and the pencil roots (`None` where
+/// the pencil is singular at the pose — rank of `Q` below 8 — or no shift gives a
+/// usable `A`, or the eigenproblem failed).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Staged<'s> {
+    pub(crate) tp: &'s Frame,
+    pub(crate) red: &'s Reduced,
+    pub(crate) roots: Option<&'s PencilRoots>,
+}
 
 /// Stages 1–3 bound to one arm's general-solver data.
 #[derive(Debug, Clone, Copy)]
@@ -103,6 +114,51 @@ impl<'r> Direct<'r> {
                 }
             }
         }
+    }
+
+    /// Stages 1–2 of `M` poses: the normalised targets and eliminated equations, and
+    /// the roots with `μ < mu_max` (`None` where [`Direct::candidates_mu`] stops
+    /// before stage 3), bit-identical to [`Direct::reduce`] and [`Direct::roots_mu`]
+    /// pose by pose: on the shifted-eig route (`Auto` on a regular arm,
+    /// `ShiftedEig`) their eigenproblems are solved together ([`roots_eig_many`];
+    /// QZ, for `Auto`, where one fails).
+    pub(crate) fn stage_many<const M: usize>(
+        &self,
+        targets: [&Frame; M],
+        mu_max: f64,
+    ) -> ([(Frame, Reduced); M], [Option<PencilRoots>; M]) {
+        let reduced = targets.map(|t| self.reduce(t));
+        let ranked = |i: usize| (reduced[i].1.rank_ratio >= 1e-9).then_some(&reduced[i].1);
+        let eig = match self.method {
+            Method::ShiftedEig => true,
+            Method::Auto => self.g.rho >= RHO_QZ,
+            Method::Qz => false,
+        };
+        if !eig {
+            let roots = std::array::from_fn(|i| self.roots_mu(ranked(i)?, mu_max));
+            return (reduced, roots);
+        }
+        let defl = if self.deflate {
+            self.g.defl.as_ref()
+        } else {
+            None
+        };
+        let mut roots = roots_eig_many(std::array::from_fn(ranked), defl, mu_max);
+        if self.method == Method::Auto {
+            for (i, r) in roots.iter_mut().enumerate() {
+                if let (None, Some(red)) = (&r, ranked(i)) {
+                    *r = roots_qz(red, defl, mu_max);
+                }
+            }
+        }
+        (reduced, roots)
+    }
+
+    /// Stage 3 of a staged pose: its candidates, or `None` when it has no roots (see
+    /// [`Staged`]).
+    pub(crate) fn staged_candidates(&self, st: Staged<'_>, out: &mut Candidates) -> Option<()> {
+        self.candidates(st.red, st.roots?, st.tp, out);
+        Some(())
     }
 
     /// Stages 1–3 on the arm itself, candidates from every eigenvalue with

@@ -8,7 +8,7 @@ use crate::ik::closed::ClosedForms;
 use crate::ik::general::accept::Accept;
 use crate::ik::general::arm::{GeneralArm, Snapped};
 use crate::ik::general::assembly::Reduced;
-use crate::ik::general::direct::Direct;
+use crate::ik::general::direct::{Direct, Staged};
 use crate::ik::general::fallback;
 use crate::ik::general::found::{Candidates, Found, Path};
 use crate::ik::general::near;
@@ -325,6 +325,43 @@ impl<'r> Prepared<'r> {
         q_ref: Option<&Joints>,
         opts: &IkOptions,
     ) -> Found {
+        self.solve_set_staged(target, q_ref, opts, None)
+    }
+
+    /// [`Prepared::solve_set_with`] of `M` poses (the batch driver passes four): on a
+    /// regular arm their eigenproblems are solved together (the QR iterations
+    /// interleaved, which the out-of-order core overlaps), the rest pose by pose;
+    /// each result is bit-identical to [`Prepared::solve_set_with`]'s.
+    pub fn solve_set_many<const M: usize>(
+        &self,
+        targets: [&Frame; M],
+        q_refs: [Option<&Joints>; M],
+        opts: &IkOptions,
+    ) -> [Found; M] {
+        if self.is_special() || self.g.rho < RHO_EXACT {
+            return std::array::from_fn(|i| self.solve_set_with(targets[i], q_refs[i], opts));
+        }
+        let (reduced, roots) = self.direct.stage_many(targets, MU_MAX);
+        std::array::from_fn(|i| {
+            let st = Staged {
+                tp: &reduced[i].0,
+                red: &reduced[i].1,
+                roots: roots[i].as_ref(),
+            };
+            self.solve_set_staged(targets[i], q_refs[i], opts, Some(st))
+        })
+    }
+
+    /// [`Prepared::solve_set_with`], with the direct stages 1–2 already done
+    /// (`staged`, by [`Direct::stage_many`]; only for arms that are not special and have
+    /// `ρ ≥` [`RHO_EXACT`], which take no near route and always run them) or not.
+    fn solve_set_staged(
+        &self,
+        target: &Frame,
+        q_ref: Option<&Joints>,
+        opts: &IkOptions,
+        staged: Option<Staged<'_>>,
+    ) -> Found {
         let stage4 = self.stage4(q_ref);
         let near = self.near_route(target, q_ref, &stage4);
         if let Some((found, true)) = near {
@@ -343,8 +380,12 @@ impl<'r> Prepared<'r> {
         }
         let from_near = cands.n;
         // Nearly special arms (RHO_EXACT ≤ ρ < RHO_MIN) get the direct candidates too.
-        let direct =
-            self.g.rho >= RHO_EXACT && self.direct_candidates(target, &mut cands).is_some();
+        let direct = self.g.rho >= RHO_EXACT
+            && match staged {
+                Some(st) => self.direct.staged_candidates(st, &mut cands),
+                None => self.direct_candidates(target, &mut cands),
+            }
+            .is_some();
         let found = if direct && !self.is_special() {
             if self.cf_seeds && self.closed.is_some_and(ClosedForms::any) {
                 // Where a closed form applies, its solutions (one closed-form solve,
@@ -506,6 +547,23 @@ impl<'r> Prepared<'r> {
     /// [`Prepared::solve`] with the options of an IK call.
     pub fn solve_opts(&self, target: &Frame, opts: &IkOptions) -> Solutions {
         self.write(&self.solve_set_opts(target, opts))
+    }
+
+    /// [`Prepared::solve_with`] of `M` poses (see [`Prepared::solve_set_many`]):
+    /// bit-identical to it pose by pose.
+    pub fn solve_many_with<const M: usize>(
+        &self,
+        targets: [&Frame; M],
+        q_refs: [Option<&Joints>; M],
+        opts: &IkOptions,
+    ) -> [Solutions; M] {
+        self.solve_set_many(targets, q_refs, opts)
+            .map(|found| self.write(&found))
+    }
+
+    /// [`Prepared::solve`] of `M` poses (see [`Prepared::solve_set_many`]).
+    pub fn solve_many<const M: usize>(&self, targets: [&Frame; M]) -> [Solutions; M] {
+        self.solve_many_with(targets, [None; M], &IkOptions::default())
     }
 
     /// [`Prepared::solve_opts`] with a reference (see [`Prepared::solve_set_with`]).

@@ -116,15 +116,10 @@ pub(crate) fn roots_qz(
     Some(roots)
 }
 
-/// Shifted-eig route (GENERAL6R.md §5b): the θ3 origin shifted by the γ of
-/// [`SHIFTS`] with the best-conditioned `A`, then the eigenvalues of the deflated
-/// 16×16 matrix `Z2ᵀ [[0, I], [−A⁻¹C, −A⁻¹B]] Z2` (or of the 24×24 companion matrix)
-/// by balanced Hessenberg QR.
-pub(crate) fn roots_eig(
-    red: &Reduced,
-    defl: Option<&deflate::Deflation>,
-    mu_max: f64,
-) -> Option<PencilRoots> {
+/// The shift of the shifted-eig route: the γ of [`SHIFTS`] with the best-conditioned
+/// `A` (the first with `cond₁(A) <` [`COND_GOOD`]), its `cond₁(A)` and LU, or `None`
+/// when none reaches `cond₁(A) <` [`COND_MAX`].
+fn best_shift(red: &Reduced) -> Option<(f64, f64, Lu<12>)> {
     // Only `A` decides the shift; `B` and `C` are formed for the chosen one.
     let mut best: Option<(f64, f64, Lu<12>)> = None;
     for &g in &SHIFTS {
@@ -142,48 +137,22 @@ pub(crate) fn roots_eig(
             break;
         }
     }
-    let (cond, gamma, lu) = best?;
-    if cond.partial_cmp(&COND_MAX) != Some(std::cmp::Ordering::Less) {
+    let best = best?;
+    if best.0.partial_cmp(&COND_MAX) != Some(std::cmp::Ordering::Less) {
         return None;
     }
-    let pencil = red.pencil(gamma);
-    let (mut wr, mut wi) = ([0.0; 24], [0.0; 24]);
-    let n = if let Some(df) = defl {
-        let mut h = df.matrix(&lu, &pencil[1], &pencil[2]);
-        let (mut wr16, mut wi16) = ([0.0; 16], [0.0; 16]);
-        if !eigen::eigenvalues(&mut h, 16, &mut wr16, &mut wi16) {
-            return None;
-        }
-        wr[..16].copy_from_slice(&wr16);
-        wi[..16].copy_from_slice(&wi16);
-        16
-    } else {
-        let mut comp: Square<24> = [[0.0; 24]; 24];
-        for i in 0..12 {
-            comp[i][i + 12] = 1.0;
-        }
-        for j in 0..12 {
-            let mut cc: [f64; 12] = std::array::from_fn(|i| pencil[2][i][j]);
-            let mut bb: [f64; 12] = std::array::from_fn(|i| pencil[1][i][j]);
-            lu.solve(&mut cc);
-            lu.solve(&mut bb);
-            for i in 0..12 {
-                comp[12 + i][j] = -cc[i];
-                comp[12 + i][12 + j] = -bb[i];
-            }
-        }
-        if !eigen::eigenvalues(&mut comp, 24, &mut wr, &mut wi) {
-            return None;
-        }
-        24
-    };
+    Some(best)
+}
+
+/// The candidates among the eigenvalues `(wr, wi)[..n]` of the shifted route (shift
+/// `gamma`): one of each conjugate pair, `μ < mu_max`, as θ3.
+fn eig_roots(wr: &[f64], wi: &[f64], gamma: f64, cond: f64, mu_max: f64) -> PencilRoots {
     let mut roots = PencilRoots {
         theta3: [0.0; 24],
         n: 0,
         cond,
     };
-    for k in 0..n {
-        let (re, im) = (wr[k], wi[k]);
+    for (&re, &im) in wr.iter().zip(wi) {
         if im < 0.0 || !re.is_finite() {
             continue;
         }
@@ -192,5 +161,75 @@ pub(crate) fn roots_eig(
             roots.n += 1;
         }
     }
-    Some(roots)
+    roots
+}
+
+/// Shifted-eig route (GENERAL6R.md §5b): the θ3 origin shifted by the γ of
+/// [`SHIFTS`] with the best-conditioned `A`, then the eigenvalues of the deflated
+/// 16×16 matrix `Z2ᵀ [[0, I], [−A⁻¹C, −A⁻¹B]] Z2` (or of the 24×24 companion matrix)
+/// by balanced Hessenberg QR.
+pub(crate) fn roots_eig(
+    red: &Reduced,
+    defl: Option<&deflate::Deflation>,
+    mu_max: f64,
+) -> Option<PencilRoots> {
+    let (cond, gamma, lu) = best_shift(red)?;
+    let pencil = red.pencil(gamma);
+    if let Some(df) = defl {
+        let mut h = df.matrix(&lu, &pencil[1], &pencil[2]);
+        let (mut wr, mut wi) = ([0.0; 16], [0.0; 16]);
+        if !eigen::eigenvalues(&mut h, 16, &mut wr, &mut wi) {
+            return None;
+        }
+        return Some(eig_roots(&wr, &wi, gamma, cond, mu_max));
+    }
+    let mut comp: Square<24> = [[0.0; 24]; 24];
+    for i in 0..12 {
+        comp[i][i + 12] = 1.0;
+    }
+    for j in 0..12 {
+        let mut cc: [f64; 12] = std::array::from_fn(|i| pencil[2][i][j]);
+        let mut bb: [f64; 12] = std::array::from_fn(|i| pencil[1][i][j]);
+        lu.solve(&mut cc);
+        lu.solve(&mut bb);
+        for i in 0..12 {
+            comp[12 + i][j] = -cc[i];
+            comp[12 + i][12 + j] = -bb[i];
+        }
+    }
+    let (mut wr, mut wi) = ([0.0; 24], [0.0; 24]);
+    if !eigen::eigenvalues(&mut comp, 24, &mut wr, &mut wi) {
+        return None;
+    }
+    Some(eig_roots(&wr, &wi, gamma, cond, mu_max))
+}
+
+/// [`roots_eig`] of `M` poses of one arm (`None`: no pose, result `None`), with the
+/// deflation: their 16×16 eigenproblems solved together
+/// ([`eigen::eigenvalues_many`], the QR iterations interleaved), each result
+/// bit-identical to [`roots_eig`]'s. A pose without a usable shift gets `None` (as
+/// there; its slot in the interleaved iteration is a zero matrix, done at once).
+/// Without the deflation, pose by pose.
+pub(crate) fn roots_eig_many<const M: usize>(
+    reds: [Option<&Reduced>; M],
+    defl: Option<&deflate::Deflation>,
+    mu_max: f64,
+) -> [Option<PencilRoots>; M] {
+    let Some(df) = defl else {
+        return reds.map(|r| roots_eig(r?, None, mu_max));
+    };
+    let shifts = reds.map(|r| best_shift(r?));
+    let mut h: [Square<16>; M] = std::array::from_fn(|i| match (reds[i], &shifts[i]) {
+        (Some(red), Some((_, gamma, lu))) => {
+            let pencil = red.pencil(*gamma);
+            df.matrix(lu, &pencil[1], &pencil[2])
+        }
+        _ => [[0.0; 16]; 16],
+    });
+    let (mut wr, mut wi) = ([[0.0; 16]; M], [[0.0; 16]; M]);
+    let ok = eigen::eigenvalues_many(&mut h, 16, &mut wr, &mut wi);
+    std::array::from_fn(|i| {
+        let (cond, gamma, _) = shifts[i].as_ref()?;
+        ok[i].then(|| eig_roots(&wr[i], &wi[i], *gamma, *cond, mu_max))
+    })
 }

@@ -210,14 +210,6 @@ pub(crate) fn hessenberg<const N: usize>(a: &mut Square<N>, n: usize) {
     }
 }
 
-fn sign(a: f64, b: f64) -> f64 {
-    if b >= 0.0 {
-        a.abs()
-    } else {
-        -a.abs()
-    }
-}
-
 avx2_dispatch!(
     /// Eigenvalues `(re, im)` of the upper Hessenberg leading `n×n` block of `a` by the
     /// Francis double-shift QR iteration with exceptional shifts (the EISPACK `hqr`
@@ -252,10 +244,10 @@ fn hqr_with<const N: usize, const AVX: bool>(
     let n = n.min(N);
     if n <= 16 {
         let mut w = padded::<N, 20, 20>(a, n);
-        hqr_padded::<_, _, AVX>(&mut w, n, &mut wr[..n], &mut wi[..n])
+        hqr::hqr_padded::<_, _, AVX>(&mut w, n, &mut wr[..n], &mut wi[..n])
     } else if n <= 32 {
         let mut w = padded::<N, 36, 36>(a, n);
-        hqr_padded::<_, _, AVX>(&mut w, n, &mut wr[..n], &mut wi[..n])
+        hqr::hqr_padded::<_, _, AVX>(&mut w, n, &mut wr[..n], &mut wi[..n])
     } else {
         false
     }
@@ -279,244 +271,6 @@ fn padded<const N: usize, const R: usize, const P: usize>(
     })
 }
 
-/// `hqr` on the leading `n×n` block of `a` (destroyed): `n + 3 ≤ R` rows and
-/// `n + 3 ≤ P` columns (else `false`), rows n..R zero; entries right of the block are
-/// updated but never read. As in EISPACK the sweeps update rows and columns `l..=nn`
-/// of the active block only; the AVX2 kernels' chunks of four also update entries
-/// right of it (columns past `nn`, never read again) and apply the column reflector
-/// to rows below the bulge, whose entries in the three columns are exact zeros (a
-/// no-op: `x − 0 = x`).
-#[inline(always)]
-fn hqr_padded<const R: usize, const P: usize, const AVX: bool>(
-    a: &mut [[f64; P]; R],
-    n: usize,
-    wr: &mut [f64],
-    wi: &mut [f64],
-) -> bool {
-    if n + 3 > R || n + 3 > P || wr.len() < n || wi.len() < n {
-        return false;
-    }
-    let mut anorm = 0.0;
-    for i in 0..n {
-        for j in i.saturating_sub(1)..n {
-            anorm += a[i][j].abs();
-        }
-    }
-    if !anorm.is_finite() {
-        return false;
-    }
-    // The sweeps read a[i][i − 2] and a[i][i − 3] (the bulge) and leave them zero.
-    for i in 2..n {
-        a[i][i - 2] = 0.0;
-        if i >= 3 {
-            a[i][i - 3] = 0.0;
-        }
-    }
-    let mut nn = n as isize - 1;
-    let mut t = 0.0;
-    let mut total = 0usize;
-    let cap = 30 * n.max(1);
-    while nn >= 0 {
-        let mut its = 0;
-        loop {
-            // nn < n ≤ min(R, P) − 3; the bound (a no-op) lets the compiler drop the
-            // index checks of the sweep.
-            let nu = (nn as usize)
-                .min(R.saturating_sub(4))
-                .min(P.saturating_sub(4));
-            // Look for a single small subdiagonal element.
-            let mut l = nu;
-            while l >= 1 {
-                let mut s = a[l - 1][l - 1].abs() + a[l][l].abs();
-                if s == 0.0 {
-                    s = anorm;
-                }
-                if a[l][l - 1].abs() + s == s {
-                    a[l][l - 1] = 0.0;
-                    break;
-                }
-                l -= 1;
-            }
-            let mut x = a[nu][nu];
-            if l == nu {
-                wr[nu] = x + t;
-                wi[nu] = 0.0;
-                nn -= 1;
-                break;
-            }
-            let mut y = a[nu - 1][nu - 1];
-            let mut w = a[nu][nu - 1] * a[nu - 1][nu];
-            if l == nu - 1 {
-                let p = 0.5 * (y - x);
-                let q = p * p + w;
-                let mut z = q.abs().sqrt();
-                x += t;
-                if q >= 0.0 {
-                    z = p + sign(z, p);
-                    wr[nu - 1] = x + z;
-                    wr[nu] = if z != 0.0 { x - w / z } else { x + z };
-                    wi[nu - 1] = 0.0;
-                    wi[nu] = 0.0;
-                } else {
-                    wr[nu - 1] = x + p;
-                    wr[nu] = x + p;
-                    wi[nu - 1] = -z;
-                    wi[nu] = z;
-                }
-                nn -= 2;
-                break;
-            }
-            if total >= cap {
-                return false;
-            }
-            if its == 10 || its == 20 {
-                // Exceptional shift.
-                t += x;
-                for i in 0..=nu {
-                    a[i][i] -= x;
-                }
-                let s = a[nu][nu - 1].abs() + a[nu - 1][nu - 2].abs();
-                x = 0.75 * s;
-                y = x;
-                w = -0.4375 * s * s;
-            }
-            its += 1;
-            total += 1;
-            // First column of (H − σ1)(H − σ2) at the top of the active block (÷ a[l+1][l]).
-            // The sweep starts at l: EISPACK's search for two consecutive small
-            // subdiagonal elements (to start lower) found one in 8% of the sweeps
-            // here and cost more than it saved.
-            let (mut p, mut q, mut r);
-            {
-                let z = a[l][l];
-                let rr = x - z;
-                let ss = y - z;
-                p = (rr * ss - w) / a[l + 1][l] + a[l][l + 1];
-                q = a[l + 1][l + 1] - z - rr - ss;
-                r = a[l + 2][l + 1];
-            }
-            // Double QR step on rows l..=nu and columns l..=nu.
-            for k in l..nu {
-                let last = k + 1 == nu;
-                if k != l {
-                    // The bulge column below the subdiagonal; it is annihilated here, so
-                    // the matrix stays exactly Hessenberg between sweeps.
-                    p = a[k][k - 1];
-                    q = a[k + 1][k - 1];
-                    a[k + 1][k - 1] = 0.0;
-                    r = 0.0;
-                    if !last {
-                        r = a[k + 2][k - 1];
-                        a[k + 2][k - 1] = 0.0;
-                    }
-                }
-                // Only the direction of (p, q, r) matters; it is rescaled only where
-                // the squares could under- or overflow.
-                let xk = p.abs() + q.abs() + r.abs();
-                let plain = (1e-140..=1e140).contains(&xk);
-                if !plain {
-                    if xk == 0.0 || !xk.is_finite() {
-                        continue;
-                    }
-                    let inv = 1.0 / xk;
-                    p *= inv;
-                    q *= inv;
-                    r *= inv;
-                }
-                let s = sign((p * p + q * q + r * r).sqrt(), p);
-                if k != l {
-                    a[k][k - 1] = if plain { -s } else { -s * xk };
-                }
-                p += s;
-                let (inv_s, inv_p) = (1.0 / s, 1.0 / p);
-                let xx = p * inv_s;
-                let yy = q * inv_s;
-                let zz = r * inv_s;
-                q *= inv_p;
-                r *= inv_p;
-                if last {
-                    reflect2(a, l, k, nu, [xx, yy], q);
-                } else {
-                    reflect3::<R, P, AVX>(a, l, k, nu, [xx, yy, zz], [q, r]);
-                }
-            }
-        }
-    }
-    true
-}
-
-/// The 3×3 reflector `I − u vᵀ` (`u = (x, y, z)`, `v = (1, q, r)`) of sweep position
-/// `k` from the left on rows k..=k+2 (columns k..=nu) and from the right on columns
-/// k..=k+2 (rows l..=min(k+3, nu)); with `AVX` by [`simd::reflect3`].
-#[inline(always)]
-fn reflect3<const R: usize, const P: usize, const AVX: bool>(
-    a: &mut [[f64; P]; R],
-    l: usize,
-    k: usize,
-    nu: usize,
-    u: [f64; 3],
-    v: [f64; 2],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if AVX {
-        #[allow(unsafe_code)]
-        // SAFETY: `AVX` is true only in the instantiation of `hqr_with` that the
-        // AVX2 builds of `hqr` and `eigenvalues` call, after the dispatch found that
-        // the CPU has AVX2.
-        unsafe {
-            simd::reflect3(a, l, k, nu, u, v)
-        };
-        return;
-    }
-    let ([x, y, z], [q, r]) = (u, v);
-    if let [r0, r1, r2, ..] = &mut a[k..] {
-        for ((x0, x1), x2) in r0[k..=nu]
-            .iter_mut()
-            .zip(&mut r1[k..=nu])
-            .zip(&mut r2[k..=nu])
-        {
-            let pp = *x0 + q * *x1 + r * *x2;
-            *x2 -= pp * z;
-            *x1 -= pp * y;
-            *x0 -= pp * x;
-        }
-    }
-    for row in a[l..=nu.min(k + 3)].iter_mut() {
-        if let [x0, x1, x2] = &mut row[k..k + 3] {
-            let pp = x * *x0 + y * *x1 + z * *x2;
-            *x2 -= pp * r;
-            *x1 -= pp * q;
-            *x0 -= pp;
-        }
-    }
-}
-
-/// The 2×2 reflector of the last sweep position `k = nu − 1` (`u = (x, y)`,
-/// `v = (1, q)`): rows k, k+1 (columns k..=nu) and columns k, k+1 (rows l..=nu).
-#[inline(always)]
-fn reflect2<const R: usize, const P: usize>(
-    a: &mut [[f64; P]; R],
-    l: usize,
-    k: usize,
-    nu: usize,
-    [x, y]: [f64; 2],
-    q: f64,
-) {
-    if let [r0, r1, ..] = &mut a[k..] {
-        for (x0, x1) in r0[k..=nu].iter_mut().zip(&mut r1[k..=nu]) {
-            let pp = *x0 + q * *x1;
-            *x1 -= pp * y;
-            *x0 -= pp * x;
-        }
-    }
-    for row in a[l..=nu].iter_mut() {
-        if let [x0, x1] = &mut row[k..k + 2] {
-            let pp = x * *x0 + y * *x1;
-            *x1 -= pp * q;
-            *x0 -= pp;
-        }
-    }
-}
 avx2_dispatch!(
     /// Eigenvalues of the leading `n×n` block of `a` (destroyed): balance, reduce, iterate.
     ///
@@ -578,7 +332,95 @@ fn hqr_avx2<const N: usize>(a: &Square<N>, n: usize, wr: &mut [f64; N], wi: &mut
     hqr_with::<N, true>(a, n, wr, wi)
 }
 
-/// AVX2 kernels of the Hessenberg QR iteration (`hqr_padded`).
+avx2_dispatch!(
+    /// [`eigenvalues`] of `M` independent matrices of the same size `n` at once: each
+    /// balanced and reduced as there, then their QR iterations interleaved sweep
+    /// position by sweep position (`hqr::hqr_interleaved`), so that the out-of-order
+    /// core overlaps the latency-bound chains. Each matrix's results (eigenvalues and
+    /// success) are bit-identical to [`eigenvalues`] on it.
+    pub(crate) fn eigenvalues_many[const N: usize, const M: usize](
+        a: &mut [Square<N>; M],
+        n: usize,
+        wr: &mut [[f64; N]; M],
+        wi: &mut [[f64; N]; M],
+    ) -> [bool; M] = eigenvalues_many_avx2, else eigenvalues_many_portable
+);
+
+#[inline(never)]
+fn eigenvalues_many_portable<const N: usize, const M: usize>(
+    a: &mut [Square<N>; M],
+    n: usize,
+    wr: &mut [[f64; N]; M],
+    wi: &mut [[f64; N]; M],
+) -> [bool; M] {
+    for x in a.iter_mut() {
+        balance(x, n);
+    }
+    for x in a.iter_mut() {
+        hessenberg(x, n);
+    }
+    hqr_many_with::<N, M, false>(a, n, wr, wi)
+}
+
+/// The AVX2 build of [`eigenvalues_many`] (the stages of [`eigenvalues_avx2`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn eigenvalues_many_avx2<const N: usize, const M: usize>(
+    a: &mut [Square<N>; M],
+    n: usize,
+    wr: &mut [[f64; N]; M],
+    wi: &mut [[f64; N]; M],
+) -> [bool; M] {
+    for x in a.iter_mut() {
+        balance_avx2(x, n);
+    }
+    for x in a.iter_mut() {
+        hessenberg_avx2(x, n);
+    }
+    hqr_many_avx2(a, n, wr, wi)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+fn hqr_many_avx2<const N: usize, const M: usize>(
+    a: &[Square<N>; M],
+    n: usize,
+    wr: &mut [[f64; N]; M],
+    wi: &mut [[f64; N]; M],
+) -> [bool; M] {
+    hqr_many_with::<N, M, true>(a, n, wr, wi)
+}
+
+/// [`hqr_with`] on `M` matrices of the same size, interleaved
+/// (`hqr::hqr_interleaved`).
+#[inline(always)]
+fn hqr_many_with<const N: usize, const M: usize, const AVX: bool>(
+    a: &[Square<N>; M],
+    n: usize,
+    wr: &mut [[f64; N]; M],
+    wi: &mut [[f64; N]; M],
+) -> [bool; M] {
+    let n = n.min(N);
+    let (wr, wi) = (
+        wr.each_mut().map(|w| &mut w[..n]),
+        wi.each_mut().map(|w| &mut w[..n]),
+    );
+    if n <= 16 {
+        let mut w: [[[f64; 20]; 20]; M] = std::array::from_fn(|i| padded::<N, 20, 20>(&a[i], n));
+        hqr::hqr_interleaved::<_, _, AVX, M>(w.each_mut(), n, wr, wi)
+    } else if n <= 32 {
+        let mut w: [[[f64; 36]; 36]; M] = std::array::from_fn(|i| padded::<N, 36, 36>(&a[i], n));
+        hqr::hqr_interleaved::<_, _, AVX, M>(w.each_mut(), n, wr, wi)
+    } else {
+        [false; M]
+    }
+}
+
+/// The QR iteration, for one problem or several interleaved.
+mod hqr;
+
+/// AVX2 kernels of the Hessenberg QR iteration (`hqr::hqr_padded`).
 #[cfg(target_arch = "x86_64")]
 mod simd;
 

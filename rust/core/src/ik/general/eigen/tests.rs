@@ -159,6 +159,69 @@ fn qr_kernels_match_portable_bit_for_bit() {
     }
 }
 
+/// Two and four problems through `eigenvalues_many` (QR iterations interleaved)
+/// against each through `eigenvalues`, bit for bit: random dense matrices of
+/// different scales (so the iterations deflate at different sweeps and end at
+/// different times), whole (16, 24) and leading blocks (9 of 16), tiny blocks, and a
+/// failing problem (NaN) beside regular ones.
+#[test]
+fn interleaved_iterations_match_single_bit_for_bit() {
+    fn random<const N: usize>(rng: &mut ChaCha8Rng, scale: f64) -> Square<N> {
+        std::array::from_fn(|_| std::array::from_fn(|_| scale * rng.random_range(-1.0..1.0)))
+    }
+    fn check<const N: usize, const M: usize>(a: [Square<N>; M], n: usize) -> [bool; M] {
+        let mut single = a;
+        let (mut wr, mut wi) = ([[0.0; N]; M], [[0.0; N]; M]);
+        let ok: [bool; M] =
+            std::array::from_fn(|i| eigenvalues(&mut single[i], n, &mut wr[i], &mut wi[i]));
+        let mut many = a;
+        let (mut pr, mut pi) = ([[0.0; N]; M], [[0.0; N]; M]);
+        let got = eigenvalues_many(&mut many, n, &mut pr, &mut pi);
+        assert_eq!(got, ok, "n = {n}");
+        for i in 0..M {
+            if ok[i] {
+                for k in 0..n {
+                    assert_eq!(
+                        wr[i][k].to_bits(),
+                        pr[i][k].to_bits(),
+                        "n = {n}, re {i} {k}"
+                    );
+                    assert_eq!(
+                        wi[i][k].to_bits(),
+                        pi[i][k].to_bits(),
+                        "n = {n}, im {i} {k}"
+                    );
+                }
+            }
+        }
+        got
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    for t in 0..30 {
+        let s: [f64; 4] = std::array::from_fn(|i| 10f64.powi((t * (i as i32 + 1)) % 7 - 3));
+        let r16 = |rng: &mut ChaCha8Rng| -> [Square<16>; 4] {
+            std::array::from_fn(|i| random(rng, s[i]))
+        };
+        let m = r16(&mut rng);
+        assert_eq!(check::<16, 2>([m[0], m[1]], 16), [true; 2]);
+        assert_eq!(check::<16, 4>(m, 16), [true; 4]);
+        assert_eq!(check::<16, 4>(r16(&mut rng), 9), [true; 4]);
+        let m24 = [random::<24>(&mut rng, s[0]), random::<24>(&mut rng, s[1])];
+        assert_eq!(check::<24, 2>(m24, 24), [true; 2]);
+        for n in 0..4 {
+            check::<4, 4>(std::array::from_fn(|i| random(&mut rng, s[i])), n);
+        }
+    }
+    let mut bad: Square<16> = random(&mut rng, 1.0);
+    bad[3][5] = f64::NAN;
+    let good: Square<16> = random(&mut rng, 1.0);
+    assert_eq!(check::<16, 2>([bad, good], 16), [false, true]);
+    assert_eq!(
+        check::<16, 4>([good, good, bad, good], 16),
+        [true, true, false, true]
+    );
+}
+
 #[test]
 fn nan_input_is_reported_not_looped_on() {
     let mut a: Square<4> = [
