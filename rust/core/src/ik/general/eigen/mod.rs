@@ -254,7 +254,7 @@ fn hqr_with<const N: usize, const AVX: bool>(
 }
 
 /// Rows 0..n of `a` (their first min(N, P) entries: the block and, right of it,
-/// entries [`hqr_padded`] may update but never reads), zero rows from n. Fixed-length
+/// entries [`hqr::hqr_padded`] may update but never reads), zero rows from n. Fixed-length
 /// row copies instead of a memset of the whole array.
 #[inline(always)]
 fn padded<const N: usize, const R: usize, const P: usize>(
@@ -417,7 +417,7 @@ fn hqr_many_with<const N: usize, const M: usize, const AVX: bool>(
     }
 }
 
-/// The QR iteration, for one problem or several interleaved.
+// The QR iteration, for one problem or several interleaved.
 mod hqr;
 
 /// AVX2 kernels of the Hessenberg QR iteration (`hqr::hqr_padded`).

@@ -1,4 +1,4 @@
-//! AVX2 kernels of the Hessenberg QR iteration (`super::hqr_padded`): the
+//! AVX2 kernels of the Hessenberg QR iteration (`super::hqr::hqr_padded`): the
 //! double-shift reflector applied four columns at a time (the operations of the
 //! portable loop, in its order).
 
@@ -7,7 +7,7 @@ use std::arch::x86_64::{
     _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd,
 };
 
-/// The 3×3 reflector of [`super::reflect3`], with the scalar loops' operations in
+/// The 3×3 reflector of [`super::hqr`]'s `reflect3`, with the scalar loops' operations in
 /// their order (so bit-identical), four lanes at a time:
 ///
 /// * rows k..=k+2 in chunks of four columns from k: `pp = x0 + q x1 + r x2`,
