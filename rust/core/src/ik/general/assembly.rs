@@ -274,20 +274,22 @@ impl Reduced {
     /// `Uᵀ` of its QR) and substitutes half-angles for θ4, θ5.
     pub fn new(lhs: &Lhs, rhs: &Rhs) -> Self {
         // [P0 P1 P2] with the pose column folded into column 0 of P0, row-major.
-        let mut st: [[f64; 27]; 14] = std::array::from_fn(|r| {
-            std::array::from_fn(|c| {
-                let v = lhs.p[c / 9][(r, c % 9)];
-                if c == 0 {
-                    v - rhs.n00[r]
-                } else {
-                    v
-                }
-            })
-        });
+        // Written in place (nested `array::from_fn` built each row apart and copied it).
+        let mut st = [[0.0; 27]; 14];
+        for (r, row) in st.iter_mut().enumerate() {
+            for (c, x) in row.iter_mut().enumerate() {
+                *x = lhs.p[c / 9][(r, c % 9)];
+            }
+            row[0] -= rhs.n00[r];
+        }
         // Householder QR of Q (14×8), each reflector H = I − τ v vᵀ applied to the
         // rest of Q and to the stack as it is made (so `st` ends as Uᵀ [P0 P1 P2]).
-        let mut qm: [[f64; 8]; 14] =
-            std::array::from_fn(|r| std::array::from_fn(|c| rhs.q[(r, c)]));
+        let mut qm = [[0.0; 8]; 14];
+        for (r, row) in qm.iter_mut().enumerate() {
+            for (c, x) in row.iter_mut().enumerate() {
+                *x = rhs.q[(r, c)];
+            }
+        }
         for i in 0..8 {
             let alpha: f64 = qm[i..].iter().map(|row| row[i] * row[i]).sum();
             let norm = alpha.sqrt();

@@ -37,8 +37,13 @@ pub(crate) struct Deflation {
 }
 
 avx2_dispatch!(
-    fn matrix_avx2[](d: &Deflation, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> =
-        Deflation::matrix_impl
+    fn matrix_avx2[](
+        d: &Deflation,
+        lu: &Lu<12>,
+        b: &Square<12>,
+        c: &Square<12>,
+        h: &mut Square<16>,
+    ) = Deflation::matrix_impl
 );
 
 /// `y ← M x` for a 12×12 row-major `M`, accumulated with sign `sg`.
@@ -207,11 +212,25 @@ impl Deflation {
     /// Every product runs along contiguous rows of 16 (compiled for AVX2 where
     /// available).
     pub(crate) fn matrix(&self, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> {
-        matrix_avx2(self, lu, b, c)
+        let mut h = [[0.0; 16]; 16];
+        self.matrix_into(lu, b, c, &mut h);
+        h
+    }
+
+    /// [`Deflation::matrix`] written into `h` (the four-pose path builds each pose's
+    /// matrix in its slot of the group's storage instead of copying it there).
+    pub(crate) fn matrix_into(
+        &self,
+        lu: &Lu<12>,
+        b: &Square<12>,
+        c: &Square<12>,
+        h: &mut Square<16>,
+    ) {
+        matrix_avx2(self, lu, b, c, h)
     }
 
     #[inline(always)]
-    fn matrix_impl(&self, lu: &Lu<12>, b: &Square<12>, c: &Square<12>) -> Square<16> {
+    fn matrix_impl(&self, lu: &Lu<12>, b: &Square<12>, c: &Square<12>, h: &mut Square<16>) {
         let mut r = [[0.0; 16]; 12];
         for (ri, (ci, bi)) in r.iter_mut().zip(c.iter().zip(b)) {
             // The columns where row i of B or C is nonzero: a quarter of each row of
@@ -231,7 +250,7 @@ impl Deflation {
             *ri = acc;
         }
         lu.solve_rows(&mut r);
-        let mut h = self.g;
+        *h = self.g;
         for (hi, zi) in h.iter_mut().zip(&self.z2) {
             let mut acc = *hi;
             for (&zp, rp) in zi[12..].iter().zip(&r) {
@@ -241,6 +260,5 @@ impl Deflation {
             }
             *hi = acc;
         }
-        h
     }
 }

@@ -338,8 +338,22 @@ impl<'r> Prepared<'r> {
         q_refs: [Option<&Joints>; M],
         opts: &IkOptions,
     ) -> [Found; M] {
+        self.solve_many_map(targets, q_refs, opts, |found| found)
+    }
+
+    /// [`Prepared::solve_set_many`] with each pose's set handed to `f` as soon as it
+    /// is found, so that only `f`'s results are collected (a [`Found`] is ≈ 8 kB:
+    /// an array of four, built and then mapped, cost ≈ 1 µs of copies per pose).
+    #[inline(always)]
+    fn solve_many_map<const M: usize, T>(
+        &self,
+        targets: [&Frame; M],
+        q_refs: [Option<&Joints>; M],
+        opts: &IkOptions,
+        mut f: impl FnMut(Found) -> T,
+    ) -> [T; M] {
         if self.is_special() || self.g.rho < RHO_EXACT {
-            return std::array::from_fn(|i| self.solve_set_with(targets[i], q_refs[i], opts));
+            return std::array::from_fn(|i| f(self.solve_set_with(targets[i], q_refs[i], opts)));
         }
         let (reduced, roots) = self.direct.stage_many(targets, MU_MAX);
         std::array::from_fn(|i| {
@@ -348,7 +362,7 @@ impl<'r> Prepared<'r> {
                 red: &reduced[i].1,
                 roots: roots[i].as_ref(),
             };
-            self.solve_set_staged(targets[i], q_refs[i], opts, Some(st))
+            f(self.solve_set_staged(targets[i], q_refs[i], opts, Some(st)))
         })
     }
 
@@ -557,8 +571,7 @@ impl<'r> Prepared<'r> {
         q_refs: [Option<&Joints>; M],
         opts: &IkOptions,
     ) -> [Solutions; M] {
-        self.solve_set_many(targets, q_refs, opts)
-            .map(|found| self.write(&found))
+        self.solve_many_map(targets, q_refs, opts, |found| self.write(&found))
     }
 
     /// [`Prepared::solve`] of `M` poses (see [`Prepared::solve_set_many`]).

@@ -219,13 +219,14 @@ pub(crate) fn roots_eig_many<const M: usize>(
         return reds.map(|r| roots_eig(r?, None, mu_max));
     };
     let shifts = reds.map(|r| best_shift(r?));
-    let mut h: [Square<16>; M] = std::array::from_fn(|i| match (reds[i], &shifts[i]) {
-        (Some(red), Some((_, gamma, lu))) => {
+    // Each pose's matrix is built in its slot (no copy of a returned one).
+    let mut h = [[[0.0; 16]; 16]; M];
+    for ((hi, red), shift) in h.iter_mut().zip(reds).zip(&shifts) {
+        if let (Some(red), Some((_, gamma, lu))) = (red, shift) {
             let pencil = red.pencil(*gamma);
-            df.matrix(lu, &pencil[1], &pencil[2])
+            df.matrix_into(lu, &pencil[1], &pencil[2], hi);
         }
-        _ => [[0.0; 16]; 16],
-    });
+    }
     let (mut wr, mut wi) = ([[0.0; 16]; M], [[0.0; 16]; M]);
     let ok = eigen::eigenvalues_many(&mut h, 16, &mut wr, &mut wi);
     std::array::from_fn(|i| {
