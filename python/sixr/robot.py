@@ -1,4 +1,10 @@
-"""The :class:`Robot` class: a validated 6R arm and its batch kinematics."""
+"""The :class:`Robot` class: a validated 6R arm and its batch kinematics.
+
+About 600 lines by decision: the class's public surface (construction, parameters,
+FK, Jacobians, IK, Cartesian paths) reads in one place; robot files and solution
+choice live in the mixins ``_robot_files`` and ``_robot_choice``, validation in
+``_validate``.
+"""
 
 from __future__ import annotations
 

@@ -28,7 +28,7 @@
 
 use crate::fk;
 use crate::frame::Frame;
-use crate::ik::general::found::{within, Candidates};
+use crate::ik::general::found::{within, Candidates, Found};
 use crate::ik::general::params::{decomp_iters, POLISH_TOL, SVD_EPS};
 use crate::ik::polish::{error_residual, normalised_jacobian, pose_error, PerLength};
 use crate::ik::wrap::wrap;
@@ -293,4 +293,36 @@ pub(crate) fn walk(
         }
     }
     true
+}
+
+/// The roots along the nearly free curves near the points `from` ([`walk`] from
+/// each), as candidates in `out` (`visited`: the curves already walked).
+pub(crate) fn walk_from(
+    robot: &Robot,
+    target: &Frame,
+    from: &[Joints],
+    visited: &mut Walked,
+    out: &mut Candidates,
+) {
+    for q in from {
+        walk(robot, target, q, visited, out);
+    }
+}
+
+/// The roots along the nearly free curves through the entries `from..` of `found`
+/// with `σ_min(J̃) <` [`CURVE_SIGMA`], as candidates in `out` (`visited`: the curves
+/// already walked).
+pub(crate) fn walk_weak(
+    robot: &Robot,
+    target: &Frame,
+    found: &Found,
+    from: usize,
+    visited: &mut Walked,
+    out: &mut Candidates,
+) {
+    for k in from..found.n {
+        if found.smin[k] < CURVE_SIGMA {
+            walk(robot, target, &found.q[k], visited, out);
+        }
+    }
 }

@@ -454,7 +454,7 @@ impl<'r> Prepared<'r> {
         if found.n > 0 {
             let sols = &found.q[..found.n];
             near::images(snapped, sols, sols, &mut cands);
-            self.walk_weak(target, &found, 0, &mut visited, &mut cands);
+            curve::walk_weak(self.robot, target, &found, 0, &mut visited, &mut cands);
         } else {
             // Nothing found (the snapped arm misses the pose, and perturb-and-track
             // lost every near-singular solution): the snapped arm's nearest
@@ -478,7 +478,13 @@ impl<'r> Prepared<'r> {
         // other branch (the other θ3 of the same free-joint values), which the walk
         // along the first cannot reach.
         let starts = cands;
-        self.walk_from(target, &starts.q[..starts.n], &mut visited, &mut cands);
+        curve::walk_from(
+            self.robot,
+            target,
+            &starts.q[..starts.n],
+            &mut visited,
+            &mut cands,
+        );
         // Two rounds: the images of the first round's new solutions are the second's.
         for _ in 0..2 {
             if cands.n == 0 {
@@ -501,43 +507,17 @@ impl<'r> Prepared<'r> {
                 &found.q[..found.n],
                 &mut cands,
             );
-            self.walk_weak(target, &found, n0, &mut visited, &mut cands);
+            curve::walk_weak(self.robot, target, &found, n0, &mut visited, &mut cands);
             let starts = cands;
-            self.walk_from(target, &starts.q[..starts.n], &mut visited, &mut cands);
+            curve::walk_from(
+                self.robot,
+                target,
+                &starts.q[..starts.n],
+                &mut visited,
+                &mut cands,
+            );
         }
         found
-    }
-
-    /// The roots along the nearly free curves (`curve`) near the points `from`, as
-    /// candidates in `out` (`visited`: the curves already walked).
-    fn walk_from(
-        &self,
-        target: &Frame,
-        from: &[Joints],
-        visited: &mut curve::Walked,
-        out: &mut Candidates,
-    ) {
-        for q in from {
-            curve::walk(self.robot, target, q, visited, out);
-        }
-    }
-
-    /// The roots along the nearly free curves (`curve`) through the entries
-    /// `from..` of `found` with `σ_min(J̃) <` [`CURVE_SIGMA`](super::CURVE_SIGMA),
-    /// as candidates in `out` (`visited`: the curves already walked).
-    fn walk_weak(
-        &self,
-        target: &Frame,
-        found: &Found,
-        from: usize,
-        visited: &mut curve::Walked,
-        out: &mut Candidates,
-    ) {
-        for k in from..found.n {
-            if found.smin[k] < curve::CURVE_SIGMA {
-                curve::walk(self.robot, target, &found.q[k], visited, out);
-            }
-        }
     }
 
     /// Approximate mode of [`Prepared::solve_set_with`] for a pose without an exact
