@@ -295,17 +295,17 @@ pub(crate) fn walk(
     true
 }
 
-/// The roots along the nearly free curves near the points `from` ([`walk`] from
-/// each), as candidates in `out` (`visited`: the curves already walked).
-pub(crate) fn walk_from(
+/// The roots along the nearly free curves near the points already in `cands`
+/// ([`walk`] from each), appended to `cands` (`visited`: the curves already walked).
+pub(crate) fn walk_from_candidates(
     robot: &Robot,
     target: &Frame,
-    from: &[Joints],
     visited: &mut Walked,
-    out: &mut Candidates,
+    cands: &mut Candidates,
 ) {
-    for q in from {
-        walk(robot, target, q, visited, out);
+    let starts = *cands;
+    for q in &starts.q[..starts.n] {
+        walk(robot, target, q, visited, cands);
     }
 }
 

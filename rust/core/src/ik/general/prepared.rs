@@ -477,14 +477,7 @@ impl<'r> Prepared<'r> {
         // From the images too: the elbow partner of a point of a curve lies on its
         // other branch (the other θ3 of the same free-joint values), which the walk
         // along the first cannot reach.
-        let starts = cands;
-        curve::walk_from(
-            self.robot,
-            target,
-            &starts.q[..starts.n],
-            &mut visited,
-            &mut cands,
-        );
+        curve::walk_from_candidates(self.robot, target, &mut visited, &mut cands);
         // Two rounds: the images of the first round's new solutions are the second's.
         for _ in 0..2 {
             if cands.n == 0 {
@@ -508,14 +501,7 @@ impl<'r> Prepared<'r> {
                 &mut cands,
             );
             curve::walk_weak(self.robot, target, &found, n0, &mut visited, &mut cands);
-            let starts = cands;
-            curve::walk_from(
-                self.robot,
-                target,
-                &starts.q[..starts.n],
-                &mut visited,
-                &mut cands,
-            );
+            curve::walk_from_candidates(self.robot, target, &mut visited, &mut cands);
         }
         found
     }
