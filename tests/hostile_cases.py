@@ -334,7 +334,12 @@ def huge_lengths_case(timeout: float = 5.0) -> Case:
 
 
 INTERRUPT_CODE = """
-    import numpy as np, sixr, time
+    import numpy as np, signal, sixr, time
+    # A process started with SIGINT ignored (`cmd &` from a non-interactive shell, some
+    # CI launchers) inherits SIG_IGN, and Python then keeps it: no Ctrl-C could reach
+    # any Python program. What is tested is that sixr raises it between chunks, so the
+    # child installs Python's own handler whatever its launcher did.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     robot = sixr.Robot.from_dh([0.3, -1.1, 0.7, 1.3, -0.6, 0.9], [0.2, 0.5, 0.4, 0.3, 0.2, 0.1],
                                [0.1, 0.2, 0.3, 0.2, 0.1, 0.3])
     T = robot.fk(np.random.default_rng(0).uniform(-3, 3, (__N__, 6)))
