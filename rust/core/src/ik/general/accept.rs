@@ -178,6 +178,13 @@ impl Accept<'_> {
             }
         }
         if any {
+            // The reference's own point of a continuum through it: the nearest point
+            // where the projections above stop short of it (see
+            // `continuum::reference_point`); the merge keeps the nearer.
+            if let Some((q, r, jac)) = continuum::reference_point(robot, target, &self.reference) {
+                let free = continuum::free_joints(robot, &jac);
+                acc.push_on_continuum(q.map(wrap), &Eval::from_jacobian(robot, r, jac), free);
+            }
             // As exact as an exact root: the level of `continuum::level`.
             let exact = 2.0 * acc.floor;
             // Points already within SAME need no move (the projection then reports

@@ -253,6 +253,26 @@ pub(crate) fn nearest_on_continuum(
     r.map(|r| (q, r, jac))
 }
 
+/// The reference itself carried onto the solution set, when it is that close: the
+/// minimum-norm corrections of [`correct`] from `reference`, kept only when they end
+/// as exact as an exact root (residual ≤ [`level`] at zero, the floor level) at a
+/// point numerically on a continuum (some joint free). A continuum that passes
+/// through or beside the reference then has its nearest point among the entries even
+/// where the projection from the solver's own point stops at a local nearest point
+/// or at a move it cannot keep (a curved continuum: a UR wrist at θ5 = 0 leaves four
+/// parallel axes, whose self-motion joins both elbow branches). `None` otherwise,
+/// after at most [`CORRECTIONS`] corrections: the reference far from the pose.
+pub(crate) fn reference_point(
+    robot: &Robot,
+    target: &Frame,
+    reference: &Joints,
+) -> Option<(Joints, f64, Matrix6<f64>)> {
+    let l = robot.scale();
+    let mut q = *reference;
+    let (r, jac) = correct(robot, target, &mut q)?;
+    (r <= level(0.0, l, target) && free_joints(robot, &jac) != 0).then_some((q, r, jac))
+}
+
 /// How far (rad) the projection may move a joint that the null space at its start
 /// moves by less than [`NEARLY_FIXED`] per radian: near an exact continuum the nearly
 /// free direction also turns the joints the continuum fixes (the seed's elbow 1e-8

@@ -213,6 +213,17 @@ impl Found {
         self.free[k] = free;
     }
 
+    /// Appends `q` (evaluated as `e`) as an entry on a continuum whose null vectors
+    /// move the joints `free`, without merging it into an entry near it (the
+    /// uncertainty radius of a point on a continuum spans it): [`Found::merge_continua`]
+    /// decides which point of a continuum stays. Dropped when the entries are full.
+    pub(crate) fn push_on_continuum(&mut self, q: Joints, e: &Eval, free: u8) {
+        if self.n < MAX_CANDIDATES {
+            self.set_on_continuum(self.n, q, e, free);
+            self.n += 1;
+        }
+    }
+
     /// One representative per continuum: two entries on continua are on the same one
     /// when they agree (within [`SAME`]) on every joint that neither one's null
     /// vectors move — the joints the pose determines (e.g. θ1, θ2, θ3, θ5 at a wrist

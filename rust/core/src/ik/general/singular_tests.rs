@@ -214,6 +214,34 @@ fn ur_wrist_near_its_continuum_keeps_q_branch() {
     }
 }
 
+/// The same arm exactly at θ5 = 0 (`benches/singular_survey.py`, seed 16): the
+/// self-motion of the four parallel axes 2, 3, 4, 6 joins both elbow branches, and
+/// the projection from the solver's one point of it toward `q_ref = q` stopped 2.7
+/// rad short (a curved continuum), so q was not among the slots with its own
+/// reference. The reference carried onto the pose is q itself.
+#[test]
+fn ur_wrist_on_its_continuum_returns_the_reference() {
+    let robot = random_parallel_ur_wrist();
+    let q: Joints = [
+        1.6589927389123318,
+        -2.7187595083368583,
+        0.0737347071205341,
+        -1.6613288976451135,
+        -0.33597980338013933,
+        1.3371637171204656,
+    ];
+    let sol = general(&robot, &q, Some(&q));
+    assert!(
+        has_branch(&sol, &q, &ALL, 1e-9),
+        "q_ref = q = {q:?}: {:?}",
+        sol.valid().map(|(_, s)| *s).collect::<Vec<_>>()
+    );
+    // Without a reference: a representative with q's θ1 and θ5 (the joints the
+    // continuum fixes).
+    let sol = general(&robot, &q, None);
+    assert!(has_branch(&sol, &q, &[0, 4], 1e-9), "q = {q:?}");
+}
+
 /// The seed's wrist exactly at θ5 = π, the upper limit: the general solver's slot had
 /// θ5 = −π + 2e-16 (π + 2e-16 wrapped), whose only equivalent inside the limits ±π is
 /// itself, so `ik_nearest(fk(q), q)` chose another solution, 2π away in θ5.
