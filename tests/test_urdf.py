@@ -308,6 +308,46 @@ def test_other_arms(name: str, base: str | None, tip: str | None, solver: str) -
     assert fk_error(robot, path.read_text(), base, tip, q) <= 1e-12 * robot.scale
 
 
+def test_kinova_round_off_arm() -> None:
+    """The Jaco file is spherical only to round-off (wrist offsets 2e-14 … 5.1e-13 m,
+    sin α2 ≈ 2.1e-13): the closed form leaves residuals up to four times that deviation
+    unpolished (issue 17). Every slot is still exact (residual ≤ 1e-10·L, and ≤ the
+    floor's cap 1e-11·L, re-measured by FK), the generating q comes back (within the
+    residual over σ_min), and the solution set equals the general solver's."""
+    path = robot_file("kinova.urdf")
+    robot = sixr.Robot.from_urdf(path)
+    L = robot.scale
+    assert robot.solver == "spherical"
+    assert 1e-13 < abs(robot.d[4]) < 1e-12  # the round-off is there
+    q = np.random.default_rng(12).uniform(-np.pi, np.pi, (2000, 6))
+    T = robot.fk(q)
+    sol = robot.ik(T)
+    assert sol.solver == "spherical"
+    # residuals re-measured: FK of every returned slot against its pose
+    qs = np.where(sol.valid[..., None], sol.q, 0.0)
+    F = robot.fk(qs.reshape(-1, 6)).reshape(*qs.shape[:2], 4, 4)
+    dp = np.linalg.norm(F[..., :3, 3] - T[:, None, :3, 3], axis=-1)
+    dR = np.linalg.norm(F[..., :3, :3] - T[:, None, :3, :3], axis=(-2, -1))
+    assert (np.where(sol.valid, np.maximum(dp, L * dR), 0.0) <= 1e-11 * L).all()
+    assert (sol.residual[sol.valid] <= 1e-11 * L).all()
+    # the generating q, within an unpolished slot's error: its residual (≤ 2.7e-12·L
+    # here) over σ_min of the Jacobian with position rows divided by L
+    J = robot.jacobian(q)
+    J[:, :3] /= L
+    sigma_min = np.linalg.svd(J, compute_uv=False)[:, -1]
+    d = np.where(sol.valid, angle_diff(sol.q, q[:, None]).max(-1), np.inf).min(-1)
+    assert (d * sigma_min <= 4e-12).all(), np.sort(d * sigma_min)[-5:]
+    assert (d < 1e-7).all(), np.sort(d)[-5:]
+    # the same solution set as the general eigenvalue solver (independent), both ways
+    k = slice(0, 2000, 50)
+    gen = robot.ik(T[k], solver="general")
+    for i in range(len(gen.count)):
+        a, b = sol.q[k][i][sol.valid[k][i]], gen.q[i][gen.valid[i]]
+        assert len(a) == len(b), (i, len(a), len(b))
+        dist = angle_diff(a[:, None], b[None]).max(-1)
+        assert (dist.min(1) < 1e-8).all() and (dist.min(0) < 1e-8).all(), i
+
+
 # ------------------------------------------------------------------------- errors
 
 ARM = random_chain(np.random.default_rng(11), "general")

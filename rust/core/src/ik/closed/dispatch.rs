@@ -13,6 +13,10 @@ use crate::simd::avx2_dispatch;
 /// must be `#[inline(always)]` so that [`solve_dispatch`] compiles it twice (portable
 /// and AVX2).
 pub(crate) trait ClosedForm {
+    /// Residuals at or below this (length units) are not polished (the arm's
+    /// deviation from its snapped geometry, `closed::deviation`; 0 for exact arms).
+    fn polish_floor(&self) -> f64;
+
     /// All candidates for the world pose `target` (`flange` = base and tool removed),
     /// lane = slot, each with its FK residual and Jacobian determinant, into `out`
     /// (which starts as [`LaneCandidates::none`]; filled in place, as returning the
@@ -99,5 +103,5 @@ fn solve_and_finish<S: ClosedForm>(
         c = LaneCandidates::none();
         solver.solve_impl(robot, target, flange, q_ref, opts.approximate, &mut c);
     }
-    finish_lanes(robot, target, &c, opts, out)
+    finish_lanes(robot, target, &c, opts, solver.polish_floor(), out)
 }

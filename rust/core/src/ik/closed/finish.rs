@@ -52,7 +52,8 @@ impl LaneCandidates {
 
 /// Turns the lane candidates of a closed-form solver into its output slots (slot =
 /// lane; slots past 8 are emptied): offsets removed, angles wrapped, the solver's
-/// residual kept, polished where that helps (or moved to the nearest reachable
+/// residual kept, polished where that helps (above the polish bar and the arm's
+/// `polish_floor`, see `closed::deviation`; or moved to the nearest reachable
 /// configuration in approximate mode), flags set; returns the pose's status.
 ///
 /// The wrap and the joint-limit test run lane-wise (they vectorise); the polish is a
@@ -63,6 +64,7 @@ pub(crate) fn finish_lanes(
     target: &Frame,
     c: &LaneCandidates,
     opts: &IkOptions,
+    polish_floor: f64,
     mut out: SlotsMut<'_>,
 ) -> Status {
     let accept = acceptance(robot, target);
@@ -103,7 +105,7 @@ pub(crate) fn finish_lanes(
     // approximate mode and only when no slot is exact (the pose is out of reach),
     // move the clamped candidates to the nearest reachable configurations.
     let polish_above = if opts.polish {
-        polish_above(robot, target)
+        polish_above(robot, target).max(polish_floor)
     } else {
         f64::INFINITY
     };

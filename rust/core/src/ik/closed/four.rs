@@ -154,6 +154,14 @@ pub(crate) fn between(
     t
 }
 
+/// What [`finish4`] needs of the arm: its links (for the joint offsets) and its
+/// polish floor (`closed::deviation`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FinishArm<'a> {
+    pub links: &'a [Link; 6],
+    pub polish_floor: f64,
+}
+
 /// Offsets removed, angles wrapped, limits tested and flags set, as `finish_lanes`
 /// does for a pose without a polish (which makes it irregular); `irregular` (with the
 /// poses found so here) becomes `out.irregular`. `theta[j][4·slot +
@@ -161,13 +169,17 @@ pub(crate) fn between(
 #[inline(always)]
 pub(crate) fn finish4(
     robot: &Robot,
-    links: &[Link; 6],
+    arm: FinishArm<'_>,
     theta: &[[f64; 32]; 6],
     det: &[L4; 8],
     pair_present: &[Mask<4>; 4],
     mut irregular: Mask<4>,
     out: &mut Group,
 ) {
+    let FinishArm {
+        links,
+        polish_floor,
+    } = arm;
     // Slot present per lane 4·slot + pose, and as a bit mask (all ones where present)
     // for the joint loop: selecting by bits there keeps it in vector registers (bools
     // are repacked for every joint).
@@ -179,7 +191,9 @@ pub(crate) fn finish4(
     }
     let nan = f64::NAN.to_bits();
     let scale = robot.scale();
-    let polish_above = POLISH_ABOVE * scale;
+    // The per-pose solver's bar without the input's rounding (which can only raise
+    // it: a pose between the two goes to the per-pose solver, which keeps it).
+    let polish_above = (POLISH_ABOVE * scale).max(polish_floor);
     let (limited, lower, upper) = (robot.limited(), robot.lower(), robot.upper());
     let mut in_limits = [true; 32];
     // Σ_j (q_j − q_j) per lane: 0 where every joint is finite, NaN otherwise.

@@ -8,6 +8,7 @@
 //! turns the candidates into slots. Batches take `rows`, which runs the
 //! families' four-pose kernels (`four`) on regular groups of poses.
 
+pub(crate) mod deviation;
 pub(crate) mod dispatch;
 pub(crate) mod finish;
 pub(crate) mod four;
@@ -38,11 +39,19 @@ impl ClosedForms {
         // Internal tolerances relative to the arm's own scale (not the tool's).
         let links = robot.links();
         let scale = crate::ik::classify::arm_scale(links, robot.scale());
+        // The polish floor of a round-off arm (see `deviation`), relative to L.
+        let l = robot.scale();
+        let floor = |dev: f64| deviation::polish_floor(dev, l);
         Self {
-            spherical: geometry
-                .spherical
-                .map(|case| SphericalArm::new(links, scale, case)),
-            parallel: geometry.parallel.then(|| ParallelArm::new(links, scale)),
+            spherical: geometry.spherical.map(|case| {
+                let dev = deviation::spherical_deviation(links, case, l);
+                SphericalArm::new(links, scale, case).with_polish_floor(floor(dev))
+            }),
+            parallel: geometry.parallel.then(|| {
+                let arm = ParallelArm::new(links, scale);
+                let dev = deviation::parallel_deviation(links, !arm.is_quartic(), l);
+                arm.with_polish_floor(floor(dev))
+            }),
         }
     }
 

@@ -5,7 +5,7 @@
 use super::{ParallelArm, WRIST_REF};
 use crate::frame::Frame;
 use crate::ik::angles::{Cs, FREE_TOL, REACH_TOL};
-use crate::ik::closed::four::{finish4, trig_roots, Cs4, FourPoses, Group, Targets4};
+use crate::ik::closed::four::{finish4, trig_roots, Cs4, FinishArm, FourPoses, Group, Targets4};
 use crate::ik::closed::lanes::{self, sub3, triple, Frames};
 use crate::robot::Robot;
 use crate::simd::{Mask, L4};
@@ -360,7 +360,18 @@ impl FourPoses for ParallelArm {
                 theta[3][lane] = t4[p];
             }
         }
-        finish4(robot, &self.links, &theta, &det, &present, irregular, out);
+        finish4(
+            robot,
+            FinishArm {
+                links: &self.links,
+                polish_floor: self.polish_floor,
+            },
+            &theta,
+            &det,
+            &present,
+            irregular,
+            out,
+        );
     }
 }
 
@@ -406,6 +417,12 @@ mod tests {
             s.tool = Frame::translation(0.0, 0.0, 0.2) * Frame::rot_z(next());
             specs.push(s);
         }
+        // A round-off UR5 (issue 17): axes 2–4 parallel only to 2e-14 … 3e-14 rad; its
+        // rows are regular (residuals within its polish floor, `closed::deviation`).
+        let mut s = models::ur5();
+        (s.alpha[1], s.alpha[2]) = (3e-14, -2e-14);
+        s.name = "ur5 round-off".into();
+        specs.push(s);
         specs.into_iter().map(|s| Robot::new(s).unwrap()).collect()
     }
 

@@ -147,6 +147,9 @@ pub struct ParallelArm {
     scale: f64,
     /// Representatives when no `q_ref` is given: the joint zeros (θ = offset).
     fb_zero: [Cs; 6],
+    /// Residuals at or below this (length units) are not polished: the arm's own
+    /// deviation from its snapped geometry (`closed::deviation`); 0 for exact arms.
+    polish_floor: f64,
 }
 
 /// One (θ1, θ5) pair.
@@ -189,7 +192,14 @@ impl ParallelArm {
             quartic: l[5].a.abs() > A5_ZERO * scale,
             scale,
             fb_zero: l.map(|x| Cs::of(x.offset)),
+            polish_floor: 0.0,
         }
+    }
+
+    /// The arm with its polish floor set (see `closed::deviation`).
+    pub(crate) fn with_polish_floor(mut self, floor: f64) -> Self {
+        self.polish_floor = floor;
+        self
     }
 
     /// True when a5 ≠ 0 and θ1 comes from a quartic (slots `2·k + b3`).
@@ -369,6 +379,11 @@ fn wrist_goal(det6: Option<Cs>, width: f64, fb6: Cs, with_ref: bool) -> Cs {
 }
 
 impl ClosedForm for ParallelArm {
+    #[inline(always)]
+    fn polish_floor(&self) -> f64 {
+        self.polish_floor
+    }
+
     /// All candidates for the world pose `target`, lane = slot, each with its FK
     /// residual and Jacobian determinant; `q_ref` supplies representatives on
     /// continua (else the joint zeros). Compiled for AVX2 where the CPU has it (see

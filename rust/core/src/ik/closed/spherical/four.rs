@@ -8,7 +8,8 @@ use super::SphericalArm;
 use crate::frame::Frame;
 use crate::ik::angles::FREE_TOL;
 use crate::ik::classify::ArmCase;
-use crate::ik::closed::four::{between, finish4, trig_roots, Cs4, FourPoses, Group, Targets4};
+use crate::ik::closed::four::{between, finish4, trig_roots, Cs4, FinishArm, FourPoses};
+use crate::ik::closed::four::{Group, Targets4};
 use crate::ik::closed::lanes::{self, cross3, sub3, triple, Frames};
 use crate::robot::Robot;
 use crate::simd::{Mask, L4};
@@ -311,7 +312,10 @@ impl FourPoses for SphericalArm {
         }
         finish4(
             robot,
-            &self.links,
+            FinishArm {
+                links: &self.links,
+                polish_floor: self.polish_floor,
+            },
             &theta,
             &det,
             &arm_present,
@@ -351,6 +355,12 @@ mod tests {
             s.tool = Frame::translation(0.0, 0.0, 0.2) * Frame::rot_z(next());
             specs.push(s);
         }
+        // A round-off arm (issue 17): wrist offsets and sin α2 of 1e-14 … 3e-13; its
+        // rows are regular (residuals within its polish floor, `closed::deviation`).
+        let mut s = models::irb2400();
+        (s.a[4], s.a[5], s.d[4], s.alpha[2]) = (3e-13, -1e-13, -2e-13, 2e-14);
+        s.name = "irb2400 round-off".into();
+        specs.push(s);
         specs.into_iter().map(|s| Robot::new(s).unwrap()).collect()
     }
 

@@ -86,6 +86,9 @@ pub struct SphericalArm {
     /// The seed robot's elbow geometry (see [`SphericalArm::polar_elbow_of`]): near
     /// its double root θ3 and θ2 are the polar angles of the wrist centre about axis 2.
     polar_elbow: bool,
+    /// Residuals at or below this (length units) are not polished: the arm's own
+    /// deviation from its snapped geometry (`closed::deviation`); 0 for exact arms.
+    polish_floor: f64,
 }
 
 impl SphericalArm {
@@ -116,7 +119,14 @@ impl SphericalArm {
             inv_unit: 1.0 / unit,
             fb_zero: l.map(|x| Cs::of(x.offset)),
             polar_elbow,
+            polish_floor: 0.0,
         }
+    }
+
+    /// The arm with its polish floor set (see `closed::deviation`).
+    pub(crate) fn with_polish_floor(mut self, floor: f64) -> Self {
+        self.polish_floor = floor;
+        self
     }
 
     /// The arm case (how θ1–θ3 are solved).
@@ -199,6 +209,11 @@ fn check_lanes(
 }
 
 impl ClosedForm for SphericalArm {
+    #[inline(always)]
+    fn polish_floor(&self) -> f64 {
+        self.polish_floor
+    }
+
     /// All candidates for the world pose `target`, lane = slot, each with its FK
     /// residual and Jacobian determinant; `q_ref` supplies representatives on
     /// continua (else the joint zeros). Compiled for AVX2 where the CPU has it (see
