@@ -145,6 +145,22 @@ const AQ: [f64; 5] = [
 /// The low part of π/4 beyond f64 (π/4 = FRAC_PI_4 + PIO4_LO).
 const PIO4_LO: f64 = 3.061_616_997_868_383e-17;
 
+/// The low part of π beyond f64 (π = PI + PI_LO).
+pub(crate) const PI_LO: f64 = 4.0 * PIO4_LO;
+
+/// `t + π` for `t` in [−π, π] (plus rounding), moved into [−π, π]: `t + π` where
+/// `t ≤ 0`, `t − π` where `t > 0`, carrying π's low part. Branch free (a select),
+/// so a loop over lanes vectorises.
+#[inline(always)]
+pub(crate) fn plus_pi(t: f64) -> f64 {
+    use std::f64::consts::PI;
+    if t > 0.0 {
+        (t - PI) - PI_LO
+    } else {
+        (t + PI) + PI_LO
+    }
+}
+
 /// atan(lo / hi) for 0 ≤ lo ≤ hi, hi > 0.
 #[inline(always)]
 fn atan_ratio(lo: f64, hi: f64) -> f64 {
@@ -181,7 +197,7 @@ pub fn atan2(y: f64, x: f64) -> f64 {
         r = std::f64::consts::FRAC_PI_2 - r + 2.0 * PIO4_LO;
     }
     if x.is_sign_negative() {
-        r = std::f64::consts::PI - r + 4.0 * PIO4_LO;
+        r = std::f64::consts::PI - r + PI_LO;
     }
     if y.is_sign_negative() {
         -r
@@ -220,7 +236,7 @@ pub fn atan2_lanes<const N: usize>(y: &[f64; N], x: &[f64; N]) -> [f64; N] {
             r
         };
         r = if x[l].is_sign_negative() {
-            PI - r + 4.0 * PIO4_LO
+            PI - r + PI_LO
         } else {
             r
         };

@@ -3,6 +3,7 @@
 //! IRB 2400 and most industrial arms); the other cases take the per-pose solver.
 
 use super::arm::theta1_lever;
+use super::flip::{flip_turns, flipped, flipped_angle};
 use super::wrist::SPLIT_ZONE;
 use super::SphericalArm;
 use crate::frame::Frame;
@@ -179,12 +180,18 @@ impl FourPoses for SphericalArm {
         let (ca4, sa4, ca5, sa5) = (self.ca[4], self.sa[4], self.ca[5], self.sa[5]);
         let inv_l = 1.0 / robot.scale();
         let wrist = links[4].sa * links[5].sa;
-        // Per slot: (cos, sin) of θ4, θ5, θ6, and the angles' atan2 inputs.
-        // The atan2 inputs, angle i of pose p at 4i + p (the angle order of
-        // `solve_impl`'s 32-lane call).
-        let mut ys = [0.0; 128];
-        let mut xs = [1.0; 128];
-        let put = |v: &mut [f64; 128], i: usize, x: &L4| v[4 * i..4 * i + 4].copy_from_slice(x);
+        let shared = self.orthogonal_wrist;
+        // The atan2 inputs, angle i of pose p at 4i + p: θ1–θ3 of arm solution k at
+        // i = 4j + k (j = 0, 1, 2), θ5 of its first flip at 12 + k, θ4 and θ6 of its
+        // first flip at 16 + k and 20 + k; the second flips' θ4 and θ6 (where they are
+        // not taken from the first, `shared`) in `ys2`, `xs2` at k and 4 + k.
+        let mut ys = [0.0; 96];
+        let mut xs = [1.0; 96];
+        let mut ys2 = [0.0; 32];
+        let mut xs2 = [1.0; 32];
+        let put = |v: &mut [f64], i: usize, x: &L4| v[4 * i..4 * i + 4].copy_from_slice(x);
+        // The second flips' turns (`flip::flip_turns`), where `shared`.
+        let mut turns = [[[0.0; 4]; 2]; 4];
         let mut det = [[0.0; 4]; 8];
         let mut bads = [[false; 4]; 4];
         for (k, thk) in th.iter().enumerate() {
@@ -247,29 +254,58 @@ impl FourPoses for SphericalArm {
                 // solver drops the slot; irregular (rare).
                 bad[p] |= clamped[p];
             }
+            put(&mut ys, 12 + k, &s5abs);
+            put(&mut xs, 12 + k, &c5);
+            // The first flip's θ4 and θ6.
+            let mut first = (zero, zero);
             for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let slot = 2 * k + b3;
-                let (mut vx, mut vy, mut w1, mut w2) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
                 let mut s5 = [0.0; 4];
                 for p in 0..4 {
-                    let c = c5[p];
                     s5[p] = sign * s5abs[p];
-                    vx[p] = sa5 * s5[p];
-                    vy[p] = -ca4 * sa5 * c - sa4 * ca5;
-                    w1[p] = sa4 * s5[p];
-                    w2[p] = sa4 * c * ca5 + ca4 * sa5;
                 }
-                // Near the wrist's continuum a reference chooses θ4 (`split_toward`):
-                // irregular, like the continuum itself.
-                let th4 = between(&vx, &vy, &m[0][2], &m[1][2], SPLIT_ZONE, &all, bad);
-                let th6 = between(&m[2][0], &m[2][1], &w1, &w2, FREE_TOL, &all, bad);
-                put(&mut ys, 16 + slot, &th4.s);
-                put(&mut xs, 16 + slot, &th4.c);
-                put(&mut ys, 24 + slot, &th6.s);
-                put(&mut xs, 24 + slot, &th6.c);
+                let (th4, th6) = if b3 == 1 && shared {
+                    // From the first flip (`flip::flip_turns`); its angles' flags are
+                    // the first's (the same lengths).
+                    let (mut th4, mut th6) = first;
+                    for p in 0..4 {
+                        let (d4, d6) = (turns[k][0][p], turns[k][1][p]);
+                        (th4.c[p], th4.s[p]) = flipped(first.0.c[p], first.0.s[p], d4);
+                        (th6.c[p], th6.s[p]) = flipped(first.1.c[p], first.1.s[p], d6);
+                    }
+                    (th4, th6)
+                } else {
+                    let (mut vx, mut vy, mut w1, mut w2) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+                    for p in 0..4 {
+                        let c = c5[p];
+                        vx[p] = sa5 * s5[p];
+                        vy[p] = -ca4 * sa5 * c - sa4 * ca5;
+                        w1[p] = sa4 * s5[p];
+                        w2[p] = sa4 * c * ca5 + ca4 * sa5;
+                    }
+                    // Near the wrist's continuum a reference chooses θ4
+                    // (`split_toward`): irregular, like the continuum itself.
+                    let th4 = between(&vx, &vy, &m[0][2], &m[1][2], SPLIT_ZONE, &all, bad);
+                    let th6 = between(&m[2][0], &m[2][1], &w1, &w2, FREE_TOL, &all, bad);
+                    if b3 == 0 && shared {
+                        for p in 0..4 {
+                            (turns[k][0][p], turns[k][1][p]) =
+                                flip_turns(vx[p], vy[p], w1[p], w2[p]);
+                        }
+                    }
+                    (th4, th6)
+                };
                 if b3 == 0 {
-                    put(&mut ys, 12 + k, &s5);
-                    put(&mut xs, 12 + k, &c5);
+                    put(&mut ys, 16 + k, &th4.s);
+                    put(&mut xs, 16 + k, &th4.c);
+                    put(&mut ys, 20 + k, &th6.s);
+                    put(&mut xs, 20 + k, &th6.c);
+                    first = (th4, th6);
+                } else if !shared {
+                    put(&mut ys2, k, &th4.s);
+                    put(&mut xs2, k, &th4.c);
+                    put(&mut ys2, 4 + k, &th6.s);
+                    put(&mut xs2, 4 + k, &th6.c);
                 }
                 // The check: frames 4–6 and the tool from the arm frames, the residual.
                 let mut cth = [[1.0; 4]; 6];
@@ -293,6 +329,11 @@ impl FourPoses for SphericalArm {
             }
         }
         let a = crate::trig::atan2_lanes(&ys, &xs);
+        let a2 = if shared {
+            [0.0; 32]
+        } else {
+            crate::trig::atan2_lanes(&ys2, &xs2)
+        };
         // θ[joint][4·slot + pose].
         let mut theta = [[0.0; 32]; 6];
         for slot in 0..8 {
@@ -306,8 +347,21 @@ impl FourPoses for SphericalArm {
             for p in 0..4 {
                 theta[4][4 * slot + p] = sign * a[4 * (12 + k) + p];
             }
-            theta[3][lanes.clone()].copy_from_slice(&a[4 * (16 + slot)..4 * (16 + slot) + 4]);
-            theta[5][lanes].copy_from_slice(&a[4 * (24 + slot)..4 * (24 + slot) + 4]);
+        }
+        for k in 0..4 {
+            let (first, second) = (8 * k, 8 * k + 4);
+            let (t4, t6) = (4 * (16 + k), 4 * (20 + k));
+            theta[3][first..first + 4].copy_from_slice(&a[t4..t4 + 4]);
+            theta[5][first..first + 4].copy_from_slice(&a[t6..t6 + 4]);
+            if shared {
+                for p in 0..4 {
+                    theta[3][second + p] = flipped_angle(a[t4 + p], turns[k][0][p]);
+                    theta[5][second + p] = flipped_angle(a[t6 + p], turns[k][1][p]);
+                }
+            } else {
+                theta[3][second..second + 4].copy_from_slice(&a2[4 * k..4 * k + 4]);
+                theta[5][second..second + 4].copy_from_slice(&a2[4 * (4 + k)..4 * (4 + k) + 4]);
+            }
         }
         finish4(
             robot,

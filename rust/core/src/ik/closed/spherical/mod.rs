@@ -61,6 +61,7 @@ use nalgebra::Vector3;
 use wrist::Slots8;
 
 mod arm;
+mod flip;
 pub(crate) mod four;
 mod polar;
 mod wrist;
@@ -86,6 +87,9 @@ pub struct SphericalArm {
     /// The seed robot's elbow geometry (see [`SphericalArm::polar_elbow_of`]): near
     /// its double root θ3 and θ2 are the polar angles of the wrist centre about axis 2.
     polar_elbow: bool,
+    /// `|cos α4| + |cos α5| ≤ ORTHOGONAL_WRIST`: each arm solution's second wrist flip
+    /// is taken from the first (`flip::flip_turns`).
+    orthogonal_wrist: bool,
 }
 
 impl SphericalArm {
@@ -116,6 +120,7 @@ impl SphericalArm {
             inv_unit: 1.0 / unit,
             fb_zero: l.map(|x| Cs::of(x.offset)),
             polar_elbow,
+            orthogonal_wrist: l[4].ca.abs() + l[5].ca.abs() <= flip::ORTHOGONAL_WRIST,
         }
     }
 
@@ -239,6 +244,8 @@ impl ClosedForm for SphericalArm {
             free: std::array::from_fn(|s| arms.free[s / 2]),
             clamped: std::array::from_fn(|s| arms.clamped[s / 2]),
             near_free: false,
+            flip: [false; 8],
+            turn: [[0.0; 8]; 2],
         };
         for i in 0..3 {
             slots.cth[i] = to_slots(&tc[i]);
@@ -324,6 +331,12 @@ impl ClosedForm for SphericalArm {
         }
         out.theta[3].copy_from_slice(&angles[16..24]);
         out.theta[5].copy_from_slice(&angles[24..32]);
+        // Second flips taken from the first (their own atan2 lanes are not used).
+        for slot in (1..8).step_by(2).filter(|&s| slots.flip[s]) {
+            let (d4, d6) = (slots.turn[0][slot], slots.turn[1][slot]);
+            out.theta[3][slot] = flip::flipped_angle(angles[16 + slot - 1], d4);
+            out.theta[5][slot] = flip::flipped_angle(angles[24 + slot - 1], d6);
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! The wrist part of the spherical-wrist solver: θ4, θ5, θ6 from the rotation that
 //! is left once the arm part is known, for the four arm solutions at once.
 
+use super::flip::{flip_turns, flipped};
 use super::SphericalArm;
 use crate::ik::angles::{Cs, FREE_TOL, REACH_TOL};
 use crate::ik::solutions::{ACCEPT, POLISH_ABOVE};
@@ -52,6 +53,10 @@ pub(super) struct Slots8 {
     /// Some present slot's wrist is near its continuum ([`SPLIT_ZONE`]): a reference
     /// would choose its θ4.
     pub(super) near_free: bool,
+    /// The slot is a second wrist flip taken from the first ([`flip_turns`]): its θ4
+    /// and θ6 are `flipped_angle` of the first's with the turns `turn[0]`, `turn[1]`.
+    pub(super) flip: [bool; 8],
+    pub(super) turn: [L8; 2],
 }
 
 /// The split of a wrist near its continuum nearest the reference (diagnosis §1a):
@@ -163,6 +168,8 @@ impl SphericalArm {
         for l in 0..4 {
             (c5[l], s5abs[l], clamped[l]) = self.theta5_abs(m[0][2][l], m[1][2][l], m[2][2][l]);
         }
+        // The first flip's turns toward the second ([`flip_turns`]).
+        let mut turns = [[0.0; 4]; 2];
         for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
             let mut th4 = [Cs { c: 1.0, s: 0.0 }; 4];
             let mut th6 = [Cs { c: 1.0, s: 0.0 }; 4];
@@ -182,6 +189,9 @@ impl SphericalArm {
                 let w1 = sa4 * s5;
                 let w2 = sa4 * c * ca5 + ca4 * sa5;
                 (th6[l], ok6[l]) = Cs::between_lane(m[2][0][l], m[2][1][l], w1, w2, FREE_TOL);
+                if b3 == 0 {
+                    (turns[0][l], turns[1][l]) = flip_turns(vx, vy, w1, w2);
+                }
             }
             // Every lane first (branch-free selects), then the rare continuum lanes and
             // those near it: there θ4 carries the error ~ε/|v_xy| and θ6 from the rest
@@ -207,6 +217,20 @@ impl SphericalArm {
                 out.present[slot] = keep;
                 out.free[slot] |= keep & free;
                 out.clamped[slot] |= keep & clamped[l];
+            }
+            // The second flip of an orthogonal wrist from the first, outside the
+            // continuum's zone (the four-pose kernel's regular lanes).
+            if b3 == 1 && self.orthogonal_wrist {
+                for l in (0..4).filter(|&l| !slow[l]) {
+                    let (first, slot) = (2 * l, 2 * l + 1);
+                    let (d4, d6) = (turns[0][l], turns[1][l]);
+                    (out.cth[3][slot], out.sth[3][slot]) =
+                        flipped(out.cth[3][first], out.sth[3][first], d4);
+                    (out.cth[5][slot], out.sth[5][slot]) =
+                        flipped(out.cth[5][first], out.sth[5][first], d6);
+                    out.flip[slot] = true;
+                    (out.turn[0][slot], out.turn[1][slot]) = (d4, d6);
+                }
             }
             for l in (0..4).filter(|&l| slow[l]) {
                 // On a continuum (w ≈ 0) θ6 comes from the rest of the rotation,
