@@ -1,7 +1,8 @@
 //! The second wrist flip of an arm solution taken from the first, on wrists
 //! orthogonal to rounding (every industrial spherical wrist): θ4 and θ6 of the flip
 //! from the first flip's angles and two small turns, instead of their own angles
-//! between directions and atan2 (the per-pose solver and the four-pose kernel both).
+//! between directions and atan2, and the first's FK check for the second's (the
+//! per-pose solver and the four-pose kernel both).
 
 use crate::trig;
 
@@ -28,6 +29,14 @@ pub(super) const ORTHOGONAL_WRIST: f64 = 1e-15;
 /// 1e-15 here; `|sα4|`, `|sα5|` are 1 to rounding and `|v_xy| > 5e-5` makes `|sin θ5|
 /// > 5e-5`, so `|d| ≤ 4e-11`: `atan(x) = x`, `cos d = 1` and `sin d = d` to below
 /// 1e-21 (far below rounding), which is what [`flipped`] uses.
+///
+/// The FK check. The turns depend on θ5 alone (and the wrist's twists), so the map
+/// `(θ4, θ5, θ6) → (θ4 + π + d4, −θ5, θ6 + π + d6)` takes every solution of a wrist
+/// rotation to a solution of the same rotation: `RotZ(θ4 + π + d4) RotX(α4)
+/// RotZ(−θ5) RotX(α5) RotZ(θ6 + π + d6) = RotZ(θ4) RotX(α4) RotZ(θ5) RotX(α5)
+/// RotZ(θ6)` for all angles (exact d). With frames 1–4 shared, the two flips have the
+/// same tool frame: the second flip's FK residual is the first's up to the rounding of
+/// its turned angles (a few ε: a few ε·L), and the first's check serves both.
 #[inline(always)]
 pub(super) fn flip_turns(vx: f64, vy: f64, w1: f64, w2: f64) -> (f64, f64) {
     (2.0 * (vy / vx), -(2.0 * (w2 / w1)))

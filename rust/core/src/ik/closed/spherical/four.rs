@@ -3,7 +3,7 @@
 //! IRB 2400 and most industrial arms); the other cases take the per-pose solver.
 
 use super::arm::theta1_lever;
-use super::flip::{flip_turns, flipped, flipped_angle};
+use super::flip::{flip_turns, flipped_angle};
 use super::wrist::SPLIT_ZONE;
 use super::SphericalArm;
 use crate::frame::Frame;
@@ -256,52 +256,44 @@ impl FourPoses for SphericalArm {
             }
             put(&mut ys, 12 + k, &s5abs);
             put(&mut xs, 12 + k, &c5);
-            // The first flip's θ4 and θ6.
-            let mut first = (zero, zero);
             for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let slot = 2 * k + b3;
                 let mut s5 = [0.0; 4];
                 for p in 0..4 {
                     s5[p] = sign * s5abs[p];
+                    det[slot][p] = det_arm[p] * (wrist * s5[p]);
                 }
-                let (th4, th6) = if b3 == 1 && shared {
-                    // From the first flip (`flip::flip_turns`); its angles' flags are
-                    // the first's (the same lengths).
-                    let (mut th4, mut th6) = first;
-                    for p in 0..4 {
-                        let (d4, d6) = (turns[k][0][p], turns[k][1][p]);
-                        (th4.c[p], th4.s[p]) = flipped(first.0.c[p], first.0.s[p], d4);
-                        (th6.c[p], th6.s[p]) = flipped(first.1.c[p], first.1.s[p], d6);
-                    }
-                    (th4, th6)
-                } else {
-                    let (mut vx, mut vy, mut w1, mut w2) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
-                    for p in 0..4 {
-                        let c = c5[p];
-                        vx[p] = sa5 * s5[p];
-                        vy[p] = -ca4 * sa5 * c - sa4 * ca5;
-                        w1[p] = sa4 * s5[p];
-                        w2[p] = sa4 * c * ca5 + ca4 * sa5;
-                    }
-                    // Near the wrist's continuum a reference chooses θ4
-                    // (`split_toward`): irregular, like the continuum itself.
-                    let th4 = between(&vx, &vy, &m[0][2], &m[1][2], SPLIT_ZONE, &all, bad);
-                    let th6 = between(&m[2][0], &m[2][1], &w1, &w2, FREE_TOL, &all, bad);
-                    if b3 == 0 && shared {
-                        for p in 0..4 {
-                            (turns[k][0][p], turns[k][1][p]) =
-                                flip_turns(vx[p], vy[p], w1[p], w2[p]);
-                        }
-                    }
-                    (th4, th6)
-                };
+                if b3 == 1 && shared {
+                    // The second flip from the first (`flip`): its θ4 and θ6 from the
+                    // first's after the atan2, its tool frame the first's, and so its
+                    // check; its angles' flags are the first's (the same lengths).
+                    out.residual[slot] = out.residual[slot - 1];
+                    continue;
+                }
+                let (mut vx, mut vy, mut w1, mut w2) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+                for p in 0..4 {
+                    let c = c5[p];
+                    vx[p] = sa5 * s5[p];
+                    vy[p] = -ca4 * sa5 * c - sa4 * ca5;
+                    w1[p] = sa4 * s5[p];
+                    w2[p] = sa4 * c * ca5 + ca4 * sa5;
+                }
+                // Near the wrist's continuum a reference chooses θ4 (`split_toward`):
+                // irregular, like the continuum itself.
+                let th4 = between(&vx, &vy, &m[0][2], &m[1][2], SPLIT_ZONE, &all, bad);
+                let th6 = between(&m[2][0], &m[2][1], &w1, &w2, FREE_TOL, &all, bad);
                 if b3 == 0 {
                     put(&mut ys, 16 + k, &th4.s);
                     put(&mut xs, 16 + k, &th4.c);
                     put(&mut ys, 20 + k, &th6.s);
                     put(&mut xs, 20 + k, &th6.c);
-                    first = (th4, th6);
-                } else if !shared {
+                    if shared {
+                        for p in 0..4 {
+                            (turns[k][0][p], turns[k][1][p]) =
+                                flip_turns(vx[p], vy[p], w1[p], w2[p]);
+                        }
+                    }
+                } else {
                     put(&mut ys2, k, &th4.s);
                     put(&mut xs2, k, &th4.c);
                     put(&mut ys2, 4 + k, &th6.s);
@@ -319,7 +311,6 @@ impl FourPoses for SphericalArm {
                 out.residual[slot] = res;
                 for p in 0..4 {
                     bad[p] |= !small[p];
-                    det[slot][p] = det_arm[p] * (wrist * s5[p]);
                 }
             }
         }

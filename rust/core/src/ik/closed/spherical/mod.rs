@@ -300,6 +300,11 @@ impl ClosedForm for SphericalArm {
             w: &frame4.1,
         };
         check_lanes(robot, &self.links, &arm, cth, sth, target, out);
+        // A second flip taken from the first has the first's tool frame (`flip`): the
+        // first's check, as in the four-pose kernel (which skips the flip's FK).
+        for slot in (1..8).step_by(2).filter(|&s| slots.flip[s]) {
+            out.residual[slot] = out.residual[slot - 1];
+        }
         // The angles in one lane-wise atan2 of the 32 distinct pairs: the two wrist
         // flips of an arm solution share θ1–θ3, and their θ5 differ in sign only
         // (sin θ5 = ±√(1 − c5²); atan2 is odd in y, exactly).
