@@ -61,6 +61,7 @@ use nalgebra::Vector3;
 use wrist::Slots8;
 
 mod arm;
+mod flip;
 pub(crate) mod four;
 mod polar;
 mod wrist;
@@ -89,6 +90,9 @@ pub struct SphericalArm {
     /// Residuals at or below this (length units) are not polished: the arm's own
     /// deviation from its snapped geometry (`closed::deviation`); 0 for exact arms.
     polish_floor: f64,
+    /// `|cos α4| + |cos α5| ≤ ORTHOGONAL_WRIST`: each arm solution's second wrist flip
+    /// is taken from the first (`flip::flip_turns`).
+    orthogonal_wrist: bool,
 }
 
 impl SphericalArm {
@@ -120,6 +124,7 @@ impl SphericalArm {
             fb_zero: l.map(|x| Cs::of(x.offset)),
             polar_elbow,
             polish_floor: 0.0,
+            orthogonal_wrist: l[4].ca.abs() + l[5].ca.abs() <= flip::ORTHOGONAL_WRIST,
         }
     }
 
@@ -254,6 +259,8 @@ impl ClosedForm for SphericalArm {
             free: std::array::from_fn(|s| arms.free[s / 2]),
             clamped: std::array::from_fn(|s| arms.clamped[s / 2]),
             near_free: false,
+            flip: [false; 8],
+            turn: [[0.0; 8]; 2],
         };
         for i in 0..3 {
             slots.cth[i] = to_slots(&tc[i]);
@@ -308,6 +315,11 @@ impl ClosedForm for SphericalArm {
             w: &frame4.1,
         };
         check_lanes(robot, &self.links, &arm, cth, sth, target, out);
+        // A second flip taken from the first has the first's tool frame (`flip`): the
+        // first's check, as in the four-pose kernel (which skips the flip's FK).
+        for slot in (1..8).step_by(2).filter(|&s| slots.flip[s]) {
+            out.residual[slot] = out.residual[slot - 1];
+        }
         // The angles in one lane-wise atan2 of the 32 distinct pairs: the two wrist
         // flips of an arm solution share θ1–θ3, and their θ5 differ in sign only
         // (sin θ5 = ±√(1 − c5²); atan2 is odd in y, exactly).
@@ -339,6 +351,12 @@ impl ClosedForm for SphericalArm {
         }
         out.theta[3].copy_from_slice(&angles[16..24]);
         out.theta[5].copy_from_slice(&angles[24..32]);
+        // Second flips taken from the first (their own atan2 lanes are not used).
+        for slot in (1..8).step_by(2).filter(|&s| slots.flip[s]) {
+            let (d4, d6) = (slots.turn[0][slot], slots.turn[1][slot]);
+            out.theta[3][slot] = flip::flipped_angle(angles[16 + slot - 1], d4);
+            out.theta[5][slot] = flip::flipped_angle(angles[24 + slot - 1], d6);
+        }
     }
 }
 
