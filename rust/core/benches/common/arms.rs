@@ -39,6 +39,12 @@ pub(crate) fn random_arm(g: &mut Lcg) -> Option<Robot> {
 /// by `eps·U(−1, 1)·L` (nearly special: classified general).
 #[allow(dead_code)] // used by the bench, not by the profiling driver
 pub(crate) fn calibrated_arm(name: &str, eps: f64, g: &mut Lcg) -> Option<Robot> {
+    Robot::new(calibrated_spec(name, eps, g)?).ok()
+}
+
+/// The table of [`calibrated_arm`] (the same draws from `g`).
+#[allow(dead_code)] // used by the fold scan, not by the bench
+pub(crate) fn calibrated_spec(name: &str, eps: f64, g: &mut Lcg) -> Option<RobotSpec> {
     let mut s = sixr_core::models::by_name(name)?;
     let l: f64 = s.a.iter().chain(&s.d).map(|x| x.abs()).sum();
     for i in 0..6 {
@@ -47,7 +53,7 @@ pub(crate) fn calibrated_arm(name: &str, eps: f64, g: &mut Lcg) -> Option<Robot>
         s.a[i] += g.next() * eps * l;
         s.d[i] += g.next() * eps * l;
     }
-    Robot::new(s).ok()
+    Some(s)
 }
 
 /// The Manocha–Canny arm and its pose with 16 real solutions.

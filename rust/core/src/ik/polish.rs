@@ -339,8 +339,7 @@ fn solve_step(jac: &Matrix6<f64>, e: &Vector6<f64>, scale: f64) -> Option<Vector
 /// closer than the pose determines them are one; the valley between them is curved,
 /// so the straight segment alone can leave it. A distinct root keeps the fold's depth
 /// on the orthogonal hyperplane (no solution there) and fails.
-#[cfg(test)]
-pub(crate) fn on_valley(robot: &Robot, target: &Frame, q: &Joints, dq: &Joints) -> bool {
+pub fn on_valley(robot: &Robot, target: &Frame, q: &Joints, dq: &Joints) -> bool {
     let scale = robot.scale();
     let accept = crate::ik::solutions::ACCEPT * scale;
     let d = Vector6::from_column_slice(dq);
@@ -369,8 +368,7 @@ pub(crate) fn on_valley(robot: &Robot, target: &Frame, q: &Joints, dq: &Joints) 
 }
 
 /// σ_min of J̃ (position rows over L) at q.
-#[cfg(test)]
-pub(crate) fn sigma_min(robot: &Robot, q: &Joints) -> f64 {
+pub fn sigma_min(robot: &Robot, q: &Joints) -> f64 {
     let (_, jac) = forward_with_jacobian(robot, q);
     scaled_jacobian(&jac, robot.scale()).singular_values().min()
 }

@@ -19,8 +19,14 @@
 //! free joints turning by 2π) or until the error leaves it; every sign change of
 //! `g` between two steps brackets a root, refined by regula falsi (Illinois) on the
 //! corrected points and handed to the acceptance as a candidate. Roots closer along
-//! the curve than one step (a fold of the curve's `g`) can be missed (the
-//! acceptance's twin search starts from the weak solutions found), and a walk stops
+//! the curve than one step leave no sign change (a double root where the true arm
+//! is at its fold, or a close pair: the calibrated Puma 560 1e-6 rad from its
+//! folded elbow, two roots 1.9e-3 rad apart, of which only one was found; the
+//! calibrated IRB 2400 with the wrist centre nearest axis 1, a double root on the
+//! curve along θ1): where `|g|` dips
+//! between two steps towards zero ([`dips`]), its extremum is found by golden
+//! section ([`fold`]) and, past zero, both roots by regula falsi, else the extremum
+//! itself goes to the acceptance (its twin search splits a pair). A walk stops
 //! where the curve turns back sharply (its two branches, the two elbow values θ3 of
 //! the same free-joint values 1e-4…1e-3 rad apart, meet): the other branch is
 //! walked from its own start points (the snapped arm's images give the elbow
@@ -51,6 +57,12 @@ const STEPS: usize = 180;
 const CORRECTIONS: usize = 4;
 /// Regula falsi iterations per bracket.
 const REFINE: usize = 12;
+/// A dip of `|g|` ([`dips`]) whose parabola's vertex stays above this fraction of
+/// the sampled minimum is taken as no fold.
+const DIP: f64 = 0.5;
+/// Golden-section iterations on a dip ([`fold`]): the bracket of two steps shrinks
+/// to 0.618²⁴ ≈ 1e-5 of itself, 1e-6 rad.
+const GOLDEN: usize = 24;
 /// The walk stops where the corrected residual exceeds this (× L): the point has
 /// left the curve of near-solutions.
 const OFF_CURVE: f64 = 1e-6;
@@ -241,6 +253,74 @@ fn refine(robot: &Robot, target: &Frame, a: OnCurve, b: OnCurve) -> Joints {
     best.q
 }
 
+/// True when `|g|` has a local minimum at `p` between `b` and `c` (all three of one
+/// sign) that the parabola through the three points takes to, or towards, zero:
+/// its vertex value has the other sign or is below [`DIP`]·`|g(p)|`. A pair of roots
+/// closer along the curve than one [`STEP`] (or a double root: the true arm at its
+/// fold) leaves no sign change between two steps.
+fn dips(b: &OnCurve, p: &OnCurve, c: &OnCurve) -> bool {
+    let same = (b.g < 0.0) == (p.g < 0.0) && (c.g < 0.0) == (p.g < 0.0);
+    if !(same && p.g.abs() < b.g.abs() && p.g.abs() <= c.g.abs()) {
+        return false;
+    }
+    // Equal steps: g(x) = p + (c − b)/2·x + (b − 2p + c)/2·x², x ∈ {−1, 0, 1}.
+    let curv = b.g - 2.0 * p.g + c.g;
+    let slope = 0.5 * (c.g - b.g);
+    let vertex = p.g - slope * slope / (2.0 * curv);
+    !(vertex.is_finite() && (vertex < 0.0) == (p.g < 0.0) && vertex.abs() > DIP * p.g.abs())
+}
+
+/// The extremum of `g` between `b` and `c` (a dip, [`dips`]) by golden-section
+/// search on the segment, each trial corrected onto the curve; where it reaches the
+/// other sign, the two roots on either side by [`refine`], else the extremum itself
+/// as a candidate (a double root, or the centre of a pair for the acceptance's twin
+/// search).
+fn fold(robot: &Robot, target: &Frame, b: OnCurve, c: OnCurve, out: &mut Candidates) {
+    let sign = if b.g < 0.0 { -1.0 } else { 1.0 };
+    let at = |t: f64, near: &OnCurve| {
+        let q: Joints = std::array::from_fn(|i| b.q[i] + t * (c.q[i] - b.q[i]));
+        settle(robot, target, q, Some(near), EXACT)
+    };
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let (mut t1, mut t2) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+    let (Some(mut p1), Some(mut p2)) = (at(t1, &b), at(t2, &b)) else {
+        return;
+    };
+    for _ in 0..GOLDEN {
+        let best = if sign * p1.g <= sign * p2.g { &p1 } else { &p2 };
+        if sign * best.g <= 0.0 {
+            break;
+        }
+        if sign * p1.g <= sign * p2.g {
+            hi = t2;
+            t2 = t1;
+            p2 = p1;
+            t1 = hi - phi * (hi - lo);
+            let Some(x) = at(t1, &p2) else {
+                return;
+            };
+            p1 = x;
+        } else {
+            lo = t1;
+            t1 = t2;
+            p1 = p2;
+            t2 = lo + phi * (hi - lo);
+            let Some(x) = at(t2, &p1) else {
+                return;
+            };
+            p2 = x;
+        }
+    }
+    let m = if sign * p1.g <= sign * p2.g { p1 } else { p2 };
+    if sign * m.g <= 0.0 && m.g != 0.0 {
+        out.push(refine(robot, target, b, m));
+        out.push(refine(robot, target, m, c));
+    } else {
+        out.push(m.q);
+    }
+}
+
 /// The roots along the nearly free curve through (or near) `start`, as candidates
 /// in `out`; the corrected points of the walk are appended to `visited` (up to its
 /// capacity), and the walk is skipped when the corrected start lies on a curve
@@ -267,6 +347,7 @@ pub(crate) fn walk(
     for sense in [1.0, -1.0] {
         let mut p = p0;
         p.n *= sense;
+        let mut before: Option<OnCurve> = None;
         let mut closed = false;
         for k in 0..STEPS {
             let q: Joints = std::array::from_fn(|i| p.q[i] + STEP * p.n[i]);
@@ -278,6 +359,8 @@ pub(crate) fn walk(
             }
             if (next.g < 0.0) != (p.g < 0.0) {
                 out.push(refine(robot, target, p, next));
+            } else if let Some(b) = before.filter(|b| dips(b, &p, &next)) {
+                fold(robot, target, b, next, out);
             }
             if k % 3 == 2 {
                 visited.push(&next);
@@ -286,6 +369,7 @@ pub(crate) fn walk(
                 closed = true;
                 break;
             }
+            before = Some(p);
             p = next;
         }
         if closed {

@@ -432,3 +432,156 @@ fn sigma_min(robot: &Robot, q: &Joints) -> f64 {
     let svd = j.try_svd(false, false, f64::EPSILON, 600).unwrap();
     svd.singular_values.min()
 }
+
+/// Asserts q's branch among the general solver's solutions of `fk(q)` by the
+/// harness's rule (`tests/singular_cases.py`): a valid slot within
+/// `max(1e-9, 1e-13/σ_min(J̃(q)))` of q and, beyond 1e-7, joined to q by solutions
+/// ([`polish::on_valley`]); every slot exact ([`general`]).
+fn assert_branch_by_harness_rule(robot: &Robot, q: &Joints, label: &str) {
+    let t = fk::forward(robot, q);
+    let sol = general(robot, q, None);
+    let tol = (1e-13 / polish::sigma_min(robot, q)).max(1e-9);
+    let found = sol.valid().any(|(_, s)| {
+        let dq: Joints = std::array::from_fn(|j| wrap(s[j] - q[j]));
+        let d = dq.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        d <= tol && (d <= 1e-7 || polish::on_valley(robot, &t, q, &dq))
+    });
+    assert!(
+        found,
+        "{label}: q's branch missing ({} solutions), q = {q:?}",
+        sol.count()
+    );
+}
+
+/// A calibrated arm: the table `alpha`, `a`, `d`, `offset` in `convention`.
+fn calibrated(
+    convention: Convention,
+    alpha: [f64; 6],
+    a: [f64; 6],
+    d: [f64; 6],
+    offset: [f64; 6],
+) -> Robot {
+    let mut spec = RobotSpec::new(convention, alpha, a, d);
+    spec.offset = offset;
+    Robot::new(spec).unwrap()
+}
+
+/// A calibrated Puma 560 (every DH parameter moved by up to 1e-7; a table of
+/// `examples/ik_general_folds.rs`, standard DH) with its elbow folded, 1e-6 rad
+/// from the true arm's fold (θ3 ≈ 1.6178, the planar chain (a2, u'_xy) folded): on
+/// the nominal arm that fold is nearly free (the wrist centre 0.5 mm from axis 2),
+/// and the true arm's pair there, q and a twin 1.9e-3 rad from it (`σ_min(J̃)`
+/// 8.9e-10 both), lies on a curve of near-solutions closer together than one step
+/// of the curve walk: no sign change of the curve's error between two steps, and
+/// only the twin was found. Expected: q's branch by the harness's rule.
+#[test]
+fn calibrated_puma_folded_elbow_keeps_both_roots_of_a_close_pair() {
+    let robot = calibrated(
+        Convention::Standard,
+        [
+            1.5707963000295881,
+            9.690241191597461e-8,
+            -1.5707963513763248,
+            1.5707963481829115,
+            -1.5707962719299962,
+            -9.326142939139958e-9,
+        ],
+        [
+            -8.497403243036014e-8,
+            0.43179992981960164,
+            0.020300074457361907,
+            4.615122930918804e-8,
+            -1.1214617228555843e-8,
+            -1.2986428616793094e-8,
+        ],
+        [
+            -6.172160462567168e-8,
+            -5.090257040653561e-8,
+            0.15005003628320543,
+            0.43179992108355697,
+            5.129854822596696e-8,
+            -2.5522823958132845e-8,
+        ],
+        [
+            2.335344986604948e-9,
+            6.230376353345037e-8,
+            4.23736395692885e-8,
+            6.797950169551292e-8,
+            1.9637412282928454e-8,
+            -1.1311368088119588e-8,
+        ],
+    );
+    let q = [
+        -0.40600748852060725,
+        -2.481583306847646,
+        1.6177537341325483,
+        0.25251864108989047,
+        -2.6190572655569864,
+        -0.40070979194330425,
+    ];
+    assert_branch_by_harness_rule(&robot, &q, "Puma, θ3 1e-6 from its fold");
+}
+
+/// A calibrated IRB 2400 (DH errors 1e-7, modified DH) with the wrist centre at its
+/// closest to axis 1 (the true arm's root of `det J̃` along θ2; on the nominal arm
+/// W on axis 1, θ1 free): the solutions lie on a nearly free curve along θ1
+/// (`σ_min(J̃)` 5e-8…9e-8), and q is its double root (σ_min 6e-17): the curve walk
+/// found the roots with a sign change and not q (16 of 30 such poses).
+#[test]
+fn calibrated_irb2400_wrist_centre_near_axis1_keeps_q_branch() {
+    let robot = calibrated(
+        Convention::Modified,
+        [
+            -4.68028034017222e-8,
+            -1.5707963301611338,
+            -7.181200619514702e-8,
+            -1.5707963045311975,
+            1.5707962746516906,
+            -1.5707964096764038,
+        ],
+        [
+            -1.3337766897371303e-7,
+            0.09999977086966311,
+            0.7049999204628472,
+            0.13499991993291077,
+            -1.015424966684927e-7,
+            2.2159388794423192e-7,
+        ],
+        [
+            0.6150000698577209,
+            -3.442664055485417e-8,
+            -1.6863025204741768e-7,
+            0.7550001702775041,
+            -3.419534129809851e-8,
+            0.08500012318694175,
+        ],
+        [
+            3.2759871784866836e-8,
+            -1.5707962939497766,
+            5.84694198916055e-8,
+            5.34737640658182e-8,
+            -9.600601987116721e-8,
+            9.539308909732944e-8,
+        ],
+    );
+    for q in [
+        [
+            0.6916988557620573,
+            2.6990469967342423,
+            -0.39974922458315176,
+            1.30253518171192,
+            1.3219978450207535,
+            -0.6038249947528908,
+        ],
+        [
+            -2.9474101233726815,
+            -2.8786908298947598,
+            -1.7654763538107605,
+            -2.451104822280211,
+            1.5956796073371513,
+            -2.0010176856870614,
+        ],
+    ] {
+        assert_branch_by_harness_rule(&robot, &q, "IRB 2400, W nearest axis 1");
+    }
+}
