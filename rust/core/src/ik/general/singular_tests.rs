@@ -3,6 +3,10 @@
 //! each. Expected values: the generating joint vector `q` (its branch, or on a
 //! continuum a representative with q's values on the joints the continuum fixes),
 //! every slot checked by FK.
+//!
+//! One file over 600 lines by decision: one regression test per class the harness
+//! or the fold scans (`examples/ik_general_folds.rs`) found, sharing the arms and
+//! the branch rules defined here.
 
 use crate::fk;
 use crate::frame::Frame;
