@@ -70,6 +70,39 @@ impl ClosedForms {
         self.spherical.is_some() || self.parallel.is_some()
     }
 
+    /// The smallest FK residual (length units) among the candidates of the world pose
+    /// `target` (`flange`: base and tool removed) that are not solutions (above
+    /// `accept`): a branch whose equation a closed form clamped, or a representative
+    /// on a continuum that misses the pose; about how far that branch is from
+    /// reaching it (∞ when every candidate is a solution).
+    pub(crate) fn nearest_miss(
+        &self,
+        robot: &Robot,
+        target: &Frame,
+        flange: &Frame,
+        accept: f64,
+    ) -> f64 {
+        use dispatch::ClosedForm;
+        let miss = |c: &finish::LaneCandidates| {
+            (0..8)
+                .filter(|&l| c.present[l] && c.residual[l] > accept)
+                .map(|l| c.residual[l])
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut best = f64::INFINITY;
+        if let Some(arm) = &self.spherical {
+            let mut c = finish::LaneCandidates::none();
+            arm.solve_impl(robot, target, flange, None, true, &mut c);
+            best = best.min(miss(&c));
+        }
+        if let Some(arm) = &self.parallel {
+            let mut c = finish::LaneCandidates::none();
+            arm.solve_impl(robot, target, flange, None, true, &mut c);
+            best = best.min(miss(&c));
+        }
+        best
+    }
+
     /// Calls `f` with every valid slot (in approximate mode also the approximations)
     /// of the world pose `target` by each closed form that applies (spherical first,
     /// then parallel; slot order), solved with `q_ref` and `opts`.

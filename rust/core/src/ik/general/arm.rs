@@ -31,6 +31,11 @@ pub struct GeneralArm {
 pub(crate) struct Snapped {
     pub(crate) robot: Robot,
     pub(crate) closed: ClosedForms,
+    /// A bound (length units) of how far the true arm's forward kinematics is from
+    /// the snapped arm's at any joint vector: `Σ |Δa| + |Δd| + L·Σ |Δα|` over the
+    /// snapped links (each snapped length a translation inside the chain, each
+    /// snapped twist a rotation about a line of it; `closed::deviation`).
+    pub(crate) deviation: f64,
 }
 
 impl GeneralArm {
@@ -149,5 +154,18 @@ fn snapped_arm(links: &[Link; 6], l: f64) -> Option<Box<Snapped>> {
     spec.offset = links.map(|k| k.offset);
     let robot = Robot::new(spec).ok()?;
     let closed = ClosedForms::new(&robot, &classify(robot.links(), robot.scale()));
-    closed.any().then(|| Box::new(Snapped { robot, closed }))
+    let deviation = (0..6)
+        .map(|i| {
+            (a[i] - links[i].a).abs()
+                + (d[i] - links[i].d).abs()
+                + l * (alpha[i] - links[i].alpha).abs()
+        })
+        .sum();
+    closed.any().then(|| {
+        Box::new(Snapped {
+            robot,
+            closed,
+            deviation,
+        })
+    })
 }

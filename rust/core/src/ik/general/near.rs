@@ -108,6 +108,7 @@ use crate::ik::general::params::{
 };
 use crate::ik::general::roots::PencilRoots;
 use crate::ik::general::twins::{normalised_jacobian, sigma_ratio};
+use crate::ik::pose::flange_target;
 use crate::ik::solutions::{acceptance, IkOptions};
 use crate::ik::wrap::wrap;
 use crate::robot::{Joints, Robot};
@@ -122,6 +123,10 @@ pub const NEAR_SIGMA: f64 = 1e-5;
 pub const NEAR_MATCH: f64 = 1e-6;
 /// A seed that Newton leaves above this (× L) has no real counterpart nearby.
 const FAR: f64 = 1e-4;
+/// A branch of the snapped arm that misses the pose by at most this multiple of the
+/// arm's deviation from it ([`Snapped::deviation`]) may be reached by the true arm:
+/// the certificate fails ([`near_miss`]).
+pub(crate) const NEAR_MISS: f64 = 4.0;
 /// Newton iterations that carry a snapped seed to the true arm.
 const SEED_ITERS: usize = 12;
 
@@ -149,6 +154,7 @@ impl Certificate {
             && self.seeds > 0
             && self.branches + self.absent == self.seeds
             && stalled == 0
+            && found.n % 2 == 0
             && (0..found.n).all(|k| self.strong(robot, found, k))
     }
 
@@ -234,6 +240,22 @@ pub(crate) fn candidates(
     }
     direct.candidates(&red, &rest, &tp, out);
     cert
+}
+
+/// True when a branch of the snapped arm misses the pose `target` by at most
+/// [`NEAR_MISS`] times the arm's deviation from it: a true solution `q*` is a
+/// solution of the snapped arm for a pose within that deviation of the target, so
+/// such a branch can hold true solutions that no seed reaches (the calibrated UR5
+/// with its elbow 1e-6 rad from folded or stretched, or its wrist at θ5 = π: the
+/// snapped arm's pair there is complex, its candidates miss by 0.1–1.5 deviations,
+/// and the pencil's roots gave no candidate Newton could bring back).
+pub(crate) fn near_miss(snapped: &Snapped, robot: &Robot, target: &Frame) -> bool {
+    let flange = flange_target(robot, target);
+    let accept = acceptance(&snapped.robot, &flange);
+    let miss = snapped
+        .closed
+        .nearest_miss(&snapped.robot, &flange, &flange, accept);
+    miss <= NEAR_MISS * snapped.deviation
 }
 
 /// The snapped arm's images of the joint vectors `from`, for the fallback route of

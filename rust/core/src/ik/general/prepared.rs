@@ -551,7 +551,12 @@ impl<'r> Prepared<'r> {
         let mut cands = Candidates::default();
         let cert = near::candidates(self.robot, &self.direct, target, &seeds, &mut cands);
         let (found, stalled) = stage4.accept_counted(target, &cands, Path::Near, true);
-        let holds = cert.holds(self.robot, &found, stalled);
+        let holds = cert.holds(self.robot, &found, stalled)
+            && !self
+                .g
+                .snapped
+                .as_deref()
+                .is_some_and(|sn| near::near_miss(sn, self.robot, target));
         Some((found, holds))
     }
 
