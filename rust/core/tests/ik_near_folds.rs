@@ -8,6 +8,10 @@
 //! it, so no seed starts there), and the Puma 560 with 1e-4 at θ5 ≈ π (nine
 //! solutions found: an odd count, so one of a pair is missing).
 //!
+//! And the calibrated Puma 560 (1e-7) at its folded elbow, where q is a double root
+//! in a shallow valley and no solution at all was found (UNREACHABLE): the walks
+//! along the nearly free curves get a second pass with relaxed gates.
+//!
 //! Each pose: every valid slot FKs back to the pose, and q's branch is present by
 //! the scan's rule (a valid slot within `max(1e-9, 1e-13/σ_min(J̃(q)))` of q, and
 //! beyond 1e-7 joined to q by solutions, `polish::on_valley`); the certificate of the
@@ -232,9 +236,62 @@ fn cases() -> Vec<Case> {
     ]
 }
 
+/// The calibrated Puma 560 (DH errors 1e-7) with its elbow folded: q a double root
+/// in a shallow valley, which main d34494f called unreachable (no solution).
+fn puma_folded(q3: f64) -> Case {
+    Case {
+        what: "Puma 560 1e-7, elbow folded",
+        arm: "puma560",
+        alpha: [
+            1.570796408147916,
+            5.146937322136282e-8,
+            -1.5707962830781472,
+            1.5707963419722921,
+            -1.570796304288438,
+            -7.092132882660855e-8,
+        ],
+        a: [
+            -4.9631461461942707e-8,
+            0.43179994612739736,
+            0.02029996657839475,
+            -7.499701810831273e-8,
+            4.1076823680634785e-8,
+            -5.449096900138473e-8,
+        ],
+        d: [
+            3.7473293629943774e-8,
+            -8.170092961988544e-8,
+            0.150050024055524,
+            0.4317999671577903,
+            2.5638742038663093e-8,
+            6.37430691396928e-8,
+        ],
+        offset: [
+            9.582924492089715e-8,
+            6.0762437159629365e-9,
+            1.1780970645837828e-8,
+            7.32644817786973e-8,
+            -1.4233050456576324e-8,
+            -6.848993014419329e-8,
+        ],
+        q: [
+            1.518804716204568,
+            1.8985877374067346,
+            q3,
+            -2.7007628450531436,
+            -0.9247889281571429,
+            3.0227756111990804,
+        ],
+    }
+}
+
 #[test]
 fn calibrated_folds_keep_the_generating_branch() {
-    for c in cases() {
+    let mut all = cases();
+    for q3 in [1.6177754139885556, 1.6177754039885557, 1.6177764139885555] {
+        all.push(puma_folded(q3));
+    }
+    for c in all {
         let mut spec = sixr_core::models::by_name(c.arm).unwrap();
         spec.alpha = c.alpha;
         spec.a = c.a;

@@ -83,6 +83,33 @@ const WALKED: usize = 256;
 /// 1e-4…1e-3 rad off the curve.
 const ON_WALKED: f64 = 1e-5;
 
+/// The gates of a walk: `σ_min(J̃)` at a start point before ([`GATE`]) and after
+/// ([`CURVE_SIGMA`]) its corrections, and the corrected residual (× L) beyond which
+/// a point has left the curve ([`OFF_CURVE`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Gates {
+    start: f64,
+    sigma: f64,
+    off: f64,
+}
+
+/// The gates of every walk.
+const GATES: Gates = Gates {
+    start: GATE,
+    sigma: CURVE_SIGMA,
+    off: OFF_CURVE,
+};
+
+/// The second pass of a pose where nothing was found ([`walk_relaxed`]): the
+/// calibrated Puma 560 (DH errors 1e-7) at its folded elbow, q a double root in a
+/// shallow valley, whose corrected start points have `σ_min(J̃)` 4e-5…9e-5 and
+/// residuals 1.3e-6…2e-6·L, above [`GATES`].
+const RELAXED: Gates = Gates {
+    start: 1e-3,
+    sigma: 1e-3,
+    off: 1e-4,
+};
+
 /// The points (and tangents) of the curves walked so far, for [`walk`].
 #[derive(Debug, Clone)]
 pub(crate) struct Walked {
@@ -139,13 +166,14 @@ struct OnCurve {
 /// the curve to first order) and returns the point with the signs of its singular
 /// vectors continuous from `prev`, or `None` when an SVD fails, the values are not
 /// finite, or (a start point, `prev = None`) `σ_min(J̃)` at `q` is at least
-/// [`GATE`]: far from every curve.
+/// `gate` ([`GATE`]): far from every curve.
 fn settle(
     robot: &Robot,
     target: &Frame,
     q: Joints,
     prev: Option<&OnCurve>,
     tol: f64,
+    gate: f64,
 ) -> Option<OnCurve> {
     let l = robot.scale();
     let mut q = q;
@@ -166,7 +194,7 @@ fn settle(
         )?;
         let (u, vt) = (svd.u.as_ref()?, svd.v_t.as_ref()?);
         let k = svd.singular_values.imin();
-        if it == 0 && prev.is_none() && svd.singular_values[k] >= GATE {
+        if it == 0 && prev.is_none() && svd.singular_values[k] >= gate {
             return None;
         }
         let mut n: Vector6<f64> = vt.row(k).transpose();
@@ -225,7 +253,7 @@ fn refine(robot: &Robot, target: &Frame, a: OnCurve, b: OnCurve) -> Joints {
             break;
         }
         let q: Joints = std::array::from_fn(|i| a.q[i] + t * (b.q[i] - a.q[i]));
-        let Some(c) = settle(robot, target, q, Some(&a), EXACT) else {
+        let Some(c) = settle(robot, target, q, Some(&a), EXACT, GATE) else {
             break;
         };
         if c.g.abs() < best.g.abs() {
@@ -279,7 +307,7 @@ fn fold(robot: &Robot, target: &Frame, b: OnCurve, c: OnCurve, out: &mut Candida
     let sign = if b.g < 0.0 { -1.0 } else { 1.0 };
     let at = |t: f64, near: &OnCurve| {
         let q: Joints = std::array::from_fn(|i| b.q[i] + t * (c.q[i] - b.q[i]));
-        settle(robot, target, q, Some(near), EXACT)
+        settle(robot, target, q, Some(near), EXACT, GATE)
     };
     let phi = 0.5 * (5f64.sqrt() - 1.0);
     let (mut lo, mut hi) = (0.0, 1.0);
@@ -333,14 +361,26 @@ pub(crate) fn walk(
     visited: &mut Walked,
     out: &mut Candidates,
 ) -> bool {
+    walk_gated(robot, target, start, &GATES, visited, out)
+}
+
+/// [`walk`] with the given gates.
+fn walk_gated(
+    robot: &Robot,
+    target: &Frame,
+    start: &Joints,
+    gates: &Gates,
+    visited: &mut Walked,
+    out: &mut Candidates,
+) -> bool {
     let l = robot.scale();
-    let Some(p0) = settle(robot, target, *start, None, ALONG) else {
+    let Some(p0) = settle(robot, target, *start, None, ALONG, gates.start) else {
         return false;
     };
     if visited.has(&p0.q) {
         return true;
     }
-    if p0.sigma >= CURVE_SIGMA || p0.r > OFF_CURVE * l {
+    if p0.sigma >= gates.sigma || p0.r > gates.off * l {
         return false;
     }
     visited.push(&p0);
@@ -351,10 +391,10 @@ pub(crate) fn walk(
         let mut closed = false;
         for k in 0..STEPS {
             let q: Joints = std::array::from_fn(|i| p.q[i] + STEP * p.n[i]);
-            let Some(next) = settle(robot, target, q, Some(&p), ALONG) else {
+            let Some(next) = settle(robot, target, q, Some(&p), ALONG, gates.start) else {
                 break;
             };
-            if next.r > OFF_CURVE * l {
+            if next.r > gates.off * l {
                 break;
             }
             if (next.g < 0.0) != (p.g < 0.0) {
@@ -390,6 +430,17 @@ pub(crate) fn walk_from_candidates(
     let starts = *cands;
     for q in &starts.q[..starts.n] {
         walk(robot, target, q, visited, cands);
+    }
+}
+
+/// [`walk_from_candidates`] with the [`RELAXED`] gates and a fresh record of the
+/// curves walked: the second pass of a pose where nothing was found, so that a pose
+/// within reach is not called unreachable.
+pub(crate) fn walk_relaxed(robot: &Robot, target: &Frame, cands: &mut Candidates) {
+    let starts = *cands;
+    let mut visited = Walked::default();
+    for q in &starts.q[..starts.n] {
+        walk_gated(robot, target, q, &RELAXED, &mut visited, cands);
     }
 }
 

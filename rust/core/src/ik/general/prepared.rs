@@ -477,6 +477,7 @@ impl<'r> Prepared<'r> {
         // From the images too: the elbow partner of a point of a curve lies on its
         // other branch (the other θ3 of the same free-joint values), which the walk
         // along the first cannot reach.
+        let starts = cands;
         curve::walk_from_candidates(self.robot, target, &mut visited, &mut cands);
         // Two rounds: the images of the first round's new solutions are the second's.
         for _ in 0..2 {
@@ -502,6 +503,32 @@ impl<'r> Prepared<'r> {
             );
             curve::walk_weak(self.robot, target, &found, n0, &mut visited, &mut cands);
             curve::walk_from_candidates(self.robot, target, &mut visited, &mut cands);
+        }
+        if found.n == 0 && starts.n > 0 {
+            // Still nothing: the walks once more from the same start points with
+            // relaxed gates (`curve::walk_relaxed`), never UNREACHABLE for a pose
+            // whose near-solutions lie on a shallow valley.
+            let mut again = starts;
+            curve::walk_relaxed(self.robot, target, &mut again);
+            let extra = stage4.accept(target, &again, Path::Fallback, true);
+            if found.add_new(&extra, l) > 0 {
+                found.merge_blobs(self.robot, target);
+                // One round as above from what it found: their images and the
+                // curves through them (with the ordinary gates).
+                let mut cands = Candidates::default();
+                near::images(
+                    snapped,
+                    &found.q[..found.n],
+                    &found.q[..found.n],
+                    &mut cands,
+                );
+                curve::walk_weak(self.robot, target, &found, 0, &mut visited, &mut cands);
+                curve::walk_from_candidates(self.robot, target, &mut visited, &mut cands);
+                let extra = stage4.accept(target, &cands, Path::Fallback, true);
+                if found.add_new(&extra, l) > 0 {
+                    found.merge_blobs(self.robot, target);
+                }
+            }
         }
         found
     }
