@@ -37,6 +37,16 @@
 //!    `tests/ik_near.rs` passes with `SIXR_IK_GENERAL_N=300`. No candidate
 //!    stalled (Newton stalled below 1e-4·L: a close pair, or an extra that the
 //!    search may have split badly), and no solution is near-singular (`σ_min(J̃) ≥` [`NEAR_SIGMA`]).
+//!    The solution count is even (real roots of the degree-16 polynomial come in
+//!    pairs unless double: nine found on the calibrated Puma 560 at θ5 ≈ π, q the
+//!    lost one), and no branch of the snapped arm misses the pose by at most
+//!    [`NEAR_MISS`] × its deviation ([`near_miss`]): a true solution is a solution
+//!    of the snapped arm for a pose within that deviation, so such a branch can
+//!    hold true solutions that no seed reaches (the calibrated UR5 at its elbow
+//!    folds and at θ5 = π: misses of 0.1–1.5 deviations, no near-real root giving
+//!    a candidate Newton brings back; `ik_general_folds` 9 certified poses with
+//!    q's branch missing → 2, `calib 300` byte-identical output with 10 more of
+//!    its 6,060 poses uncertified, 9 of them UR5 ± 1e-4).
 //!    Otherwise the caller runs the route the arm had without this one: direct
 //!    candidates, seeds and perturb-and-track (`fallback`) — a route's candidates
 //!    plus perturb-and-track's alone lost near-singular solutions at a singular
