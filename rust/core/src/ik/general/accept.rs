@@ -50,10 +50,19 @@ fn one_newton_step(
 /// roots share θ3 (the singular direction has no θ3 component) the eigenproblem sees
 /// one semisimple double root and back-substitution returns one point between the
 /// two roots, where Newton stalls. The twin search starts from them too.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 struct Stalled {
     q: [Joints; MAX_STALLED],
     n: usize,
+}
+
+impl Default for Stalled {
+    fn default() -> Self {
+        Self {
+            q: [[0.0; 6]; MAX_STALLED],
+            n: 0,
+        }
+    }
 }
 
 impl Stalled {

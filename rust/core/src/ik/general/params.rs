@@ -51,8 +51,13 @@ pub const SHIFTS: [f64; 6] = [0.0, 1.1, -2.3, 2.9, -0.7, 1.9];
 /// Stop trying shifts once `cond₁(A)` is below this.
 pub const COND_GOOD: f64 = 1e3;
 /// Stalled candidates (residual between 1e-10·L and 1e-4·L after Newton) from which
-/// the twin search starts.
-pub(crate) const MAX_STALLED: usize = 8;
+/// the twin search starts: every candidate can stall, so as many as there are
+/// candidates. With 8, the fallback route of a calibrated arm at its folds (route
+/// solutions, direct candidates and snapped seeds before perturb-and-track's) kept
+/// only the first sources' stalled points, and the one of perturb-and-track next to
+/// the generating joint vector was dropped (`ik_general_folds`: 9 of the 12 poses
+/// that missed q's branch without a certificate; `tests/ik_folds.rs`).
+pub(crate) const MAX_STALLED: usize = MAX_CANDIDATES;
 /// Newton stops below this relative residual (÷ L).
 pub(crate) const POLISH_TOL: f64 = 2e-15;
 /// `‖S‖₁ ‖U⁻¹‖₁` above which the structured null vector (`recover::null_vectors4`)
