@@ -6,6 +6,8 @@
 //! curve walk) still lost q's branch: perturb-and-track's candidate next to q stalls
 //! (a close pair there), and the twin search started only from the first 8 stalled
 //! points of all sources (the route's and the direct candidates' came first).
+//! And one where the twin search toward q's root was skipped because the predicted
+//! twin lay near a point that does not determine its root (`twin_known`).
 //!
 //! Every pose: every slot FK-checked ([`check_sound`]), and q's branch present by the
 //! scan's rule: a valid slot within `max(1e-9, 1e-13/σ_min(J̃(q)))` of q and, beyond
@@ -235,4 +237,63 @@ fn stalled_points_of_every_source_start_the_twin_search() {
         .map(|case| case.what)
         .collect();
     assert!(missing.is_empty(), "q's branch missing: {missing:?}");
+}
+
+/// A pose whose twin search was skipped: the predicted twin lay near a point that
+/// does not determine its root (`twin_known`).
+const UNRESOLVED_TWIN: Fold = Fold {
+    what: "IRB 2400, DH errors 1e-7, θ5 1e-8 rad from π",
+    arm: "irb2400",
+    alpha: [
+        -6.895700150213896e-8,
+        -1.5707962944952787,
+        5.9414173474552734e-8,
+        -1.570796375056302,
+        1.570796240773334,
+        -1.5707962282779064,
+    ],
+    a: [
+        4.1124356236546265e-8,
+        0.09999994547358976,
+        0.7050001879418818,
+        0.1349998329812946,
+        -2.5698348764631115e-8,
+        1.2797191361863777e-7,
+    ],
+    d: [
+        0.6150000981395168,
+        1.4785487726177805e-7,
+        1.3005256863715348e-7,
+        0.7549998806330374,
+        2.323657177346652e-7,
+        0.08500015080169566,
+    ],
+    offset: [
+        -3.3845018350540323e-9,
+        -1.5707963988047542,
+        -2.3738822186512997e-8,
+        4.064930560573301e-8,
+        5.169937454550082e-8,
+        -2.572282682950322e-8,
+    ],
+    q: [
+        -2.782620675283888,
+        1.3622371148842327,
+        1.191979004096139,
+        0.021731938794309003,
+        3.141592092791589,
+        0.023625472316972426,
+    ],
+};
+
+#[test]
+fn twin_search_is_not_skipped_for_an_unresolved_neighbour() {
+    let c = &UNRESOLVED_TWIN;
+    let mut spec = builtin_spec(c.arm);
+    (spec.alpha, spec.a, spec.d, spec.offset) = (c.alpha, c.a, c.d, c.offset);
+    assert!(
+        has_branch(&Robot::new(spec).unwrap(), &c.q),
+        "{}: q's branch missing",
+        c.what
+    );
 }

@@ -77,14 +77,17 @@ impl Stalled {
 
 /// True when the twin predicted for solution `k` (`from`) needs no search: farther
 /// than [`TWIN_FAR`] (the quadratic model does not hold, and the eigenproblem resolves
-/// such pairs), or already a solution (the eigenproblem resolved the pair).
-fn twin_known(acc: &Found, k: usize, from: &Joints, twin: &Joints) -> bool {
+/// such pairs), or already a solution that determines its root ([`unresolved`] ones
+/// do not: near a continuum, a calibrated IRB 2400 1e-8 rad from θ5 = π, a point
+/// Newton left at 6e-12·L with σ_min 1e-9 lay within 0.25·sep of the predicted
+/// twin, the search was skipped and the exact root 1.1e-3 rad away, q's, was lost).
+fn twin_known(acc: &Found, k: usize, from: &Joints, twin: &Joints, l: f64) -> bool {
     let sep = joint_distance(from, twin);
     if sep > TWIN_FAR {
         return true;
     }
     let near = (0.25 * sep).max(SAME);
-    (0..acc.n).any(|j| j != k && within(&acc.q[j], twin, near))
+    (0..acc.n).any(|j| j != k && !unresolved(acc, j, l) && within(&acc.q[j], twin, near))
 }
 
 /// True when solution `k` does not determine its root to [`SAME`]: its uncertainty
@@ -324,7 +327,7 @@ impl Accept<'_> {
             let Some(seeds) = twin_seeds(self.robot, target, &from) else {
                 continue;
             };
-            if k < n0 && twin_known(acc, k, &from, &seeds[0]) {
+            if k < n0 && twin_known(acc, k, &from, &seeds[0], self.robot.scale()) {
                 continue;
             }
             self.follow_seeds(target, acc, &mut paired, (k, n0), &from, &seeds);
