@@ -247,7 +247,7 @@ impl Accept<'_> {
             };
             if let Some((q, e)) = polished {
                 if e.res <= acc.accept {
-                    acc.insert(q.map(wrap), &e, l);
+                    acc.insert(self.robot, target, q.map(wrap), &e);
                 }
             }
         }
@@ -358,7 +358,7 @@ impl Accept<'_> {
                 }
             }
             // Newton's residual and Jacobian are those at `qs`.
-            acc.insert(qw, &Eval::from_jacobian(robot, r, jac), l);
+            acc.insert(robot, target, qw, &Eval::from_jacobian(robot, r, jac));
             let new = (between || !within(from, &qw, SAME))
                 && got[..n_got].iter().all(|g| !within(g, &qw, SAME));
             if new {
@@ -398,7 +398,7 @@ impl Accept<'_> {
             let q = q.map(wrap);
             let e = Eval::at(robot, target, &q);
             if e.res <= max_deviation && !acc.q[..acc.n].iter().any(|x| within(x, &q, 1e-4)) {
-                acc.insert(q, &e, robot.scale());
+                acc.insert(robot, target, q, &e);
             }
         }
         acc

@@ -323,6 +323,33 @@ impl Found {
         u.min(BLOB)
     }
 
+    /// True when entry `k` and the point `q` (evaluated as `e`) are two distinct exact
+    /// roots although within [`Found::radius`]: both exact (residual at most 2× the
+    /// floor), farther apart than [`SAME`] beyond the smaller of their own
+    /// uncertainties ([`Eval::uncertainty`], the ball in which the better-determined
+    /// one's root lies), and the pose error rises between them above the exact level
+    /// ([`same_solution`] fails). The radius (the sum of the uncertainties, capped at
+    /// [`BLOB`]) bounds the distance to a root along the smallest singular direction
+    /// only: a point on a continuum (σ_min ~ 1e-14, radius at the cap) swallowed the
+    /// other root of a nearby fold (the Puma's wrist at θ5 = 0 with the elbow 7e-5 from
+    /// its stretched fold: the other elbow root 1.3e-4 away, σ_min 1.1e-5, own
+    /// uncertainty 2e-11, ridge 3e-10·L between them). Two points of one
+    /// near-singular blob, each within the other's uncertainty (a UR5 pose at
+    /// σ_min 1e-10…1e-8: 4e-7…1.5e-5 apart, uncertainties 4e-7…7e-5, a ridge of
+    /// 1e-14…1e-11·L along their chord), stay one: the closeness bound `SAME + min(u)`
+    /// keeps every pair within the tests' duplicate tolerance (1e-6) to the radius.
+    fn ridge_between(&self, robot: &Robot, target: &Frame, k: usize, q: &Joints, e: &Eval) -> bool {
+        let l = robot.scale();
+        let exact = 2.0 * self.floor.max(RESIDUAL_FLOOR * l);
+        if self.r[k].max(e.res) > exact {
+            return false;
+        }
+        let own = self
+            .uncertainty_of(k, l)
+            .min(Eval::uncertainty(e.res, e.smin, l, self.floor));
+        !within(&self.q[k], q, SAME + own) && !same_solution(robot, target, &self.q[k], q, exact)
+    }
+
     /// How far apart (rad) entries `i` and `j` can be and still approximate one root:
     /// the sum of their uncertainties, not capped at [`BLOB`] (at most [`VALLEY_MAX`]).
     /// Near an exact continuum (a UR wrist 1e-10 from θ5 = π: σ_min(J̃) ≈ 3e-11) the
@@ -335,11 +362,14 @@ impl Found {
         (self.uncertainty_of(i, l) + self.uncertainty_of(j, l)).min(VALLEY_MAX)
     }
 
-    /// Inserts unless a solution within the radius of [`Found::radius`] exists
-    /// (then keeps the better one); `l` is the robot scale.
-    pub(crate) fn insert(&mut self, q: Joints, e: &Eval, l: f64) {
+    /// Inserts unless a solution within the radius of [`Found::radius`] exists and is
+    /// not a distinct exact root ([`Found::ridge_between`]; then keeps the better one).
+    pub(crate) fn insert(&mut self, robot: &Robot, target: &Frame, q: Joints, e: &Eval) {
+        let l = robot.scale();
         for k in 0..self.n {
-            if within(&self.q[k], &q, self.radius(k, e, l)) {
+            if within(&self.q[k], &q, self.radius(k, e, l))
+                && !self.ridge_between(robot, target, k, &q, e)
+            {
                 if e.res < self.r[k] {
                     self.set(k, q, e);
                 }
@@ -398,7 +428,8 @@ impl Found {
             let mut j = i + 1;
             while j < self.n {
                 let one = within(&self.q[i], &self.q[j], BLOB)
-                    && (within(&self.q[i], &self.q[j], self.radius(i, &self.eval(j), l))
+                    && ((within(&self.q[i], &self.q[j], self.radius(i, &self.eval(j), l))
+                        && !self.ridge_between(robot, target, i, &self.q[j], &self.eval(j)))
                         || same_solution(
                             robot,
                             target,

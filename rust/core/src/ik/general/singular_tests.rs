@@ -617,3 +617,41 @@ fn calibrated_irb2400_wrist_centre_near_axis1_keeps_q_branch() {
         assert_branch_by_harness_rule(&robot, &q, "IRB 2400, W nearest axis 1");
     }
 }
+
+/// Puma 560 with the wrist on its continuum (θ5 = 0) and the elbow 7.4e-5 from its
+/// stretched fold (θ3 = −1.52382): the other elbow root (θ3 1.3e-4 away, θ5 =
+/// ±6.4e-5, σ_min(J̃) 1.1e-5) is a distinct solution, each of its wrist flips too.
+/// Expected values: the spherical closed form (another solver), every solution of it
+/// that is regular enough to be resolved (σ_min(J̃) > 1e-6, the harness's cross-check).
+#[test]
+fn puma_wrist_continuum_beside_elbow_fold_keeps_the_other_root() {
+    let robot = Robot::new(crate::models::puma560()).unwrap();
+    let q: Joints = [
+        0.24829896041225652,
+        1.933465133385074,
+        -1.5237543007409555,
+        0.43380789951015464,
+        0.0,
+        1.8550470472695562,
+    ];
+    let model = IkModel::new(&robot);
+    let closed = crate::ik::Solver::new(&model, crate::ik::SolverKind::Spherical).unwrap();
+    let t = fk::forward(&robot, &q);
+    let cf = closed.solve(&t, None, &IkOptions::default());
+    let sol = general(&robot, &q, None);
+    let got = || sol.valid().map(|(_, s)| *s).collect::<Vec<_>>();
+    let mut checked = 0;
+    for (_, c) in cf.valid() {
+        let s = sigma_min(&robot, c);
+        if s > 1e-6 {
+            let tol = (1e-13 / s).max(1e-9);
+            assert!(
+                has_branch(&sol, c, &ALL, tol),
+                "closed-form {c:?} (σ_min {s:e}) missing from {:?}",
+                got()
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 6, "the closed form's regular solutions");
+}
