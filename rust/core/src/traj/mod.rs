@@ -51,9 +51,8 @@ fn invalid(param: &'static str, reason: impl Into<String>) -> Error {
 
 /// All values finite, or an error naming `param` and the first bad index.
 pub(crate) fn check_finite(param: &'static str, x: &[f64]) -> Result<()> {
-    // One pass without an early exit first (it vectorises: several times faster on
-    // the large coefficient arrays of a re-timed path), the index only on failure.
-    if !x.iter().fold(false, |bad, v| bad | !v.is_finite()) {
+    // One pass without an early exit first, the index only on failure.
+    if all_finite(x) {
         return Ok(());
     }
     match x.iter().position(|v| !v.is_finite()) {
@@ -63,6 +62,25 @@ pub(crate) fn check_finite(param: &'static str, x: &[f64]) -> Result<()> {
         )),
         None => Ok(()),
     }
+}
+
+/// Whether every value is finite, in one pass without an early exit: `v · 0` is ±0
+/// for a finite `v` and NaN for ±inf or NaN, and a sum of ±0 is ±0 while NaN
+/// propagates, so eight running sums of `v · 0` are all zero exactly when every
+/// value is finite (eight independent sums: it vectorises, about one instruction
+/// per value).
+pub(crate) fn all_finite(x: &[f64]) -> bool {
+    let mut acc = [0.0f64; 8];
+    let mut chunks = x.chunks_exact(8);
+    for c in &mut chunks {
+        for (a, &v) in acc.iter_mut().zip(c) {
+            *a += v * 0.0;
+        }
+    }
+    for (a, &v) in acc.iter_mut().zip(chunks.remainder()) {
+        *a += v * 0.0;
+    }
+    acc.iter().all(|&a| a == 0.0)
 }
 
 /// `x` has exactly `n` values, all finite.

@@ -141,16 +141,21 @@ pub fn via_cubic(
         }
         ViaVelocities::Continuous(ends) => spline_velocities(points, n, &h, ends, v0, vf)?,
     };
-    let mut b = PpBuilder::new(n, 4);
-    let mut coefs = vec![0.0; 4 * n];
-    for i in 0..k - 1 {
-        for j in 0..n {
-            let c = hermite3(p(i, j), p(i + 1, j), v[i * n + j], v[(i + 1) * n + j], h[i]);
-            coefs[4 * j..4 * j + 4].copy_from_slice(&c);
+    // Every piece starts where the previous one ended (the times increase
+    // strictly from 0), so the pieces go into one array as they are: what
+    // `PpBuilder::piece` would append, without its per-piece copy and re-centring.
+    let mut coefs = Vec::with_capacity((k - 1) * n * 4);
+    for (i, &hi) in h.iter().enumerate() {
+        let (p0, p1) = (
+            &points[i * n..(i + 1) * n],
+            &points[(i + 1) * n..(i + 2) * n],
+        );
+        let (v0, v1) = (&v[i * n..(i + 1) * n], &v[(i + 1) * n..(i + 2) * n]);
+        for (((&a, &b), &va), &vb) in p0.iter().zip(p1).zip(v0).zip(v1) {
+            coefs.extend_from_slice(&hermite3(a, b, va, vb, hi));
         }
-        b.piece(times[i], times[i + 1], &coefs);
     }
-    b.finish(times[k - 1], "times")
+    PpBuilder::from_pieces(n, 4, times, coefs).finish(times[k - 1], "times")
 }
 
 /// Velocities of the C2 cubic spline (see the module docs), all joints at once: the
