@@ -38,7 +38,7 @@ use crate::traj::{via_cubic, EndCondition, Pp, ViaVelocities};
 
 mod compose;
 mod grouped;
-use compose::{compose, peak_ratios, slow_down};
+use compose::{compose_all, peak_ratios, slow_down, PieceMotion};
 pub use grouped::{grid_knots, retime_grouped, GroupedParams};
 
 /// Coefficients per joint and stage of the re-timed polynomials (degree 6).
@@ -163,7 +163,7 @@ fn validate_path(
         ));
     }
     // One pass without an early exit (vectorised): the path is finite but for errors.
-    if coefs.iter().fold(false, |bad, c| bad | !c.is_finite()) {
+    if !crate::traj::all_finite(coefs) {
         return Err(invalid("coefs", "contain NaN or inf".into()));
     }
     for (name, v) in [("vmax", vmax), ("amax", amax)] {
@@ -429,6 +429,7 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
     // monotone, so the maximum of the ratios is the ratio of the maxima).
     let mut v_peaks = vec![0.0f64; n];
     let mut a_peaks = vec![0.0f64; n];
+    let mut motion: Vec<PieceMotion> = Vec::with_capacity(stages);
     for i in 0..stages {
         let delta = grid[i + 1] - grid[i];
         let (r0, r1) = (x[i].sqrt(), x[i + 1].sqrt());
@@ -442,13 +443,16 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         let prev = times[i];
         times.push(prev + dt);
         let e2 = 0.5 * (x[i + 1] - x[i]) / (2.0 * delta);
-        for j in 0..n {
-            let out = &mut coefs[(i * n + j) * STRIDE..(i * n + j) * STRIDE + ORDER];
-            let (v_peak, a_peak) = compose(&start[i * n + j], x[i], r0, e2, delta, out);
-            v_peaks[j] = v_peaks[j].max(v_peak);
-            a_peaks[j] = a_peaks[j].max(a_peak);
-        }
+        motion.push([x[i], r0, e2, delta]);
     }
+    compose_all(
+        start.as_flattened(),
+        &motion,
+        n,
+        &mut coefs,
+        &mut v_peaks,
+        &mut a_peaks,
+    );
     let (speed_ratio, accel_ratio, correction) = peak_ratios(&v_peaks, &a_peaks, p.vmax, p.amax);
     slow_down(correction, &mut [&mut times], &mut coefs, &mut x);
     let trajectory = Pp::new(n, STRIDE, times.clone(), coefs)?;

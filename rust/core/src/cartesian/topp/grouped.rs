@@ -32,7 +32,8 @@
 //! uniform correction after it covers everything between the knots.
 
 use super::{
-    accel, compose, invalid, peak_ratios, slow_down, validate_path, Accel, Retimed, ORDER, STRIDE,
+    accel, compose_all, invalid, peak_ratios, slow_down, validate_path, Accel, PieceMotion,
+    Retimed, STRIDE,
 };
 use crate::error::{Error, Result};
 use crate::traj::Pp;
@@ -340,6 +341,7 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
     let mut coefs = vec![0.0; pieces * n * STRIDE];
     let mut v_peaks = vec![0.0f64; n];
     let mut a_peaks = vec![0.0f64; n];
+    let mut motion: Vec<PieceMotion> = Vec::with_capacity(pieces);
     for i in 0..stages {
         let (a, b) = (p.knots[i], p.knots[i + 1]);
         let delta = grid[i + 1] - grid[i];
@@ -371,16 +373,11 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
             }
             let prev = knot_times[piece];
             knot_times.push(prev + dt);
-            for j in 0..n {
-                let c = &p.coefs[(piece * n + j) * 4..(piece * n + j) * 4 + 4];
-                let out = &mut coefs[(piece * n + j) * STRIDE..(piece * n + j) * STRIDE + ORDER];
-                let (v_peak, a_peak) = compose(c, x0, r0, e2, h, out);
-                v_peaks[j] = v_peaks[j].max(v_peak);
-                a_peaks[j] = a_peaks[j].max(a_peak);
-            }
+            motion.push([x0, r0, e2, h]);
             x0 = x1;
         }
     }
+    compose_all(p.coefs, &motion, n, &mut coefs, &mut v_peaks, &mut a_peaks);
     let (speed_ratio, accel_ratio, correction) = peak_ratios(&v_peaks, &a_peaks, p.vmax, p.amax);
     slow_down(correction, &mut [&mut knot_times], &mut coefs, &mut x);
     let times: Vec<f64> = p.knots.iter().map(|&k| knot_times[k]).collect();
