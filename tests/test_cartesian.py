@@ -18,6 +18,7 @@ from sixr.cartesian import (
     NearSingular,
     PathStatus,
     Unreachable,
+    joint_rates,
 )
 from sixr.cartesian.geometry import rotation_angle, rotation_exp
 from sixr.reference import cartesian as ref
@@ -371,3 +372,45 @@ def test_inputs_are_validated() -> None:
             [1.0] * 6,
             [1.0] * 6,
         )
+
+
+def _gradient_per_piece(s: np.ndarray, q: np.ndarray, gap: np.ndarray) -> np.ndarray:
+    """The joint rates as numpy computes them: ``np.gradient`` of each continuous
+    piece, one-sided slope for two samples, 0 for one, NaN without a joint vector."""
+    m = s.shape[0]
+    out = np.full((m, 6), np.nan)
+    cut = np.flatnonzero(gap != 0) + 1
+    for a, b in zip(np.concatenate([[0], cut]), np.concatenate([cut, [m]]), strict=True):
+        if not np.all(np.isfinite(q[a])):
+            continue
+        if b - a == 1:
+            out[a] = 0.0
+        elif b - a == 2:
+            out[a] = out[a + 1] = (q[a + 1] - q[a]) / (s[a + 1] - s[a])
+        else:
+            out[a:b] = np.gradient(q[a:b], s[a:b], axis=0)
+    return out
+
+
+def test_joint_rates_equal_numpy_gradient_bit_for_bit() -> None:
+    rng = np.random.default_rng(5)
+    for trial in range(40):
+        m = int(rng.integers(1, 300))
+        s = np.cumsum(rng.uniform(0.01, 1.0, m))
+        if trial % 4 == 0:
+            s = np.arange(m) * 0.125  # equal spacings: numpy's scalar case
+        q = np.cumsum(rng.normal(0, 0.1, (m, 6)), axis=0)
+        gap = rng.choice(np.array([0, 1, 2], np.uint8), m - 1, p=[0.9, 0.05, 0.05])
+        q[rng.uniform(size=m) < 0.05] = np.nan
+        got = joint_rates(s, q, gap)
+        want = _gradient_per_piece(s, q, gap)
+        assert got.shape == (m, 6)
+        assert got.tobytes() == want.tobytes(), trial
+    # A quadratic on uneven spacing: the interior rates are exact, the ends one-sided.
+    s = np.array([0.0, 0.5, 2.0, 2.25, 4.0])
+    q = np.repeat((s**2)[:, None], 6, axis=1)
+    r = joint_rates(s, q, np.zeros(4, np.uint8))
+    assert np.allclose(r[1:-1, 0], 2 * s[1:-1], rtol=1e-14)
+    assert r[0, 0] == 0.5 and r[-1, 0] == (16.0 - 2.25**2) / 1.75
+    with pytest.raises(ValueError, match="gap"):
+        joint_rates(s, q, np.zeros(3, np.uint8))

@@ -1,6 +1,7 @@
 //! `sixr._core.cartesian_sample`, `sixr._core.cartesian_deviation`,
-//! `sixr._core.cartesian_follow` and `sixr._core.cartesian_retime`: conversions
-//! only; the path sampling, the deviations, the search and the re-timing live in
+//! `sixr._core.cartesian_follow`, `sixr._core.cartesian_rates` and
+//! `sixr._core.cartesian_retime`: conversions only; the path sampling, the
+//! deviations, the search, the joint rates and the re-timing live in
 //! `sixr_core::cartesian`.
 
 use crate::arrays::{borrow_nd, fresh_mut, fresh_rw, slice, to_numpy, zeros};
@@ -158,6 +159,31 @@ pub(crate) fn follow_py<'py>(
         out.peak_states,
         out.truncated,
     ))
+}
+
+/// Joint rates `dq/ds` (M, 6) of the joint samples `q` (M, 6) float64 at `s` (M,)
+/// float64 along the gaps `gap` (M − 1,) uint8 (0 continuous): `np.gradient` per
+/// continuous piece, bit for bit. See `sixr_core::cartesian::joint_rates`. On the
+/// calling thread (nanoseconds per sample).
+#[pyfunction(name = "cartesian_rates")]
+pub(crate) fn rates_py<'py>(
+    py: Python<'py>,
+    s: &Bound<'py, PyAny>,
+    q: &Bound<'py, PyAny>,
+    gap: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (sa, sshape) = borrow_nd::<f64>(s, "s", 1, None, "(M,)", "float64")?;
+    let (qa, _) = borrow_nd::<f64>(q, "q", 2, Some(6), "(M, 6)", "float64")?;
+    let (ga, _) = borrow_nd::<u8>(gap, "gap", 1, None, "(M - 1,)", "uint8")?;
+    let m = sshape.first().copied().unwrap_or(0);
+    let (ss, qs, gs) = (slice(&sa, "s")?, slice(&qa, "q")?, slice(&ga, "gap")?);
+    let out = zeros(py, [m, 6]);
+    {
+        let mut rw = fresh_rw(&out)?;
+        let o = fresh_mut(&mut rw)?;
+        attached("cartesian_rates", || core::joint_rates(ss, qs, gs, o))?;
+    }
+    Ok(out)
 }
 
 /// Output of `cartesian_retime`: (grid (N + 1,), x, x_vel, times (N + 1,), the

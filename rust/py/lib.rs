@@ -20,7 +20,7 @@ mod _core {
     use super::*;
 
     #[pymodule_export]
-    use super::cartesian::{deviation_py, follow_py, retime_py, sample_py};
+    use super::cartesian::{deviation_py, follow_py, rates_py, retime_py, sample_py};
     #[pymodule_export]
     use super::errors::InvalidRobotError;
     #[pymodule_export]

@@ -160,23 +160,15 @@ class Search:
 def joint_rates(s: FloatArray, q: FloatArray, gap: npt.NDArray[np.uint8]) -> FloatArray:
     """``dq/ds`` (M, 6) by finite differences along each continuous piece
     (second-order central differences inside, one-sided at the piece ends); NaN where
-    a sample has no joint vector, 0 for isolated samples."""
-    m = s.shape[0]
-    out = np.full((m, 6), np.nan)
-    if m == 0:
-        return out
-    cut = np.flatnonzero(gap != 0) + 1
-    for a, b in zip(np.concatenate([[0], cut]), np.concatenate([cut, [m]]), strict=True):
-        if not np.all(np.isfinite(q[a])):
-            continue
-        n = b - a
-        if n == 1:
-            out[a] = 0.0
-        elif n == 2:
-            d = (q[a + 1] - q[a]) / (s[a + 1] - s[a])
-            out[a] = out[a + 1] = d
-        else:
-            out[a:b] = np.gradient(q[a:b], s[a:b], axis=0)
+    a sample has no joint vector, 0 for isolated samples.
+
+    ``np.gradient`` of each piece bit for bit, in one Rust pass
+    (``sixr_core::cartesian::joint_rates``)."""
+    out: FloatArray = _core.cartesian_rates(
+        np.ascontiguousarray(s, dtype=np.float64),
+        np.ascontiguousarray(q, dtype=np.float64),
+        np.ascontiguousarray(gap, dtype=np.uint8),
+    )
     return out
 
 
@@ -221,6 +213,10 @@ class _Planner:
     def bound(self, smp: Samples, speed_limited: bool = False) -> FloatArray:
         n = self.normalised(smp)
         b = np.minimum(BOUND_CAP, self.cfg.continuity * np.sqrt(n))
+        if not speed_limited:
+            # The floor per gap before the repeat: the same values, one (M − 1, 6) pass
+            # less.
+            return np.repeat(np.maximum(b, 1e-300)[:, None], 6, axis=1)
         out = np.repeat(b[:, None], 6, axis=1)
         if speed_limited:
             vmax = self.robot.vmax
@@ -251,9 +247,15 @@ class _Planner:
         gaps from the path at the midpoint parameter."""
         if gaps.size == 0:
             return np.zeros(0)
-        qm = 0.5 * (fol.q[gaps] + fol.q[gaps + 1])
+        if gaps.size == len(smp) - 1:
+            # Every gap (`gaps` is sorted and unique): slices instead of gathers.
+            qm = 0.5 * (fol.q[:-1] + fol.q[1:])
+            sm = 0.5 * (smp.s[:-1] + smp.s[1:])
+        else:
+            qm = 0.5 * (fol.q[gaps] + fol.q[gaps + 1])
+            sm = 0.5 * (smp.s[gaps] + smp.s[gaps + 1])
         F = self.robot.fk(qm)
-        P = self.path.sample(0.5 * (smp.s[gaps] + smp.s[gaps + 1]))
+        P = self.path.sample(sm)
         # The position distance and the angle from ‖Ra − Rb‖_F (the formula of
         # `rotation_angle`) in one pass in Rust; within a few ulps of numpy's.
         out: FloatArray = _core.cartesian_deviation(F, P, self.path.rotation_length)

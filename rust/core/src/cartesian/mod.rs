@@ -10,16 +10,20 @@
 //! * [`mod@follow`]: a layered graph (layers = samples, nodes = IK slots × 2π-equivalents
 //!   inside the joint limits) searched by dynamic programming for the sequence with
 //!   the fewest discontinuities and, among those, the least weighted joint distance.
+//! * [`mod@rates`]: the joint rates `dq/ds` of the chosen sequence (numpy's
+//!   `np.gradient` per continuous piece, bit for bit).
 //! * [`mod@topp`]: time-optimal path parametrisation by reachability analysis (TOPP-RA)
 //!   under box joint velocity and acceleration limits, and the exact piecewise
 //!   polynomial `q(t)` of the result.
 
 pub mod follow;
 pub mod path;
+pub mod rates;
 pub mod topp;
 
 pub use follow::{follow, FollowParams, Followed, Gap, Layers};
 pub use path::{pose_deviation, sample_path, PathGeometry};
+pub use rates::joint_rates;
 pub use topp::{
     grid_knots, retime, retime_grouped, retime_samples, GroupedParams, RetimeParams, Retimed,
     SampleGrid, SampledPath,
