@@ -163,10 +163,10 @@ impl PpBuilder {
     /// Whether [`PpBuilder::check_normal`] passes, for cubic pieces (order 4,
     /// degree 3: the splines): the same arithmetic in the same order (`M` from
     /// `|c₁|h`, `h² = h·h`, `h³ = h²·h`; `M/top` against `f64::MIN_POSITIVE`) for every
-    /// joint, without an early exit (it vectorises); `false` for other orders or when
+    /// joint, without an early exit (it vectorises); `false` for other orders, no joints, or when
     /// any piece fails (the full check then finds and words the failure).
     fn all_normal(&self) -> bool {
-        if self.order != 4 || self.degree != 3 {
+        if self.order != 4 || self.degree != 3 || self.n == 0 {
             return false;
         }
         let width = self.n * 4;
@@ -256,6 +256,9 @@ mod tests {
                 assert_eq!(b.check_normal("times").is_ok(), each);
             }
         }
+        // No joints (refused later by `Pp::new`): the piece-by-piece check, no panic.
+        let none = PpBuilder::from_pieces(0, 4, &[0.0, 1.0], Vec::new());
+        assert!(!none.all_normal() && none.check_normal("times").is_ok());
         // Other orders take the piece-by-piece check.
         let q = PpBuilder::from_pieces(1, 6, &[0.0, 1.0], vec![0.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
         assert!(!q.all_normal() && q.check_normal("times").is_ok());
