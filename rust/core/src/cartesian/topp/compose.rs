@@ -100,7 +100,8 @@ fn compose_lanes_impl(
             let linear = q2 == 0.0;
             let disc = q1 * q1 - 4.0 * q0 * q2;
             let q = -0.5 * (q1 + q1.signum() * disc.sqrt());
-            let real = !(disc < 0.0);
+            // Not `disc < 0` (NaN included, as `quadratic_roots` lets it through).
+            let real = disc >= 0.0 || disc.is_nan();
             let (first, has_first) = if linear {
                 (-q0 / q1, q1 != 0.0)
             } else {
