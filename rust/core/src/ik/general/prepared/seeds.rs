@@ -14,7 +14,7 @@ use crate::robot::Joints;
 impl Prepared<'_> {
     /// Seeds for a nearly special arm (calibrated industrial arm) that has no closed
     /// form itself: the closed-form solutions of its "snapped" arm (lengths below
-    /// [`SNAP`](super::SNAP)·L set to zero, twists within [`SNAP`](super::SNAP) of 0 or π set to it; built once
+    /// [`SNAP`](crate::ik::general::SNAP)·L set to zero, twists within [`SNAP`](crate::ik::general::SNAP) of 0 or π set to it; built once
     /// with the robot) for the same flange pose. Each nonsingular solution of the
     /// snapped arm continues to one of the true arm, and the polish (Newton with line
     /// search) follows it, also near singular poses where perturb-and-track cannot.
