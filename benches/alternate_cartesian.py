@@ -39,18 +39,10 @@ def worker(samples: int) -> None:
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import bench_cartesian as bc
     from sixr import _core
-    from sixr.cartesian import CartesianPath
 
     robot, q0, T, step = bc.setup(samples)
     res = robot.cartesian_path(T, max_step=step, q_start=q0)
-    path = CartesianPath(T, rotation_length=robot.scale)
-    s = path.grid(step, 0.01)
-    poses = path.sample(s)
-    sol = robot.ik(poses)
-    gap = path.length * np.diff(s) / (0.01 * robot.scale)
-    bound = np.ascontiguousarray(np.repeat(np.minimum(3.0, 0.3 * np.sqrt(gap))[:, None], 6, 1))
-    lo, hi = [float(v) for v in robot.lower], [float(v) for v in robot.upper]
-    valid = sol.valid.astype(np.uint8)
+    _, _, poses, sol, bound, lo, hi, valid = bc.search_inputs(robot, T, step)
     vmax, amax = np.full(6, 2.0), np.full(6, 8.0)
     calls: dict[str, Callable[[], Any]] = {
         "ik": lambda: robot.ik(poses),

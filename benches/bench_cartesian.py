@@ -59,6 +59,19 @@ def setup(samples: int) -> tuple[sixr.Robot, np.ndarray, np.ndarray, float]:
     return robot, q0, np.stack([T0, T1]), DROP / (samples - 1)
 
 
+def search_inputs(robot: sixr.Robot, T: np.ndarray, step: float) -> tuple[Any, ...]:
+    """The graph search's inputs for the line ``T``: its path, samples ``s``, their
+    poses, their IK, the continuity bound per gap and joint, the limits and the valid mask."""
+    path = CartesianPath(T, rotation_length=robot.scale)
+    s = path.grid(step, 0.01)
+    poses = path.sample(s)
+    sol = robot.ik(poses)
+    gap = path.length * np.diff(s) / (0.01 * robot.scale)
+    bound = np.ascontiguousarray(np.repeat(np.minimum(3.0, 0.3 * np.sqrt(gap))[:, None], 6, 1))
+    lo, hi = [float(v) for v in robot.lower], [float(v) for v in robot.upper]
+    return path, s, poses, sol, bound, lo, hi, sol.valid.astype(np.uint8)
+
+
 def generic_arm() -> tuple[sixr.Robot, np.ndarray, np.ndarray]:
     """A fixed random 6R arm (every a, α, d nonzero: ``sixr.testing.random_general_arm``
     with seed 1) and a line of 5.4% of its scale that it follows without problems."""
@@ -138,14 +151,7 @@ def main(argv: list[str] | None = None) -> int:
     robot, q0, T, step = setup(samples)
     print(machine())
     print(f"seed robot, {DROP:g} mm line, {samples:,} samples ({step:.3g} mm apart), from q0\n")
-    path = CartesianPath(T, rotation_length=robot.scale)
-    s = path.grid(step, 0.01)
-    poses = path.sample(s)
-    sol = robot.ik(poses)
-    gap = path.length * np.diff(s) / (0.01 * robot.scale)
-    bound = np.ascontiguousarray(np.repeat(np.minimum(3.0, 0.3 * np.sqrt(gap))[:, None], 6, 1))
-    lo, hi = [float(v) for v in robot.lower], [float(v) for v in robot.upper]
-    valid = sol.valid.astype(np.uint8)
+    path, s, poses, sol, bound, lo, hi, valid = search_inputs(robot, T, step)
 
     def search() -> Any:
         return _core.cartesian_follow(sol.q, valid, bound, lo, hi, [1.0] * 6, list(q0), 1e-3)

@@ -62,6 +62,7 @@ from sixr.reference.fk import fk as ref_fk
 from sixr.reference.fk import frames as ref_frames
 from sixr.reference.fk import jacobian as ref_jacobian
 from sixr.reference.ik import modified_chain, scaled_det
+from sixr.testing import random_rigid
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -94,17 +95,6 @@ class Arm:
     klass: str
 
 
-def _rigid(rng: np.random.Generator, scale: float) -> FloatArray:
-    Q, R = np.linalg.qr(rng.normal(size=(3, 3)))
-    Q = Q * np.sign(np.diag(R))
-    if np.linalg.det(Q) < 0:
-        Q[:, 0] = -Q[:, 0]
-    T = np.eye(4)
-    T[:3, :3] = Q
-    T[:3, 3] = rng.uniform(-scale, scale, 3)
-    return T
-
-
 def _signed(rng: np.random.Generator, lo: float, hi: float, n: int = 6) -> FloatArray:
     return rng.uniform(lo, hi, n) * rng.choice([-1.0, 1.0], n)
 
@@ -130,8 +120,8 @@ def random_spherical(rng: np.random.Generator, case: str, continuum_wrist: bool)
         a,
         d,
         _signed(rng, 0.1, 1.0),
-        base=_rigid(rng, 1.0),
-        tool=_rigid(rng, 0.3),
+        base=random_rigid(rng, 1.0),
+        tool=random_rigid(rng, 0.3),
         name=f"random {case}",
     )
 
@@ -154,8 +144,8 @@ def random_parallel(rng: np.random.Generator, a5: bool, ur_wrist: bool) -> sixr.
         a,
         d,
         _signed(rng, 0.1, 1.0),
-        base=_rigid(rng, 1.0),
-        tool=_rigid(rng, 0.3),
+        base=random_rigid(rng, 1.0),
+        tool=random_rigid(rng, 0.3),
         name="random parallel",
     )
 
@@ -167,8 +157,8 @@ def random_general(rng: np.random.Generator) -> sixr.Robot:
         _signed(rng, 0.1, 1.0),
         _signed(rng, 0.1, 1.0),
         _signed(rng, 0.1, 1.0),
-        base=_rigid(rng, 1.0),
-        tool=_rigid(rng, 0.3),
+        base=random_rigid(rng, 1.0),
+        tool=random_rigid(rng, 0.3),
         name="random general",
     )
 
