@@ -23,6 +23,7 @@ from sixr.cartesian import (
 from sixr.cartesian.geometry import rotation_angle, rotation_exp
 from sixr.reference import cartesian as ref
 from sixr.reference import ik as ref_ik
+from sixr.reference import ik_parallel as ref_ik_parallel
 from sixr.testing import random_general_arm
 
 
@@ -334,6 +335,63 @@ def test_greedy_flips_the_wrist_beside_the_singularity_the_global_choice_does_no
     assert np.all(res.q[:, 4] > 0)
     (rec,) = res.problems_of(NearSingular)
     assert isinstance(rec, NearSingular) and set(rec.joints) >= {3, 5}
+
+
+_WRIST_HOME = {
+    # q_start with θ5 = 0 (the wrist continuum: θ4 and θ6, or a UR's joints 2, 3, 4
+    # and 6, are free while the pose is kept) and a 50 mm-scale line off it.
+    "seed": ([0.1, -0.5, 0.6, 0.2, 0.0, -0.3], [0.05, 0.0, 0.0]),
+    "puma560": ([0.3, -0.5, 0.4, 0.2, 0.0, 0.1], [0.0, 0.0, -0.05]),
+    "ur5": ([0.3, -1.2, 1.4, -0.5, 0.0, 0.4], [0.05, 0.0, 0.0]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(_WRIST_HOME))
+def test_line_from_a_singular_start_configuration_reports_the_start_self_motion(
+    name: str,
+) -> None:
+    """A line that starts at a wrist-singular q_start whose free joints are not where
+    the line continues: the tool's first move fixes θ4 and θ6 (by its direction), so
+    the joints must jump at s = 0. Reported as an unresolved near-singular stretch at
+    the start, with the joint move onto the continuum member the line continues from;
+    planning from that member follows the line with no jump. (It was refused:
+    "no IK solution of the first sample within 0.001 rad of q_start".)"""
+    robot = getattr(sixr.Robot, name)()
+    qs_list, dp = _WRIST_HOME[name]
+    qs = np.array(qs_list)
+    T0 = robot.fk(qs)
+    T1 = T0.copy()
+    T1[:3, 3] += np.array(dp) * robot.scale
+    res = robot.cartesian_path(np.stack([T0, T1]), q_start=qs)
+    assert np.abs(res.q[0] - qs).max() < 1e-12  # the pinned start
+    flips = [p for p in res.problems_of(NearSingular) if p.unresolved]
+    assert len(flips) == 1, res.summary()
+    (rec,) = flips
+    assert isinstance(rec, NearSingular)
+    assert rec.s[0] == 0.0 and rec.samples[0] == 0
+    # No record of a single sample with no rate beside the flip.
+    assert all(p.samples[1] > p.samples[0] for p in res.problems), res.summary()
+    rm = rec.remedy
+    assert rm is not None and rm.action == "self-motion at start"
+    assert np.array_equal(rm.q_from, qs)
+    # Independent checks of q_to: FK reaches the first pose; it is another member of
+    # the continuum (moved by more than the flip's floor, θ5 still 0); the move ends
+    # there; the line from it is followed without a jump, where the reference IK of a
+    # pose a step along the line has a solution next to it.
+    assert np.abs(robot.fk(rm.q_to) - T0).max() < 1e-12 * robot.scale
+    assert np.abs(rm.q_to - qs).max() > 0.05 and abs(rm.q_to[4]) < 1e-12
+    assert np.allclose(rm.move.sample(rm.move.duration).q, rm.q_to, atol=1e-12)
+    if name != "ur5":  # spherical wrist: θ4 + θ6 kept, the rest unchanged
+        d = rm.q_to - qs
+        assert np.abs(d[:3]).max() < 1e-12 and abs(d[3] + d[5]) < 1e-12
+    res2 = robot.cartesian_path(np.stack([T0, T1]), q_start=rm.q_to)
+    assert res2.breaks == 0 and not [p for p in res2.problems_of(NearSingular) if p.unresolved]
+    assert np.abs(np.diff(res2.q, axis=0)).max() < 0.05
+    Ts = T0.copy()
+    Ts[:3, 3] += 1e-6 * (T1[:3, 3] - T0[:3, 3])
+    near = (ref_ik_parallel if name == "ur5" else ref_ik)(robot, Ts[None])
+    dist = np.abs(np.angle(np.exp(1j * (near.q[0] - rm.q_to)))).max(-1)
+    assert np.nanmin(np.where(near.valid[0], dist, np.nan)) < 1e-3
 
 
 def test_inputs_are_validated() -> None:

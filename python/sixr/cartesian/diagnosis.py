@@ -13,7 +13,11 @@ records are the dataclasses of :mod:`.problems`. Rules:
   on either side (σ_min below ``singular_sigma``) the break is a flip at a
   singularity and is reported as an unresolved near-singular stretch instead. The
   remedy: when a sequence without this break exists from another start branch, a
-  joint move at the start onto it; else a joint move at the break (the split point);
+  joint move at the start onto it; else a joint move at the break (the split point).
+  A flip right after a singular first sample pinned by ``q_start`` (an arm at its
+  home pose with θ5 = 0: the free joints of the continuum are not where the path
+  continues) gets a joint move at the start as its remedy, onto the member of the
+  start pose's continuum next to the second sample;
 * **near-singular**: samples where a joint's rate per unit of tool travel exceeds
   ``rate_threshold / L`` (or, with a tool ``speed`` and joint speed limits, where the
   joint speed at that speed exceeds its limit), where the IK branch label changes
@@ -85,6 +89,8 @@ class _Diagnosis:
         self.m = len(smp)
         self.status = np.zeros(self.m, np.uint8)
         self.problems: list[Problem] = []
+        # Samples inside an unresolved flip record (breaks at a singularity).
+        self.flipped = np.zeros(self.m, bool)
 
     def loc(self, a: int, b: int) -> tuple[tuple[float, float], tuple[int, int]]:
         return (float(self.smp.s[a]), float(self.smp.s[b])), (int(a), int(b))
@@ -175,6 +181,34 @@ class _Diagnosis:
             q_to, slot, s = qb.copy(), int(fol.slot[g + 1]), float(smp.s[g + 1])
         return Remedy("split", s, qa.copy(), q_to, self.move(qa, q_to), slot)
 
+    def start_self_motion(self) -> Remedy | None:
+        """Where ``q_start`` is a singular configuration (flagged by the IK) and the
+        path leaves it on another member of the same self-motion: that member (IK
+        of the first pose with the second sample as the reference, the solution
+        nearest to it, within the continuity bound of the first step), as a joint
+        move at the start. None when the first sample is not pinned, not singular,
+        or no member continues the path."""
+        fol, smp, p = self.fol, self.smp, self.p
+        if p.q_start is None or self.m < 2 or fol.slot[0] < 0 or fol.slot[1] < 0:
+            return None
+        if not smp.singular[0, fol.slot[0]]:
+            return None
+        nxt = fol.q[1]
+        sol = p.ik(smp.T[:1], np.ascontiguousarray(nxt[None, :]))
+        best: tuple[FloatArray, float, int] | None = None
+        for cand in np.flatnonzero(sol.valid[0] & sol.within_limits[0]):
+            v = sol.q[0, cand]
+            v = v + TAU * np.round((nxt - v) / TAU)
+            d = float(np.abs(v - nxt).max())
+            if best is None or d < best[1]:
+                best = (v, d, int(cand))
+        if best is None or np.any(np.abs(best[0] - nxt) > p.bound(smp)[0]):
+            return None
+        q_from = p.q_start.copy()
+        q_to = best[0] + TAU * np.round((q_from - best[0]) / TAU)
+        q_to = np.where((q_to >= self.robot.lower) & (q_to <= self.robot.upper), q_to, best[0])
+        return Remedy("self-motion at start", 0.0, q_from, q_to, self.move(q_from, q_to), best[2])
+
     def move(self, q0: FloatArray, q1: FloatArray) -> traj.Trajectory:
         tr = traj.quintic(q0, q1, 1.0)
         vmax, amax = self.robot.vmax, self.robot.amax
@@ -217,10 +251,19 @@ class _Diagnosis:
                 rate = float(dq[j] / (smp.s[g + 1] - smp.s[g]))
                 self.problems.append(
                     self.near_singular(
-                        s, idx, j, rate, float(smp.s[k]), float(smin), vec_of[k], unresolved=True
+                        s,
+                        idx,
+                        j,
+                        rate,
+                        float(smp.s[k]),
+                        float(smin),
+                        vec_of[k],
+                        unresolved=True,
+                        remedy=self.start_self_motion() if g == 0 else None,
                     )
                 )
                 self.status[g : g + 2] = PathStatus.NEAR_SINGULAR
+                self.flipped[g : g + 2] = True
                 continue
             self.problems.append(
                 BranchProblem(
@@ -250,6 +293,7 @@ class _Diagnosis:
         *,
         crossing: bool = False,
         unresolved: bool = False,
+        remedy: Remedy | None = None,
     ) -> NearSingular:
         length = self.p.path.length
         speed = self.p.cfg.speed
@@ -269,6 +313,7 @@ class _Diagnosis:
             joints=_singular_joints(v),
             crossing=crossing,
             unresolved=unresolved,
+            remedy=remedy,
         )
 
     def singular(self) -> None:
@@ -290,6 +335,8 @@ class _Diagnosis:
         for a, b in _runs(flag):
             cuts = [a] + [g + 1 for g in range(a, b) if fol.gap[g] != 0] + [b + 1]
             for lo, hi in itertools.pairwise(cuts):
+                if self.flipped[lo:hi].all():
+                    continue  # already an unresolved flip record (no rate across it)
                 self.add_stretch(lo, hi - 1, rates, ratio, crossing)
 
     def add_stretch(

@@ -378,7 +378,10 @@ class _Planner:
 
     def add(self, smp: Samples, fol: Search, gaps: npt.NDArray[np.intp]) -> None:
         """Bisects ``gaps``; re-solves singular samples next to breaks with their
-        neighbour as the reference (the free joint of a singular pose)."""
+        neighbour as the reference (the free joint of a singular pose), except the
+        first sample when ``q_start`` pins it: there the break is a self-motion the
+        diagnosis reports (a singular start whose free joints are not where the path
+        continues)."""
         s_new = 0.5 * (smp.s[gaps] + smp.s[gaps + 1])
         has = fol.slot >= 0
         ref = np.where(has[gaps, None], fol.q[gaps], fol.q[np.minimum(gaps + 1, len(smp) - 1)])
@@ -386,6 +389,8 @@ class _Planner:
         redo_ref: list[FloatArray] = []
         for g in np.flatnonzero(fol.gap == 1):
             for k, other in ((g, g + 1), (g + 1, g)):
+                if k == 0 and self.q_start is not None:
+                    continue
                 if smp.singular[k].any() and has[other]:
                     redo.append(int(k))
                     redo_ref.append(fol.q[other])

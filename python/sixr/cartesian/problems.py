@@ -135,6 +135,11 @@ class NearSingular(Problem):
         The sequence could not be followed continuously here even at the finest
         sampling (a flip at the singularity, reported here instead of as a branch
         problem).
+    remedy : Remedy or None
+        For an unresolved flip right after a singular ``q_start`` (e.g. θ5 = 0 at the
+        home pose, where θ4 and θ6 are free as long as their sum is kept): a joint
+        move at the start onto the member of that continuum the path continues from
+        (``action == "self-motion at start"``).
     """
 
     kind: ClassVar[str] = "near-singular"
@@ -149,6 +154,7 @@ class NearSingular(Problem):
     joints: tuple[int, ...] = ()
     crossing: bool = False
     unresolved: bool = False
+    remedy: Remedy | None = None
 
     def describe(self, unit: str = "") -> str:
         j = self.joint + 1
@@ -171,6 +177,8 @@ class NearSingular(Problem):
             parts.append("the path crosses the singular set")
         if self.unresolved:
             parts.append("not followable continuously even at the finest sampling (a flip)")
+        if self.remedy is not None:
+            parts.append("remedy: " + self.remedy.describe())
         return "; ".join(parts).replace("  ", " ")
 
 
@@ -185,7 +193,13 @@ class Remedy:
         there in joint space first (``move``), then follow the path from ``q_to``
         (``robot.cartesian_path(path, q_start=remedy.q_to)``). ``"split"``: no branch
         follows the whole path; follow it to ``s``, move in joint space to the other
-        branch, continue from there.
+        branch, continue from there. ``"self-motion at start"``: ``q_start`` is a
+        singular configuration and the path leaves its pose from another member of
+        the same continuum (``q_to`` reaches the first pose too); move there first,
+        then follow the path from ``q_to``. For a spherical wrist at θ5 = 0 the move
+        turns θ4 and θ6 by opposite amounts and the tool stays still; where the
+        continuum is curved (a UR wrist: joints 2, 3, 4 and 6) the joint-space move
+        leaves the pose in between.
     s : float
         Where the joint move happens (path parameter).
     q_from, q_to : ndarray, shape (6,)
@@ -207,11 +221,16 @@ class Remedy:
     def describe(self) -> str:
         dq = np.abs(self.q_to - self.q_from)
         j = int(np.argmax(dq))
-        what = (
-            "before starting, move in joint space to the branch that follows the whole path"
-            if self.action == "move at start"
-            else f"split the path at s = {self.s:.6g} and move in joint space to the other branch"
-        )
+        if self.action == "move at start":
+            what = "before starting, move in joint space to the branch that follows the whole path"
+        elif self.action == "self-motion at start":
+            what = (
+                "before starting, move in joint space to the configuration of the singular "
+                "start pose from which the path continues"
+            )
+        else:
+            what = f"split the path at s = {self.s:.6g} and move in joint space to the other branch"
+
         return (
             f"{what} (slot {self.slot}; largest joint change {_deg(float(dq[j]))} in joint "
             f"{j + 1}, {self.move.duration:.3g} s)"
