@@ -372,7 +372,7 @@ def test_line_from_a_singular_start_configuration_reports_the_start_self_motion(
     # No record of a single sample with no rate beside the flip.
     assert all(p.samples[1] > p.samples[0] for p in res.problems), res.summary()
     rm = rec.remedy
-    assert rm is not None and rm.action == "self-motion at start"
+    assert rm is not None and rm.action == "reconfigure at start"
     assert np.array_equal(rm.q_from, qs)
     # Independent checks of q_to: FK reaches the first pose; it is another member of
     # the continuum (moved by more than the flip's floor, θ5 still 0); the move ends
@@ -381,7 +381,15 @@ def test_line_from_a_singular_start_configuration_reports_the_start_self_motion(
     assert np.abs(robot.fk(rm.q_to) - T0).max() < 1e-12 * robot.scale
     assert np.abs(rm.q_to - qs).max() > 0.05 and abs(rm.q_to[4]) < 1e-12
     assert np.allclose(rm.move.sample(rm.move.duration).q, rm.q_to, atol=1e-12)
-    if name != "ur5":  # spherical wrist: θ4 + θ6 kept, the rest unchanged
+    # Spherical wrist: θ4 + θ6 kept, the rest unchanged, the tool still along the
+    # move (FK at 101 points); the UR's continuum (joints 2, 3, 4, 6) is curved.
+    assert rm.self_motion == (name != "ur5")
+    F = robot.fk(rm.move.sample(np.linspace(0, rm.move.duration, 101)).q)
+    still = (np.abs(F[:, :3, :3] - T0[:3, :3]).max() < 1e-9) & (
+        np.abs(F[:, :3, 3] - T0[:3, 3]).max() < 1e-9 * robot.scale
+    )
+    assert still == (name != "ur5")
+    if name != "ur5":
         d = rm.q_to - qs
         assert np.abs(d[:3]).max() < 1e-12 and abs(d[3] + d[5]) < 1e-12
     res2 = robot.cartesian_path(np.stack([T0, T1]), q_start=rm.q_to)
@@ -392,6 +400,36 @@ def test_line_from_a_singular_start_configuration_reports_the_start_self_motion(
     near = (ref_ik_parallel if name == "ur5" else ref_ik)(robot, Ts[None])
     dist = np.abs(np.angle(np.exp(1j * (near.q[0] - rm.q_to)))).max(-1)
     assert np.nanmin(np.where(near.valid[0], dist, np.nan)) < 1e-3
+
+
+@pytest.mark.parametrize(
+    ("name", "dp", "self_motion"), [("seed", [0.02, 0, 0], True), ("ur5", [0, 0, 0.02], False)]
+)
+def test_line_from_a_stretched_elbow_reconfigures_at_the_start(
+    name: str, dp: list[float], self_motion: bool
+) -> None:
+    """q_start with θ3 = 0. The seed robot's stretched elbow aligns axes 2 and 4 (a
+    continuum: θ2 and θ4 turn by opposite amounts, the tool still); the UR5's is a
+    fold where q_start's branch ends for this direction while another configuration
+    of the pose continues (a move between branches, the tool not still)."""
+    robot = getattr(sixr.Robot, name)()
+    qs = np.array([0.2, -0.4, 0.0, 0.3, 0.6, 0.1])
+    T0 = robot.fk(qs)
+    T1 = T0.copy()
+    T1[:3, 3] += np.array(dp) * robot.scale
+    res = robot.cartesian_path(np.stack([T0, T1]), q_start=qs)
+    assert np.abs(res.q[0] - qs).max() < 1e-12
+    (rec,) = [p for p in res.problems_of(NearSingular) if p.unresolved]
+    assert isinstance(rec, NearSingular) and rec.s[0] == 0.0
+    rm = rec.remedy
+    assert rm is not None and rm.action == "reconfigure at start"
+    assert rm.self_motion == self_motion
+    assert np.abs(robot.fk(rm.q_to) - T0).max() < 1e-12 * robot.scale
+    if self_motion:
+        d = rm.q_to - qs
+        assert abs(d[1] + d[3]) < 1e-12 and np.abs(d[[0, 2, 4, 5]]).max() < 1e-12
+    res2 = robot.cartesian_path(np.stack([T0, T1]), q_start=rm.q_to)
+    assert res2.breaks == 0 and not [p for p in res2.problems_of(NearSingular) if p.unresolved]
 
 
 def test_inputs_are_validated() -> None:

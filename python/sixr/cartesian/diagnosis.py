@@ -16,8 +16,8 @@ records are the dataclasses of :mod:`.problems`. Rules:
   joint move at the start onto it; else a joint move at the break (the split point).
   A flip right after a singular first sample pinned by ``q_start`` (an arm at its
   home pose with θ5 = 0: the free joints of the continuum are not where the path
-  continues) gets a joint move at the start as its remedy, onto the member of the
-  start pose's continuum next to the second sample;
+  continues; or its branch ends there at a fold) gets a joint move at the start as
+  its remedy, onto the configuration of the start pose next to the second sample;
 * **near-singular**: samples where a joint's rate per unit of tool travel exceeds
   ``rate_threshold / L`` (or, with a tool ``speed`` and joint speed limits, where the
   joint speed at that speed exceeds its limit), where the IK branch label changes
@@ -181,13 +181,15 @@ class _Diagnosis:
             q_to, slot, s = qb.copy(), int(fol.slot[g + 1]), float(smp.s[g + 1])
         return Remedy("split", s, qa.copy(), q_to, self.move(qa, q_to), slot)
 
-    def start_self_motion(self) -> Remedy | None:
+    def start_reconfiguration(self) -> Remedy | None:
         """Where ``q_start`` is a singular configuration (flagged by the IK) and the
-        path leaves it on another member of the same self-motion: that member (IK
-        of the first pose with the second sample as the reference, the solution
-        nearest to it, within the continuity bound of the first step), as a joint
-        move at the start. None when the first sample is not pinned, not singular,
-        or no member continues the path."""
+        path leaves its pose from another configuration (another member of a
+        continuum through it, or another branch where its own ends at a fold): that
+        configuration (IK of the first pose with the second sample as the reference,
+        the solution nearest to it, within the continuity bound of the first step),
+        as a joint move at the start; ``self_motion`` when the tool stays at the
+        first pose all along the move (FK at 17 points within 1e-9·L). None when the
+        first sample is not pinned, not singular, or nothing continues the path."""
         fol, smp, p = self.fol, self.smp, self.p
         if p.q_start is None or self.m < 2 or fol.slot[0] < 0 or fol.slot[1] < 0:
             return None
@@ -207,7 +209,12 @@ class _Diagnosis:
         q_from = p.q_start.copy()
         q_to = best[0] + TAU * np.round((q_from - best[0]) / TAU)
         q_to = np.where((q_to >= self.robot.lower) & (q_to <= self.robot.upper), q_to, best[0])
-        return Remedy("self-motion at start", 0.0, q_from, q_to, self.move(q_from, q_to), best[2])
+        move = self.move(q_from, q_to)
+        F = self.robot.fk(move.sample(np.linspace(0.0, move.duration, 17)).q)
+        off = np.abs(F[:, :3, :3] - smp.T[0, :3, :3]).max() * self.robot.scale
+        off = max(off, float(np.abs(F[:, :3, 3] - smp.T[0, :3, 3]).max()))
+        still = bool(off <= 1e-9 * self.robot.scale)
+        return Remedy("reconfigure at start", 0.0, q_from, q_to, move, best[2], self_motion=still)
 
     def move(self, q0: FloatArray, q1: FloatArray) -> traj.Trajectory:
         tr = traj.quintic(q0, q1, 1.0)
@@ -259,7 +266,7 @@ class _Diagnosis:
                         float(smin),
                         vec_of[k],
                         unresolved=True,
-                        remedy=self.start_self_motion() if g == 0 else None,
+                        remedy=self.start_reconfiguration() if g == 0 else None,
                     )
                 )
                 self.status[g : g + 2] = PathStatus.NEAR_SINGULAR

@@ -379,9 +379,9 @@ class _Planner:
     def add(self, smp: Samples, fol: Search, gaps: npt.NDArray[np.intp]) -> None:
         """Bisects ``gaps``; re-solves singular samples next to breaks with their
         neighbour as the reference (the free joint of a singular pose), except the
-        first sample when ``q_start`` pins it: there the break is a self-motion the
-        diagnosis reports (a singular start whose free joints are not where the path
-        continues)."""
+        first sample when ``q_start`` pins it: there the break is a reconfiguration
+        at the start that the diagnosis reports (a singular start from which the
+        path does not continue)."""
         s_new = 0.5 * (smp.s[gaps] + smp.s[gaps + 1])
         has = fol.slot >= 0
         ref = np.where(has[gaps, None], fol.q[gaps], fol.q[np.minimum(gaps + 1, len(smp) - 1)])

@@ -137,9 +137,10 @@ class NearSingular(Problem):
         problem).
     remedy : Remedy or None
         For an unresolved flip right after a singular ``q_start`` (e.g. θ5 = 0 at the
-        home pose, where θ4 and θ6 are free as long as their sum is kept): a joint
-        move at the start onto the member of that continuum the path continues from
-        (``action == "self-motion at start"``).
+        home pose, where θ4 and θ6 are free as long as their sum is kept; or a fold
+        where its branch ends): a joint move at the start onto the configuration of
+        the first pose the path continues from (``action == "reconfigure at
+        start"``).
     """
 
     kind: ClassVar[str] = "near-singular"
@@ -193,13 +194,11 @@ class Remedy:
         there in joint space first (``move``), then follow the path from ``q_to``
         (``robot.cartesian_path(path, q_start=remedy.q_to)``). ``"split"``: no branch
         follows the whole path; follow it to ``s``, move in joint space to the other
-        branch, continue from there. ``"self-motion at start"``: ``q_start`` is a
-        singular configuration and the path leaves its pose from another member of
-        the same continuum (``q_to`` reaches the first pose too); move there first,
-        then follow the path from ``q_to``. For a spherical wrist at θ5 = 0 the move
-        turns θ4 and θ6 by opposite amounts and the tool stays still; where the
-        continuum is curved (a UR wrist: joints 2, 3, 4 and 6) the joint-space move
-        leaves the pose in between.
+        branch, continue from there. ``"reconfigure at start"``: ``q_start`` is a
+        singular configuration and the path leaves its pose from another
+        configuration (``q_to``, which reaches the first pose too): another member
+        of a continuum through ``q_start``, or another branch where the start's own
+        ends at a fold; move there first, then follow the path from ``q_to``.
     s : float
         Where the joint move happens (path parameter).
     q_from, q_to : ndarray, shape (6,)
@@ -209,6 +208,12 @@ class Remedy:
         limits when it has them).
     slot : int
         IK slot (branch) of ``q_to``.
+    self_motion : bool
+        The tool stays at the pose all along ``move`` (checked by FK): a self-motion
+        on a continuum that is straight in joint space, e.g. θ4 and θ6 turned by
+        opposite amounts at a spherical wrist's θ5 = 0. False for a move between
+        branches, and for a curved continuum (a UR wrist's joints 2, 3, 4 and 6),
+        where the joint-space move leaves the pose in between.
     """
 
     action: str
@@ -217,16 +222,18 @@ class Remedy:
     q_to: FloatArray
     move: Trajectory
     slot: int
+    self_motion: bool = False
 
     def describe(self) -> str:
         dq = np.abs(self.q_to - self.q_from)
         j = int(np.argmax(dq))
         if self.action == "move at start":
             what = "before starting, move in joint space to the branch that follows the whole path"
-        elif self.action == "self-motion at start":
+        elif self.action == "reconfigure at start":
             what = (
                 "before starting, move in joint space to the configuration of the singular "
                 "start pose from which the path continues"
+                + (" (a self-motion: the tool stays still)" if self.self_motion else "")
             )
         else:
             what = f"split the path at s = {self.s:.6g} and move in joint space to the other branch"
