@@ -362,19 +362,25 @@ impl Found {
         (self.uncertainty_of(i, l) + self.uncertainty_of(j, l)).min(VALLEY_MAX)
     }
 
-    /// Inserts unless a solution within the radius of [`Found::radius`] exists and is
-    /// not a distinct exact root ([`Found::ridge_between`]; then keeps the better one).
-    pub(crate) fn insert(&mut self, robot: &Robot, target: &Frame, q: Joints, e: &Eval) {
+    /// The first entry that `q` (evaluated as `e`) is the same solution as: within the
+    /// radius of [`Found::radius`] and not a distinct exact root beside it
+    /// ([`Found::ridge_between`]).
+    fn known(&self, robot: &Robot, target: &Frame, q: &Joints, e: &Eval) -> Option<usize> {
         let l = robot.scale();
-        for k in 0..self.n {
-            if within(&self.q[k], &q, self.radius(k, e, l))
-                && !self.ridge_between(robot, target, k, &q, e)
-            {
-                if e.res < self.r[k] {
-                    self.set(k, q, e);
-                }
-                return;
+        (0..self.n).find(|&k| {
+            within(&self.q[k], q, self.radius(k, e, l))
+                && !self.ridge_between(robot, target, k, q, e)
+        })
+    }
+
+    /// Inserts unless `q` is the same solution as an entry ([`Found::known`]; then
+    /// keeps the better one).
+    pub(crate) fn insert(&mut self, robot: &Robot, target: &Frame, q: Joints, e: &Eval) {
+        if let Some(k) = self.known(robot, target, &q, e) {
+            if e.res < self.r[k] {
+                self.set(k, q, e);
             }
+            return;
         }
         if self.n < MAX_CANDIDATES {
             self.set(self.n, q, e);
@@ -382,15 +388,15 @@ impl Found {
         }
     }
 
-    /// Adds the entries of `other` that are not the same solution as one of these
-    /// (the radius of [`Found::insert`]), leaving the entries already here as they
+    /// Adds the entries of `other` (solutions of `target`) that are not the same
+    /// solution as one of these (or as one added before them) by the rule of
+    /// [`Found::insert`] ([`Found::known`]), leaving the entries already here as they
     /// are; returns how many were added.
-    pub(crate) fn add_new(&mut self, other: &Found, l: f64) -> usize {
+    pub(crate) fn add_new(&mut self, robot: &Robot, target: &Frame, other: &Found) -> usize {
         let n0 = self.n;
         for j in 0..other.n {
             let e = other.eval(j);
-            let known = (0..self.n).any(|k| within(&self.q[k], &other.q[j], self.radius(k, &e, l)));
-            if !known && self.n < MAX_CANDIDATES {
+            if self.n < MAX_CANDIDATES && self.known(robot, target, &other.q[j], &e).is_none() {
                 self.set(self.n, other.q[j], &e);
                 self.free[self.n] = other.free[j];
                 self.n += 1;

@@ -381,7 +381,6 @@ impl<'r> Prepared<'r> {
         mut found: Found,
         stage4: &Accept<'r>,
     ) -> Found {
-        let l = self.robot.scale();
         let mut cands = Candidates::default();
         // Points of the nearly free curves already walked (`curve`).
         let mut visited = curve::Walked::default();
@@ -420,7 +419,7 @@ impl<'r> Prepared<'r> {
             }
             let extra = stage4.accept(target, &cands, Path::Fallback, true);
             let n0 = found.n;
-            if found.add_new(&extra, l) == 0 {
+            if found.add_new(self.robot, target, &extra) == 0 {
                 break;
             }
             let mut added = Candidates::default();
@@ -445,7 +444,7 @@ impl<'r> Prepared<'r> {
             let mut again = starts;
             curve::walk_relaxed(self.robot, target, &mut again);
             let extra = stage4.accept(target, &again, Path::Fallback, true);
-            if found.add_new(&extra, l) > 0 {
+            if found.add_new(self.robot, target, &extra) > 0 {
                 found.merge_blobs(self.robot, target);
                 // One round as above from what it found: their images and the
                 // curves through them (with the ordinary gates).
@@ -459,7 +458,7 @@ impl<'r> Prepared<'r> {
                 curve::walk_weak(self.robot, target, &found, 0, &mut visited, &mut cands);
                 curve::walk_from_candidates(self.robot, target, &mut visited, &mut cands);
                 let extra = stage4.accept(target, &cands, Path::Fallback, true);
-                if found.add_new(&extra, l) > 0 {
+                if found.add_new(self.robot, target, &extra) > 0 {
                     found.merge_blobs(self.robot, target);
                 }
             }
