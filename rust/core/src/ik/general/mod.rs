@@ -127,6 +127,8 @@ pub use near::{NEAR_MATCH, NEAR_SIGMA};
 pub use params::*;
 
 #[cfg(test)]
+mod found_tests;
+#[cfg(test)]
 mod singular_tests;
 #[cfg(test)]
 mod tests;
