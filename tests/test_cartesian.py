@@ -414,3 +414,34 @@ def test_joint_rates_equal_numpy_gradient_bit_for_bit() -> None:
     assert r[0, 0] == 0.5 and r[-1, 0] == (16.0 - 2.25**2) / 1.75
     with pytest.raises(ValueError, match="gap"):
         joint_rates(s, q, np.zeros(3, np.uint8))
+
+
+def test_rate_ratio_kernel_equals_the_numpy_expression_bit_for_bit() -> None:
+    # _core.cartesian_rate_ratio (the planner's trigger ratios, one Rust pass) against
+    # the numpy expression it replaces: abs, the two scalings, maximum (NaN
+    # propagating), nan_to_num and the row maximum; with NaN rows, infinities,
+    # zeros, signed rates and both with and without a tool speed.
+    from sixr import _core
+
+    rng = np.random.default_rng(8)
+    m = 2000
+    rates = rng.normal(0, 1, (m, 6)) * 10.0 ** rng.uniform(-3, 3, (m, 6))
+    rates[rng.uniform(size=m) < 0.05] = np.nan
+    rates[rng.uniform(size=(m, 6)) < 0.01] = np.inf
+    rates[rng.uniform(size=(m, 6)) < 0.01] = -np.inf
+    rates[rng.uniform(size=(m, 6)) < 0.02] = 0.0
+    c, thr = 700.0 / 151.3, 20.0
+    vmax = np.array([2.0, 1.5, 3.0, 0.5, 4.0, 1.0])
+    for speed in (None, 50.0 / 151.3):
+        a = np.abs(rates)
+        want = a * c / thr
+        if speed is not None:
+            want = np.maximum(want, a * speed / vmax[None, :])
+        want = np.nan_to_num(want)
+        extra = () if speed is None else (speed, [float(v) for v in vmax])
+        ratio, top = _core.cartesian_rate_ratio(rates, c, thr, *extra)
+        assert ratio.tobytes() == want.tobytes()
+        assert top.tobytes() == want.max(-1).tobytes()
+        assert np.any(top == np.finfo(float).max) and np.any(top == 0.0)
+    with pytest.raises(ValueError, match="both or neither"):
+        _core.cartesian_rate_ratio(rates, c, thr, 1.0)

@@ -219,3 +219,35 @@ def test_pose_deviation_kernel_matches_the_numpy_formula() -> None:
     assert np.allclose((got - dp)[mid] / L, th[mid], atol=1e-9)
     with pytest.raises(ValueError, match="a, b"):
         _core.cartesian_deviation(A, B[:-1], L)
+
+
+def test_midpoint_deviation_is_fk_sample_and_deviation_composed() -> None:
+    # sixr._core.cartesian_midpoint_deviation (the planner's shortcut check in one
+    # pass) against its three steps as separate calls on gathered arrays: the batch
+    # FK of the joint midpoints, the path at the midpoint parameters and
+    # cartesian_deviation; bit for bit, on a blended path through three poses with
+    # rotation, for every gap and for a scattered subset (blocks and lane remainders).
+    import sixr
+    from sixr import _core
+
+    robot = sixr.Robot.builtin("ur5")
+    rng = np.random.default_rng(11)
+    q0 = rng.uniform(-2, 2, 6)
+    T = np.stack([robot.fk(q0 + d) for d in (0.0, 0.3, -0.2)])
+    path = CartesianPath(T, rotation_length=robot.scale, blend=0.05 * robot.scale)
+    m = 1037
+    s = np.sort(np.concatenate([[0.0, 1.0], rng.uniform(0, 1, m - 2)]))
+    q = q0 + np.cumsum(rng.normal(0, 1e-3, (m, 6)), axis=0)
+    for gaps in (np.arange(m - 1), np.flatnonzero(rng.uniform(size=m - 1) < 0.4)):
+        got = _core.cartesian_midpoint_deviation(
+            robot._core, *path.segment_data(), s, q, gaps, path.rotation_length
+        )
+        F = robot.fk(0.5 * (q[gaps] + q[gaps + 1]))
+        P = path.sample(0.5 * (s[gaps] + s[gaps + 1]))
+        want = _core.cartesian_deviation(F, P, path.rotation_length)
+        assert got.shape == gaps.shape and np.all(np.isfinite(want)) and want.max() > 1.0
+        assert np.array_equal(got.view(np.int64), want.view(np.int64))
+    with pytest.raises(ValueError, match="gap index"):
+        _core.cartesian_midpoint_deviation(
+            robot._core, *path.segment_data(), s, q, np.array([m - 1]), path.rotation_length
+        )

@@ -201,7 +201,27 @@ def cartesian_sample(
     vertex_lam: _F, seg_len: _F, poses: _F, dp: _F, w: _F, blend: _F, s: _F
 ) -> _F: ...
 def cartesian_deviation(a: _F, b: _F, rotation_length: float) -> _F: ...
+def cartesian_midpoint_deviation(
+    robot: Robot,
+    vertex_lam: _F,
+    seg_len: _F,
+    poses: _F,
+    dp: _F,
+    w: _F,
+    blend: _F,
+    s: _F,
+    q: _F,
+    gaps: npt.NDArray[np.int64],
+    rotation_length: float,
+) -> _F: ...
 def cartesian_rates(s: _F, q: _F, gap: npt.NDArray[np.uint8]) -> _F: ...
+def cartesian_rate_ratio(
+    rates: _F,
+    per_length: float,
+    threshold: float,
+    speed_per_length: float | None = None,
+    vmax: _F | None = None,
+) -> tuple[_F, _F]: ...
 def cartesian_follow(
     q: _F,
     valid: npt.NDArray[np.uint8],

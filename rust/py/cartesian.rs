@@ -1,13 +1,15 @@
 //! `sixr._core.cartesian_sample`, `sixr._core.cartesian_deviation`,
-//! `sixr._core.cartesian_follow`, `sixr._core.cartesian_rates` and
+//! `sixr._core.cartesian_follow`, `sixr._core.cartesian_rates`,
+//! `sixr._core.cartesian_rate_ratio`, `sixr._core.cartesian_midpoint_deviation` and
 //! `sixr._core.cartesian_retime`: conversions only; the path sampling, the
-//! deviations, the search, the joint rates and the re-timing live in
-//! `sixr_core::cartesian`.
+//! deviations, the search, the joint rates, their trigger ratios and the re-timing
+//! live in `sixr_core::cartesian`.
 
 use crate::arrays::{borrow_nd, fresh_mut, fresh_rw, slice, to_numpy, zeros};
+use crate::robot::PyRobot;
 use crate::run::{attached, detached};
 use crate::traj::PyTrajectory;
-use numpy::{PyArray1, PyArray2, PyArray3};
+use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArrayDyn};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use sixr_core::cartesian as core;
@@ -29,31 +31,100 @@ pub(crate) fn sample_py<'py>(
     blend: &Bound<'py, PyAny>,
     s: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray3<f64>>> {
-    let f = |obj, name, ndim, last, expected| {
-        borrow_nd::<f64>(obj, name, ndim, last, expected, "float64")
-    };
-    let (la, _) = f(vertex_lam, "vertex_lam", 1, None, "(P,)")?;
-    let (ga, _) = f(seg_len, "seg_len", 1, None, "(P - 1,)")?;
-    let (pa, _) = f(poses, "poses", 3, Some(4), "(P, 4, 4)")?;
-    let (da, _) = f(dp, "dp", 2, Some(3), "(P - 1, 3)")?;
-    let (wa, _) = f(w, "w", 2, Some(3), "(P - 1, 3)")?;
-    let (ba, _) = f(blend, "blend", 1, None, "(P - 2,)")?;
-    let (sa, sshape) = f(s, "s", 1, None, "(M,)")?;
+    let arrays = GeometryArrays::borrow([vertex_lam, seg_len, poses, dp, w, blend])?;
+    let geometry = arrays.geometry()?;
+    let (sa, sshape) = borrow_nd::<f64>(s, "s", 1, None, "(M,)", "float64")?;
     let m = sshape.first().copied().unwrap_or(0);
-    let geometry = core::PathGeometry {
-        vertex_lam: slice(&la, "vertex_lam")?,
-        seg_len: slice(&ga, "seg_len")?,
-        poses: slice(&pa, "poses")?,
-        dp: slice(&da, "dp")?,
-        w: slice(&wa, "w")?,
-        blend: slice(&ba, "blend")?,
-    };
     let ss = slice(&sa, "s")?;
     let out = zeros(py, [m, 4, 4]);
     {
         let mut rw = fresh_rw(&out)?;
         let o = fresh_mut(&mut rw)?;
         attached("cartesian_sample", || core::sample_path(geometry, ss, o))?;
+    }
+    Ok(out)
+}
+
+/// The borrowed segment data of a path (see `cartesian_sample`).
+struct GeometryArrays<'py>([PyReadonlyArrayDyn<'py, f64>; 6]);
+
+impl<'py> GeometryArrays<'py> {
+    fn borrow(objs: [&Bound<'py, PyAny>; 6]) -> PyResult<Self> {
+        // (name, axes, last axis, expected shape) of each array.
+        let spec: [(&str, usize, Option<usize>, &str); 6] = [
+            ("vertex_lam", 1, None, "(P,)"),
+            ("seg_len", 1, None, "(P - 1,)"),
+            ("poses", 3, Some(4), "(P, 4, 4)"),
+            ("dp", 2, Some(3), "(P - 1, 3)"),
+            ("w", 2, Some(3), "(P - 1, 3)"),
+            ("blend", 1, None, "(P - 2,)"),
+        ];
+        let mut out = Vec::with_capacity(6);
+        for (obj, (name, ndim, last, expected)) in objs.into_iter().zip(spec) {
+            out.push(borrow_nd::<f64>(obj, name, ndim, last, expected, "float64")?.0);
+        }
+        let arrays: [PyReadonlyArrayDyn<'py, f64>; 6] = out
+            .try_into()
+            .map_err(|_| PyValueError::new_err("internal error: path segment data"))?;
+        Ok(Self(arrays))
+    }
+
+    fn geometry(&self) -> PyResult<core::PathGeometry<'_>> {
+        let [a, b, c, d, e, f] = &self.0;
+        Ok(core::PathGeometry {
+            vertex_lam: slice(a, "vertex_lam")?,
+            seg_len: slice(b, "seg_len")?,
+            poses: slice(c, "poses")?,
+            dp: slice(d, "dp")?,
+            w: slice(e, "w")?,
+            blend: slice(f, "blend")?,
+        })
+    }
+}
+
+/// Deviation (M − 1 or fewer values) of the tool at the joint-space midpoints of the
+/// gaps `gaps` (int64 indices) of the joint samples `q` (M, 6) float64 at `s` (M,)
+/// from the path (its segment data as for `cartesian_sample`), with `rotation_length`
+/// weighting the angle: `FK` of the midpoints, the path at the midpoint parameters
+/// and `cartesian_deviation` in one pass. See
+/// `sixr_core::cartesian::midpoint_deviation`. On the calling thread.
+#[pyfunction(name = "cartesian_midpoint_deviation")]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn midpoint_deviation_py<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PyRobot>,
+    vertex_lam: &Bound<'py, PyAny>,
+    seg_len: &Bound<'py, PyAny>,
+    poses: &Bound<'py, PyAny>,
+    dp: &Bound<'py, PyAny>,
+    w: &Bound<'py, PyAny>,
+    blend: &Bound<'py, PyAny>,
+    s: &Bound<'py, PyAny>,
+    q: &Bound<'py, PyAny>,
+    gaps: &Bound<'py, PyAny>,
+    rotation_length: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let arrays = GeometryArrays::borrow([vertex_lam, seg_len, poses, dp, w, blend])?;
+    let geometry = arrays.geometry()?;
+    let (sa, sshape) = borrow_nd::<f64>(s, "s", 1, None, "(M,)", "float64")?;
+    let (qa, qshape) = borrow_nd::<f64>(q, "q", 2, Some(6), "(M, 6)", "float64")?;
+    if qshape.first() != sshape.first() {
+        return Err(PyValueError::new_err(format!(
+            "q: expected {} rows (one per s), got {qshape:?}",
+            sshape.first().copied().unwrap_or(0)
+        )));
+    }
+    let (ga, gshape) = borrow_nd::<i64>(gaps, "gaps", 1, None, "(G,)", "int64")?;
+    let n = gshape.first().copied().unwrap_or(0);
+    let (ss, qs, gs) = (slice(&sa, "s")?, slice(&qa, "q")?, slice(&ga, "gaps")?);
+    let out = zeros(py, [n]);
+    {
+        let mut rw = fresh_rw(&out)?;
+        let o = fresh_mut(&mut rw)?;
+        let r = robot.core();
+        attached("cartesian_midpoint_deviation", || {
+            core::midpoint_deviation(r, geometry, ss, qs, gs, rotation_length, o)
+        })?;
     }
     Ok(out)
 }
@@ -184,6 +255,52 @@ pub(crate) fn rates_py<'py>(
         attached("cartesian_rates", || core::joint_rates(ss, qs, gs, o))?;
     }
     Ok(out)
+}
+
+/// Output of `cartesian_rate_ratio`: (ratio (M, 6), row maxima (M,)).
+type RatioOut<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// Trigger ratios of the joint rates `rates` (M, 6) float64 (from `cartesian_rates`):
+/// `(ratio (M, 6), row_max (M,))` with `per_length` = L/Λ, `threshold` the rate
+/// threshold and, optionally, `speed_per_length` = speed/Λ with `vmax` (6,). See
+/// `sixr_core::cartesian::rate_ratio`. On the calling thread (nanoseconds per sample).
+#[pyfunction(name = "cartesian_rate_ratio")]
+#[pyo3(signature = (rates, per_length, threshold, speed_per_length=None, vmax=None))]
+pub(crate) fn rate_ratio_py<'py>(
+    py: Python<'py>,
+    rates: &Bound<'py, PyAny>,
+    per_length: f64,
+    threshold: f64,
+    speed_per_length: Option<f64>,
+    vmax: Option<[f64; 6]>,
+) -> PyResult<RatioOut<'py>> {
+    let (ra, rshape) = borrow_nd::<f64>(rates, "rates", 2, Some(6), "(M, 6)", "float64")?;
+    let m = rshape.first().copied().unwrap_or(0);
+    let rs = slice(&ra, "rates")?;
+    let speed = match (speed_per_length, vmax) {
+        (Some(c), Some(v)) => Some((c, v)),
+        (None, None) => None,
+        _ => {
+            return Err(PyValueError::new_err(
+                "speed_per_length, vmax: expected both or neither",
+            ))
+        }
+    };
+    let trigger = core::RateTrigger {
+        per_length,
+        threshold,
+        speed,
+    };
+    let ratio = zeros(py, [m, 6]);
+    let row_max = zeros(py, [m]);
+    {
+        let (mut rw, mut mw) = (fresh_rw(&ratio)?, fresh_rw(&row_max)?);
+        let (o, mx) = (fresh_mut(&mut rw)?, fresh_mut(&mut mw)?);
+        attached("cartesian_rate_ratio", || {
+            core::rate_ratio(rs, trigger, o, mx)
+        })?;
+    }
+    Ok((ratio, row_max))
 }
 
 /// Output of `cartesian_retime`: (grid (N + 1,), x, x_vel, times (N + 1,), the

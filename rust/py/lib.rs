@@ -20,7 +20,10 @@ mod _core {
     use super::*;
 
     #[pymodule_export]
-    use super::cartesian::{deviation_py, follow_py, rates_py, retime_py, sample_py};
+    use super::cartesian::{
+        deviation_py, follow_py, midpoint_deviation_py, rate_ratio_py, rates_py, retime_py,
+        sample_py,
+    };
     #[pymodule_export]
     use super::errors::InvalidRobotError;
     #[pymodule_export]

@@ -168,6 +168,11 @@ pub struct PyRobot {
 }
 
 impl PyRobot {
+    /// The core robot (for kernels in other modules that need its FK).
+    pub(crate) fn core(&self) -> &core::Robot {
+        &self.inner
+    }
+
     /// The family `solver` ("auto" or a family name) means for this robot.
     fn kind(&self, solver: &str) -> PyResult<core::ik::SolverKind> {
         let choice: core::ik::SolverChoice = solver.parse().map_err(PyCoreError)?;

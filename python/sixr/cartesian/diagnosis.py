@@ -273,8 +273,9 @@ class _Diagnosis:
 
     def singular(self) -> None:
         fol, smp = self.fol, self.smp
-        rates, ratio = self.p.rate_ratio(smp, fol)
-        flag = ratio.max(-1) >= 1.0
+        rates = self.p.rates(smp, fol)
+        ratio, top = self.p.rate_ratio(smp, fol)
+        flag = top >= 1.0
         cont = fol.gap == 0
         crossing = np.zeros(self.m - 1, bool)
         if self.p.cfg.solver != "general":
@@ -290,13 +291,21 @@ class _Diagnosis:
         for a, b in _runs(flag):
             cuts = [a] + [g + 1 for g in range(a, b) if fol.gap[g] != 0] + [b + 1]
             for lo, hi in itertools.pairwise(cuts):
-                self.add_stretch(lo, hi - 1, rates, ratio, crossing)
+                self.add_stretch(lo, hi - 1, rates, ratio, top, crossing)
 
     def add_stretch(
-        self, a: int, b: int, rates: FloatArray, ratio: FloatArray, crossing: npt.NDArray[np.bool_]
+        self,
+        a: int,
+        b: int,
+        rates: FloatArray,
+        ratio: FloatArray,
+        top: FloatArray,
+        crossing: npt.NDArray[np.bool_],
     ) -> None:
+        """A near-singular stretch of samples ``a`` … ``b``: ``rates`` are the signed
+        joint rates, ``ratio`` and ``top`` their trigger ratios and its row maxima."""
         fol, smp = self.fol, self.smp
-        k = a + int(np.argmax(ratio[a : b + 1].max(-1)))
+        k = a + int(np.argmax(top[a : b + 1]))
         j = int(np.argmax(ratio[k]))
         idx = np.arange(a, b + 1)
         if idx.size > 128:
@@ -310,7 +319,7 @@ class _Diagnosis:
                 s,
                 loc,
                 j,
-                float(rates[k, j]),
+                abs(float(rates[k, j])),
                 float(smp.s[k]),
                 float(sig[i]),
                 vec[i],

@@ -199,6 +199,7 @@ class _Planner:
         #: Samples of the first grid (before refinement).
         self.initial_samples = 0
         self._rates_key: tuple[FloatArray, Search] | None = None
+        self._norm_key: tuple[FloatArray, FloatArray] | None = None
         self._rates_memo: dict[str, Any] = {}
 
     # --------------------------------------------------------------------- pieces
@@ -207,8 +208,14 @@ class _Planner:
         return self.robot.ik(T, self.cfg.solver, q_ref=q_ref)  # type: ignore[arg-type]
 
     def normalised(self, smp: Samples) -> FloatArray:
-        """Combined length of each gap over λ_ref."""
-        return self.path.length * np.diff(smp.s) / self.lam_ref
+        """Combined length of each gap over λ_ref (cached per ``smp.s``, which
+        :class:`Samples` replaces, never changes in place; read-only)."""
+        key = self._norm_key
+        if key is None or key[0] is not smp.s:
+            norm = self.path.length * np.diff(smp.s) / self.lam_ref
+            norm.flags.writeable = False
+            key = self._norm_key = (smp.s, norm)
+        return key[1]
 
     def bound(self, smp: Samples, speed_limited: bool = False) -> FloatArray:
         n = self.normalised(smp)
@@ -244,21 +251,19 @@ class _Planner:
 
     def deviation(self, smp: Samples, fol: Search, gaps: npt.NDArray[np.intp]) -> FloatArray:
         """Combined distance (position + L·angle) of the joint-space midpoints of the
-        gaps from the path at the midpoint parameter."""
+        gaps from the path at the midpoint parameter: FK of the midpoints, the path
+        there and the distance (the formula of `rotation_angle`, within a few ulps of
+        numpy's) in one Rust pass (``sixr_core::cartesian::midpoint_deviation``)."""
         if gaps.size == 0:
             return np.zeros(0)
-        if gaps.size == len(smp) - 1:
-            # Every gap (`gaps` is sorted and unique): slices instead of gathers.
-            qm = 0.5 * (fol.q[:-1] + fol.q[1:])
-            sm = 0.5 * (smp.s[:-1] + smp.s[1:])
-        else:
-            qm = 0.5 * (fol.q[gaps] + fol.q[gaps + 1])
-            sm = 0.5 * (smp.s[gaps] + smp.s[gaps + 1])
-        F = self.robot.fk(qm)
-        P = self.path.sample(sm)
-        # The position distance and the angle from ‖Ra − Rb‖_F (the formula of
-        # `rotation_angle`) in one pass in Rust; within a few ulps of numpy's.
-        out: FloatArray = _core.cartesian_deviation(F, P, self.path.rotation_length)
+        out: FloatArray = _core.cartesian_midpoint_deviation(
+            self.robot._core,
+            *self.path.segment_data(),
+            smp.s,
+            fol.q,
+            np.ascontiguousarray(gaps, dtype=np.int64),
+            self.path.rotation_length,
+        )
         return out
 
     def refine_gaps(self, smp: Samples, fol: Search) -> npt.NDArray[np.bool_]:
@@ -347,30 +352,34 @@ class _Planner:
         return out
 
     def rate_ratio(self, smp: Samples, fol: Search) -> tuple[FloatArray, FloatArray]:
-        """Per sample and joint: ``|dq/ds|`` and the trigger ratio (≥ 1: flagged),
-        cached like :meth:`rates`."""
+        """Per sample and joint the trigger ratio (≥ 1: flagged) of ``|dq/ds|``, and
+        its largest value per sample, cached like :meth:`rates`. One Rust pass
+        (``sixr_core::cartesian::rate_ratio``) for numpy's ``abs``, products,
+        ``maximum``, ``nan_to_num`` and ``max(-1)``, bit for bit."""
         memo = self._memo(smp, fol)
         if "ratio" not in memo:
-            rates = np.abs(self.rates(smp, fol))
-            ratio = rates * (self.L / self.path.length) / self.cfg.rate_threshold
             vmax = self.robot.vmax
+            speed = None
             if self.cfg.speed is not None and vmax is not None:
-                v = rates * (self.cfg.speed / self.path.length) / vmax[None, :]
-                ratio = np.maximum(ratio, v)
-            memo["ratio"] = (rates, np.nan_to_num(ratio))
+                speed = (self.cfg.speed / self.path.length, [float(v) for v in vmax])
+            memo["ratio"] = _core.cartesian_rate_ratio(
+                self.rates(smp, fol),
+                self.L / self.path.length,
+                self.cfg.rate_threshold,
+                *(speed or (None, None)),
+            )
         out: tuple[FloatArray, FloatArray] = memo["ratio"]
         return out
 
     def peak_gaps(self, smp: Samples, fol: Search) -> tuple[npt.NDArray[np.bool_], list[float]]:
         """Gaps next to the peak rate of each flagged stretch, and the peak values."""
-        _, ratio = self.rate_ratio(smp, fol)
-        flag = ratio.max(-1) >= 1.0
+        _, top = self.rate_ratio(smp, fol)
         want = np.zeros(len(smp) - 1, bool)
         peaks: list[float] = []
         norm = self.normalised(smp)
-        for a, b in _runs(flag):
-            k = a + int(np.argmax(ratio[a : b + 1].max(-1)))
-            peaks.append(float(ratio[k].max()))
+        for a, b in _runs(top >= 1.0):
+            k = a + int(np.argmax(top[a : b + 1]))
+            peaks.append(float(top[k]))
             for g in (k - 1, k):
                 if 0 <= g < len(smp) - 1 and fol.gap[g] == 0 and norm[g] > self.cfg.floor:
                     want[g] = True
@@ -491,7 +500,7 @@ class _Planner:
 
 def _runs(flag: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
     """Maximal runs of True as (first, last) index pairs."""
-    if flag.size == 0:
+    if not flag.any():
         return []
     d = np.diff(np.concatenate([[0], flag.astype(np.int8), [0]]))
     starts = np.flatnonzero(d == 1)

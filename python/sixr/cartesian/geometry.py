@@ -271,16 +271,16 @@ class CartesianPath:
         sa = np.atleast_1d(sa)
         if sa.ndim != 1 or not np.all(np.isfinite(sa)):
             raise ValueError(f"s: expected finite path parameters of shape (M,), got {sa.shape}")
-        T = _core.cartesian_sample(
-            self._lam,
-            self._seg_len,
-            self.poses,
-            self._dp,
-            self._w,
-            self._blend_tau,
-            np.ascontiguousarray(sa),
-        )
+        T = _core.cartesian_sample(*self.segment_data(), np.ascontiguousarray(sa))
         return T[0] if single else T
+
+    def segment_data(
+        self,
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The arrays the Rust kernels evaluate the path from (``vertex_lam``,
+        ``seg_len``, ``poses``, ``dp``, ``w``, ``blend``; see
+        ``sixr._core.cartesian_sample``)."""
+        return (self._lam, self._seg_len, self.poses, self._dp, self._w, self._blend_tau)
 
     def grid(self, max_step: float, max_rot_step: float) -> FloatArray:
         """Path parameters whose neighbours are at most ``max_step`` apart in position

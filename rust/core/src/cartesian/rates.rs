@@ -108,3 +108,80 @@ fn piece(s: &[f64], q: &[f64], out: &mut [f64]) {
         out[(n - 1) * J + j] = (q[(n - 1) * J + j] - q[(n - 2) * J + j]) / hn;
     }
 }
+
+/// What makes a joint rate a problem, for [`rate_ratio`]: the trigger is
+/// `|dq/ds| · per_length / threshold` (the rate per unit of tool travel over its
+/// threshold), and, with `speed = Some((c, vmax))`, the larger of that and
+/// `|dq/ds| · c / vmax_j` (the joint speed at the nominal tool speed over its limit).
+#[derive(Debug, Clone, Copy)]
+pub struct RateTrigger {
+    /// `L / Λ`: the robot's scale over the path's combined length.
+    pub per_length: f64,
+    /// The rate threshold (per unit of tool travel, times `L`).
+    pub threshold: f64,
+    /// `speed / Λ` and the joint speed limits, when both are given.
+    pub speed: Option<(f64, [f64; 6])>,
+}
+
+/// Per sample and joint the trigger ratio of the joint rates `rates` (M × 6, from
+/// [`joint_rates`]; ≥ 1: flagged) into `ratio` (M × 6), and its largest value per
+/// sample into `row_max` (M).
+///
+/// The numpy expression it replaces, operation for operation (so bit for bit):
+/// `r = abs(rates) * per_length / threshold`, with a speed
+/// `r = maximum(r, abs(rates) * c / vmax)` (NaN if either is NaN), then
+/// `nan_to_num(r)` (NaN → 0, ±∞ → ±`f64::MAX`) and `r.max(-1)`.
+///
+/// ```
+/// use sixr_core::cartesian::{rate_ratio, RateTrigger};
+/// let rates = [4.0, -8.0, 0.0, f64::NAN, 1.0, 2.0];
+/// let (mut ratio, mut row_max) = ([0.0; 6], [0.0; 1]);
+/// let t = RateTrigger { per_length: 0.5, threshold: 2.0, speed: None };
+/// rate_ratio(&rates, t, &mut ratio, &mut row_max).unwrap();
+/// assert_eq!(ratio, [1.0, 2.0, 0.0, 0.0, 0.25, 0.5]);
+/// assert_eq!(row_max, [2.0]);
+/// ```
+pub fn rate_ratio(
+    rates: &[f64],
+    t: RateTrigger,
+    ratio: &mut [f64],
+    row_max: &mut [f64],
+) -> Result<()> {
+    let m = row_max.len();
+    for (what, len) in [("rates", rates.len()), ("ratio", ratio.len())] {
+        if len != m * J {
+            return Err(Error::ShapeMismatch {
+                what,
+                expected: format!("{} values", m * J),
+                found: format!("{len} values"),
+            });
+        }
+    }
+    let rows = rates
+        .chunks_exact(J)
+        .zip(ratio.chunks_exact_mut(J))
+        .zip(row_max.iter_mut());
+    for ((r, o), mx) in rows {
+        for j in 0..J {
+            let a = r[j].abs();
+            let mut x = a * t.per_length / t.threshold;
+            if let Some((c, vmax)) = t.speed {
+                let y = a * c / vmax[j];
+                // numpy's `maximum`: the first where it is ≥ or NaN, else the second.
+                if !(x >= y || x.is_nan()) {
+                    x = y;
+                }
+            }
+            o[j] = if x.is_nan() {
+                0.0
+            } else if x.is_infinite() {
+                f64::MAX.copysign(x)
+            } else {
+                x
+            };
+        }
+        // numpy's max of six finite values (no NaN left): exact, any order.
+        *mx = o.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    }
+    Ok(())
+}
