@@ -295,14 +295,14 @@ fn validate(layers: &Layers<'_>, p: &FollowParams<'_>) -> Result<usize> {
         }
     }
     // Finiteness of the valid slots: 0·x is NaN for NaN and ±inf and 0 otherwise, so
-    // one sum (which the compiler vectorises) tells; the slow scan only names the row.
-    let probe: f64 = layers
-        .q
-        .chunks_exact(6)
-        .zip(layers.valid)
-        .filter(|(_, &v)| v != 0)
-        .map(|(qs, _)| qs.iter().map(|x| 0.0 * x).sum::<f64>())
-        .sum();
+    // one sum tells; the slow scan only names the row. Per slot the six products in
+    // pairs and a select instead of a filter (no iterator chain per slot).
+    let mut probe = 0.0f64;
+    for (qs, &v) in layers.q.chunks_exact(6).zip(layers.valid) {
+        let z: [f64; 6] = std::array::from_fn(|j| 0.0 * qs[j]);
+        let sum = (z[0] + z[1]) + (z[2] + z[3]) + (z[4] + z[5]);
+        probe += if v != 0 { sum } else { 0.0 };
+    }
     if !probe.is_finite() || probe != 0.0 {
         for (i, (qs, &v)) in layers.q.chunks_exact(6).zip(layers.valid).enumerate() {
             if v != 0 && qs.iter().any(|x| !x.is_finite()) {
@@ -515,13 +515,17 @@ impl<'a> Search<'a> {
         let from = self.arena.len();
         let b = &self.p.bound[(layer - 1) * 6..layer * 6];
         let bound: [f64; 6] = std::array::from_fn(|j| b[j]);
+        // The layer's slots, sliced once (`node` per slot re-derives the offsets).
+        let k = self.layers.k;
+        let qs = &self.layers.q[layer * k * 6..(layer + 1) * k * 6];
+        let valid = &self.layers.valid[layer * k..(layer + 1) * k];
         for i in prev {
             let s = self.arena[i];
             let v = self.values(&s);
-            for slot in 0..self.layers.k {
-                let Some(q) = self.node(layer, slot) else {
+            for (slot, (q, &flag)) in qs.chunks_exact(6).zip(valid).enumerate() {
+                if flag == 0 {
                     continue;
-                };
+                }
                 // Joint steps first (most candidates fail on the first joint).
                 let mut m = [0.0; 6];
                 let mut w = [0.0; 6];
