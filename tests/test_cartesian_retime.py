@@ -236,3 +236,44 @@ def test_grouped_grid_against_toppra() -> None:
     fine = retime(s, q, vmax, amax, max_stages=None)
     assert tp.duration >= ref * (1 - 1e-4) and tp.duration >= fine.duration
     assert tp.duration == pytest.approx(fine.duration, rel=2e-2)
+
+
+def _issue13_paths() -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    # The 40 random walks of issue 13; main refused cases 14 and 18 ("the path speed
+    # is zero on a whole stage"): the forward pass stopped at the last inner grid
+    # point, leaving a rest-to-rest last stage.
+    rng = np.random.default_rng(11)
+    out = []
+    for _ in range(19):
+        m = int(rng.integers(2500, 12000))
+        s = np.cumsum(rng.uniform(0.1, 1, m))
+        s = (s - s[0]) / (s[-1] - s[0])
+        q = np.cumsum(rng.normal(0, 0.01, (m, 6)), axis=0)
+        out.append((s, q, rng.uniform(0.5, 3, 6), rng.uniform(2, 10, 6)))
+    return [out[14], out[18]]
+
+
+def test_path_stopped_before_its_last_stage_is_retimed() -> None:
+    (s14, q14, v14, a14), (s18, q18, v18, a18) = _issue13_paths()
+    # Fine grid (case 14 stops there too): toppra on the same spline and grid (with
+    # the split point of the last stage). The comparison is before the uniform
+    # correction, which these jagged paths need (≈ 2: the peaks between samples).
+    fine = retime(s14, q14, v14, a14, max_stages=None)
+    assert fine.grid.shape[0] == s14.shape[0] + 1  # the last piece split at its middle
+    assert fine.path_speed[-3] == 0 and fine.path_speed[-2] > 0
+    assert fine.check(vmax=v14, amax=a14).ok
+    ref = _toppra_duration(s14, q14, v14, a14, fine.grid)
+    bare = fine.duration / fine.correction
+    assert bare == pytest.approx(ref, rel=1e-2) and bare >= ref * (1 - 1e-4)
+    # The default grid (2,000 stages, every sample's limits): within the limits at
+    # the exact peaks, and no faster than toppra on the fine grid (a grouped profile
+    # is admissible there).
+    for s, q, vmax, amax in [(s14, q14, v14, a14), (s18, q18, v18, a18)]:
+        tp = retime(s, q, vmax, amax)
+        assert tp.grid.shape[0] == 2002 and tp.path_speed[-3] == 0
+        rep = tp.check(vmax=vmax, amax=amax)
+        assert rep.ok, rep
+        assert np.all(np.diff(tp.times) > 0) and np.isfinite(tp.duration)
+        assert np.abs(tp.sample(tp.duration).q - q[-1]).max() < 1e-9
+        lower = _toppra_duration(s, q, vmax, amax, np.unique(np.concatenate([s, tp.grid])))
+        assert tp.duration / tp.correction >= lower * (1 - 1e-4)

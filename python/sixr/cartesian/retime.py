@@ -12,7 +12,10 @@ path acceleration and the speed and acceleration limits of every one of its samp
 imposed (``sixr_core::cartesian::retime_grouped``: the constraints at a sample are
 linear in the stage's start speed and acceleration). The result is an exact
 piecewise polynomial of degree 6 in time (one piece per stage or per sample gap),
-wrapped as a :class:`sixr.traj.Trajectory`.
+wrapped as a :class:`sixr.traj.Trajectory`. Where the forward pass stops the path at
+the last inner grid point, the last stage (rest to rest, which one constant path
+acceleration cannot do) is split into an acceleration and a deceleration at an inner
+sample near its middle (or the middle of its piece): that point is then in ``grid``.
 
 TOPP-RA enforces the limits at the grid points only. The Rust kernel then computes
 each joint's exact peak speed and acceleration over every stage (in ``s``, ``q̈`` is a

@@ -21,7 +21,9 @@
 //! a constraint's pairs are skipped when a test with the stage's smallest `c` and
 //! largest `|d|` shows that none can bind (exact: rounding is monotone, so the skip
 //! never changes `X_i`). `x = 0` is always
-//! admissible, so `K_i` starts at 0 and the problem is always feasible.
+//! admissible, so `K_i` starts at 0 and the problem is always feasible; but the pass
+//! can stop the path at the last inner grid point, leaving a last stage from rest to
+//! rest, which is then split in two (`topp/rest.rs`).
 //!
 //! The result is exact in time: on each stage `s(τ) = s_i + ṡ_i τ + u τ²/2`, so the
 //! cubic `q(s)` composed with it is a polynomial of degree 6 in `τ`, and the stage
@@ -38,6 +40,7 @@ use crate::traj::{via_cubic, EndCondition, Pp, ViaVelocities};
 
 mod compose;
 mod grouped;
+mod rest;
 use compose::{compose_all, peak_ratios, slow_down, PieceMotion};
 pub use grouped::{grid_knots, retime_grouped, GroupedParams};
 
@@ -73,7 +76,8 @@ pub struct RetimeParams<'a> {
 /// The time-optimal parametrisation and its trajectory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Retimed {
-    /// Grid points `s_i`, N + 1.
+    /// Grid points `s_i`, N + 1 (with the split point of a stage at rest at both
+    /// ends, `topp/rest.rs`).
     pub grid: Vec<f64>,
     /// Squared path speed `ṡ²` at the grid points (after the correction).
     pub x: Vec<f64>,
@@ -420,6 +424,33 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         }
         x[i + 1] = (xi + 2.0 * delta * u).clamp(0.0, x_max[i + 1]);
     }
+    // A stage at rest at both ends (the last, when the pass stopped before it) is
+    // split at its middle (`topp/rest.rs`).
+    let mut stages = stages;
+    for i in (0..stages).rev() {
+        if rest::at_rest(x[i], x_max[i], x[i + 1]) {
+            x[i] = 0.0;
+            let half = 0.5 * (grid[i + 1] - grid[i]);
+            let mid: Vec<Cubic> = start[i * n..(i + 1) * n]
+                .iter()
+                .map(|c| shift(c, half))
+                .collect();
+            let xm = split_rest_stage(
+                &p,
+                grid[i],
+                grid[i + 1] - grid[i],
+                &[&start[i * n..(i + 1) * n], &mid, &end[i * n..(i + 1) * n]],
+            )?;
+            let d1: Vec<f64> = mid.iter().map(|c| c[1]).collect();
+            grid.insert(i + 1, grid[i] + half);
+            x.insert(i + 1, xm);
+            x_max.insert(i + 1, xm);
+            x_vel.insert(i + 1, rest::vel_bound(&d1, p.vmax, sd2));
+            end.splice(i * n..i * n, mid.iter().copied());
+            start.splice((i + 1) * n..(i + 1) * n, mid);
+            stages += 1;
+        }
+    }
     // Times and the composed polynomials.
     let mut times = Vec::with_capacity(stages + 1);
     times.push(0.0);
@@ -467,6 +498,55 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         accel_ratio,
         correction,
     })
+}
+
+/// `x` at the middle of a stage of [`retime`] of length `delta` at rest at both
+/// ends, from the cubics at its start, middle and end.
+fn split_rest_stage(p: &RetimeParams<'_>, s0: f64, delta: f64, at: &[&[Cubic]; 3]) -> Result<f64> {
+    let derivs: Vec<(Vec<f64>, Vec<f64>)> = at
+        .iter()
+        .map(|cs| {
+            (
+                cs.iter().map(|c| c[1]).collect(),
+                cs.iter().map(|c| 2.0 * c[2]).collect(),
+            )
+        })
+        .collect();
+    let points: Vec<rest::Point<'_>> = derivs
+        .iter()
+        .zip([0.0, 0.5 * delta, delta])
+        .map(|((d1, d2), sigma)| rest::Point { sigma, d1, d2 })
+        .collect();
+    let xm = rest::rest_peak(
+        delta,
+        0.5 * delta,
+        &points,
+        p.vmax,
+        p.amax,
+        p.sd_max * p.sd_max,
+    );
+    rest_speed(xm, s0)
+}
+
+/// The speed [`rest::rest_peak`] found at the split of the stage starting at `at`, or why
+/// there is none.
+fn rest_speed(xm: f64, at: f64) -> Result<f64> {
+    if xm.is_finite() && xm > 0.0 {
+        Ok(xm)
+    } else if xm.is_finite() {
+        Err(invalid(
+            "path",
+            format!("the path cannot move from rest at s = {at} (x = {xm} at the split)"),
+        ))
+    } else {
+        Err(invalid(
+            "vmax",
+            format!(
+                "nothing bounds the path speed at s = {at}: give finite joint speed \
+                 limits (or a tool speed)"
+            ),
+        ))
+    }
 }
 
 /// The grid of [`retime_samples`].

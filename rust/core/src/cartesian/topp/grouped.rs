@@ -29,12 +29,17 @@
 //! The trajectory keeps one polynomial per spline piece: on a piece the motion is
 //! still `s(τ) = s_p + ṡ_p τ + u τ²/2`, composed with the piece's cubic exactly as
 //! in the one-piece kernel (`topp/compose.rs`, with its exact peaks), so the
-//! uniform correction after it covers everything between the knots.
+//! uniform correction after it covers everything between the knots. A stage at rest
+//! at both ends (`topp/rest.rs`) is split at the inner knot nearest its middle, or,
+//! if it is one piece, at the piece's middle, which then is a knot of the trajectory
+//! too.
 
+use super::rest::{self, Point};
 use super::{
     accel, compose_all, invalid, peak_ratios, slow_down, validate_path, Accel, PieceMotion,
     Retimed, STRIDE,
 };
+use super::{rest_speed, shift};
 use crate::error::{Error, Result};
 use crate::traj::Pp;
 
@@ -227,7 +232,8 @@ fn validate_knots(knots: &[usize], pieces: usize) -> Result<()> {
 /// velocity and acceleration constraints of every knot of each stage expressed in
 /// the stage's variables (see the module docs). `Retimed::grid`, `x`, `x_max`,
 /// `x_vel` and `times` are those of the N + 1 grid points; the trajectory has one
-/// piece per spline piece (S), on the knots' times.
+/// piece per spline piece (S; S + 1 when a one-piece stage at rest at both ends is
+/// split, see the module docs), on the knots' times.
 ///
 /// ```
 /// use sixr_core::cartesian::{retime_grouped, GroupedParams};
@@ -274,15 +280,10 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
     let qscale = d1.iter().fold(0.0f64, |a, &v| a.max(v.abs())).max(1e-300);
     // Velocity bound on x at every knot.
     let sd2 = p.sd_max * p.sd_max;
-    let mut v_knot = vec![sd2; pieces + 1];
-    for (k, v) in v_knot.iter_mut().enumerate() {
-        for j in 0..n {
-            let (a, v2) = (d1[k * n + j], p.vmax[j] * p.vmax[j]);
-            if a != 0.0 && v2.is_finite() {
-                *v = v.min(v2 / (a * a));
-            }
-        }
-    }
+    let v_knot: Vec<f64> = d1
+        .chunks_exact(n)
+        .map(|d| rest::vel_bound(d, p.vmax, sd2))
+        .collect();
     let st = Stage {
         breaks: p.breaks,
         d1,
@@ -292,8 +293,8 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
         n,
         tiny: 1e-12 * qscale,
     };
-    let grid: Vec<f64> = p.knots.iter().map(|&k| p.breaks[k]).collect();
-    let x_vel: Vec<f64> = p.knots.iter().map(|&k| v_knot[k]).collect();
+    let mut grid: Vec<f64> = p.knots.iter().map(|&k| p.breaks[k]).collect();
+    let mut x_vel: Vec<f64> = p.knots.iter().map(|&k| v_knot[k]).collect();
     // Backward pass: X_i. The upper lines of every stage are kept (stage i's from
     // upper_at[i]) for the forward pass.
     let mut lines = Lines::default();
@@ -335,6 +336,32 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
             .fold(f64::INFINITY, |u, &(c, d)| u.min(c - d * xi));
         x[i + 1] = (xi + 2.0 * delta * u).clamp(0.0, x_max[i + 1]);
     }
+    // Stages at rest at both ends (`topp/rest.rs`) are split in two.
+    let mut rest_at = Vec::new();
+    for i in (0..stages).rev() {
+        if rest::at_rest(x[i], x_max[i], x[i + 1]) {
+            x[i] = 0.0;
+            rest_at.push(i);
+        }
+    }
+    rest_at.reverse();
+    let split = if rest_at.is_empty() {
+        None
+    } else {
+        let mut prof = Profile {
+            grid: &mut grid,
+            x: &mut x,
+            x_max: &mut x_max,
+            x_vel: &mut x_vel,
+        };
+        Some(split_rest(&p, d1, d2, &rest_at, &mut prof)?)
+    };
+    let (breaks, cubics, knots) = match &split {
+        Some(e) => (&e.breaks[..], &e.coefs[..], &e.knots[..]),
+        None => (p.breaks, p.coefs, p.knots),
+    };
+    let pieces = breaks.len() - 1;
+    let stages = knots.len() - 1;
     // Times of every knot and one composed polynomial per spline piece.
     let mut knot_times = Vec::with_capacity(pieces + 1);
     knot_times.push(0.0);
@@ -343,7 +370,7 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
     let mut a_peaks = vec![0.0f64; n];
     let mut motion: Vec<PieceMotion> = Vec::with_capacity(pieces);
     for i in 0..stages {
-        let (a, b) = (p.knots[i], p.knots[i + 1]);
+        let (a, b) = (knots[i], knots[i + 1]);
         let delta = grid[i + 1] - grid[i];
         // s̈/2 from the clamped ends, as in the one-piece kernel.
         let e2 = 0.5 * (x[i + 1] - x[i]) / (2.0 * delta);
@@ -353,13 +380,13 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
             } else if k == b {
                 x[i + 1]
             } else {
-                (x[i] + 4.0 * e2 * (p.breaks[k] - p.breaks[a])).max(0.0)
+                (x[i] + 4.0 * e2 * (breaks[k] - breaks[a])).max(0.0)
             }
         };
         let mut x0 = x[i];
         for piece in a..b {
             let x1 = x_at(piece + 1);
-            let h = p.breaks[piece + 1] - p.breaks[piece];
+            let h = breaks[piece + 1] - breaks[piece];
             let r0 = x0.sqrt();
             let dt = 2.0 * h / (r0 + x1.sqrt());
             if !(dt.is_finite() && dt > 0.0) {
@@ -367,7 +394,7 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
                     "path",
                     format!(
                         "the path speed is zero on a whole stage at s = {}",
-                        p.breaks[piece]
+                        breaks[piece]
                     ),
                 ));
             }
@@ -377,10 +404,10 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
             x0 = x1;
         }
     }
-    compose_all(p.coefs, &motion, n, &mut coefs, &mut v_peaks, &mut a_peaks);
+    compose_all(cubics, &motion, n, &mut coefs, &mut v_peaks, &mut a_peaks);
     let (speed_ratio, accel_ratio, correction) = peak_ratios(&v_peaks, &a_peaks, p.vmax, p.amax);
     slow_down(correction, &mut [&mut knot_times], &mut coefs, &mut x);
-    let times: Vec<f64> = p.knots.iter().map(|&k| knot_times[k]).collect();
+    let times: Vec<f64> = knots.iter().map(|&k| knot_times[k]).collect();
     let trajectory = Pp::new(n, STRIDE, knot_times, coefs)?;
     Ok(Retimed {
         grid,
@@ -392,6 +419,116 @@ fn kernel(p: GroupedParams<'_>, d1: &[f64], d2: &[f64]) -> Result<Retimed> {
         speed_ratio,
         accel_ratio,
         correction,
+    })
+}
+
+/// The grid-point values [`split_rest`] extends.
+struct Profile<'a> {
+    grid: &'a mut Vec<f64>,
+    x: &'a mut Vec<f64>,
+    x_max: &'a mut Vec<f64>,
+    x_vel: &'a mut Vec<f64>,
+}
+
+/// The spline and grid knots after [`split_rest`].
+struct Split {
+    breaks: Vec<f64>,
+    coefs: Vec<f64>,
+    knots: Vec<usize>,
+}
+
+/// Splits the stages `rest_at` (ascending), at rest at both ends, in two
+/// (`topp/rest.rs`): at the inner knot nearest the stage's middle, or, for a stage
+/// of one piece, at the piece's middle, which becomes a knot of the spline (the
+/// piece's cubic shifted there: the same polynomial). Inserts the split points
+/// into `prof`; returns the spline and the grid knots with them.
+fn split_rest(
+    p: &GroupedParams<'_>,
+    d1: &[f64],
+    d2: &[f64],
+    rest_at: &[usize],
+    prof: &mut Profile<'_>,
+) -> Result<Split> {
+    let n = p.n;
+    let sd2 = p.sd_max * p.sd_max;
+    // Grid knots as (knot, false), or (piece, true) for the middle of a piece.
+    let mut marks: Vec<(usize, bool)> = p.knots.iter().map(|&k| (k, false)).collect();
+    for &i in rest_at.iter().rev() {
+        let (a, b) = (p.knots[i], p.knots[i + 1]);
+        let (s0, delta) = (p.breaks[a], p.breaks[b] - p.breaks[a]);
+        let mut points: Vec<Point<'_>> = (a..=b)
+            .map(|k| Point {
+                sigma: if k == b { delta } else { p.breaks[k] - s0 },
+                d1: &d1[k * n..(k + 1) * n],
+                d2: &d2[k * n..(k + 1) * n],
+            })
+            .collect();
+        let half = 0.5 * delta;
+        let (xm, at, vel, mark) = if b - a >= 2 {
+            let centre = s0 + half;
+            let dist = |k: usize| (p.breaks[k] - centre).abs();
+            let k = (a + 1..b).fold(a + 1, |m, k| if dist(k) < dist(m) { k } else { m });
+            let sigma = p.breaks[k] - s0;
+            let xm = rest::rest_peak(delta, sigma, &points, p.vmax, p.amax, sd2);
+            let vel = rest::vel_bound(&d1[k * n..(k + 1) * n], p.vmax, sd2);
+            (xm, p.breaks[k], vel, (k, false))
+        } else {
+            let mid: Vec<_> = p.coefs[a * n * 4..(a + 1) * n * 4]
+                .chunks_exact(4)
+                .map(|c| shift(c, half))
+                .collect();
+            let md1: Vec<f64> = mid.iter().map(|c| c[1]).collect();
+            let md2: Vec<f64> = mid.iter().map(|c| 2.0 * c[2]).collect();
+            points.push(Point {
+                sigma: half,
+                d1: &md1,
+                d2: &md2,
+            });
+            let xm = rest::rest_peak(delta, half, &points, p.vmax, p.amax, sd2);
+            let vel = rest::vel_bound(&md1, p.vmax, sd2);
+            (xm, s0 + half, vel, (a, true))
+        };
+        let xm = rest_speed(xm, s0)?;
+        prof.grid.insert(i + 1, at);
+        prof.x.insert(i + 1, xm);
+        prof.x_max.insert(i + 1, xm);
+        prof.x_vel.insert(i + 1, vel);
+        marks.insert(i + 1, mark);
+    }
+    // The spline with the split pieces, and the knots renumbered on it.
+    let pieces = p.breaks.len() - 1;
+    let halves: Vec<usize> = marks.iter().filter(|m| m.1).map(|m| m.0).collect();
+    let mut breaks = Vec::with_capacity(pieces + 1 + halves.len());
+    let mut coefs = Vec::with_capacity((pieces + halves.len()) * n * 4);
+    let mut next = halves.iter().peekable();
+    for piece in 0..pieces {
+        let c = &p.coefs[piece * n * 4..(piece + 1) * n * 4];
+        breaks.push(p.breaks[piece]);
+        coefs.extend_from_slice(c);
+        if next.next_if(|&&h| h == piece).is_some() {
+            let half = 0.5 * (p.breaks[piece + 1] - p.breaks[piece]);
+            breaks.push(p.breaks[piece] + half);
+            for cj in c.chunks_exact(4) {
+                coefs.extend_from_slice(&shift(cj, half));
+            }
+        }
+    }
+    breaks.push(p.breaks[pieces]);
+    let before = |k: usize| halves.iter().filter(|&&h| h < k).count();
+    let knots = marks
+        .iter()
+        .map(|&(k, half)| {
+            if half {
+                k + 1 + before(k)
+            } else {
+                k + before(k)
+            }
+        })
+        .collect();
+    Ok(Split {
+        breaks,
+        coefs,
+        knots,
     })
 }
 
