@@ -103,6 +103,38 @@ impl ClosedForms {
         best
     }
 
+    /// Calls `f` with the joint vector and FK residual (length units) of every
+    /// candidate of the world pose `target` (`flange`: base and tool removed) that is
+    /// not a solution (above `accept`): the candidates [`ClosedForms::nearest_miss`]
+    /// takes its minimum over.
+    pub(crate) fn for_each_miss(
+        &self,
+        robot: &Robot,
+        target: &Frame,
+        flange: &Frame,
+        accept: f64,
+        mut f: impl FnMut(&Joints, f64),
+    ) {
+        use dispatch::ClosedForm;
+        let links = robot.links();
+        let mut each = |c: &finish::LaneCandidates| {
+            for l in (0..8).filter(|&l| c.present[l] && c.residual[l] > accept) {
+                let q: Joints = std::array::from_fn(|j| c.theta[j][l] - links[j].offset);
+                f(&q, c.residual[l]);
+            }
+        };
+        if let Some(arm) = &self.spherical {
+            let mut c = finish::LaneCandidates::none();
+            arm.solve_impl(robot, target, flange, None, true, &mut c);
+            each(&c);
+        }
+        if let Some(arm) = &self.parallel {
+            let mut c = finish::LaneCandidates::none();
+            arm.solve_impl(robot, target, flange, None, true, &mut c);
+            each(&c);
+        }
+    }
+
     /// Calls `f` with every valid slot (in approximate mode also the approximations)
     /// of the world pose `target` by each closed form that applies (spherical first,
     /// then parallel; slot order), solved with `q_ref` and `opts`.

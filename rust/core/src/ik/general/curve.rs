@@ -91,13 +91,32 @@ pub(crate) struct Gates {
     start: f64,
     sigma: f64,
     off: f64,
+    /// `σ_min(J̃)` after the corrections below which (and at or above `sigma`) a
+    /// start walks a valley ([`VALLEY_SIGMA`]).
+    valley: f64,
 }
+
+/// `σ_min(J̃)` of a corrected start point, at or above [`CURVE_SIGMA`], below which
+/// it lies in a valley next to a continuum of the snapped arm and the curve is
+/// walked all the same: the calibrated UR5 (DH errors 1e-6) at θ5 = π, whose
+/// candidates on q's shoulder branch stall 1.4–2.4 rad along the valley from q's
+/// root at σ_min 8e-7…7e-6 (`tests/ik_near_wrist.rs`). The error along such a
+/// valley grows by about `σ_min` per radian, so the walk leaves it only where the
+/// corrected residual exceeds [`VALLEY_SPAN`]·σ_min·L (and [`OFF_CURVE`]·L); at a
+/// fold instead it grows as the square of the step and the walk stops within a
+/// few steps.
+pub const VALLEY_SIGMA: f64 = 1e-5;
+/// The span (rad) of a valley walk's residual gate, in units of the start's
+/// `σ_min(J̃)`: more than one turn of the free joints (8 rad, [`STEPS`]·[`STEP`])
+/// with `σ_min` up to ten times the start's along the valley.
+const VALLEY_SPAN: f64 = 100.0;
 
 /// The gates of every walk.
 const GATES: Gates = Gates {
     start: GATE,
     sigma: CURVE_SIGMA,
     off: OFF_CURVE,
+    valley: VALLEY_SIGMA,
 };
 
 /// The second pass of a pose where nothing was found ([`walk_relaxed`]): the
@@ -108,6 +127,7 @@ const RELAXED: Gates = Gates {
     start: 1e-3,
     sigma: 1e-3,
     off: 1e-4,
+    valley: 1e-3,
 };
 
 /// The points (and tangents) of the curves walked so far, for [`walk`].
@@ -238,6 +258,13 @@ fn settle(
         q = std::array::from_fn(|i| q[i] + step[i]);
     }
     last
+}
+
+/// `q` corrected over the five determined directions of `J̃` (no gate): the
+/// corrected point's residual (× L) and `σ_min(J̃)` there, or `None` when an SVD
+/// fails or the values are not finite.
+pub(crate) fn across(robot: &Robot, target: &Frame, q: &Joints) -> Option<(Joints, f64, f64)> {
+    settle(robot, target, *q, None, EXACT, f64::INFINITY).map(|p| (p.q, p.r, p.sigma))
 }
 
 /// The root between `a` and `b` (signs of `g` opposite): regula falsi (Illinois) on
@@ -380,7 +407,14 @@ fn walk_gated(
     if visited.has(&p0.q) {
         return true;
     }
-    if p0.sigma >= gates.sigma || p0.r > gates.off * l {
+    let off = if p0.sigma < gates.sigma {
+        gates.off
+    } else if p0.sigma < gates.valley {
+        gates.off.max(VALLEY_SPAN * p0.sigma)
+    } else {
+        return false;
+    };
+    if p0.r > off * l {
         return false;
     }
     visited.push(&p0);
@@ -394,7 +428,7 @@ fn walk_gated(
             let Some(next) = settle(robot, target, q, Some(&p), ALONG, gates.start) else {
                 break;
             };
-            if next.r > gates.off * l {
+            if next.r > off * l {
                 break;
             }
             if (next.g < 0.0) != (p.g < 0.0) {
@@ -455,8 +489,33 @@ pub(crate) fn walk_weak(
     visited: &mut Walked,
     out: &mut Candidates,
 ) {
+    walk_below(robot, target, found, from, CURVE_SIGMA, visited, out);
+}
+
+/// [`walk_weak`] from the entries with `σ_min(J̃) <` [`VALLEY_SIGMA`]: the valleys
+/// too.
+pub(crate) fn walk_valleys(
+    robot: &Robot,
+    target: &Frame,
+    found: &Found,
+    visited: &mut Walked,
+    out: &mut Candidates,
+) {
+    walk_below(robot, target, found, 0, VALLEY_SIGMA, visited, out);
+}
+
+/// [`walk`] from the entries `from..` of `found` with `σ_min(J̃) < below`.
+fn walk_below(
+    robot: &Robot,
+    target: &Frame,
+    found: &Found,
+    from: usize,
+    below: f64,
+    visited: &mut Walked,
+    out: &mut Candidates,
+) {
     for k in from..found.n {
-        if found.smin[k] < CURVE_SIGMA {
+        if found.smin[k] < below {
             walk(robot, target, &found.q[k], visited, out);
         }
     }

@@ -59,10 +59,14 @@
 //! seeds and the fallback's, then the snapped arm's images of the solutions found
 //! (its closed-form solutions at its own pose of each; of its nearest
 //! configurations where nothing was found), with the roots along the nearly free
-//! curves through them (`curve`: near the seed-type elbow's continuum), two rounds
+//! curves through them (`curve`: near the seed-type elbow's continuum, and the
+//! valleys next to the UR-type wrist continuum), two rounds
 //! (without the route,
 //! [`Prepared::without_near_route`]: the fallback route alone, no route solutions,
-//! no images).
+//! no images). Regular arms with a nearly singular pencil (ρ < [`RHO_QZ`], e.g. a
+//! UR5 with 1e-4 calibration error) walk the valleys through their direct
+//! solutions with `σ_min(J̃) <` [`VALLEY_SIGMA`] (`curve`), whose other roots the
+//! ill-conditioned eigenvalues there miss.
 //!
 //! Options ([`Prepared::solve_opts`]): `polish = false` returns the raw eigenvalue
 //! candidates that already meet 1e-10·L (no Newton, no twin search; the fallback's
@@ -121,7 +125,7 @@ pub use prepared::Prepared;
 pub use roots::{Method, PencilRoots};
 pub use twins::{sigma_ratio, twin_seeds};
 
-pub use curve::CURVE_SIGMA;
+pub use curve::{CURVE_SIGMA, VALLEY_SIGMA};
 pub use fallback::{MU_FALLBACK, STEPS, TRIALS};
 pub use near::{NEAR_MATCH, NEAR_SIGMA};
 pub use params::*;

@@ -46,7 +46,14 @@
 //!    folds and at θ5 = π: misses of 0.1–1.5 deviations, no near-real root giving
 //!    a candidate Newton brings back; `ik_general_folds` 9 certified poses with
 //!    q's branch missing → 2, `calib 300` byte-identical output with 10 more of
-//!    its 6,060 poses uncertified, 9 of them UR5 ± 1e-4).
+//!    its 6,060 poses uncertified, 9 of them UR5 ± 1e-4). A branch's candidate
+//!    next to a continuum of the snapped arm overstates its miss (the calibrated
+//!    UR5 with its wrist 5e-6 rad from θ5 = 0: θ6 is ill-determined there, the
+//!    elbow clamps on the planar target it leaves, and the miss was 127
+//!    deviations), so a missed candidate is also corrected over the determined
+//!    directions of `J̃` (`curve::across`) and its corrected residual compared
+//!    (3.5e-3 deviations there: the last 2 certified poses of `ik_general_folds`
+//!    with q's branch missing → 0).
 //!    Otherwise the caller runs the route the arm had without this one: direct
 //!    candidates, seeds and perturb-and-track (`fallback`) — a route's candidates
 //!    plus perturb-and-track's alone lost near-singular solutions at a singular
@@ -105,11 +112,17 @@
 //!    curve once) and the sign changes of its uncorrectable error bracket its
 //!    roots, which go through the acceptance with the images. `elbow 60`: poses
 //!    with no solution the same as the generating one 4 → 0, no solution at all
-//!    1 → 0.
+//!    1 → 0. Next to a continuum of the snapped arm (the UR5's wrist at θ5 = π)
+//!    the true arm's solutions lie in a valley with `σ_min(J̃)` above
+//!    [`CURVE_SIGMA`](super::CURVE_SIGMA) (8e-7…7e-6 at DH errors 1e-6) whose
+//!    error grows about as `σ_min` per radian along it: start points below
+//!    [`VALLEY_SIGMA`](super::VALLEY_SIGMA) walk it with a residual gate tied to
+//!    their `σ_min` (`curve::walk`).
 
 use crate::fk;
 use crate::frame::Frame;
 use crate::ik::general::arm::Snapped;
+use crate::ik::general::curve;
 use crate::ik::general::direct::Direct;
 use crate::ik::general::found::{within, Candidates, Found};
 use crate::ik::general::newton::newton_ls;
@@ -258,14 +271,37 @@ pub(crate) fn candidates(
 /// such a branch can hold true solutions that no seed reaches (the calibrated UR5
 /// with its elbow 1e-6 rad from folded or stretched, or its wrist at θ5 = π: the
 /// snapped arm's pair there is complex, its candidates miss by 0.1–1.5 deviations,
-/// and the pencil's roots gave no candidate Newton could bring back).
+/// and the pencil's roots gave no candidate Newton could bring back). The miss of
+/// a branch is its candidate's residual, or that residual after the candidate is
+/// corrected over the determined directions of `J̃` where the plain one is larger
+/// (next to a continuum, where the free direction amplifies the candidate's error).
 pub(crate) fn near_miss(snapped: &Snapped, robot: &Robot, target: &Frame) -> bool {
     let flange = flange_target(robot, target);
     let accept = acceptance(&snapped.robot, &flange);
     let miss = snapped
         .closed
         .nearest_miss(&snapped.robot, &flange, &flange, accept);
-    miss <= NEAR_MISS * snapped.deviation
+    let bound = NEAR_MISS * snapped.deviation;
+    if miss <= bound {
+        return true;
+    }
+    // Next to a continuum of the snapped arm (the UR5's wrist 5e-6 rad from θ5 = 0)
+    // a candidate's free direction amplifies its error (θ6 there is ill-determined,
+    // and the elbow clamps on the planar target it leaves): the miss overstates how
+    // far the branch is. Corrected over the determined directions of `J̃` its
+    // residual is that distance (127 deviations → 3.5e-3 of one there).
+    let mut near = false;
+    let mut last: Option<Joints> = None;
+    snapped
+        .closed
+        .for_each_miss(&snapped.robot, &flange, &flange, accept, |q, _| {
+            if near || last.is_some_and(|p| p == *q) {
+                return;
+            }
+            last = Some(*q);
+            near = curve::across(&snapped.robot, &flange, q).is_some_and(|(_, r, _)| r <= bound);
+        });
+    near
 }
 
 /// The snapped arm's images of the joint vectors `from`, for the fallback route of

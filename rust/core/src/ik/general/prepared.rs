@@ -6,22 +6,21 @@
 use crate::frame::Frame;
 use crate::ik::closed::ClosedForms;
 use crate::ik::general::accept::Accept;
-use crate::ik::general::arm::{GeneralArm, Snapped};
+use crate::ik::general::arm::GeneralArm;
 use crate::ik::general::assembly::Reduced;
-use crate::ik::general::curve;
 use crate::ik::general::direct::{Direct, Staged};
 use crate::ik::general::fallback;
 use crate::ik::general::found::{Candidates, Found, Path};
 use crate::ik::general::near;
-use crate::ik::general::params::{MAX_CANDIDATES, MU_MAX, RHO_EXACT};
+use crate::ik::general::params::{MAX_CANDIDATES, MU_MAX, RHO_EXACT, RHO_QZ};
 use crate::ik::general::roots::{Method, PencilRoots};
-use crate::ik::pose::flange_target;
 use crate::ik::solutions::{
     flags, IkOptions, Solutions, Status, ACCEPT, MAX_SOLUTIONS, SINGULAR_DET,
 };
 use crate::ik::wrap::within_limits;
 use crate::robot::{Joints, Robot};
 
+mod complete;
 mod seeds;
 
 /// The general solver bound to one robot.
@@ -346,7 +345,12 @@ impl<'r> Prepared<'r> {
                 // at all).
                 self.closed_form_seeds(target, q_ref, &IkOptions::default(), &mut cands);
             }
-            stage4.accept(target, &cands, Path::Direct, opts.polish)
+            let found = stage4.accept(target, &cands, Path::Direct, opts.polish);
+            if opts.polish && self.g.rho < RHO_QZ {
+                self.with_valleys(target, found, &stage4)
+            } else {
+                found
+            }
         } else {
             if !direct {
                 cands.n = from_near;
@@ -365,106 +369,6 @@ impl<'r> Prepared<'r> {
             return found;
         }
         self.approximate_set(target, q_ref, opts, &stage4)
-    }
-
-    /// The fallback route's solution set `found` of a nearly special arm whose
-    /// certificate failed, completed from the snapped arm's images of its solutions
-    /// ([`near::images`]; with no solution, of the snapped arm's nearest
-    /// configurations): the images through the acceptance (an image near a pair
-    /// Newton cannot split stalls, and the twin search starts from it), the new
-    /// solutions added (those of `found` are kept as they are), then once more from
-    /// the images of the new ones.
-    fn with_images(
-        &self,
-        target: &Frame,
-        snapped: &Snapped,
-        mut found: Found,
-        stage4: &Accept<'r>,
-    ) -> Found {
-        let l = self.robot.scale();
-        let mut cands = Candidates::default();
-        // Points of the nearly free curves already walked (`curve`).
-        let mut visited = curve::Walked::default();
-        if found.n > 0 {
-            let sols = &found.q[..found.n];
-            near::images(snapped, sols, sols, &mut cands);
-            curve::walk_weak(self.robot, target, &found, 0, &mut visited, &mut cands);
-        } else {
-            // Nothing found (the snapped arm misses the pose, and perturb-and-track
-            // lost every near-singular solution): the snapped arm's nearest
-            // configurations (at its fold; they can all lie on one branch) and
-            // their images on every branch.
-            let approx = IkOptions {
-                approximate: true,
-                ..IkOptions::default()
-            };
-            let flange = flange_target(self.robot, target);
-            let mut start = Candidates::default();
-            snapped
-                .closed
-                .for_each_solution(&snapped.robot, &flange, None, &approx, |q| start.push(*q));
-            for q in &start.q[..start.n] {
-                cands.push(*q);
-            }
-            near::images(snapped, &start.q[..start.n], &[], &mut cands);
-        }
-        // From the images too: the elbow partner of a point of a curve lies on its
-        // other branch (the other θ3 of the same free-joint values), which the walk
-        // along the first cannot reach.
-        let starts = cands;
-        curve::walk_from_candidates(self.robot, target, &mut visited, &mut cands);
-        // Two rounds: the images of the first round's new solutions are the second's.
-        for _ in 0..2 {
-            if cands.n == 0 {
-                break;
-            }
-            let extra = stage4.accept(target, &cands, Path::Fallback, true);
-            let n0 = found.n;
-            if found.add_new(&extra, l) == 0 {
-                break;
-            }
-            let mut added = Candidates::default();
-            for q in &found.q[n0..found.n] {
-                added.push(*q);
-            }
-            found.merge_blobs(self.robot, target);
-            cands = Candidates::default();
-            near::images(
-                snapped,
-                &added.q[..added.n],
-                &found.q[..found.n],
-                &mut cands,
-            );
-            curve::walk_weak(self.robot, target, &found, n0, &mut visited, &mut cands);
-            curve::walk_from_candidates(self.robot, target, &mut visited, &mut cands);
-        }
-        if found.n == 0 && starts.n > 0 {
-            // Still nothing: the walks once more from the same start points with
-            // relaxed gates (`curve::walk_relaxed`), never UNREACHABLE for a pose
-            // whose near-solutions lie on a shallow valley.
-            let mut again = starts;
-            curve::walk_relaxed(self.robot, target, &mut again);
-            let extra = stage4.accept(target, &again, Path::Fallback, true);
-            if found.add_new(&extra, l) > 0 {
-                found.merge_blobs(self.robot, target);
-                // One round as above from what it found: their images and the
-                // curves through them (with the ordinary gates).
-                let mut cands = Candidates::default();
-                near::images(
-                    snapped,
-                    &found.q[..found.n],
-                    &found.q[..found.n],
-                    &mut cands,
-                );
-                curve::walk_weak(self.robot, target, &found, 0, &mut visited, &mut cands);
-                curve::walk_from_candidates(self.robot, target, &mut visited, &mut cands);
-                let extra = stage4.accept(target, &cands, Path::Fallback, true);
-                if found.add_new(&extra, l) > 0 {
-                    found.merge_blobs(self.robot, target);
-                }
-            }
-        }
-        found
     }
 
     /// Approximate mode of [`Prepared::solve_set_with`] for a pose without an exact
