@@ -31,6 +31,14 @@
 //! the same free-joint values 1e-4…1e-3 rad apart, meet): the other branch is
 //! walked from its own start points (the snapped arm's images give the elbow
 //! partner of every point).
+//!
+//! Valleys: next to a continuum of the snapped arm whose solutions are less weak
+//! (the calibrated UR5 within ~5e-6 rad of its wrist continuum θ5 = 0 or π,
+//! `σ_min(J̃)` ~ 1e-6 along it) the error grows by about `σ_min` per radian along
+//! the curve, beyond [`OFF_CURVE`] within a radian: start points with `σ_min(J̃)`
+//! below [`VALLEY_SIGMA`] are walked with a residual gate in proportion to theirs
+//! ([`VALLEY_SPAN`]). At a fold the error grows as the square of the distance along
+//! the curve, and such a walk stops within a few steps.
 
 use crate::fk;
 use crate::frame::Frame;
@@ -380,7 +388,8 @@ fn fold(robot: &Robot, target: &Frame, b: OnCurve, c: OnCurve, out: &mut Candida
 /// in `out`; the corrected points of the walk are appended to `visited` (up to its
 /// capacity), and the walk is skipped when the corrected start lies on a curve
 /// already there ([`ON_WALKED`]). Returns false when `start` is not near such
-/// a curve (`σ_min(J̃) ≥` [`CURVE_SIGMA`] after the corrections).
+/// a curve (`σ_min(J̃) ≥` [`CURVE_SIGMA`] after the corrections) nor in a valley
+/// (`σ_min(J̃) ≥` [`VALLEY_SIGMA`]).
 pub(crate) fn walk(
     robot: &Robot,
     target: &Frame,
