@@ -4,8 +4,8 @@
 //! every entry checked by FK.
 
 use crate::fk;
-use crate::ik::general::found::{joint_distance, Eval, Found, Path};
 use crate::frame::Frame;
+use crate::ik::general::found::{joint_distance, Eval, Found, Path};
 use crate::ik::general::params::{BLOB, RESIDUAL_FLOOR};
 use crate::ik::polish;
 use crate::ik::{IkModel, IkOptions, Solver, SolverKind, ACCEPT};
@@ -69,7 +69,11 @@ fn add_new_keeps_the_fold_partner_beside_a_continuum_point() {
         let (e_on, e_p) = (Eval::at(&robot, &t, on), Eval::at(&robot, &t, &p));
         // Uncertainty (res + floor)/(L·σ_min) ≥ RESIDUAL_FLOOR/σ_min > BLOB: the
         // radius is BLOB, and the partner is within it.
-        assert!(e_on.weak && e_on.smin < RESIDUAL_FLOOR / BLOB, "σ_min {:e}", e_on.smin);
+        assert!(
+            e_on.weak && e_on.smin < RESIDUAL_FLOOR / BLOB,
+            "σ_min {:e}",
+            e_on.smin
+        );
         let d = joint_distance(on, &p);
         assert!(d > 1e-5 && d < BLOB, "{d:e}");
         let mut other = Found::empty(Path::Fallback);
@@ -78,7 +82,11 @@ fn add_new_keeps_the_fold_partner_beside_a_continuum_point() {
         by_insert.insert(&robot, &t, *on, &e_on);
         let mut by_add = by_insert;
         by_insert.insert(&robot, &t, p, &e_p);
-        assert_eq!(by_add.add_new(&robot, &t, &other), 1, "{p:?} taken as known");
+        assert_eq!(
+            by_add.add_new(&robot, &t, &other),
+            1,
+            "{p:?} taken as known"
+        );
         for (name, found) in [("insert", &by_insert), ("add_new", &by_add)] {
             assert_eq!(found.n, 2, "{name}");
             assert!(joint_distance(&found.q[0], on) < 1e-12, "{name}");
