@@ -110,7 +110,7 @@ pub(crate) struct Gates {
 /// candidates on q's shoulder branch stall 1.4–2.4 rad along the valley from q's
 /// root at σ_min 8e-7…7e-6 (`tests/ik_near_wrist.rs`). The error along such a
 /// valley grows by about `σ_min` per radian, so the walk leaves it only where the
-/// corrected residual exceeds [`VALLEY_SPAN`]·σ_min·L (and [`OFF_CURVE`]·L); at a
+/// corrected residual exceeds `VALLEY_SPAN`·σ_min·L (and `OFF_CURVE`·L); at a
 /// fold instead it grows as the square of the step and the walk stops within a
 /// few steps.
 pub const VALLEY_SIGMA: f64 = 1e-5;
