@@ -9,15 +9,14 @@
 //! And one where the twin search toward q's root was skipped because the predicted
 //! twin lay near a point that does not determine its root (`twin_known`).
 //!
-//! Every pose: every slot FK-checked ([`check_sound`]), and q's branch present by the
+//! Every pose: every slot FK-checked (`common::general::check_sound`), and q's branch present by the
 //! scan's rule: a valid slot within `max(1e-9, 1e-13/σ_min(J̃(q)))` of q and, beyond
-//! 1e-7, joined to q by solutions ([`polish::on_valley`]).
+//! 1e-7, joined to q by solutions (`polish::on_valley`).
 
 mod common;
-use common::general::{builtin_spec, check_sound};
+use common::general::{builtin_spec, has_branch};
 
-use sixr_core::ik::{polish, wrap, IkModel};
-use sixr_core::{fk, Joints, Robot};
+use sixr_core::{Joints, Robot};
 
 /// One calibrated arm (a built-in with these DH values) and the generating q.
 struct Fold {
@@ -211,20 +210,6 @@ const STALLED: [Fold; 4] = [
     },
 ];
 
-/// True when a valid slot of the solution of `fk(q)` is q's branch (module docs).
-fn has_branch(robot: &Robot, q: &Joints) -> bool {
-    let t = fk::forward(robot, q);
-    let sol = IkModel::new(robot).general_solver().solve(&t);
-    check_sound(robot, &t, &sol, "fold pose");
-    let tol = (1e-13 / polish::sigma_min(robot, q)).max(1e-9);
-    let found = sol.valid().any(|(_, s)| {
-        let dq: Joints = std::array::from_fn(|j| wrap(s[j] - q[j]));
-        let d = dq.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        d <= tol && (d <= 1e-7 || polish::on_valley(robot, &t, q, &dq))
-    });
-    found
-}
-
 #[test]
 fn stalled_points_of_every_source_start_the_twin_search() {
     let missing: Vec<&str> = STALLED
@@ -232,7 +217,7 @@ fn stalled_points_of_every_source_start_the_twin_search() {
         .filter(|case| {
             let mut spec = builtin_spec(case.arm);
             (spec.alpha, spec.a, spec.d, spec.offset) = (case.alpha, case.a, case.d, case.offset);
-            !has_branch(&Robot::new(spec).unwrap(), &case.q)
+            !has_branch(&Robot::new(spec).unwrap(), &case.q, "fold pose")
         })
         .map(|case| case.what)
         .collect();
@@ -292,7 +277,7 @@ fn twin_search_is_not_skipped_for_an_unresolved_neighbour() {
     let mut spec = builtin_spec(c.arm);
     (spec.alpha, spec.a, spec.d, spec.offset) = (c.alpha, c.a, c.d, c.offset);
     assert!(
-        has_branch(&Robot::new(spec).unwrap(), &c.q),
+        has_branch(&Robot::new(spec).unwrap(), &c.q, "fold pose"),
         "{}: q's branch missing",
         c.what
     );

@@ -12,15 +12,14 @@
 //! - DH errors 1e-4, θ5 4.3e-5 from π: a regular pencil (no near route), q with
 //!   σ_min(J̃) = 1.75e-11, the nearest direct solution 0.22 rad off.
 //!
-//! Each pose: every slot FK-checked ([`check_sound`]), and q's branch present by the
+//! Each pose: every slot FK-checked (`common::general::check_sound`), and q's branch present by the
 //! scan's rule: a valid slot within `max(1e-9, 1e-13/σ_min(J̃(q)))` of q and, beyond
-//! 1e-7, joined to q by solutions ([`polish::on_valley`]).
+//! 1e-7, joined to q by solutions (`polish::on_valley`).
 
 mod common;
-use common::general::{builtin_spec, check_sound};
+use common::general::{builtin_spec, has_branch};
 
-use sixr_core::ik::{polish, wrap, IkModel};
-use sixr_core::{fk, Joints, Robot};
+use sixr_core::{Joints, Robot};
 
 /// One calibrated UR5 (DH values) and the generating q.
 struct Wrist {
@@ -190,20 +189,6 @@ fn cases() -> [Wrist; 4] {
     ]
 }
 
-/// True when a valid slot of the solution of `fk(q)` is q's branch (module docs).
-fn has_branch(robot: &Robot, q: &Joints) -> bool {
-    let t = fk::forward(robot, q);
-    let sol = IkModel::new(robot).general_solver().solve(&t);
-    check_sound(robot, &t, &sol, "wrist pose");
-    let tol = (1e-13 / polish::sigma_min(robot, q)).max(1e-9);
-    let found = sol.valid().any(|(_, s)| {
-        let dq: Joints = std::array::from_fn(|j| wrap(s[j] - q[j]));
-        let d = dq.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        d <= tol && (d <= 1e-7 || polish::on_valley(robot, &t, q, &dq))
-    });
-    found
-}
-
 #[test]
 fn calibrated_ur5_next_to_its_wrist_continuum_keeps_q() {
     let missing: Vec<&str> = cases()
@@ -211,7 +196,7 @@ fn calibrated_ur5_next_to_its_wrist_continuum_keeps_q() {
         .filter(|c| {
             let mut spec = builtin_spec("ur5");
             (spec.alpha, spec.a, spec.d, spec.offset) = (c.alpha, c.a, c.d, c.offset);
-            !has_branch(&Robot::new(spec).unwrap(), &c.q)
+            !has_branch(&Robot::new(spec).unwrap(), &c.q, "wrist pose")
         })
         .map(|c| c.what)
         .collect();

@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sixr_core::ik::general::joint_distance;
 use sixr_core::ik::polish::residual;
-use sixr_core::ik::Solutions;
+use sixr_core::ik::{polish, wrap, IkModel, Solutions};
 use sixr_core::nalgebra::Vector3;
 use sixr_core::{fk, Convention, Frame, Joints, Robot, RobotSpec};
 use std::f64::consts::PI;
@@ -269,4 +269,21 @@ pub(crate) fn near_singular_configs(
         }
     }
     out
+}
+
+/// True when a valid slot of the general solver's solution of `fk(q)` is q's branch,
+/// by the rule of `examples/ik_general_folds.rs`: within `max(1e-9, 1e-13/σ_min(J̃(q)))`
+/// of q and, beyond 1e-7, joined to q by solutions ([`polish::on_valley`]). Every slot
+/// is FK-checked first ([`check_sound`], `what` names the pose in its messages).
+pub(crate) fn has_branch(robot: &Robot, q: &Joints, what: &str) -> bool {
+    let t = fk::forward(robot, q);
+    let sol = IkModel::new(robot).general_solver().solve(&t);
+    check_sound(robot, &t, &sol, what);
+    let tol = (1e-13 / polish::sigma_min(robot, q)).max(1e-9);
+    let found = sol.valid().any(|(_, s)| {
+        let dq: Joints = std::array::from_fn(|j| wrap(s[j] - q[j]));
+        let d = dq.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        d <= tol && (d <= 1e-7 || polish::on_valley(robot, &t, q, &dq))
+    });
+    found
 }
