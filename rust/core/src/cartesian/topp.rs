@@ -435,7 +435,7 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
                 .iter()
                 .map(|c| shift(c, half))
                 .collect();
-            let xm = split_rest_stage(
+            let xm = rest::split_rest_stage(
                 &p,
                 grid[i],
                 grid[i + 1] - grid[i],
@@ -498,55 +498,6 @@ pub fn retime(p: RetimeParams<'_>) -> Result<Retimed> {
         accel_ratio,
         correction,
     })
-}
-
-/// `x` at the middle of a stage of [`retime`] of length `delta` at rest at both
-/// ends, from the cubics at its start, middle and end.
-fn split_rest_stage(p: &RetimeParams<'_>, s0: f64, delta: f64, at: &[&[Cubic]; 3]) -> Result<f64> {
-    let derivs: Vec<(Vec<f64>, Vec<f64>)> = at
-        .iter()
-        .map(|cs| {
-            (
-                cs.iter().map(|c| c[1]).collect(),
-                cs.iter().map(|c| 2.0 * c[2]).collect(),
-            )
-        })
-        .collect();
-    let points: Vec<rest::Point<'_>> = derivs
-        .iter()
-        .zip([0.0, 0.5 * delta, delta])
-        .map(|((d1, d2), sigma)| rest::Point { sigma, d1, d2 })
-        .collect();
-    let xm = rest::rest_peak(
-        delta,
-        0.5 * delta,
-        &points,
-        p.vmax,
-        p.amax,
-        p.sd_max * p.sd_max,
-    );
-    rest_speed(xm, s0)
-}
-
-/// The speed [`rest::rest_peak`] found at the split of the stage starting at `at`, or why
-/// there is none.
-fn rest_speed(xm: f64, at: f64) -> Result<f64> {
-    if xm.is_finite() && xm > 0.0 {
-        Ok(xm)
-    } else if xm.is_finite() {
-        Err(invalid(
-            "path",
-            format!("the path cannot move from rest at s = {at} (x = {xm} at the split)"),
-        ))
-    } else {
-        Err(invalid(
-            "vmax",
-            format!(
-                "nothing bounds the path speed at s = {at}: give finite joint speed \
-                 limits (or a tool speed)"
-            ),
-        ))
-    }
 }
 
 /// The grid of [`retime_samples`].
@@ -633,5 +584,7 @@ pub fn retime_samples(p: SampledPath<'_>) -> Result<(Retimed, Pp)> {
     Ok((r, spline))
 }
 
+#[cfg(test)]
+mod rest_tests;
 #[cfg(test)]
 mod tests;

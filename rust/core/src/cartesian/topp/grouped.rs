@@ -34,12 +34,11 @@
 //! if it is one piece, at the piece's middle, which then is a knot of the trajectory
 //! too.
 
-use super::rest::{self, Point};
+use super::rest::{self, rest_speed, Point};
 use super::{
-    accel, compose_all, invalid, peak_ratios, slow_down, validate_path, Accel, PieceMotion,
+    accel, compose_all, invalid, peak_ratios, shift, slow_down, validate_path, Accel, PieceMotion,
     Retimed, STRIDE,
 };
-use super::{rest_speed, shift};
 use crate::error::{Error, Result};
 use crate::traj::Pp;
 

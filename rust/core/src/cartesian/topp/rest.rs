@@ -27,6 +27,9 @@
 //! is the smallest of these bounds: the fastest such motion, exact on the refined
 //! grid. The profile elsewhere is the forward pass's, unchanged.
 
+use super::{invalid, Cubic, RetimeParams};
+use crate::error::Result;
+
 /// Below this fraction of its controllable bound, the start of a stage that ends at
 /// rest is a rounding residue of 0 (see the module docs).
 const REST: f64 = 1e-12;
@@ -90,4 +93,58 @@ pub(super) fn rest_peak(
         }
     }
     xm
+}
+
+/// `x` at the middle of a stage of [`super::retime`] of length `delta` at rest at both
+/// ends, from the cubics at its start, middle and end.
+pub(super) fn split_rest_stage(
+    p: &RetimeParams<'_>,
+    s0: f64,
+    delta: f64,
+    at: &[&[Cubic]; 3],
+) -> Result<f64> {
+    let derivs: Vec<(Vec<f64>, Vec<f64>)> = at
+        .iter()
+        .map(|cs| {
+            (
+                cs.iter().map(|c| c[1]).collect(),
+                cs.iter().map(|c| 2.0 * c[2]).collect(),
+            )
+        })
+        .collect();
+    let points: Vec<Point<'_>> = derivs
+        .iter()
+        .zip([0.0, 0.5 * delta, delta])
+        .map(|((d1, d2), sigma)| Point { sigma, d1, d2 })
+        .collect();
+    let xm = rest_peak(
+        delta,
+        0.5 * delta,
+        &points,
+        p.vmax,
+        p.amax,
+        p.sd_max * p.sd_max,
+    );
+    rest_speed(xm, s0)
+}
+
+/// The speed [`rest_peak`] found at the split of the stage starting at `at`, or why
+/// there is none.
+pub(super) fn rest_speed(xm: f64, at: f64) -> Result<f64> {
+    if xm.is_finite() && xm > 0.0 {
+        Ok(xm)
+    } else if xm.is_finite() {
+        Err(invalid(
+            "path",
+            format!("the path cannot move from rest at s = {at} (x = {xm} at the split)"),
+        ))
+    } else {
+        Err(invalid(
+            "vmax",
+            format!(
+                "nothing bounds the path speed at s = {at}: give finite joint speed \
+                 limits (or a tool speed)"
+            ),
+        ))
+    }
 }
