@@ -19,15 +19,7 @@ use crate::robot::{Joints, Robot};
 /// [`BLOB`] of it that are regular enough to be resolved (σ_min(J̃) 1e-6…1e-4: the
 /// other elbow root, 1.3e-4 away, θ5 = ±6.4e-5), each exact by FK.
 fn continuum_and_fold_partners() -> (Robot, Frame, Vec<(Joints, Vec<Joints>)>) {
-    let robot = Robot::new(crate::models::puma560()).unwrap();
-    let q: Joints = [
-        0.24829896041225652,
-        1.933465133385074,
-        -1.5237543007409555,
-        0.43380789951015464,
-        0.0,
-        1.8550470472695562,
-    ];
+    let (robot, q) = super::singular_tests::puma_continuum_beside_fold();
     let t = fk::forward(&robot, &q);
     let model = IkModel::new(&robot);
     let closed = Solver::new(&model, SolverKind::Spherical).unwrap();

@@ -618,13 +618,9 @@ fn calibrated_irb2400_wrist_centre_near_axis1_keeps_q_branch() {
     }
 }
 
-/// Puma 560 with the wrist on its continuum (θ5 = 0) and the elbow 7.4e-5 from its
-/// stretched fold (θ3 = −1.52382): the other elbow root (θ3 1.3e-4 away, θ5 =
-/// ±6.4e-5, σ_min(J̃) 1.1e-5) is a distinct solution, each of its wrist flips too.
-/// Expected values: the spherical closed form (another solver), every solution of it
-/// that is regular enough to be resolved (σ_min(J̃) > 1e-6, the harness's cross-check).
-#[test]
-fn puma_wrist_continuum_beside_elbow_fold_keeps_the_other_root() {
+/// The Puma 560 and a joint vector with the wrist on its continuum (θ5 = 0) and the
+/// elbow 7.4e-5 from its stretched fold (θ3 = −1.52382); shared with `found_tests`.
+pub(super) fn puma_continuum_beside_fold() -> (Robot, Joints) {
     let robot = Robot::new(crate::models::puma560()).unwrap();
     let q: Joints = [
         0.24829896041225652,
@@ -634,6 +630,17 @@ fn puma_wrist_continuum_beside_elbow_fold_keeps_the_other_root() {
         0.0,
         1.8550470472695562,
     ];
+    (robot, q)
+}
+
+/// Puma 560 with the wrist on its continuum (θ5 = 0) and the elbow 7.4e-5 from its
+/// stretched fold (θ3 = −1.52382): the other elbow root (θ3 1.3e-4 away, θ5 =
+/// ±6.4e-5, σ_min(J̃) 1.1e-5) is a distinct solution, each of its wrist flips too.
+/// Expected values: the spherical closed form (another solver), every solution of it
+/// that is regular enough to be resolved (σ_min(J̃) > 1e-6, the harness's cross-check).
+#[test]
+fn puma_wrist_continuum_beside_elbow_fold_keeps_the_other_root() {
+    let (robot, q) = puma_continuum_beside_fold();
     let model = IkModel::new(&robot);
     let closed = crate::ik::Solver::new(&model, crate::ik::SolverKind::Spherical).unwrap();
     let t = fk::forward(&robot, &q);
