@@ -9,7 +9,9 @@ poses near the arms' singular sets and a few out of reach) with every solver tha
 applies, exact and approximate, polished or not, with and without a per-row
 ``q_ref`` (the general solver on arms that have a closed form on fewer poses: it
 takes milliseconds per pose there); and the sampling of every trajectory method
-(``sample`` and ``positions``, 6 joints and 3 joints, sorted and unsorted times). It
+(``sample`` and ``positions``, 6 joints and 3 joints, sorted and unsorted times);
+and the Cartesian planner (``benches/_cartesian_digests.py``: every array, record
+and note of about 170 ``cartesian_path`` results and their re-timings). It
 writes one SHA-256 digest per output array (its dtype, shape and bytes) to OUT.json.
 ``compare`` lists the arrays whose digests differ between two dumps (exit status 1
 if any). Run ``dump`` with each build's interpreter (e.g. the previous landing's
@@ -27,6 +29,7 @@ from typing import cast
 import numpy as np
 
 import sixr
+from _cartesian_digests import cartesian_digests
 from sixr.robot import SolverName
 
 
@@ -117,6 +120,8 @@ def dump(path: str, n: int, quick: bool) -> None:
                 for field in ("q", "qd", "qdd", "qddd"):
                     out[f"traj{joints}.{tname}.{order}.{field}"] = digest(getattr(s, field))
                 out[f"traj{joints}.{tname}.{order}.positions"] = digest(tr.positions(t))
+    cartesian_digests(out, digest, quick)
+    print("cartesian: done", file=sys.stderr)
     with open(path, "w") as f:
         json.dump(out, f, indent=0, sort_keys=True)
     print(f"{len(out)} digests written to {path}", file=sys.stderr)
