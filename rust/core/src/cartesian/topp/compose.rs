@@ -82,16 +82,9 @@ fn compose_lanes_impl(
         for j in 0..N {
             let (c0, c1, c2, c3) = (c0[j], c1[j], c2[j], c3[j]);
             // `compose`'s expressions, one lane each.
-            let (q0, q1, q2) = (
-                u * c1 + 2.0 * c2 * x0,
-                6.0 * u * c2 + 6.0 * c3 * x0,
-                15.0 * u * c3,
-            );
+            let (q0, q1, q2) = accel_quadratic(c1, c2, c3, x0, u);
             let acc = |sg: f64| (q0 + sg * (q1 + sg * q2)).abs();
-            let speed2 = |sg: f64| {
-                let d = c1 + sg * (2.0 * c2 + 3.0 * c3 * sg);
-                d * d * (x0 + 2.0 * u * sg).max(0.0)
-            };
+            let speed2 = |sg: f64| speed_squared(c1, c2, c3, x0, u, sg);
             let mut a_peak = acc(0.0).max(acc(delta));
             let mut v_peak = speed2(0.0).max(speed2(delta));
             // `quadratic_roots(q0, q1, q2)` as selects: linear when q2 = 0 (one root
@@ -123,13 +116,10 @@ fn compose_lanes_impl(
             }
             v_peaks[j] = v_peaks[j].max(v_peak);
             a_peaks[j] = a_peaks[j].max(a_peak);
-            o[0][j] = c0;
-            o[1][j] = c1 * e1;
-            o[2][j] = c1 * e2 + c2 * e1 * e1;
-            o[3][j] = 2.0 * c2 * e1 * e2 + c3 * e1 * e1 * e1;
-            o[4][j] = c2 * e2 * e2 + 3.0 * c3 * e1 * e1 * e2;
-            o[5][j] = 3.0 * c3 * e1 * e2 * e2;
-            o[6][j] = c3 * e2 * e2 * e2;
+            let poly = composed(c0, c1, c2, c3, e1, e2);
+            for m in 0..ORDER {
+                o[m][j] = poly[m];
+            }
         }
         for (j, dst) in out.chunks_exact_mut(STRIDE).enumerate() {
             for (m, om) in o.iter().enumerate() {
@@ -161,16 +151,9 @@ pub(super) fn compose(
     // A0 + A1 σ + A2 σ² (peak at the ends or its vertex), and the squared speed
     // g = q′² x has dg/ds = 2 q′ q̈: its interior maxima are at the roots of that
     // quadratic (q′ = 0 are minima).
-    let (q0, q1, q2) = (
-        u * c1 + 2.0 * c2 * x0,
-        6.0 * u * c2 + 6.0 * c3 * x0,
-        15.0 * u * c3,
-    );
+    let (q0, q1, q2) = accel_quadratic(c1, c2, c3, x0, u);
     let acc = |sg: f64| (q0 + sg * (q1 + sg * q2)).abs();
-    let speed2 = |sg: f64| {
-        let d = c1 + sg * (2.0 * c2 + 3.0 * c3 * sg);
-        d * d * (x0 + 2.0 * u * sg).max(0.0)
-    };
+    let speed2 = |sg: f64| speed_squared(c1, c2, c3, x0, u, sg);
     let mut a_peak = acc(0.0).max(acc(delta));
     let mut v_peak = speed2(0.0).max(speed2(delta));
     let (roots, count) = quadratic_roots(q0, q1, q2);
@@ -185,14 +168,42 @@ pub(super) fn compose(
             a_peak = a_peak.max(acc(v));
         }
     }
-    out[0] = c0;
-    out[1] = c1 * e1;
-    out[2] = c1 * e2 + c2 * e1 * e1;
-    out[3] = 2.0 * c2 * e1 * e2 + c3 * e1 * e1 * e1;
-    out[4] = c2 * e2 * e2 + 3.0 * c3 * e1 * e1 * e2;
-    out[5] = 3.0 * c3 * e1 * e2 * e2;
-    out[6] = c3 * e2 * e2 * e2;
+    out[..ORDER].copy_from_slice(&composed(c0, c1, c2, c3, e1, e2));
     (v_peak, a_peak)
+}
+
+/// `q̈ = q′u + q″x` on a piece as the quadratic `A0 + A1 σ + A2 σ²` in
+/// `σ = s − s_i` (see [`compose`]), from the cubic's `c1, c2, c3`, `x0 = ṡ²` at the
+/// piece's start and `u = s̈`.
+#[inline(always)]
+fn accel_quadratic(c1: f64, c2: f64, c3: f64, x0: f64, u: f64) -> (f64, f64, f64) {
+    (
+        u * c1 + 2.0 * c2 * x0,
+        6.0 * u * c2 + 6.0 * c3 * x0,
+        15.0 * u * c3,
+    )
+}
+
+/// The squared joint speed `q′(σ)² · x(σ)` at `σ` into a piece, with `x` clamped at 0.
+#[inline(always)]
+fn speed_squared(c1: f64, c2: f64, c3: f64, x0: f64, u: f64, sg: f64) -> f64 {
+    let d = c1 + sg * (2.0 * c2 + 3.0 * c3 * sg);
+    d * d * (x0 + 2.0 * u * sg).max(0.0)
+}
+
+/// The cubic `c0 + c1 σ + c2 σ² + c3 σ³` composed with `σ(τ) = e1 τ + e2 τ²`:
+/// the degree-6 polynomial in `τ`, ascending powers.
+#[inline(always)]
+fn composed(c0: f64, c1: f64, c2: f64, c3: f64, e1: f64, e2: f64) -> [f64; ORDER] {
+    [
+        c0,
+        c1 * e1,
+        c1 * e2 + c2 * e1 * e1,
+        2.0 * c2 * e1 * e2 + c3 * e1 * e1 * e1,
+        c2 * e2 * e2 + 3.0 * c3 * e1 * e1 * e2,
+        3.0 * c3 * e1 * e2 * e2,
+        c3 * e2 * e2 * e2,
+    ]
 }
 
 /// The exact peak ratios `max |q̇_j|/v_j`, `max |q̈_j|/a_j` from the per-joint peaks
