@@ -25,7 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .diagnosis import diagnose
-from .follow import Settings, follow_samples, joint_rates, make_settings
+from .follow import follow_samples
 from .geometry import CartesianPath
 from .problems import (
     BranchProblem,
@@ -38,6 +38,8 @@ from .problems import (
 )
 from .result import CartesianResult
 from .retime import Slowdown, TimedPath, retime
+from .samples import joint_rates
+from .settings import Settings, make_settings
 
 if TYPE_CHECKING:
     from ..robot import Robot

@@ -35,7 +35,7 @@ import numpy.typing as npt
 
 from .. import traj
 from .._validate import FloatArray
-from .follow import Samples, Search, _Planner, _runs
+from .follow import _Planner, _runs
 from .problems import (
     BranchProblem,
     JointLimitStretch,
@@ -45,6 +45,7 @@ from .problems import (
     Remedy,
     Unreachable,
 )
+from .samples import Samples, Search
 
 if TYPE_CHECKING:
     from ..robot import Robot

@@ -31,23 +31,22 @@ breaks than the continuity bound alone.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
 from .. import _core
-from .._validate import FloatArray, as_joints, as_six
+from .._validate import FloatArray, as_joints
 from .geometry import CartesianPath, rotation_angle
+from .samples import Samples, Search, joint_rates
+from .settings import BOUND_CAP, Settings
 
 if TYPE_CHECKING:
     from ..robot import Robot
 
-__all__ = ["Samples", "Search", "Settings", "follow_samples", "joint_rates"]
+__all__ = ["follow_samples"]
 
-#: Largest continuity bound (rad): the nearest 2π-equivalent is unique below π.
-BOUND_CAP = 3.0
 #: A sample's IK solution must match ``q_start`` to this (rad) to start there.
 START_TOLERANCE = 1e-3
 #: Past a break, the ended branch is followed (nearest solution) for at most
@@ -57,119 +56,6 @@ TRACK_SAMPLES = 4096
 TRACK_STOP = 2.0
 TRACK_CALM = 16
 TAU = 2.0 * np.pi
-
-
-@dataclass(frozen=True)
-class Settings:
-    """Sampling, continuity and diagnosis parameters (see
-    :meth:`sixr.Robot.cartesian_path` for each)."""
-
-    max_step: float
-    max_rot_step: float
-    tolerance: float
-    continuity: float
-    floor: float
-    boundary_floor: float
-    max_rounds: int
-    rate_threshold: float
-    speed: float | None
-    weights: tuple[float, ...]
-    solver: str
-    singular_sigma: float
-
-
-class Samples:
-    """The working set of samples: path parameters, poses and their IK solutions,
-    kept sorted by ``s``."""
-
-    def __init__(self, s: FloatArray, T: FloatArray, sol: Any) -> None:
-        self.s = s
-        self.T = T
-        self.q = np.ascontiguousarray(sol.q)
-        self.valid = np.asarray(sol.valid, bool)
-        self.singular = np.asarray(sol.singular, bool)
-        self.within = np.asarray(sol.within_limits, bool)
-        self.count = np.asarray(sol.count)
-        self.ik_status = np.asarray(sol.status, np.uint8)
-        #: Approximate-IK deviation of unreachable samples (NaN elsewhere), set by the
-        #: planner's last step.
-        self.deviation = np.full(self.s.shape[0], np.nan)
-
-    def __len__(self) -> int:
-        return int(self.s.shape[0])
-
-    def insert(self, s: FloatArray, T: FloatArray, sol: Any) -> None:
-        """Adds samples (keeping the order of ``s``)."""
-        order = np.argsort(np.concatenate([self.s, s]), kind="stable")
-        self.s = np.concatenate([self.s, s])[order]
-        self.T = np.concatenate([self.T, T])[order]
-        self.q = np.ascontiguousarray(np.concatenate([self.q, sol.q])[order])
-        self.valid = np.concatenate([self.valid, sol.valid])[order]
-        self.singular = np.concatenate([self.singular, sol.singular])[order]
-        self.within = np.concatenate([self.within, sol.within_limits])[order]
-        self.count = np.concatenate([self.count, sol.count])[order]
-        self.ik_status = np.concatenate([self.ik_status, sol.status])[order]
-        self.deviation = np.concatenate([self.deviation, np.full(s.shape[0], np.nan)])[order]
-
-    def replace(self, idx: npt.NDArray[np.intp], sol: Any) -> None:
-        """New IK solutions for the samples ``idx``."""
-        self.q[idx] = sol.q
-        self.valid[idx] = sol.valid
-        self.singular[idx] = sol.singular
-        self.within[idx] = sol.within_limits
-        self.count[idx] = sol.count
-        self.ik_status[idx] = sol.status
-
-    def remove(self, idx: npt.NDArray[np.intp]) -> None:
-        keep = np.ones(len(self), bool)
-        keep[idx] = False
-        for name in (
-            "s",
-            "T",
-            "q",
-            "valid",
-            "singular",
-            "within",
-            "count",
-            "ik_status",
-            "deviation",
-        ):
-            setattr(self, name, getattr(self, name)[keep])
-        self.q = np.ascontiguousarray(self.q)
-
-
-@dataclass(frozen=True)
-class Search:
-    """One result of the Rust search (see ``sixr_core::cartesian::follow``)."""
-
-    q: FloatArray  # (M, 6), NaN where no node
-    slot: npt.NDArray[np.int64]  # (M,)
-    gap: npt.NDArray[np.uint8]  # (M − 1,): 0 continuous, 1 jump, 2 hole
-    step: FloatArray  # (M − 1,)
-    cost: float
-    breaks: int
-    peak_states: int
-    truncated: bool
-
-    @property
-    def jumps(self) -> int:
-        """Number of breaks between samples that both have a node."""
-        return int(np.count_nonzero(self.gap == 1))
-
-
-def joint_rates(s: FloatArray, q: FloatArray, gap: npt.NDArray[np.uint8]) -> FloatArray:
-    """``dq/ds`` (M, 6) by finite differences along each continuous piece
-    (second-order central differences inside, one-sided at the piece ends); NaN where
-    a sample has no joint vector, 0 for isolated samples.
-
-    ``np.gradient`` of each piece bit for bit, in one Rust pass
-    (``sixr_core::cartesian::joint_rates``)."""
-    out: FloatArray = _core.cartesian_rates(
-        np.ascontiguousarray(s, dtype=np.float64),
-        np.ascontiguousarray(q, dtype=np.float64),
-        np.ascontiguousarray(gap, dtype=np.uint8),
-    )
-    return out
 
 
 class _Planner:
@@ -552,59 +438,3 @@ def follow_samples(
     planner = _Planner(robot, path, qs, cfg)
     smp, fol = planner.run()
     return smp, fol, planner
-
-
-def make_settings(
-    robot: Robot,
-    *,
-    max_step: float | None,
-    max_rot_step: float | None,
-    tolerance: float | None,
-    continuity: float,
-    floor: float,
-    max_rounds: int,
-    rate_threshold: float,
-    speed: float | None,
-    weights: npt.ArrayLike | None,
-    solver: str,
-    singular_sigma: float,
-) -> Settings:
-    """Validated :class:`Settings` with the robot's defaults."""
-    L = robot.scale
-
-    def positive(x: float, name: str) -> float:
-        v = float(x)
-        if not (np.isfinite(v) and v > 0):
-            raise ValueError(f"{name}: expected a number > 0, got {x!r}")
-        return v
-
-    ms = positive(0.01 * L if max_step is None else max_step, "max_step")
-    mr = positive(0.01 if max_rot_step is None else max_rot_step, "max_rot_step")
-    tol = positive(1e-4 * L if tolerance is None else tolerance, "tolerance")
-    beta = positive(continuity, "continuity")
-    if beta >= BOUND_CAP:
-        raise ValueError(f"continuity: expected a bound below {BOUND_CAP} rad, got {continuity!r}")
-    fl = positive(floor, "floor")
-    thr = positive(rate_threshold, "rate_threshold")
-    sig = positive(singular_sigma, "singular_sigma")
-    sp = None if speed is None else positive(speed, "speed")
-    if int(max_rounds) < 0:
-        raise ValueError(f"max_rounds: expected an integer ≥ 0, got {max_rounds!r}")
-    w = tuple(as_six(weights, "weights", 1.0))
-    if any(not (np.isfinite(x) and x >= 0) for x in w):
-        raise ValueError(f"weights: expected 6 finite values ≥ 0, got {w}")
-    name = robot.solver if solver == "auto" else solver
-    return Settings(
-        max_step=ms,
-        max_rot_step=mr,
-        tolerance=tol,
-        continuity=beta,
-        floor=fl,
-        boundary_floor=max(fl, 1e-3),
-        max_rounds=int(max_rounds),
-        rate_threshold=thr,
-        speed=sp,
-        weights=w,
-        solver=name,
-        singular_sigma=sig,
-    )
