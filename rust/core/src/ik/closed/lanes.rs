@@ -88,6 +88,21 @@ pub(crate) fn stepped<const N: usize>(
     out
 }
 
+/// The origins of [`stepped`]`(src, link, ·)`, which do not depend on θ (the
+/// operations of `fk::link_row_twist`, bit for bit).
+#[inline(always)]
+pub(crate) fn stepped_origin<const N: usize>(src: &Frames<N>, link: &Link) -> [[f64; N]; 3] {
+    let (cols, p) = src;
+    let mut out = [[0.0; N]; 3];
+    for r in 0..3 {
+        for l in 0..N {
+            let row = [cols[0][r][l], cols[1][r][l], cols[2][r][l], p[r][l]];
+            out[r][l] = link_row_twist(link, row)[3];
+        }
+    }
+    out
+}
+
 /// The θ-independent part of [`stepped`] (see `fk::link_row_twist`): frames whose
 /// column 0 is `src`'s, columns 1 and 2 twisted, and the new origins; [`turned`]
 /// completes them for any θ, so that candidates sharing `src` share this part

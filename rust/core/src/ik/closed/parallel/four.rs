@@ -257,6 +257,9 @@ impl FourPoses for ParallelArm {
                 bad[p] |= dd.sqrt() <= FREE_TOL * l;
             }
             let (xy, ok_xy) = unit(&x, &y, 0.0);
+            // The first elbow's frame 4 origin and det J̃ wrist factor, for the second.
+            let mut o3_first = [[0.0; 4]; 3];
+            let mut wrist_first = [0.0; 4];
             for (b3, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let slot = 2 * ip + b3;
                 let t3 = Cs4 {
@@ -301,13 +304,29 @@ impl FourPoses for ParallelArm {
                 put(&mut ys, 20 + slot, &t4.s);
                 put(&mut xs, 20 + slot, &t4.c);
                 // The check: the whole chain (axes and points for det J̃), the residual;
-                // frame 1 is the θ1 root's.
+                // frame 1 is the θ1 root's. The second elbow takes frames 4 on, its
+                // residual and det J̃'s wrist factor from the first (see
+                // `super::check_lanes`; θ2 free is irregular here).
                 let f1 = &frame1[ip / 2];
+                let f2 = lanes::stepped(f1, &self.links[1], &t2.c, &t2.s);
+                if b3 == 1 {
+                    let o2 = lanes::stepped_origin(&f2, &self.links[2]);
+                    out.residual[slot] = out.residual[slot - 1];
+                    for p in 0..4 {
+                        let n = [f2.0[2][0][p], f2.0[2][1][p], f2.0[2][2][p]];
+                        let o1 = [f2.1[0][p], f2.1[1][p], f2.1[2][p]];
+                        let o2 = [o2[0][p], o2[1][p], o2[2][p]];
+                        let o3 = [o3_first[0][p], o3_first[1][p], o3_first[2][p]];
+                        let planar = triple(&n, &sub3(&o1, &o2), &sub3(&o1, &o3)) * (inv_l * inv_l);
+                        det[slot][p] = self.c3 * planar * wrist_first[p];
+                    }
+                    continue;
+                }
                 let mut z = [[[0.0; 4]; 3]; 6];
                 let mut o = [[[0.0; 4]; 3]; 6];
                 (z[0], o[0]) = (f1.0[2], f1.1);
-                let mut f = lanes::stepped(f1, &self.links[1], &t2.c, &t2.s);
-                (z[1], o[1]) = (f.0[2], f.1);
+                (z[1], o[1]) = (f2.0[2], f2.1);
+                let mut f = f2;
                 for j in 2..6 {
                     lanes::step(&mut f, &self.links[j], &th[j].c, &th[j].s);
                     z[j] = f.0[2];
@@ -316,6 +335,7 @@ impl FourPoses for ParallelArm {
                 lanes::with_tool(robot, &mut f);
                 let (res, small) = goal.residuals(robot.scale(), &f);
                 out.residual[slot] = res;
+                o3_first = o[3];
                 for p in 0..4 {
                     bad[p] |= !small[p];
                     let axis = |j: usize| [z[j][0][p], z[j][1][p], z[j][2][p]];
@@ -326,8 +346,8 @@ impl FourPoses for ParallelArm {
                     let (z0, z4, z5) = (axis(0), axis(4), axis(5));
                     let a0 = triple(&n, &z0, &sub3(&o4, &point(0))) * inv_l;
                     let a5 = triple(&n, &z5, &sub3(&o4, &point(5))) * inv_l;
-                    det[slot][p] =
-                        self.c3 * planar * (a0 * triple(&n, &z4, &z5) + a5 * triple(&n, &z0, &z4));
+                    wrist_first[p] = a0 * triple(&n, &z4, &z5) + a5 * triple(&n, &z0, &z4);
+                    det[slot][p] = self.c3 * planar * wrist_first[p];
                 }
             }
         }

@@ -272,7 +272,20 @@ impl ParallelArm {
 /// factorises as `c23 · det_planar · (a0 · [n z4 z5] + a5 · [n z0 z4])` with
 /// `det_planar = [n, o1 − o2, o1 − o3] / L²`, `a0 = [n, z0, o4 − o0] / L` and
 /// `a5 = [n, z5, o4 − o5] / L` (checked against the full 6×6 determinant in the tests).
+///
+/// `share[l]` (odd lanes only): lane `l` is the second elbow of lane `l − 1`'s pair
+/// with θ2 determined by the pose, and takes its frames 4 on from lane `l − 1`. The two
+/// elbows of a pair have the same θ1, θ5 and θ6, hence the same frame 4 in the
+/// target's construction (its origin from `(x, y)` and the height along n, its rotation
+/// `R_P RotZ(φ) RotX(α2 + α3)` with `φ = θ2 + c2 θ3 + c23 θ4` for both, θ4 being
+/// defined from φ); so frames 5, 6 and the tool, the residual, and the wrist factor
+/// `a0 [n z4 z5] + a5 [n z0 z4]` of det J̃ are lane `l − 1`'s. Only `det_planar`
+/// differs: `o2` (the elbow, axis 3's point) is lane `l`'s own, `o1` (frame 2's origin,
+/// independent of θ2) the same in both, `o3` (frame 4's origin) lane `l − 1`'s.
+/// Where θ2 is a representative (frame 4's origin on axis 2) the elbows reach frame 4
+/// only within the acceptance, each its own way: not shared.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn check_lanes(
     robot: &Robot,
     links: &[Link; 6],
@@ -280,25 +293,31 @@ fn check_lanes(
     sth: &[L8; 6],
     target: &Frame,
     c3: f64,
+    share: &[bool; 8],
     out: &mut LaneCandidates,
 ) {
     let (mut z, mut o) = ([[[0.0; 8]; 3]; 6], [[[0.0; 8]; 3]; 6]);
     let ch = lanes::chain(robot, links, cth, sth, &mut z, &mut o);
     out.residual = lanes::residuals(robot, &ch.cols, &ch.p, target, &out.present);
     let inv_l = 1.0 / robot.scale();
+    let mut wrist = [0.0; 8];
     for l in 0..8 {
         let n = ch.axis(1, l);
-        let (o1, o2, o3, o4) = (
-            ch.point(1, l),
-            ch.point(2, l),
-            ch.point(3, l),
-            ch.point(4, l),
-        );
-        let planar = triple(&n, &sub3(&o1, &o2), &sub3(&o1, &o3)) * (inv_l * inv_l);
         let (z0, z4, z5) = (ch.axis(0, l), ch.axis(4, l), ch.axis(5, l));
+        let o4 = ch.point(4, l);
         let a0 = triple(&n, &z0, &sub3(&o4, &ch.point(0, l))) * inv_l;
         let a5 = triple(&n, &z5, &sub3(&o4, &ch.point(5, l))) * inv_l;
-        out.det[l] = c3 * planar * (a0 * triple(&n, &z4, &z5) + a5 * triple(&n, &z0, &z4));
+        wrist[l] = a0 * triple(&n, &z4, &z5) + a5 * triple(&n, &z0, &z4);
+    }
+    for l in 0..8 {
+        let first = if share[l] { l - 1 } else { l };
+        let n = ch.axis(1, l);
+        let (o1, o2, o3) = (ch.point(1, l), ch.point(2, l), ch.point(3, first));
+        let planar = triple(&n, &sub3(&o1, &o2), &sub3(&o1, &o3)) * (inv_l * inv_l);
+        out.det[l] = c3 * planar * wrist[first];
+        if share[l] {
+            out.residual[l] = out.residual[first];
+        }
     }
 }
 
@@ -420,6 +439,8 @@ impl ClosedForm for ParallelArm {
         // Every slot's (cos, sin) pairs, structure of arrays: cth[j][slot].
         let mut cth = [[1.0; 8]; 6];
         let mut sth = [[0.0; 8]; 6];
+        // Second elbows that share their pair's frames 4 on (see `check_lanes`).
+        let mut share = [false; 8];
         for (ip, pair) in pairs.iter().enumerate() {
             let Some(pr) = pair else { continue };
             let (t1, t5) = (pr.t1, pr.t5);
@@ -530,6 +551,7 @@ impl ClosedForm for ParallelArm {
                     sth[j][slot] = t.s;
                 }
                 out.present[slot] = true;
+                share[slot] = b3 == 1 && !free2;
                 out.free[slot] = pr.free || wrist_free || free2;
                 out.clamped[slot] = pr.clamped || clamp3;
             }
@@ -537,7 +559,7 @@ impl ClosedForm for ParallelArm {
         if !out.present.iter().any(|p| *p) {
             return;
         }
-        check_lanes(robot, &self.links, &cth, &sth, target, self.c3, out);
+        check_lanes(robot, &self.links, &cth, &sth, target, self.c3, &share, out);
         // The angles in one lane-wise atan2 of the 32 distinct pairs: the two elbow
         // slots 2·pair + b3 share θ1, θ5 and θ6, and their θ3 differ in sign only
         // (θ3 = ±h; atan2 is odd in y, exactly).

@@ -87,7 +87,16 @@ fn lane_checks_match_fk_residual_and_full_determinant() {
             let target = forward(&robot, &qs[0]);
             let mut ch = LaneCandidates::none();
             ch.present = [true; 8];
-            check_lanes(&robot, &links, &cth, &sth, &target, arm.c3, &mut ch);
+            check_lanes(
+                &robot,
+                &links,
+                &cth,
+                &sth,
+                &target,
+                arm.c3,
+                &[false; 8],
+                &mut ch,
+            );
             for l in 0..8 {
                 let (res, det) = polish::residual_and_det(&robot, &target, &qs[l]);
                 assert!(
@@ -157,4 +166,60 @@ fn lengths_at_both_extremes_keep_every_generating_q() {
             }
         }
     }
+}
+
+/// The second elbow of each pair takes frames 4 on from the first (`check_lanes`,
+/// `share`): its residual and det J̃ still equal FK and the full 6×6 determinant of
+/// its own joint vector (polish's, computed from scratch), on the UR5 and the random
+/// arms above, at random poses (every present slot, elbow pairs as the solver makes
+/// them).
+#[test]
+fn second_elbows_check_equals_their_own_fk_and_determinant() {
+    let mut next = crate::ik::test_uniform(0x6A09_E667_F3BC_C908);
+    let mut specs = vec![crate::models::ur5()];
+    for k in 0..6 {
+        let mut alpha: [f64; 6] = std::array::from_fn(|_| 3.0 * next());
+        let a: [f64; 6] = std::array::from_fn(|i| if i == 5 { 0.0 } else { next() });
+        let d: [f64; 6] = std::array::from_fn(|_| next());
+        alpha[2] = if k % 2 == 0 { 0.0 } else { PI };
+        alpha[3] = if k % 3 == 0 { PI } else { 0.0 };
+        let mut spec = crate::RobotSpec::new(crate::Convention::Modified, alpha, a, d);
+        spec.base = Frame::rot_z(next()) * Frame::translation(next(), next(), 0.3);
+        spec.tool = Frame::translation(0.1, next(), 0.2) * Frame::rot_x(next());
+        specs.push(spec);
+    }
+    let mut shared = 0;
+    for spec in specs {
+        let robot = Robot::new(spec).unwrap();
+        let links = *robot.links();
+        let model = crate::ik::IkModel::new(&robot);
+        let arm = model.parallel_arm().unwrap();
+        assert!(!arm.is_quartic());
+        for _ in 0..100 {
+            let q: Joints = std::array::from_fn(|_| 3.0 * next());
+            let target = forward(&robot, &q);
+            let flange = crate::ik::pose::flange_target(&robot, &target);
+            let mut c = LaneCandidates::none();
+            arm.solve_impl(&robot, &target, &flange, None, false, &mut c);
+            for l in 0..8 {
+                if !c.present[l] {
+                    continue;
+                }
+                shared += usize::from(l % 2 == 1 && !c.free[l]);
+                let ql: Joints = std::array::from_fn(|j| c.theta[j][l] - links[j].offset);
+                let (res, det) = polish::residual_and_det(&robot, &target, &ql);
+                assert!(
+                    (c.residual[l] - res).abs() <= 1e-12 * (1.0 + res),
+                    "lane {l}: residual {:e} vs {res:e}",
+                    c.residual[l]
+                );
+                assert!(
+                    (c.det[l] - det).abs() <= 1e-12,
+                    "lane {l}: det {} vs {det}",
+                    c.det[l]
+                );
+            }
+        }
+    }
+    assert!(shared > 1000, "only {shared} second elbows");
 }
