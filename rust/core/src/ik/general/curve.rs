@@ -38,16 +38,22 @@
 //! the curve, beyond [`OFF_CURVE`] within a radian: start points with `σ_min(J̃)`
 //! below [`VALLEY_SIGMA`] are walked with a residual gate in proportion to theirs
 //! ([`VALLEY_SPAN`]). At a fold the error grows as the square of the distance along
-//! the curve, and such a walk stops within a few steps.
+//! the curve, and such a walk stops within a few steps. A valley is walked once
+//! per pose: a start on a valley already walked ([`Walked::on_curve`]) is sampled
+//! only within [`LOCAL`] steps of itself, and a walk's backward sense stops where it
+//! meets its forward sense's points (next to the IRB 2400's shoulder continuum its
+//! valleys are loops longer than one sense's span, walked 5–10 times each).
 
 use crate::fk;
 use crate::frame::Frame;
 use crate::ik::general::found::{within, Candidates, Found};
 use crate::ik::general::params::{decomp_iters, POLISH_TOL, SVD_EPS};
 use crate::ik::polish::{error_residual, normalised_jacobian, pose_error, PerLength};
-use crate::ik::wrap::wrap;
 use crate::robot::{Joints, Robot};
 use nalgebra::Vector6;
+
+mod walked;
+pub(crate) use walked::Walked;
 
 /// `σ_min(J̃)` below which a solution of a nearly special arm's fallback route (or
 /// a corrected start point) starts a walk: the roots near the seed's stretched elbow
@@ -61,6 +67,8 @@ pub(crate) const STEP: f64 = 0.05;
 /// Steps per direction: 8 rad, more than one turn of the free joints (2π·√2 for
 /// θ2 and θ4 turning together).
 const STEPS: usize = 180;
+/// Steps per direction from a start on a curve already walked ([`walk`]).
+const LOCAL: usize = 4;
 /// Corrections over the determined directions after each step.
 const CORRECTIONS: usize = 4;
 /// Regula falsi iterations per bracket.
@@ -85,10 +93,13 @@ const EXACT: f64 = 1e-14;
 const ALONG: f64 = 1e-7;
 /// Capacity of [`Walked`]: every third point of a few walks.
 const WALKED: usize = 256;
-/// A start point is on a walked curve when it is within 2·[`STEP`] of one of its
-/// points (max over joints) and within this (rad) of the curve's tangent line there:
-/// the elbow partner of a point (the other θ3 of the same free-joint values) is
-/// 1e-4…1e-3 rad off the curve.
+/// Capacity of [`Walked`]'s record of every point: a few dozen walks.
+const DENSE: usize = 8192;
+/// A start point is on a walked curve when it is within this (rad) of the curve's
+/// tangent line at one of its points within 2·[`STEP`] (max over joints), or (a
+/// valley's start) of the curve ([`Walked::on_curve`]): the elbow partner of a
+/// point (the other θ3 of the same free-joint values) is 1e-4…1e-3 rad off the
+/// curve.
 const ON_WALKED: f64 = 1e-5;
 
 /// The gates of a walk: `σ_min(J̃)` at a start point before ([`GATE`]) and after
@@ -137,45 +148,6 @@ const RELAXED: Gates = Gates {
     off: 1e-4,
     valley: 1e-3,
 };
-
-/// The points (and tangents) of the curves walked so far, for [`walk`].
-#[derive(Debug, Clone)]
-pub(crate) struct Walked {
-    q: [Joints; WALKED],
-    n: [Vector6<f64>; WALKED],
-    len: usize,
-}
-
-impl Default for Walked {
-    fn default() -> Self {
-        Self {
-            q: [[0.0; 6]; WALKED],
-            n: [Vector6::zeros(); WALKED],
-            len: 0,
-        }
-    }
-}
-
-impl Walked {
-    fn push(&mut self, p: &OnCurve) {
-        if self.len < WALKED {
-            self.q[self.len] = p.q;
-            self.n[self.len] = p.n;
-            self.len += 1;
-        }
-    }
-
-    /// True when `q` lies on a walked curve (see [`ON_WALKED`]).
-    fn has(&self, q: &Joints) -> bool {
-        (0..self.len).any(|k| {
-            within(&self.q[k], q, 2.0 * STEP) && {
-                let d = Vector6::from_fn(|i, _| wrap(q[i] - self.q[k][i]));
-                let n = &self.n[k];
-                (d - n * n.dot(&d)).norm() <= ON_WALKED
-            }
-        })
-    }
-}
 
 /// A point on the curve: the joints, the signed error `g` along `u`, the tangent
 /// `n` (unit), `σ_min` and the residual.
@@ -413,7 +385,7 @@ fn walk_gated(
     let Some(p0) = settle(robot, target, *start, None, ALONG, gates.start) else {
         return false;
     };
-    if visited.has(&p0.q) {
+    if visited.on_tangent(&p0.q) {
         return true;
     }
     let off = if p0.sigma < gates.sigma {
@@ -426,40 +398,97 @@ fn walk_gated(
     if p0.r > off * l {
         return false;
     }
-    visited.push(&p0);
-    for sense in [1.0, -1.0] {
-        let mut p = p0;
-        p.n *= sense;
-        let mut before: Option<OnCurve> = None;
-        let mut closed = false;
-        for k in 0..STEPS {
-            let q: Joints = std::array::from_fn(|i| p.q[i] + STEP * p.n[i]);
-            let Some(next) = settle(robot, target, q, Some(&p), ALONG, gates.start) else {
-                break;
-            };
-            if next.r > off * l {
-                break;
-            }
-            if (next.g < 0.0) != (p.g < 0.0) {
-                out.push(refine(robot, target, p, next));
-            } else if let Some(b) = before.filter(|b| dips(b, &p, &next)) {
-                fold(robot, target, b, next, out);
-            }
-            if k % 3 == 2 {
-                visited.push(&next);
-            }
-            if k > 2 && within(&next.q, &p0.q, 0.5 * STEP) {
-                closed = true;
-                break;
-            }
-            before = Some(p);
-            p = next;
+    let valley = p0.sigma >= gates.sigma;
+    let walk = Walk {
+        robot,
+        target,
+        gate: gates.start,
+        off: off * l,
+    };
+    if valley && visited.on_curve(robot, target, &p0) {
+        // A valley walked from another start (the only start that gets this test:
+        // a valley is walked in full from every point of it that is not on a
+        // recorded tangent line, 5–10 times per pose next to the IRB 2400's
+        // shoulder continuum, 65% of the fold scan's time, while the curves, whose
+        // roots lie 1e-11…1e-8 from singular, keep the rule they had). Its sign
+        // changes and dips were sampled in that walk's phase, and a pair of roots
+        // closer than a step can show in one phase and not in another: the valley
+        // is sampled again in this start's phase within [`LOCAL`] steps of it
+        // (start points are solutions and their images, next to roots).
+        walk.span(&p0, LOCAL, None, out);
+        return true;
+    }
+    walk.span(&p0, STEPS, Some((visited, valley)), out);
+    true
+}
+
+/// One walk's arm, pose, `σ_min(J̃)` gate of its settled points and residual gate
+/// (length units).
+struct Walk<'a> {
+    robot: &'a Robot,
+    target: &'a Frame,
+    gate: f64,
+    off: f64,
+}
+
+impl Walk<'_> {
+    /// The steps from `p0` in both senses, at most `steps` each: the sign changes
+    /// of `g` refined ([`refine`]) and the dips searched ([`fold`]) into `out`.
+    /// With `record = (visited, valley)` its points are recorded there and a sense
+    /// stops where the curve closes on `p0`; in a valley the backward sense also
+    /// stops where it reaches the forward sense's points (the valley is a closed
+    /// loop on the torus longer than one sense's span, and the backward sense
+    /// walked it again: the IRB 2400's next to its shoulder continuum, θ1 free
+    /// with θ4 and θ6).
+    fn span(
+        &self,
+        p0: &OnCurve,
+        steps: usize,
+        mut record: Option<(&mut Walked, bool)>,
+        out: &mut Candidates,
+    ) {
+        let (robot, target) = (self.robot, self.target);
+        let first = record.as_ref().map_or(0, |(v, _)| v.dense_q.len());
+        if let Some((v, _)) = record.as_mut() {
+            v.push(p0, None);
         }
-        if closed {
-            break;
+        let mut ahead = first + 1..first + 1;
+        for sense in [1.0, -1.0] {
+            let mut p = *p0;
+            p.n *= sense;
+            let mut before: Option<OnCurve> = None;
+            for k in 0..steps {
+                let q: Joints = std::array::from_fn(|i| p.q[i] + STEP * p.n[i]);
+                let Some(next) = settle(robot, target, q, Some(&p), ALONG, self.gate) else {
+                    break;
+                };
+                if next.r > self.off {
+                    break;
+                }
+                if (next.g < 0.0) != (p.g < 0.0) {
+                    out.push(refine(robot, target, p, next));
+                } else if let Some(b) = before.filter(|b| dips(b, &p, &next)) {
+                    fold(robot, target, b, next, out);
+                }
+                if let Some((v, valley)) = record.as_mut() {
+                    v.push(&next, Some(k));
+                    if k > 2 && within(&next.q, &p0.q, 0.5 * STEP) {
+                        return;
+                    }
+                    if *valley
+                        && sense < 0.0
+                        && k > 2
+                        && v.reaches(&next.q, ahead.start + 3, ahead.end)
+                    {
+                        return;
+                    }
+                }
+                before = Some(p);
+                p = next;
+            }
+            ahead.end = record.as_ref().map_or(0, |(v, _)| v.dense_q.len());
         }
     }
-    true
 }
 
 /// The roots along the nearly free curves near the points already in `cands`
@@ -529,3 +558,6 @@ fn walk_below(
         }
     }
 }
+
+#[cfg(test)]
+mod tests;
