@@ -12,6 +12,7 @@ mod run;
 mod select;
 mod single;
 mod traj;
+mod views;
 
 use pyo3::prelude::*;
 

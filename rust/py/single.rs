@@ -25,8 +25,9 @@
 
 use crate::errors::KinematicsError;
 use crate::run::{attached, detached};
+use crate::views;
 use numpy::ndarray::ArrayView2;
-use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods, ToPyArray};
+use numpy::{PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods, ToPyArray};
 use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -199,47 +200,77 @@ pub(crate) fn solver_name(
 }
 
 /// The `sixr.IKSolutions` of one pose: the first `k` slots of `sol` (q `(k, 6)`,
-/// the others `(k,)`), `status` and `count` ints.
+/// the others `(k,)`), `status` and `count` ints; the seven arrays are views into one
+/// `bytes` object ([`views::arrays`]: a third of the instructions of fresh arrays).
 pub(crate) fn pose_solutions<'py>(
     py: Python<'py>,
     sol: &core::ik::Solutions,
     kind: core::ik::SolverKind,
 ) -> PyResult<Bound<'py, PyAny>> {
+    use views::{Kind, Part};
     let k = kind.max_solutions();
     let (q, residual, flags) = (
         sol.q.get(..k).unwrap_or_default(),
         sol.residual.get(..k).unwrap_or_default(),
         sol.flags.get(..k).unwrap_or_default(),
     );
+    let count: isize = flags
+        .iter()
+        .map(|f| isize::from(f & core::ik::flags::VALID != 0))
+        .sum();
+    let (slots, joints) = ([k], [k, 6]);
+    let mask = Part {
+        kind: Kind::Bool,
+        shape: &slots,
+    };
+    let parts = [
+        Part {
+            kind: Kind::F64,
+            shape: &joints,
+        },
+        Part {
+            kind: Kind::F64,
+            shape: &slots,
+        },
+        Part {
+            kind: Kind::U8,
+            shape: &slots,
+        },
+        mask,
+        mask,
+        mask,
+        mask,
+    ];
     // The four masks and the count of `core::batch::flag_masks`, for one row of `k`
     // slots (its shape checks and chunking are for batches).
-    let mut masks = [[false; core::ik::MAX_SOLUTIONS]; 4];
-    let mut count = 0isize;
-    for (s, f) in flags.iter().enumerate() {
-        for (mask, bit) in masks.iter_mut().zip(core::batch::MASK_BITS) {
-            if let Some(m) = mask.get_mut(s) {
-                *m = f & bit != 0;
+    let [q_a, res_a, fl_a, va, si, li, ap] = views::arrays(py, parts, |bufs| {
+        let [qb, rb, fb, masks @ ..] = bufs;
+        for (b, x) in qb.chunks_exact_mut(8).zip(q.as_flattened()) {
+            b.copy_from_slice(&x.to_ne_bytes());
+        }
+        for (b, x) in rb.chunks_exact_mut(8).zip(residual) {
+            b.copy_from_slice(&x.to_ne_bytes());
+        }
+        fb.copy_from_slice(flags);
+        for (m, bit) in masks.into_iter().zip(core::batch::MASK_BITS) {
+            for (b, f) in m.iter_mut().zip(flags) {
+                *b = u8::from(f & bit != 0);
             }
         }
-        count += isize::from(f & core::ik::flags::VALID != 0);
-    }
-    let mask = |m: &[bool; core::ik::MAX_SOLUTIONS]| {
-        PyArray1::from_slice(py, m.get(..k).unwrap_or_default()).into_any()
-    };
-    let [va, si, li, ap] = &masks;
+    })?;
     solutions(
         py,
         [
-            pose_array(py, q.as_flattened(), k)?.into_any(),
-            mask(va),
+            q_a,
+            va,
             count.into_bound_py_any(py)?,
-            PyArray1::from_slice(py, residual).into_any(),
+            res_a,
             (sol.status as u8).into_bound_py_any(py)?,
-            mask(si),
-            mask(li),
-            mask(ap),
+            si,
+            li,
+            ap,
             solver_name(py, kind).clone().into_any(),
-            PyArray1::from_slice(py, flags).into_any(),
+            fl_a,
         ],
     )
 }
