@@ -198,3 +198,58 @@ def test_batch_results_are_iksolutions() -> None:
     for name in IKSolutions._fields:
         a, b = getattr(sol, name), getattr(chunked, name)
         assert a == b if name == "solver" else _same_bits(a, b)
+
+
+def test_ik_entry_is_the_python_method_for_every_call() -> None:
+    """`Robot.ik` is the C-level entry (rust/py/entry.rs): same signature and doc as
+    the Python method `Robot._ik`, and the same result or error for every call."""
+    import inspect
+
+    robot = sixr.Robot.seed()
+    _, T = _poses(robot, 3, 8)
+    assert type(sixr.Robot.ik).__name__ == "method_descriptor"
+    assert inspect.isfunction(sixr.Robot._ik)  # type: ignore[attr-defined]
+    want = inspect.signature(sixr.Robot._ik)  # type: ignore[attr-defined]
+    got = inspect.signature(sixr.Robot.ik)
+    assert [(p.name, p.kind, p.default) for p in got.parameters.values()][1:] == [
+        (p.name, p.kind, p.default) for p in want.parameters.values()
+    ][1:]
+    assert sixr.Robot.ik.__doc__ == sixr.Robot._ik.__doc__  # type: ignore[attr-defined]
+    slow = sixr.Robot._ik  # type: ignore[attr-defined]
+    calls: list[tuple[tuple[object, ...], dict[str, object]]] = [
+        ((T[0],), {}),
+        ((T[1], "spherical"), {}),
+        ((T[1], "general"), {}),
+        ((T[2],), {"solver": "auto"}),
+        ((T[0],), {"q_ref": np.full(6, 0.2), "polish": False}),
+        ((T,), {}),
+        ((T[0].tolist(),), {}),
+        ((np.asfortranarray(T[0]),), {"approximate": True, "max_deviation": 1.0}),
+    ]
+    for args, kw in calls:
+        a, b = robot.ik(*args, **kw), slow(robot, *args, **kw)  # type: ignore[arg-type]
+        assert type(a) is IKSolutions
+        for name in FLOAT_FIELDS + ARRAY_FIELDS:
+            assert _same_bits(np.asarray(getattr(a, name)), np.asarray(getattr(b, name))), name
+        assert (a.solver, np.all(a.count == b.count), np.all(a.status == b.status)) == (
+            b.solver,
+            True,
+            True,
+        )
+    bad: list[tuple[tuple[object, ...], dict[str, object]]] = [
+        ((), {}),
+        ((T[0], "nope"), {}),
+        ((T[0], 3), {}),
+        ((T[0],), {"bogus": 1}),
+        ((T[0], "auto", None), {}),
+        ((np.zeros((3, 3)),), {}),
+    ]
+    for args, kw in bad:
+        with pytest.raises(Exception) as e1:
+            robot.ik(*args, **kw)  # type: ignore[arg-type]
+        with pytest.raises(Exception) as e2:
+            slow(robot, *args, **kw)
+        assert (type(e1.value), str(e1.value)) == (type(e2.value), str(e2.value))
+    # The descriptor checks its instance (a Robot), as C methods do.
+    with pytest.raises(TypeError):
+        sixr.Robot.ik(object(), T[0])  # type: ignore[arg-type]

@@ -15,6 +15,7 @@ import numpy.typing as npt
 
 from . import _core
 from ._core import Robot as _CoreRobot
+from ._entry import install_ik
 from ._progress import Progress, chunks
 from ._robot_choice import NEAREST_CHUNK, Criterion, SolutionChoice
 from ._robot_files import RobotFiles
@@ -601,6 +602,11 @@ class Robot(RobotFiles, SolutionChoice):
 
 def _rebuild(spec: dict[str, Any]) -> Robot:
     return Robot.from_dh(**spec)
+
+
+# `robot.ik(T)` through a C-level method descriptor (sixr._entry; the method above
+# stays the documented general path, `Robot._ik`).
+install_ik(Robot)
 
 
 __all__ = [

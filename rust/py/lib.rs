@@ -6,6 +6,7 @@
 
 mod arrays;
 mod cartesian;
+mod entry;
 mod errors;
 mod robot;
 mod run;
@@ -25,6 +26,8 @@ mod _core {
         deviation_py, follow_py, midpoint_deviation_py, rate_ratio_py, rates_py, retime_py,
         sample_py,
     };
+    #[pymodule_export]
+    use super::entry::ik_entry_py;
     #[pymodule_export]
     use super::errors::InvalidRobotError;
     #[pymodule_export]

@@ -495,7 +495,7 @@ impl PyRobot {
     /// argument is looked at, or when `solver`, `approximate`, `polish` are not a str
     /// and bools (the caller then takes the general path, which converts the input or
     /// says what is wrong with it).
-    fn ik_one<'py>(
+    pub(crate) fn ik_one<'py>(
         &self,
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
