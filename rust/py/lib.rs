@@ -6,12 +6,14 @@
 
 mod arrays;
 mod cartesian;
+mod entry;
 mod errors;
 mod robot;
 mod run;
 mod select;
 mod single;
 mod traj;
+mod views;
 
 use pyo3::prelude::*;
 
@@ -24,6 +26,8 @@ mod _core {
         deviation_py, follow_py, midpoint_deviation_py, rate_ratio_py, rates_py, retime_py,
         sample_py,
     };
+    #[pymodule_export]
+    use super::entry::ik_entry_py;
     #[pymodule_export]
     use super::errors::InvalidRobotError;
     #[pymodule_export]
