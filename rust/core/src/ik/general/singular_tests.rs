@@ -554,14 +554,11 @@ fn calibrated_puma_folded_elbow_keeps_both_roots_of_a_close_pair() {
     assert_branch_by_harness_rule(&robot, &q, "Puma, θ3 1e-6 from its fold");
 }
 
-/// A calibrated IRB 2400 (DH errors 1e-7, modified DH) with the wrist centre at its
-/// closest to axis 1 (the true arm's root of `det J̃` along θ2; on the nominal arm
-/// W on axis 1, θ1 free): the solutions lie on a nearly free curve along θ1
-/// (`σ_min(J̃)` 5e-8…9e-8), and q is its double root (σ_min 6e-17): the curve walk
-/// found the roots with a sign change and not q (16 of 30 such poses).
-#[test]
-fn calibrated_irb2400_wrist_centre_near_axis1_keeps_q_branch() {
-    let robot = calibrated(
+/// The calibrated IRB 2400 of
+/// `calibrated_irb2400_wrist_centre_near_axis1_keeps_q_branch` (DH errors 1e-7,
+/// modified DH); shared with `curve::tests`.
+pub(super) fn calibrated_irb2400() -> Robot {
+    calibrated(
         Convention::Modified,
         [
             -4.68028034017222e-8,
@@ -595,7 +592,17 @@ fn calibrated_irb2400_wrist_centre_near_axis1_keeps_q_branch() {
             -9.600601987116721e-8,
             9.539308909732944e-8,
         ],
-    );
+    )
+}
+
+/// A calibrated IRB 2400 (DH errors 1e-7, modified DH) with the wrist centre at its
+/// closest to axis 1 (the true arm's root of `det J̃` along θ2; on the nominal arm
+/// W on axis 1, θ1 free): the solutions lie on a nearly free curve along θ1
+/// (`σ_min(J̃)` 5e-8…9e-8), and q is its double root (σ_min 6e-17): the curve walk
+/// found the roots with a sign change and not q (16 of 30 such poses).
+#[test]
+fn calibrated_irb2400_wrist_centre_near_axis1_keeps_q_branch() {
+    let robot = calibrated_irb2400();
     for q in [
         [
             0.6916988557620573,
