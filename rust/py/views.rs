@@ -73,8 +73,9 @@ fn padded(p: &Part<'_>) -> usize {
     p.bytes().div_ceil(8) * 8
 }
 
-/// A new `bytes` object with room for `parts` (each at an 8-byte-aligned offset) and
-/// their values written in by the caller (`fill`), then one numpy view per part.
+/// A new uint8 numpy array (the owner) with room for `parts` (each at an
+/// 8-byte-aligned offset), their values written in by the caller (`fill`), then one
+/// numpy view per part with the owner as its base.
 pub(crate) fn arrays<'py, const N: usize>(
     py: Python<'py>,
     parts: [Part<'_>; N],
